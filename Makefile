@@ -1,0 +1,155 @@
+# Cone-crusher soft sensor - top-level build.
+#
+#   make            library build/libcrusher.a and CLI build/crusher
+#   make run        the main job (see README)
+#   make test       build and run the CMocka suite (installs CMocka if root)
+#   make check      cppcheck, clang-tidy, no-heap symbol check, sanitizer tests
+#   make figures    SVG figures into docs/figures/
+#   make bench      benchmarks (not tests)
+#
+# Variables: CC (gcc or clang), FLOAT=1 (real_t = float), BUILD (build dir).
+
+CC      ?= cc
+FLOAT   ?= 0
+BUILD   ?= build
+OPT     ?= -O2 -g
+SAN     ?=
+
+WARN     := -std=c11 -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wvla -Werror
+CPPFLAGS := -Ifirmware_model -Ihal -Itools -D_POSIX_C_SOURCE=200809L
+ifeq ($(FLOAT),1)
+CPPFLAGS += -DCM_USE_FLOAT
+endif
+CFLAGS   := $(OPT) $(WARN) $(SAN) $(EXTRA_CFLAGS)
+LDFLAGS  := $(SAN)
+LDLIBS   := -lm
+
+LIB_SRC  := $(wildcard firmware_model/*.c)
+HAL_SRC  := $(wildcard hal/host/*.c)
+TOOL_SRC := $(filter-out tools/main.c,$(wildcard tools/*.c))
+TEST_SRC := $(wildcard tests/test_*.c)
+MOCK_SRC := $(wildcard tests/mocks/*.c)
+
+OBJ      := $(BUILD)/obj
+LIB_OBJ  := $(LIB_SRC:%.c=$(OBJ)/%.o)
+HAL_OBJ  := $(HAL_SRC:%.c=$(OBJ)/%.o)
+TOOL_OBJ := $(TOOL_SRC:%.c=$(OBJ)/%.o)
+LIB      := $(BUILD)/libcrusher.a
+TOOLLIB  := $(BUILD)/libcrushertools.a
+CLI      := $(BUILD)/crusher
+TESTS    := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+
+STAMP    := $(BUILD)/.flags
+FLAGLINE := $(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS)
+
+.PHONY: all run test check figures bench clean cmocka run-tests \
+        lint tidy cppcheck heapcheck sanitize FORCE
+
+all: $(LIB) $(CLI)
+
+# Rebuild everything when compiler or flags change (e.g. CC=clang, FLOAT=1).
+$(STAMP): FORCE
+	@mkdir -p $(BUILD)
+	@echo '$(FLAGLINE)' | cmp -s - $@ || echo '$(FLAGLINE)' > $@
+
+$(OBJ)/%.o: %.c $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@
+
+$(LIB): $(LIB_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(TOOLLIB): $(TOOL_OBJ) $(HAL_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(CLI): $(OBJ)/tools/main.o $(TOOLLIB) $(LIB)
+	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
+# ---- tests -------------------------------------------------------------
+CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
+CMOCKA_LIBS   = $(shell pkg-config --libs cmocka 2>/dev/null)
+
+cmocka:
+	@if ! pkg-config --exists cmocka 2>/dev/null; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "CMocka not found: installing libcmocka-dev with apt-get"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+	      apt-get install -y -qq libcmocka-dev pkg-config >/dev/null || exit 1; \
+	  else \
+	    echo "CMocka not found. Install it with: sudo apt-get install -y libcmocka-dev pkg-config"; \
+	    exit 1; \
+	  fi; \
+	fi
+
+$(BUILD)/tests/%: tests/%.c $(MOCK_SRC) $(TOOLLIB) $(LIB) $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) -Itests $(CMOCKA_CFLAGS) $(CFLAGS) -o $@ $< $(MOCK_SRC) \
+	  $(TOOLLIB) $(LIB) $(CMOCKA_LIBS) $(LDFLAGS) $(LDLIBS)
+
+run-tests: $(TESTS) $(CLI)
+	@fail=0; for t in $(TESTS); do \
+	  echo "== $$t"; \
+	  ( cd $(BUILD) && CM_BUILD=. ../$$t ) || fail=1; \
+	done; \
+	if [ $$fail -ne 0 ]; then echo "TESTS FAILED"; exit 1; fi; \
+	echo "ALL TEST PROGRAMS PASSED ($(words $(TESTS)) programs)"
+
+test: cmocka
+	@$(MAKE) --no-print-directory run-tests
+
+# ---- static analysis and sanitizers -------------------------------------
+ANALYSED := $(LIB_SRC) $(HAL_SRC) $(TOOL_SRC) tools/main.c
+
+check: cmocka
+	@$(MAKE) --no-print-directory cppcheck tidy heapcheck sanitize
+	@echo "CHECK PASSED"
+
+define need_tool
+	@command -v $(1) >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(2) >/dev/null; \
+	  else echo "$(1) not found: sudo apt-get install -y $(2)"; exit 1; fi; }
+endef
+
+cppcheck:
+	$(call need_tool,cppcheck,cppcheck)
+	cppcheck --quiet --error-exitcode=1 --std=c11 --inline-suppr \
+	  --enable=warning,performance,portability \
+	  --suppress=missingIncludeSystem -Ifirmware_model -Ihal -Itools \
+	  $(ANALYSED)
+
+tidy:
+	$(call need_tool,clang-tidy,clang-tidy)
+	clang-tidy --quiet $(ANALYSED) -- $(CPPFLAGS) -std=c11
+
+# No heap in the firmware: no allocator symbol in its objects, no alloca.
+heapcheck: $(LIB_OBJ)
+	@bad=$$(nm -u $(LIB_OBJ) | grep -wE 'malloc|calloc|realloc|free|alloca' || true); \
+	if [ -n "$$bad" ]; then echo "heap symbols referenced:"; echo "$$bad"; exit 1; fi; \
+	if grep -nE '\balloca[[:space:]]*\(|__builtin_alloca' firmware_model/*.[ch] hal/*.h; then \
+	  echo "alloca in firmware source"; exit 1; fi; \
+	echo "heapcheck: no allocator referenced by $(words $(LIB_OBJ)) firmware objects"
+
+sanitize:
+	@$(MAKE) --no-print-directory BUILD=build/asan OPT="-O1 -g -fno-omit-frame-pointer" \
+	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=all" run-tests
+
+# ---- products ------------------------------------------------------------
+run: $(CLI)
+	$(CLI) profile1d
+
+figures: $(CLI)
+	@mkdir -p docs/figures
+	$(CLI) figures docs/figures
+
+bench: $(CLI)
+	$(CLI) bench
+
+clean:
+	rm -rf build
+
+FORCE:
+
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

@@ -1,0 +1,94 @@
+/*
+ * config.h - the one configuration header of the crusher soft sensor.
+ *
+ * Precision (real_t), the libm layer and every compile-time capacity live
+ * here, so that a port changes one file.  Nothing in firmware_model/ sizes
+ * an array any other way.
+ */
+#ifndef CM_CONFIG_H
+#define CM_CONFIG_H
+
+#include <math.h>
+
+/* ---- precision ---------------------------------------------------------
+ * double by default; `make FLOAT=1` defines CM_USE_FLOAT.  All literals in
+ * the library go through CM_R() so that -Wconversion stays quiet in both. */
+#ifdef CM_USE_FLOAT
+typedef float real_t;
+#define CM_R(x) ((real_t)(x))
+#define CM_SQRT sqrtf
+#define CM_FABS fabsf
+#define CM_TANH tanhf
+#define CM_ATANH atanhf
+#define CM_ATAN atanf
+#define CM_LOG logf
+#define CM_LOG1P log1pf
+#define CM_EXP expf
+#define CM_POW powf
+#define CM_SIN sinf
+#define CM_COS cosf
+#define CM_TAN tanf
+#define CM_REAL_EPSILON 1.1920929e-07f
+#define CM_REAL_MAX 3.402823466e+38f
+#else
+typedef double real_t;
+#define CM_R(x) ((real_t)(x))
+#define CM_SQRT sqrt
+#define CM_FABS fabs
+#define CM_TANH tanh
+#define CM_ATANH atanh
+#define CM_ATAN atan
+#define CM_LOG log
+#define CM_LOG1P log1p
+#define CM_EXP exp
+#define CM_POW pow
+#define CM_SIN sin
+#define CM_COS cos
+#define CM_TAN tan
+#define CM_REAL_EPSILON 2.220446049250313e-16
+#define CM_REAL_MAX 1.7976931348623157e+308
+#endif
+
+#define CM_PI CM_R(3.14159265358979323846)
+
+/* Pressure floor inside sqrt(p) (model-notes: p_floor = 1e-9). */
+#ifndef CM_P_FLOOR
+#define CM_P_FLOOR CM_R(1e-9)
+#endif
+
+/* ---- capacities --------------------------------------------------------
+ * CM_FIRMWARE selects the small target capacities; the host tools and the
+ * tests use the large ones (reference meshes).  Override with -D.        */
+
+/* 1D unidirectional solvers: grid points across the channel. */
+#ifndef CM_1D_MAX_N
+#ifdef CM_FIRMWARE
+#define CM_1D_MAX_N 257
+#else
+#define CM_1D_MAX_N 4097
+#endif
+#endif
+
+/* Iteration bounds of the 1D solvers (fixed, so the worst case is known). */
+#define CM_1D_ROOT_ITERS 200   /* bracketed root finder for y_0          */
+#define CM_1D_NEWTON_ITERS 60  /* Newton, regularised finite differences */
+#define CM_1D_LS_TRIALS 30     /* backtracking trials per Newton step    */
+#define CM_1D_EPS_STEPS 12     /* continuation steps in epsilon          */
+
+/* 2D channel mesh (issue 3): elements along x and across y. */
+#ifndef CM_MAX_NX
+#ifdef CM_FIRMWARE
+#define CM_MAX_NX 24
+#else
+#define CM_MAX_NX 128
+#endif
+#endif
+#ifndef CM_MAX_NY
+#ifdef CM_FIRMWARE
+#define CM_MAX_NY 6
+#else
+#define CM_MAX_NY 32
+#endif
+#endif
+
+#endif /* CM_CONFIG_H */
