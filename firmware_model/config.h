@@ -73,7 +73,14 @@ typedef double real_t;
 #define CM_1D_ROOT_ITERS 200   /* bracketed root finder for y_0          */
 #define CM_1D_NEWTON_ITERS 60  /* Newton, regularised finite differences */
 #define CM_1D_LS_TRIALS 30     /* backtracking trials per Newton step    */
-#define CM_1D_EPS_STEPS 12     /* continuation steps in epsilon          */
+/* Newton stops when the residual (stress units) falls below this times
+ * the pressure scale p_h + cos(theta): above the round-off floor set by
+ * the stiff plug, phi ~ zeta_s p / eps. */
+#ifdef CM_USE_FLOAT
+#define CM_1D_NEWTON_RTOL CM_R(2e-4)
+#else
+#define CM_1D_NEWTON_RTOL CM_R(1e-10)
+#endif
 
 /* 2D channel mesh (issue 3): elements along x and across y. */
 #ifndef CM_MAX_NX

@@ -157,6 +157,7 @@ typedef struct {
     int status;              /* CM_1D_FLOWING / LOCKED / NO_ROOT     */
     int iters;               /* root-finder or Newton iterations     */
     real_t residual;         /* final residual (max norm)            */
+    int converged;           /* 1 if residual met the solver's tolerance */
 } cm_1d_result;
 
 /* Caller-owned scratch for the regularised solver. */
