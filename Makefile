@@ -43,7 +43,7 @@ STAMP    := $(BUILD)/.flags
 FLAGLINE := $(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS)
 
 .PHONY: all run test check figures bench clean cmocka run-tests \
-        lint tidy cppcheck heapcheck sanitize FORCE
+        lint tidy cppcheck heapcheck sanitize firmware FORCE
 
 all: $(LIB) $(CLI)
 
@@ -146,6 +146,28 @@ figures: $(CLI)
 
 bench: $(CLI)
 	$(CLI) bench
+
+# ---- Cortex-M cross build ----------------------------------------------
+ARM_CC    ?= arm-none-eabi-gcc
+ARM_FLAGS := -std=c11 -O2 -ffunction-sections -fdata-sections -fstack-usage \
+             -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wvla -Werror \
+             -DCM_FIRMWARE -Ifirmware_model -Ihal
+FW_SRC    := $(LIB_SRC) hal/cortex_m/hal_cortex_m.c
+M7_FLAGS  := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard
+M4_FLAGS  := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DCM_USE_FLOAT \
+             -Wdouble-promotion
+
+firmware:
+	$(call need_tool,$(ARM_CC),gcc-arm-none-eabi libnewlib-arm-none-eabi)
+	@for t in m7 m4f; do \
+	  d=build/firmware/$$t; mkdir -p $$d; \
+	  if [ $$t = m7 ]; then f="$(M7_FLAGS)"; else f="$(M4_FLAGS)"; fi; \
+	  for s in $(FW_SRC); do \
+	    $(ARM_CC) $(ARM_FLAGS) $$f -c $$s -o $$d/$$(basename $$s .c).o || exit 1; \
+	  done; \
+	  rm -f $$d/libcrusher.a; arm-none-eabi-ar rcs $$d/libcrusher.a $$d/*.o; \
+	  echo "== $$t ($$f)"; arm-none-eabi-size -t $$d/*.o | tail -n 1; \
+	done
 
 clean:
 	rm -rf build
