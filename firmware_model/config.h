@@ -77,12 +77,14 @@ typedef double real_t;
  * the pressure scale p_h + cos(theta): above the round-off floor set by
  * the stiff plug, phi ~ zeta_s p / eps. */
 #ifdef CM_USE_FLOAT
-#define CM_1D_NEWTON_RTOL CM_R(2e-4)
+#define CM_1D_NEWTON_RTOL CM_R(1e-6)
 #else
 #define CM_1D_NEWTON_RTOL CM_R(1e-10)
 #endif
 
-/* 2D channel mesh (issue 3): elements along x and across y. */
+/* 2D channel mesh (issue 3): elements along x and across y.  The firmware
+ * capacity is the firmware default mesh (CM_FLOW_DEFAULT_NX/NY below,
+ * chosen from the error-against-cost table of docs/flow2d.md). */
 #ifndef CM_MAX_NX
 #ifdef CM_FIRMWARE
 #define CM_MAX_NX 24
@@ -96,6 +98,31 @@ typedef double real_t;
 #else
 #define CM_MAX_NY 32
 #endif
+#endif
+
+/* ---- 2D flow solver storage (derived; see docs/flow2d.md) --------------
+ * Node k = i (ny+1) + j, unknowns (u, v, p) at 3k..3k+2: the band of the
+ * condensed system is kl = ku = 3 (ny + 2) + 2, LAPACK ldab = 3 kl + 1. */
+#define CM_FLOW_MAX_NODE ((CM_MAX_NX + 1) * (CM_MAX_NY + 1))
+#define CM_FLOW_MAX_ELEM (CM_MAX_NX * CM_MAX_NY)
+#define CM_FLOW_MAX_DOF (3 * CM_FLOW_MAX_NODE)
+#define CM_FLOW_MAX_KL (3 * (CM_MAX_NY + 2) + 2)
+#define CM_FLOW_MAX_LDAB (3 * CM_FLOW_MAX_KL + 1)
+#define CM_FLOW_MAX_BUB 6      /* bubble unknowns per element (3 per component) */
+#define CM_FLOW_MAX_NEWTON 64  /* upper bound of newton_iters (history size)    */
+#define CM_FLOW_MAX_CONT 256   /* upper bound of continuation_steps             */
+#define CM_FLOW_LS_TRIALS 8    /* step halvings per Newton iteration, at most   */
+
+/* Defaults of the 2D solver (firmware and `steady`); see docs/flow2d.md. */
+#define CM_FLOW_DEFAULT_NX 24
+#define CM_FLOW_DEFAULT_NY 6
+#define CM_FLOW_DEFAULT_NEWTON_ITERS 6
+#define CM_FLOW_DEFAULT_CONT_STEPS 16
+#define CM_FLOW_DEFAULT_CONT_ITERS 4
+#ifdef CM_USE_FLOAT
+#define CM_FLOW_DEFAULT_TOL CM_R(1e-5)
+#else
+#define CM_FLOW_DEFAULT_TOL CM_R(1e-10)
 #endif
 
 #endif /* CM_CONFIG_H */

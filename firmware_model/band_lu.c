@@ -1,0 +1,197 @@
+/*
+ * band_lu.c - LU factorisation with partial pivoting of a general band
+ * matrix, and the matching solve (the algorithm of LAPACK dgbtf2/dgbtrs,
+ * written from its description; 0-based C, caller-owned storage).
+ *
+ * Storage (crusher.h): A(i,j) = ab[(kv + i - j) + j*ldab], kv = kl + ku,
+ * ldab >= 2*kl + ku + 1.  Rows 0..kl-1 of ab receive the fill-in: after
+ * the row interchanges U has upper bandwidth kl + ku.  On exit
+ *   - U(i,j), j-kv <= i <= j, is in rows 0..kv of column j;
+ *   - the multipliers of step j (L without the later interchanges, as in
+ *     LAPACK) are in rows kv+1..kv+km of column j, km = min(kl, n-1-j);
+ *   - ipiv[j] (0-based) is the row interchanged with row j at step j,
+ *     j <= ipiv[j] <= min(n-1, j+kl).
+ * Elements of ab that lie outside the matrix (the corners) are never read.
+ *
+ * This is linear algebra, not a formula of the paper: no equation number.
+ */
+#include <stddef.h>
+
+#include "crusher.h"
+
+/* Address of A(i,j) in band storage (kv = kl + ku). */
+static size_t gb_idx(int kv, int ldab, int i, int j)
+{
+    return (size_t)(kv + i - j) + (size_t)j * (size_t)ldab;
+}
+
+static int gb_min(int a, int b) { return a < b ? a : b; }
+static int gb_max(int a, int b) { return a > b ? a : b; }
+
+static int gb_args_ok(int n, int kl, int ku, int ldab)
+{
+    return n >= 0 && kl >= 0 && ku >= 0 && ldab >= 2 * kl + ku + 1;
+}
+
+/* The top kl rows hold no element of A on entry; they take fill-in. */
+static void gb_zero_fill_rows(int n, int kl, real_t *ab, int ldab)
+{
+    for (int j = 0; j < n; j++) {
+        for (int i = 0; i < kl; i++) {
+            ab[(size_t)i + (size_t)j * (size_t)ldab] = CM_R(0.0);
+        }
+    }
+}
+
+/* Offset (0..km) of the first entry of largest magnitude in column j,
+ * rows j..j+km. */
+static int gb_pivot_offset(const real_t *ab, int kv, int ldab, int j, int km)
+{
+    int best = 0;
+    real_t amax = CM_FABS(ab[gb_idx(kv, ldab, j, j)]);
+    for (int i = 1; i <= km; i++) {
+        real_t a = CM_FABS(ab[gb_idx(kv, ldab, j + i, j)]);
+        if (a > amax) {
+            amax = a;
+            best = i;
+        }
+    }
+    return best;
+}
+
+/* Interchange rows r1 and r2 in columns j..ju. */
+static void gb_swap_rows(real_t *ab, int kv, int ldab, int r1, int r2, int j,
+                         int ju)
+{
+    for (int c = j; c <= ju; c++) {
+        size_t a = gb_idx(kv, ldab, r1, c);
+        size_t b = gb_idx(kv, ldab, r2, c);
+        real_t t = ab[a];
+        ab[a] = ab[b];
+        ab[b] = t;
+    }
+}
+
+/* Multipliers of column j, then the rank-1 update of rows j+1..j+km,
+ * columns j+1..ju. */
+static void gb_eliminate(real_t *ab, int kv, int ldab, int j, int km, int ju)
+{
+    real_t piv = ab[gb_idx(kv, ldab, j, j)];
+    for (int i = 1; i <= km; i++) {
+        ab[gb_idx(kv, ldab, j + i, j)] /= piv;
+    }
+    for (int c = j + 1; c <= ju; c++) {
+        real_t ujc = ab[gb_idx(kv, ldab, j, c)];
+        if (ujc == CM_R(0.0)) {
+            continue;
+        }
+        for (int i = 1; i <= km; i++) {
+            ab[gb_idx(kv, ldab, j + i, c)] -=
+                ab[gb_idx(kv, ldab, j + i, j)] * ujc;
+        }
+    }
+}
+
+int cm_gbtrf(int n, int kl, int ku, real_t *ab, int ldab, int *ipiv)
+{
+    if (!gb_args_ok(n, kl, ku, ldab) || ab == NULL || ipiv == NULL) {
+        return CM_ERR_ARG;
+    }
+    const int kv = kl + ku;
+    int info = 0;
+    int ju = 0; /* last column reached by U so far */
+    gb_zero_fill_rows(n, kl, ab, ldab);
+    for (int j = 0; j < n; j++) {
+        const int km = gb_min(kl, n - 1 - j);
+        const int jp = gb_pivot_offset(ab, kv, ldab, j, km);
+        ipiv[j] = j + jp;
+        if (ab[gb_idx(kv, ldab, j + jp, j)] == CM_R(0.0)) {
+            /* Whole column is zero: nothing to eliminate, U(j,j) = 0. */
+            if (info == 0) {
+                info = j + 1;
+            }
+            continue;
+        }
+        ju = gb_max(ju, gb_min(j + ku + jp, n - 1));
+        if (jp != 0) {
+            gb_swap_rows(ab, kv, ldab, j, j + jp, j, ju);
+        }
+        if (km > 0) {
+            gb_eliminate(ab, kv, ldab, j, km, ju);
+        }
+    }
+    return info;
+}
+
+/* ipiv must come from cm_gbtrf: j <= ipiv[j] <= min(n-1, j+kl). */
+static int gb_ipiv_ok(int n, int kl, const int *ipiv)
+{
+    for (int j = 0; j < n; j++) {
+        if (ipiv[j] < j || ipiv[j] > gb_min(n - 1, j + kl)) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int gb_diag_nonzero(int n, int kv, const real_t *ab, int ldab)
+{
+    for (int j = 0; j < n; j++) {
+        if (ab[gb_idx(kv, ldab, j, j)] == CM_R(0.0)) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* b <- L^{-1} P b, interchanges interleaved with the elimination steps. */
+static void gb_solve_l(int n, int kl, int kv, const real_t *ab, int ldab,
+                       const int *ipiv, real_t *b)
+{
+    for (int j = 0; j < n - 1; j++) {
+        const int km = gb_min(kl, n - 1 - j);
+        const int l = ipiv[j];
+        if (l != j) {
+            real_t t = b[l];
+            b[l] = b[j];
+            b[j] = t;
+        }
+        for (int i = 1; i <= km; i++) {
+            b[j + i] -= ab[gb_idx(kv, ldab, j + i, j)] * b[j];
+        }
+    }
+}
+
+/* b <- U^{-1} b, U upper triangular with bandwidth kv (column sweep). */
+static void gb_solve_u(int n, int kv, const real_t *ab, int ldab, real_t *b)
+{
+    for (int j = n - 1; j >= 0; j--) {
+        b[j] /= ab[gb_idx(kv, ldab, j, j)];
+        const real_t xj = b[j];
+        const int top = gb_min(kv, j);
+        for (int i = 1; i <= top; i++) {
+            b[j - i] -= ab[gb_idx(kv, ldab, j - i, j)] * xj;
+        }
+    }
+}
+
+/* Returns CM_OK, CM_ERR_ARG (bad sizes, NULL, ipiv out of range) or
+ * CM_ERR_SINGULAR (some U(j,j) == 0); b is untouched on error. */
+int cm_gbtrs(int n, int kl, int ku, const real_t *ab, int ldab,
+             const int *ipiv, real_t *b)
+{
+    if (!gb_args_ok(n, kl, ku, ldab) || ab == NULL || ipiv == NULL ||
+        b == NULL) {
+        return CM_ERR_ARG;
+    }
+    if (!gb_ipiv_ok(n, kl, ipiv)) {
+        return CM_ERR_ARG;
+    }
+    const int kv = kl + ku;
+    if (!gb_diag_nonzero(n, kv, ab, ldab)) {
+        return CM_ERR_SINGULAR;
+    }
+    gb_solve_l(n, kl, kv, ab, ldab, ipiv, b);
+    gb_solve_u(n, kv, ab, ldab, b);
+    return CM_OK;
+}
