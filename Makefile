@@ -83,15 +83,22 @@ cmocka:
 	  fi; \
 	fi
 
-$(BUILD)/tests/%: tests/%.c $(MOCK_SRC) $(TOOLLIB) $(LIB) $(STAMP)
+$(BUILD)/tests/%: tests/%.c $(TOOLLIB) $(LIB) $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) -Itests $(CMOCKA_CFLAGS) $(CFLAGS) -o $@ $< \
+	  $(TOOLLIB) $(LIB) $(CMOCKA_LIBS) $(LDFLAGS) $(LDLIBS)
+
+# The tick loop is tested against a mocked HAL, substituted at link time
+# for the port (no tools library, so the host port is never pulled in).
+$(BUILD)/tests/test_tick_loop: tests/test_tick_loop.c $(MOCK_SRC) $(LIB) $(STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) -Itests $(CMOCKA_CFLAGS) $(CFLAGS) -o $@ $< $(MOCK_SRC) \
-	  $(TOOLLIB) $(LIB) $(CMOCKA_LIBS) $(LDFLAGS) $(LDLIBS)
+	  $(LIB) $(CMOCKA_LIBS) $(LDFLAGS) $(LDLIBS)
 
 run-tests: $(TESTS) $(CLI)
 	@fail=0; for t in $(TESTS); do \
 	  echo "== $$t"; \
-	  ( cd $(BUILD) && CM_BUILD=. ../$$t ) || fail=1; \
+	  ( cd $(BUILD) && CM_BUILD=. $(CURDIR)/$$t ) || fail=1; \
 	done; \
 	if [ $$fail -ne 0 ]; then echo "TESTS FAILED"; exit 1; fi; \
 	echo "ALL TEST PROGRAMS PASSED ($(words $(TESTS)) programs)"
@@ -148,11 +155,16 @@ bench: $(CLI)
 	$(CLI) bench
 
 # ---- Cortex-M cross build ----------------------------------------------
+# The library and the example firmware (firmware_model/example/) for a
+# Cortex-M7 with the double-precision FPU and a Cortex-M4F in float; sizes
+# from arm-none-eabi-size, the worst stack of the tick path from GCC's
+# call-graph info (tools/stack_depth.awk).  See docs/firmware.md.
 ARM_CC    ?= arm-none-eabi-gcc
-ARM_FLAGS := -std=c11 -O2 -ffunction-sections -fdata-sections -fstack-usage \
+ARM_FLAGS := -std=c11 -O2 -ffunction-sections -fdata-sections \
+             -fstack-usage -fcallgraph-info=su \
              -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wvla -Werror \
              -DCM_FIRMWARE -Ifirmware_model -Ihal
-FW_SRC    := $(LIB_SRC) hal/cortex_m/hal_cortex_m.c
+FW_SRC    := $(LIB_SRC) hal/cortex_m/hal_cortex_m.c firmware_model/example/firmware_main.c
 M7_FLAGS  := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard
 M4_FLAGS  := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DCM_USE_FLOAT \
              -Wdouble-promotion
@@ -160,13 +172,23 @@ M4_FLAGS  := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DCM_USE
 firmware:
 	$(call need_tool,$(ARM_CC),gcc-arm-none-eabi libnewlib-arm-none-eabi)
 	@for t in m7 m4f; do \
-	  d=build/firmware/$$t; mkdir -p $$d; \
+	  d=build/firmware/$$t; rm -rf $$d; mkdir -p $$d; \
 	  if [ $$t = m7 ]; then f="$(M7_FLAGS)"; else f="$(M4_FLAGS)"; fi; \
 	  for s in $(FW_SRC); do \
-	    $(ARM_CC) $(ARM_FLAGS) $$f -c $$s -o $$d/$$(basename $$s .c).o || exit 1; \
+	    o=$$d/$$(basename $$s .c).o; \
+	    $(ARM_CC) $(ARM_FLAGS) $$f -c $$s -o $$o || exit 1; \
 	  done; \
-	  rm -f $$d/libcrusher.a; arm-none-eabi-ar rcs $$d/libcrusher.a $$d/*.o; \
-	  echo "== $$t ($$f)"; arm-none-eabi-size -t $$d/*.o | tail -n 1; \
+	  arm-none-eabi-ar rcs $$d/libcrusher.a $$(ls $$d/*.o | grep -v firmware_main); \
+	  $(ARM_CC) $$f -specs=nosys.specs -Wl,--gc-sections -o $$d/crusher_fw.elf \
+	    $$d/firmware_main.o $$d/libcrusher.a -lm || exit 1; \
+	  if arm-none-eabi-nm $$d/crusher_fw.elf | grep -qwE 'malloc|_malloc_r|calloc|realloc|free'; then \
+	    echo "$$t: allocator linked into the firmware"; exit 1; fi; \
+	  echo "== $$t: $$f"; \
+	  echo "library objects:"; arm-none-eabi-size -t $$d/libcrusher.a | tail -n 1; \
+	  echo "example firmware (library + newlib/libm, static cm_model in .bss):"; \
+	  arm-none-eabi-size $$d/crusher_fw.elf; \
+	  awk -v root=cm_model_step -f tools/stack_depth.awk $$d/*.ci | head -n 1; \
+	  awk -v root=main -f tools/stack_depth.awk $$d/*.ci; \
 	done
 
 clean:

@@ -1,0 +1,115 @@
+/* ini.c - `key = value` scene-file parser with file:line errors. */
+#include "ini.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <string.h>
+
+/* Cut a trailing comment, then trim blanks on both ends (in place). */
+static char *strip(char *s)
+{
+    char *hash = strchr(s, '#');
+    size_t n = 0;
+    if (hash)
+        *hash = '\0';
+    while (isspace((unsigned char)*s))
+        s++;
+    n = strlen(s);
+    while (n > 0 && isspace((unsigned char)s[n - 1]))
+        s[--n] = '\0';
+    return s;
+}
+
+static int valid_key(const char *k)
+{
+    if (*k == '\0')
+        return 0;
+    for (; *k; k++)
+        if (!isalnum((unsigned char)*k) && *k != '_')
+            return 0;
+    return 1;
+}
+
+/* One stripped, non-empty line. */
+static int parse_line(const ct_io *io, char *line, const char *where,
+                      ct_ini_cb cb, void *ctx)
+{
+    char *eq = strchr(line, '=');
+    char *key = line;
+    char *value = NULL;
+    if (!eq) {
+        ct_errorf(io, "%s: expected 'key = value', got '%.80s'", where, line);
+        return CT_EXIT_USAGE;
+    }
+    *eq = '\0';
+    key = strip(key);
+    value = strip(eq + 1);
+    if (!valid_key(key)) {
+        ct_errorf(io, "%s: bad key '%.80s'", where, key);
+        return CT_EXIT_USAGE;
+    }
+    return cb(ctx, key, value, where);
+}
+
+/* Skip the rest of an over-long line. */
+static void skip_rest(FILE *f)
+{
+    int c = 0;
+    do {
+        c = fgetc(f);
+    } while (c != EOF && c != '\n');
+}
+
+static int too_long(const ct_io *io, FILE *f, const char *buf,
+                    const char *where)
+{
+    size_t n = strlen(buf);
+    if (n == 0 || buf[n - 1] == '\n' || feof(f))
+        return 0;
+    skip_rest(f);
+    ct_errorf(io, "%s: line longer than %d characters", where,
+              CT_INI_MAX_LINE - 2);
+    return CT_EXIT_USAGE;
+}
+
+int ct_ini_parse_stream(const ct_io *io, FILE *f, const char *name,
+                        ct_ini_cb cb, void *ctx)
+{
+    char buf[CT_INI_MAX_LINE];
+    char where[256];
+    long line = 0;
+    while (fgets(buf, (int)sizeof buf, f)) {
+        char *s = NULL;
+        int rc = 0;
+        line++;
+        (void)snprintf(where, sizeof where, "%.200s:%ld", name, line);
+        if (too_long(io, f, buf, where) != 0)
+            return CT_EXIT_USAGE;
+        s = strip(buf);
+        if (*s == '\0')
+            continue;
+        rc = parse_line(io, s, where, cb, ctx);
+        if (rc != 0)
+            return rc;
+    }
+    if (ferror(f)) {
+        ct_errorf(io, "%s: read error", name);
+        return CT_EXIT_USAGE;
+    }
+    return 0;
+}
+
+int ct_ini_parse_file(const ct_io *io, const char *path, ct_ini_cb cb,
+                      void *ctx)
+{
+    int rc = 0;
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        ct_errorf(io, "cannot open scene file '%s': %s", path,
+                  strerror(errno));
+        return CT_EXIT_USAGE;
+    }
+    rc = ct_ini_parse_stream(io, f, path, cb, ctx);
+    (void)fclose(f);
+    return rc;
+}

@@ -1,0 +1,297 @@
+/* params.c - key registry: defaults, checked assignment, help listing. */
+#include "params.h"
+
+#include <string.h>
+
+#include "ini.h"
+
+void ct_params_init(ct_params *ps, const ct_io *io)
+{
+    memset(ps, 0, sizeof *ps);
+    ps->io = io;
+}
+
+/* Flat index and key for a name, or -1. */
+static int find_index(const ct_params *ps, const char *name, int *gi_out)
+{
+    for (int g = 0; g < ps->ngroups; g++) {
+        const ct_key_group *grp = ps->group[g];
+        for (int k = 0; k < grp->nkeys; k++) {
+            if (strcmp(grp->keys[k].name, name) == 0) {
+                *gi_out = g;
+                return ps->first[g] + k;
+            }
+        }
+    }
+    return -1;
+}
+
+const ct_key *ct_params_find(const ct_params *ps, const char *name)
+{
+    int g = 0;
+    int i = find_index(ps, name, &g);
+    return i < 0 ? NULL : &ps->group[g]->keys[i - ps->first[g]];
+}
+
+int ct_params_origin(const ct_params *ps, const char *name)
+{
+    int g = 0;
+    int i = find_index(ps, name, &g);
+    return i < 0 ? -1 : (int)ps->origin[i];
+}
+
+const char *ct_key_choice_name(const ct_key *k, int i)
+{
+    for (int c = 0; k->choices && k->choices[c]; c++)
+        if (c == i)
+            return k->choices[c];
+    return "?";
+}
+
+/* Store v (already checked) into the bound struct. */
+static void store(void *base, const ct_key *k, double v)
+{
+    char *p = (char *)base + k->offset;
+    if (k->kind == CT_KEY_REAL) {
+        memcpy(p, &v, sizeof v);
+    } else {
+        int iv = (int)v;
+        memcpy(p, &iv, sizeof iv);
+    }
+}
+
+static int name_bound(const ct_params *ps, const ct_key_group *g)
+{
+    for (int k = 0; k < g->nkeys; k++)
+        if (ct_params_find(ps, g->keys[k].name))
+            return 1;
+    return 0;
+}
+
+int ct_params_add(ct_params *ps, const ct_key_group *g, void *base)
+{
+    int gi = ps->ngroups;
+    if (gi >= CT_MAX_GROUPS || ps->nkeys + g->nkeys > CT_MAX_KEYS ||
+        name_bound(ps, g))
+        return -1;
+    ps->group[gi] = g;
+    ps->base[gi] = base;
+    ps->first[gi] = ps->nkeys;
+    for (int k = 0; k < g->nkeys; k++) {
+        ps->def[ps->nkeys + k] = g->keys[k].def;
+        ps->origin[ps->nkeys + k] = CT_FROM_DEFAULT;
+        store(base, &g->keys[k], g->keys[k].def);
+    }
+    ps->nkeys += g->nkeys;
+    ps->ngroups++;
+    return 0;
+}
+
+/* ---- range checks --------------------------------------------------- */
+static int lim_ok(ct_lim kind, double lim, double v, int upper)
+{
+    if (kind == CT_LIM_NONE)
+        return 1;
+    if (kind == CT_LIM_INCL)
+        return upper ? v <= lim : v >= lim;
+    return upper ? v < lim : v > lim;
+}
+
+static int in_range(const ct_key *k, double v)
+{
+    return lim_ok(k->lo_kind, k->lo, v, 0) && lim_ok(k->hi_kind, k->hi, v, 1);
+}
+
+/* "in (0, 90)", ">= 0", "< 90", "one of: slip, free", "any". */
+static void describe_range(const ct_key *k, char *buf, size_t size)
+{
+    size_t len = 0;
+    if (k->kind == CT_KEY_CHOICE) {
+        len = (size_t)snprintf(buf, size, "one of:");
+        for (int c = 0; k->choices[c] && len < size; c++)
+            len += (size_t)snprintf(buf + len, size - len, "%s %s",
+                                    c ? "," : "", k->choices[c]);
+    } else if (k->lo_kind != CT_LIM_NONE && k->hi_kind != CT_LIM_NONE) {
+        (void)snprintf(buf, size, "in %c%.10g, %.10g%c",
+                       k->lo_kind == CT_LIM_INCL ? '[' : '(', k->lo, k->hi,
+                       k->hi_kind == CT_LIM_INCL ? ']' : ')');
+    } else if (k->lo_kind != CT_LIM_NONE) {
+        (void)snprintf(buf, size, "%s %.10g",
+                       k->lo_kind == CT_LIM_INCL ? ">=" : ">", k->lo);
+    } else if (k->hi_kind != CT_LIM_NONE) {
+        (void)snprintf(buf, size, "%s %.10g",
+                       k->hi_kind == CT_LIM_INCL ? "<=" : "<", k->hi);
+    } else {
+        (void)snprintf(buf, size, "any %s",
+                       k->kind == CT_KEY_INT ? "integer" : "number");
+    }
+}
+
+int ct_params_set_default(ct_params *ps, const char *name, double v)
+{
+    int g = 0;
+    int i = find_index(ps, name, &g);
+    const ct_key *k = NULL;
+    if (i < 0)
+        return -1;
+    k = &ps->group[g]->keys[i - ps->first[g]];
+    if (!in_range(k, v))
+        return -1;
+    ps->def[i] = v;
+    store(ps->base[g], k, v);
+    return 0;
+}
+
+/* ---- assignment ------------------------------------------------------- */
+static void error_at(const ct_params *ps, const char *where, const char *key,
+                     const char *value, const char *why)
+{
+    if (value)
+        ct_errorf(ps->io, "%s%sbad value for '%s': '%.80s' (%s)",
+                  where ? where : "", where ? ": " : "", key, value, why);
+    else
+        ct_errorf(ps->io, "%s%sunknown key '%.80s' (%s)", where ? where : "",
+                  where ? ": " : "", key, why);
+}
+
+int ct_params_reject(const ct_params *ps, const char *key, const char *value,
+                     const char *why)
+{
+    error_at(ps, NULL, key, value, why);
+    return CT_EXIT_USAGE;
+}
+
+static int parse_choice(const ct_key *k, const char *s, double *v)
+{
+    for (int c = 0; k->choices[c]; c++) {
+        if (strcmp(k->choices[c], s) == 0) {
+            *v = (double)c;
+            return 0;
+        }
+    }
+    return -1;
+}
+
+/* Text to number for key k; 0 or -1 (with *why set). */
+static int parse_value(const ct_key *k, const char *s, double *v,
+                       const char **why)
+{
+    int iv = 0;
+    if (k->kind == CT_KEY_CHOICE)
+        return parse_choice(k, s, v);
+    if (k->kind == CT_KEY_INT) {
+        *why = "not an integer";
+        if (ct_parse_int(s, &iv) != 0)
+            return -1;
+        *v = (double)iv;
+        return 0;
+    }
+    *why = "not a finite number";
+    return ct_parse_real(s, v);
+}
+
+static int check_origin(const ct_params *ps, int i, int origin,
+                        const char *where, const char *key)
+{
+    if (origin == CT_FROM_FILE && ps->origin[i] == CT_FROM_FILE) {
+        ct_errorf(ps->io, "%s%sduplicate key '%s'", where ? where : "",
+                  where ? ": " : "", key);
+        return CT_EXIT_USAGE;
+    }
+    return 0;
+}
+
+int ct_params_assign(ct_params *ps, const char *key, const char *value,
+                     const char *where, int origin)
+{
+    char range[160];
+    const char *why = NULL;
+    double v = 0.0;
+    int g = 0;
+    int i = find_index(ps, key, &g);
+    const ct_key *k = NULL;
+    if (i < 0) {
+        error_at(ps, where, key, NULL, "see --help for the keys");
+        return CT_EXIT_USAGE;
+    }
+    k = &ps->group[g]->keys[i - ps->first[g]];
+    describe_range(k, range, sizeof range);
+    if (parse_value(k, value, &v, &why) != 0) {
+        char msg[200];
+        (void)snprintf(msg, sizeof msg, "%s%s%s", why ? why : "",
+                       why ? ", must be " : "must be ", range);
+        error_at(ps, where, key, value, msg);
+        return CT_EXIT_USAGE;
+    }
+    if (!in_range(k, v)) {
+        char msg[200];
+        (void)snprintf(msg, sizeof msg, "must be %s", range);
+        error_at(ps, where, key, value, msg);
+        return CT_EXIT_USAGE;
+    }
+    if (check_origin(ps, i, origin, where, key) != 0)
+        return CT_EXIT_USAGE;
+    store(ps->base[g], k, v);
+    ps->origin[i] = (unsigned char)origin;
+    return 0;
+}
+
+int ct_params_set_arg(ct_params *ps, const char *kv)
+{
+    char key[96];
+    const char *eq = strchr(kv, '=');
+    size_t len = eq ? (size_t)(eq - kv) : 0;
+    if (!eq || len == 0 || len >= sizeof key) {
+        ct_errorf(ps->io, "--set expects key=value, got '%.80s'", kv);
+        return CT_EXIT_USAGE;
+    }
+    memcpy(key, kv, len);
+    key[len] = '\0';
+    return ct_params_assign(ps, key, eq + 1, NULL, CT_FROM_CMDLINE);
+}
+
+/* ---- scene files ------------------------------------------------------ */
+static int ini_cb(void *ctx, const char *key, const char *value,
+                  const char *where)
+{
+    return ct_params_assign((ct_params *)ctx, key, value, where,
+                            CT_FROM_FILE);
+}
+
+int ct_params_load_ini(ct_params *ps, const char *path)
+{
+    return ct_ini_parse_file(ps->io, path, ini_cb, ps);
+}
+
+/* ---- help ------------------------------------------------------------- */
+static void default_text(const ct_key *k, double def, char *buf, size_t size)
+{
+    if (k->kind == CT_KEY_CHOICE)
+        (void)snprintf(buf, size, "%s", ct_key_choice_name(k, (int)def));
+    else
+        (void)snprintf(buf, size, "%.10g", def);
+}
+
+static void help_key(const ct_key *k, double def, FILE *f)
+{
+    char range[160];
+    char dtext[64];
+    describe_range(k, range, sizeof range);
+    default_text(k, def, dtext, sizeof dtext);
+    (void)fprintf(f, "  %-15s %s\n  %-15s   %s %s, default %s\n", k->name,
+                  k->help, "",
+                  k->kind == CT_KEY_REAL  ? "real"
+                  : k->kind == CT_KEY_INT ? "integer"
+                                          : "choice",
+                  range, dtext);
+}
+
+void ct_params_help(const ct_params *ps, FILE *f)
+{
+    for (int g = 0; g < ps->ngroups; g++) {
+        const ct_key_group *grp = ps->group[g];
+        (void)fprintf(f, "%s:\n", grp->title);
+        for (int k = 0; k < grp->nkeys; k++)
+            help_key(&grp->keys[k], ps->def[ps->first[g] + k], f);
+    }
+}

@@ -1,0 +1,87 @@
+/* util.c - strict parsing, error lines and checked output files. */
+#include "util.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <float.h>
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void ct_error_line(const ct_io *io, const char *msg)
+{
+    /* one fprintf per line, so that the line is never split */
+    (void)fprintf(io->err ? io->err : stderr, "crusher: %s%s%s\n",
+                  io->cmd ? io->cmd : "", io->cmd ? ": " : "", msg);
+}
+
+/* A number must start with a sign, a digit or a '.', which rules out
+ * leading blanks as well as the words nan/inf that strtod accepts. */
+static int starts_like_number(const char *s)
+{
+    unsigned char c = (unsigned char)s[0];
+    if (c == '+' || c == '-')
+        c = (unsigned char)s[1];
+    return isdigit(c) || c == '.';
+}
+
+int ct_parse_real(const char *s, double *v)
+{
+    char *end = NULL;
+    double x;
+    if (!s || !starts_like_number(s))
+        return -1;
+    errno = 0;
+    x = strtod(s, &end);
+    if (end == s || *end != '\0' || !isfinite(x))
+        return -1;
+    if (errno == ERANGE && fabs(x) > 1.0) /* overflow; underflow is fine */
+        return -1;
+    *v = x;
+    return 0;
+}
+
+int ct_parse_int(const char *s, int *v)
+{
+    char *end = NULL;
+    long x;
+    if (!s || !starts_like_number(s))
+        return -1;
+    errno = 0;
+    x = strtol(s, &end, 10);
+    if (end == s || *end != '\0' || errno == ERANGE || x < INT_MIN ||
+        x > INT_MAX)
+        return -1;
+    *v = (int)x;
+    return 0;
+}
+
+FILE *ct_out_open(const ct_io *io, const char *path)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        ct_errorf(io, "cannot open '%s' for writing: %s", path,
+                  strerror(errno));
+    return f;
+}
+
+int ct_out_close(const ct_io *io, FILE *f, const char *path, int failed)
+{
+    int bad = failed || ferror(f);
+    if (fclose(f) != 0)
+        bad = 1;
+    if (!bad)
+        return 0;
+    ct_errorf(io, "writing '%s' failed", path);
+    (void)remove(path);
+    return -1;
+}
+
+void ct_fmt_num(char *buf, size_t size, double v)
+{
+    if (isfinite(v))
+        (void)snprintf(buf, size, "%.10g", v);
+    else
+        (void)snprintf(buf, size, "null");
+}
