@@ -87,14 +87,14 @@ typedef double real_t;
  * chosen from the error-against-cost table of docs/flow2d.md). */
 #ifndef CM_MAX_NX
 #ifdef CM_FIRMWARE
-#define CM_MAX_NX 24
+#define CM_MAX_NX 16
 #else
 #define CM_MAX_NX 128
 #endif
 #endif
 #ifndef CM_MAX_NY
 #ifdef CM_FIRMWARE
-#define CM_MAX_NY 6
+#define CM_MAX_NY 4
 #else
 #define CM_MAX_NY 32
 #endif
@@ -112,16 +112,23 @@ typedef double real_t;
 #define CM_FLOW_MAX_NEWTON 64  /* upper bound of newton_iters (history size)    */
 #define CM_FLOW_MAX_CONT 256   /* upper bound of continuation_steps             */
 #define CM_FLOW_LS_TRIALS 8    /* step halvings per Newton iteration, at most   */
+#define CM_FLOW_BLOWUP CM_R(1e6) /* ||r|| > this * r_scale: status diverged  */
 
-/* Defaults of the 2D solver (firmware and `steady`); see docs/flow2d.md. */
-#define CM_FLOW_DEFAULT_NX 24
-#define CM_FLOW_DEFAULT_NY 6
-#define CM_FLOW_DEFAULT_NEWTON_ITERS 6
+/* Defaults of the 2D solver (firmware and `steady`): the cheapest mesh
+ * whose Q_out and mean speed stay within 2 % of 128 x 32 at p_h = 0.7, 1.2,
+ * 1.7, and the Newton iterations it needs from a one-tick warm start
+ * (docs/flow2d.md, section "Error against cost"). */
+#define CM_FLOW_DEFAULT_NX 16
+#define CM_FLOW_DEFAULT_NY 4
 #define CM_FLOW_DEFAULT_CONT_STEPS 16
 #define CM_FLOW_DEFAULT_CONT_ITERS 4
+/* Convergence: ||r||_2 <= tol * r_scale; float stops at its round-off
+ * floor (measured up to ~1e-4 r_scale), two Newton iterations earlier. */
 #ifdef CM_USE_FLOAT
-#define CM_FLOW_DEFAULT_TOL CM_R(1e-5)
+#define CM_FLOW_DEFAULT_NEWTON_ITERS 3
+#define CM_FLOW_DEFAULT_TOL CM_R(1e-3)
 #else
+#define CM_FLOW_DEFAULT_NEWTON_ITERS 5
 #define CM_FLOW_DEFAULT_TOL CM_R(1e-10)
 #endif
 

@@ -38,6 +38,21 @@ uint64_t hal_time_us(void)
     return (uint64_t)hal_cycles() / (CM_HAL_CPU_HZ / 1000000u);
 }
 
+/* Integrator: return the scaled pressure reading of this stroke sample
+ * (e.g. from an ADC DMA buffer filled at the stroke rate). */
+int hal_read_sample(real_t *ph)
+{
+    (void)ph;
+    return HAL_SAMPLE_END;
+}
+
+/* Integrator: hand the outputs to the controller (fieldbus, shared RAM). */
+int hal_publish(const cm_outputs *out)
+{
+    (void)out;
+    return 0;
+}
+
 void hal_log(int level, const char *msg)
 {
     (void)level;

@@ -1,0 +1,462 @@
+/*
+ * flow2d.c - public API of the 2D quasi-steady channel flow solver:
+ * parameters, the continuation of paper sec. 4, the bounded Newton
+ * iteration, diagnostics and accessors (docs/flow2d.md).
+ *
+ * Newton: each iteration assembles the condensed consistent Jacobian at
+ * the current iterate, solves with the banded LU and tries the step with
+ * at most CM_FLOW_LS_TRIALS halvings; a trial is accepted when
+ * ||r|| decreases by the factor (1 - 1e-4 alpha) or is already below the
+ * tolerance.  The residual of an accepted trial is computed with the
+ * Jacobian of the next iteration, so a plain Newton step costs one
+ * assembly and one factorisation.  When no trial is accepted the last
+ * iterate is kept and the iteration stops.
+ */
+#include <stddef.h>
+#include <string.h>
+
+#include "flow2d_int.h"
+
+#define DEG CM_R(0.017453292519943295769) /* pi / 180 */
+#define ARMIJO CM_R(1e-4)
+
+static int is_finite(real_t x) { return x - x == CM_R(0.0); }
+
+void cm_flow_default_params(cm_flow_params *prm)
+{
+    memset(prm, 0, sizeof(*prm));
+    prm->theta = CM_R(65.0) * DEG; /* table 3 */
+    prm->rheo.zeta_s = CM_TAN(CM_R(8.0) * DEG);
+    prm->rheo.zeta_2 = CM_TAN(CM_R(75.0) * DEG);
+    prm->rheo.I0 = CM_R(10.0);
+    prm->rheo.kappa = CM_R(0.7);
+    prm->rheo.eps = CM_R(1.0);
+    prm->slip_base.zeta_w = CM_TAN(CM_R(25.0) * DEG);
+    prm->slip_base.tau_omega = CM_R(1e-4);
+    prm->slip_base.u_omega = CM_R(1e-1);
+    prm->slip_top = prm->slip_base;
+    prm->channel.L = CM_R(3.0); /* model-notes defaults */
+    prm->channel.h_out = CM_R(0.1);
+    prm->channel.tan_alpha = CM_R(0.0);
+    prm->channel.tan_beta = CM_R(0.0);
+    prm->p_step = CM_R(0.4);
+    prm->nx = CM_FLOW_DEFAULT_NX;
+    prm->ny = CM_FLOW_DEFAULT_NY;
+    prm->bubbles = 3;
+    prm->newton_iters = CM_FLOW_DEFAULT_NEWTON_ITERS;
+    prm->continuation_steps = CM_FLOW_DEFAULT_CONT_STEPS;
+    prm->continuation_iters = CM_FLOW_DEFAULT_CONT_ITERS;
+    prm->tol = CM_FLOW_DEFAULT_TOL;
+    prm->hook = NULL;
+}
+
+static int slip_ok(const cm_slip *s)
+{
+    return is_finite(s->zeta_w) && s->zeta_w >= CM_R(0.0) &&
+           is_finite(s->tau_omega) && s->tau_omega >= CM_R(0.0) &&
+           is_finite(s->u_omega) && s->u_omega > CM_R(0.0);
+}
+
+static int rheo_ok(const cm_flow_params *prm)
+{
+    const cm_rheo *r = &prm->rheo;
+    if (prm->hook != NULL && prm->hook->mu_const > CM_R(0.0)) {
+        return is_finite(prm->hook->mu_const);
+    }
+    return is_finite(r->zeta_s) && r->zeta_s >= CM_R(0.0) &&
+           is_finite(r->zeta_2) && r->zeta_2 >= r->zeta_s &&
+           is_finite(r->I0) && r->I0 > CM_R(0.0) && is_finite(r->kappa) &&
+           r->kappa > CM_R(0.0) && is_finite(r->eps) && r->eps > CM_R(0.0);
+}
+
+/* Continuation state G(t), eq. (33), from the parallel channel G_0
+ * (h_out = 1, alpha = beta = 0, p_step = 0, Lambda = 1) at t = 0 to the
+ * target at t = 1: tan alpha, tan beta, p_step and Lambda linear in t,
+ * h_out geometric (h_out^t), so that every step changes the outlet gap by
+ * the same ratio (docs/flow2d.md).  This is the shape part. */
+static void stage_channel(const cm_flow_params *p, real_t t, cm_channel *g)
+{
+    g->L = p->channel.L;
+    g->h_out = t >= CM_R(1.0) ? p->channel.h_out
+                              : CM_EXP(t * CM_LOG(p->channel.h_out));
+    g->tan_alpha = t * p->channel.tan_alpha;
+    g->tan_beta = t * p->channel.tan_beta;
+}
+
+static real_t stage_t(int s, int S)
+{
+    return S > 0 ? (real_t)s / (real_t)S : CM_R(1.0);
+}
+
+/* h(x_i) > 0 at every mesh column of every continuation stage. */
+static int channel_ok(const cm_flow_params *prm)
+{
+    const cm_channel *g = &prm->channel;
+    if (!is_finite(g->L) || !(g->L > CM_R(0.0)) || !is_finite(g->h_out) ||
+        !(g->h_out > CM_R(0.0)) || !is_finite(g->tan_alpha) ||
+        !is_finite(g->tan_beta)) {
+        return 0;
+    }
+    for (int s = 0; s <= prm->continuation_steps; s++) {
+        cm_channel gs;
+        stage_channel(prm, stage_t(s, prm->continuation_steps), &gs);
+        for (int i = 0; i <= prm->nx; i++) {
+            real_t h = cm_h(&gs, gs.L * (real_t)i / (real_t)prm->nx);
+            if (!(h > CM_R(0.0))) {
+                return 0;
+            }
+        }
+    }
+    return 1;
+}
+
+int cm_flow_validate(const cm_flow_params *prm)
+{
+    if (prm == NULL) {
+        return CM_ERR_ARG;
+    }
+    if (prm->nx < 1 || prm->ny < 1) {
+        return CM_ERR_ARG;
+    }
+    if (prm->nx > CM_MAX_NX || prm->ny > CM_MAX_NY) {
+        return CM_ERR_CAPACITY;
+    }
+    if (prm->newton_iters < 1 || prm->newton_iters > CM_FLOW_MAX_NEWTON ||
+        prm->continuation_steps < 0 ||
+        prm->continuation_steps > CM_FLOW_MAX_CONT ||
+        prm->continuation_iters < 1 ||
+        prm->continuation_iters > CM_FLOW_MAX_NEWTON) {
+        return CM_ERR_ARG;
+    }
+    if (prm->bubbles != 1 && prm->bubbles != 3) {
+        return CM_ERR_ARG;
+    }
+    if (!is_finite(prm->theta) || !(prm->theta > CM_R(0.0)) ||
+        !(prm->theta < CM_R(0.5) * CM_PI) || !is_finite(prm->p_step) ||
+        !is_finite(prm->tol) || !(prm->tol > CM_R(0.0))) {
+        return CM_ERR_ARG;
+    }
+    if (!rheo_ok(prm) || !slip_ok(&prm->slip_base) ||
+        !slip_ok(&prm->slip_top) || !channel_ok(prm)) {
+        return CM_ERR_ARG;
+    }
+    return CM_OK;
+}
+
+/* Move the mesh and the boundary data to continuation stage t. */
+static void set_continuation(cm_flow *f, real_t t)
+{
+    cm_channel g;
+    stage_channel(&f->prm, t, &g);
+    f->mesh.p_step = t * f->prm.p_step;
+    f->mesh.Lambda = CM_R(1.0) - t;
+    cm__mesh_build(&f->mesh, &g, f->w.res);
+}
+
+static void copy_state(const cm_flow *f, const cm_flow_state *from,
+                       cm_flow_state *to)
+{
+    const size_t nq = (size_t)f->mesh.ndof;
+    const size_t nb = (size_t)f->mesh.nelem * (size_t)f->mesh.nb;
+    to->ph = from->ph;
+    memcpy(to->q, from->q, nq * sizeof(real_t));
+    memcpy(to->qb, from->qb, nb * sizeof(real_t));
+}
+
+/* state = base + alpha * step (nodal step in w.dq, bubbles in w.dqb). */
+static void take_step(cm_flow *f, real_t alpha)
+{
+    const cm_flow_state *b = &f->w.base;
+    const int nq = f->mesh.ndof, nb = f->mesh.nelem * f->mesh.nb;
+    for (int d = 0; d < nq; d++) {
+        f->st.q[d] = b->q[d] + alpha * f->w.dq[d];
+    }
+    for (int d = 0; d < nb; d++) {
+        f->st.qb[d] = b->qb[d] + alpha * f->w.dqb[d];
+    }
+}
+
+/* Line search on the Newton step: the accepted residual, or -1 when no
+ * trial was accepted (the base state is then restored). */
+static real_t line_search(cm_flow *f, real_t rn, real_t tolabs, int last,
+                          cm_flow_info *info, int *nonfinite)
+{
+    real_t alpha = CM_R(1.0);
+    *nonfinite = 1;
+    copy_state(f, &f->st, &f->w.base);
+    for (int t = 0; t < CM_FLOW_LS_TRIALS; t++) {
+        take_step(f, alpha);
+        real_t rt = cm__assemble(f, f->st.q, f->st.qb, !last);
+        if (is_finite(rt)) {
+            *nonfinite = 0;
+            if (rt <= (CM_R(1.0) - ARMIJO * alpha) * rn || rt <= tolabs) {
+                return rt;
+            }
+        }
+        info->halvings++;
+        alpha *= CM_R(0.5);
+    }
+    copy_state(f, &f->w.base, &f->st);
+    return CM_R(-1.0);
+}
+
+static void newton_begin(cm_flow_info *info, real_t rn, real_t r_scale)
+{
+    info->iters = 0;
+    info->halvings = 0;
+    info->residual0 = rn;
+    info->residual = rn;
+    info->r_scale = r_scale;
+    for (int k = 0; k <= CM_FLOW_MAX_NEWTON; k++) {
+        info->history[k] = CM_R(0.0);
+    }
+    info->history[0] = rn;
+}
+
+static void newton_end(cm_flow *f, cm_flow_info *info, real_t rn,
+                       int diverged)
+{
+    const real_t tolabs = f->prm.tol * f->mesh.r_scale;
+    info->residual = rn;
+    info->reduction = info->residual0 > CM_R(0.0) ? rn / info->residual0
+                                                  : CM_R(0.0);
+    if (diverged || !is_finite(rn) || rn > CM_FLOW_BLOWUP * f->mesh.r_scale) {
+        info->status = CM_FLOW_DIVERGED;
+    } else {
+        info->status = rn <= tolabs ? CM_FLOW_CONVERGED : CM_FLOW_MAX_ITERS;
+    }
+    info->clamp_active = f->w.clamp;
+}
+
+/* iters Newton iterations from f->st (bounded work, see file comment).
+ * A singular Jacobian or a step whose every trial is non-finite ends the
+ * iteration as diverged, with the last finite iterate kept. */
+static void newton(cm_flow *f, int iters, cm_flow_info *info)
+{
+    const real_t tolabs = f->prm.tol * f->mesh.r_scale;
+    real_t rn = cm__assemble(f, f->st.q, f->st.qb, 1);
+    int diverged = !is_finite(rn);
+    newton_begin(info, rn, f->mesh.r_scale);
+    for (int it = 1; it <= iters && !diverged; it++) {
+        if (cm__solve_step(f) != CM_OK) {
+            diverged = 1;
+            break;
+        }
+        int nonfinite;
+        real_t rt = line_search(f, rn, tolabs, it == iters, info, &nonfinite);
+        if (rt < CM_R(0.0)) {
+            diverged = nonfinite;
+            (void)cm__assemble(f, f->st.q, f->st.qb, 0); /* clamp flag */
+            break;
+        }
+        rn = rt;
+        info->iters = it;
+        info->history[it] = rn;
+    }
+    newton_end(f, info, rn, diverged);
+}
+
+static void set_sizes(cm_flow *f)
+{
+    cm_flow_mesh *m = &f->mesh;
+    m->nx = f->prm.nx;
+    m->ny = f->prm.ny;
+    m->nb = 2 * f->prm.bubbles;
+    m->nnode = (m->nx + 1) * (m->ny + 1);
+    m->nelem = m->nx * m->ny;
+    m->ndof = 3 * m->nnode;
+    m->kl = CM_FLOW_KL(m->ny);
+    m->ku = m->kl;
+    m->ldab = 2 * m->kl + m->ku + 1;
+}
+
+static int set_lambda(cm_flow *f, const real_t *lambda)
+{
+    const int n = f->mesh.nnode;
+    for (int k = 0; k < n; k++) {
+        real_t l = lambda != NULL ? lambda[k] : f->prm.channel.h_out;
+        if (!is_finite(l) || !(l > CM_R(0.0))) {
+            return CM_ERR_ARG;
+        }
+    }
+    for (int k = 0; k < n; k++) {
+        f->lambda[k] = lambda != NULL ? lambda[k] : f->prm.channel.h_out;
+    }
+    return CM_OK;
+}
+
+/* u = v = 0 and the hydrostatic p = p_h + cos th (1 - y) of the parallel
+ * channel (eq. 25a), bubbles 0. */
+static void initial_state(cm_flow *f, real_t ph)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    f->st.ph = ph;
+    for (int k = 0; k < m->nnode; k++) {
+        real_t *q = f->st.q + (size_t)k * 3u;
+        q[0] = CM_R(0.0);
+        q[1] = CM_R(0.0);
+        q[2] = ph + CM_COS(f->prm.theta) * (CM_R(1.0) - m->y[k]);
+    }
+    for (int d = 0; d < m->nelem * m->nb; d++) {
+        f->st.qb[d] = CM_R(0.0);
+    }
+}
+
+int cm_flow_init(cm_flow *f, const cm_flow_params *prm, real_t ph,
+                 const real_t *lambda, cm_flow_info *info)
+{
+    cm_flow_info local;
+    memset(&local, 0, sizeof(local));
+    if (f == NULL || !is_finite(ph)) {
+        return CM_ERR_ARG;
+    }
+    int rc = cm_flow_validate(prm);
+    if (rc != CM_OK) {
+        return rc;
+    }
+    f->ready = 0;
+    f->prm = *prm;
+    set_sizes(f);
+    if (set_lambda(f, lambda) != CM_OK) {
+        return CM_ERR_ARG;
+    }
+    cm_flow_info *inf = info != NULL ? info : &local;
+    /* sec. 4: stages t = s/S, s = 0..S (t = 1 only when S = 0), each
+     * continuation_iters iterations, then newton_iters at the target */
+    const int S = prm->continuation_steps;
+    set_continuation(f, stage_t(0, S));
+    initial_state(f, ph);
+    for (int s = 0; s <= S; s++) {
+        set_continuation(f, stage_t(s, S));
+        newton(f, prm->continuation_iters, inf);
+    }
+    newton(f, prm->newton_iters, inf);
+    f->ready = 1;
+    cm_flow_diagnostics(f, inf);
+    return CM_OK;
+}
+
+int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
+{
+    cm_flow_info local;
+    memset(&local, 0, sizeof(local));
+    if (f == NULL || !f->ready || !is_finite(ph)) {
+        return CM_ERR_ARG;
+    }
+    cm_flow_info *inf = info != NULL ? info : &local;
+    f->st.ph = ph;
+    newton(f, f->prm.newton_iters, inf);
+    cm_flow_diagnostics(f, inf);
+    return CM_OK;
+}
+
+int cm_flow_set_lambda(cm_flow *f, const real_t *lambda, int n)
+{
+    if (f == NULL || lambda == NULL || !f->ready || n != f->mesh.nnode) {
+        return CM_ERR_ARG;
+    }
+    return set_lambda(f, lambda);
+}
+
+void cm_flow_diagnostics(const cm_flow *f, cm_flow_info *info)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    real_t acc[CM__D_COUNT];
+    cm__ctx c;
+    cm__ctx_make(f, &c);
+    for (int k = 0; k < CM__D_COUNT; k++) {
+        acc[k] = CM_R(0.0);
+    }
+    for (int i = 0; i < m->nx; i++) {
+        for (int j = 0; j < m->ny; j++) {
+            cm__elem e;
+            cm__elem_gather(f, f->st.q, f->st.qb, i, j, &e);
+            cm__elem_diag(&c, &e, acc);
+        }
+    }
+    real_t pmin = f->st.q[2];
+    for (int k = 1; k < m->nnode; k++) {
+        pmin = f->st.q[3 * k + 2] < pmin ? f->st.q[3 * k + 2] : pmin;
+    }
+    info->area = acc[CM__D_AREA];
+    info->mean_speed = acc[CM__D_SPEED] / acc[CM__D_AREA];
+    info->p_mean = acc[CM__D_P] / acc[CM__D_AREA];
+    info->p_min = pmin;
+    info->Q_out = acc[CM__D_QOUT];
+    info->Q_in = acc[CM__D_QIN];
+    info->Q_wall_exact = acc[CM__D_QW_EXACT];
+    info->Q_wall_edge = acc[CM__D_QW_EDGE];
+    /* discrete mass balance Q_in = Q_out + Q_wall (docs/flow2d.md) */
+    info->Q_wall = acc[CM__D_QW_EDGE] - acc[CM__D_QW_EXACT];
+    info->outlet_mean_speed = acc[CM__D_QOUT] / m->geo.h_out;
+}
+
+int cm_flow_node_count(const cm_flow *f) { return f->mesh.nnode; }
+
+void cm_flow_node(const cm_flow *f, int k, real_t *x, real_t *y, real_t *u,
+                  real_t *v, real_t *p)
+{
+    if (k < 0 || k >= f->mesh.nnode) {
+        return;
+    }
+    const real_t *q = f->st.q + (size_t)k * 3u;
+    if (x != NULL) {
+        *x = f->mesh.x[k];
+    }
+    if (y != NULL) {
+        *y = f->mesh.y[k];
+    }
+    if (u != NULL) {
+        *u = q[0];
+    }
+    if (v != NULL) {
+        *v = q[1];
+    }
+    if (p != NULL) {
+        *p = q[2];
+    }
+}
+
+int cm_flow_eval_ref(const cm_flow *f, int i, int j, real_t xi, real_t eta,
+                     real_t out[5])
+{
+    const cm_flow_mesh *m = &f->mesh;
+    if (i < 0 || i >= m->nx || j < 0 || j >= m->ny || !(xi >= CM_R(-1.0)) ||
+        !(xi <= CM_R(1.0)) || !(eta >= CM_R(-1.0)) || !(eta <= CM_R(1.0))) {
+        return CM_ERR_ARG;
+    }
+    cm__ctx c;
+    cm__elem e;
+    cm__ctx_make(f, &c);
+    cm__elem_gather(f, f->st.q, f->st.qb, i, j, &e);
+    cm__elem_point(&c, &e, xi, eta, out);
+    return CM_OK;
+}
+
+static real_t clip(real_t v, real_t lo, real_t hi)
+{
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5])
+{
+    const cm_flow_mesh *m = &f->mesh;
+    if (!is_finite(x) || !is_finite(y)) {
+        return CM_ERR_ARG;
+    }
+    /* columns are vertical: xi is linear in x */
+    real_t sx = clip(x / m->geo.L, CM_R(0.0), CM_R(1.0)) * (real_t)m->nx;
+    int i = (int)sx;
+    i = i >= m->nx ? m->nx - 1 : i;
+    real_t xi = CM_R(2.0) * (sx - (real_t)i) - CM_R(1.0);
+    /* at fixed xi, y is linear in eta between j h_lin/ny and (j+1) h_lin/ny */
+    real_t h0 = m->y[CM_FLOW_NODE(m->ny, i, m->ny)];
+    real_t h1 = m->y[CM_FLOW_NODE(m->ny, i + 1, m->ny)];
+    real_t hl = CM_R(0.5) * ((CM_R(1.0) - xi) * h0 + (CM_R(1.0) + xi) * h1);
+    real_t sy = clip(y / hl, CM_R(0.0), CM_R(1.0)) * (real_t)m->ny;
+    int j = (int)sy;
+    j = j >= m->ny ? m->ny - 1 : j;
+    real_t eta = CM_R(2.0) * (sy - (real_t)j) - CM_R(1.0);
+    return cm_flow_eval_ref(f, i, j, clip(xi, CM_R(-1.0), CM_R(1.0)),
+                            clip(eta, CM_R(-1.0), CM_R(1.0)), out);
+}

@@ -1,0 +1,387 @@
+/*
+ * flow2d_assemble.c - the mapped mesh, global assembly with static
+ * condensation of the element bubbles, and the banded Newton solve of the
+ * 2D flow problem (paper sec. 3.2 and 4; docs/flow2d.md).
+ *
+ * Node k = i (ny+1) + j carries (u, v, p) at 3k..3k+2.  The nodes of an
+ * element differ by at most ny+2 in k, so the condensed matrix has
+ * kl = ku = 3 (ny+2) + 2.  The bubbles of an element couple only to that
+ * element's 12 nodal unknowns; they are eliminated element by element
+ * (Schur complement) before the global banded LU and recovered after it:
+ *     Kbb db = -(rb + Kbn dn),  Kc = Knn - Knb Kbb^-1 Kbn,
+ *     rc = rn - Knb Kbb^-1 rb.
+ */
+#include <stddef.h>
+#include <string.h>
+
+#include "flow2d_int.h"
+
+#define NB_MAX CM_FLOW_MAX_BUB
+#define NCOL (CM__NN + 1) /* columns of X = Kbb^-1 [Kbn | rb] */
+
+/* Gauss points of the 2-point rule (exact for int N_a det J). */
+#define G2 CM_R(0.57735026918962576451)
+
+static int node_of(const cm_flow_mesh *m, int i, int j)
+{
+    return CM_FLOW_NODE(m->ny, i, j);
+}
+
+/* Global node of local node a of element (i, j). */
+static int elem_node(const cm_flow_mesh *m, int i, int j, int a)
+{
+    static const int di[4] = {0, 1, 1, 0}, dj[4] = {0, 0, 1, 1};
+    return node_of(m, i + di[a], j + dj[a]);
+}
+
+/* ||int F.N_a||_2 over the nodal velocity rows = |F| sqrt(sum A_a^2),
+ * A_a = int N_a dx; the scale of the convergence tolerance. */
+static real_t gravity_scale(const cm_flow_mesh *m, real_t *work)
+{
+    for (int k = 0; k < m->nnode; k++) {
+        work[k] = CM_R(0.0);
+    }
+    const real_t gp[2] = {-G2, G2};
+    for (int i = 0; i < m->nx; i++) {
+        for (int j = 0; j < m->ny; j++) {
+            for (int g = 0; g < 4; g++) {
+                real_t N[4], Nxi[4], Neta[4], B[3], Bxi[3], Beta[3];
+                real_t xx = CM_R(0.0), xe = CM_R(0.0), yx = CM_R(0.0),
+                       ye = CM_R(0.0);
+                cm__shape(gp[g % 2], gp[g / 2], N, Nxi, Neta, B, Bxi, Beta);
+                for (int a = 0; a < 4; a++) {
+                    int k = elem_node(m, i, j, a);
+                    xx += Nxi[a] * m->x[k];
+                    xe += Neta[a] * m->x[k];
+                    yx += Nxi[a] * m->y[k];
+                    ye += Neta[a] * m->y[k];
+                }
+                real_t det = xx * ye - xe * yx;
+                for (int a = 0; a < 4; a++) {
+                    work[elem_node(m, i, j, a)] += N[a] * det;
+                }
+            }
+        }
+    }
+    real_t s = CM_R(0.0);
+    for (int k = 0; k < m->nnode; k++) {
+        s += work[k] * work[k];
+    }
+    return CM_SQRT(s);
+}
+
+void cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo, real_t *scratch)
+{
+    m->geo = *geo;
+    for (int i = 0; i <= m->nx; i++) {
+        real_t x = geo->L * (real_t)i / (real_t)m->nx;
+        real_t h = cm_h(geo, x); /* eq. (22) */
+        for (int j = 0; j <= m->ny; j++) {
+            int k = node_of(m, i, j);
+            m->x[k] = x;
+            m->y[k] = h * (real_t)j / (real_t)m->ny;
+        }
+    }
+    for (int i = 0; i < m->nx; i++) {
+        for (int j = 0; j < m->ny; j++) {
+            int k0 = elem_node(m, i, j, 0), k1 = elem_node(m, i, j, 1);
+            int k2 = elem_node(m, i, j, 2), k3 = elem_node(m, i, j, 3);
+            real_t ax = m->x[k2] - m->x[k0], ay = m->y[k2] - m->y[k0];
+            real_t bx = m->x[k3] - m->x[k1], by = m->y[k3] - m->y[k1];
+            real_t d1 = ax * ax + ay * ay, d2 = bx * bx + by * by;
+            /* h_e of sec. 3.2: the element diameter (longer diagonal) */
+            m->he[i * m->ny + j] = CM_SQRT(d1 > d2 ? d1 : d2);
+        }
+    }
+    m->r_scale = gravity_scale(m, scratch);
+}
+
+void cm__ctx_make(const cm_flow *f, cm__ctx *c)
+{
+    c->prm = &f->prm;
+    c->geo = f->mesh.geo;
+    c->ph = f->st.ph;
+    c->p_step = f->mesh.p_step;
+    c->Lambda = f->mesh.Lambda;
+    c->Fx = -CM_SIN(f->prm.theta); /* F = (-sin th, -cos th), model-notes */
+    c->Fy = -CM_COS(f->prm.theta);
+    c->nbub = f->prm.bubbles;
+}
+
+void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,
+                     int i, int j, cm__elem *e)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    const int nb = m->nb;
+    for (int a = 0; a < 4; a++) {
+        int k = elem_node(m, i, j, a);
+        e->x[a] = m->x[k];
+        e->y[a] = m->y[k];
+        e->lam[a] = f->lambda[k];
+        for (int c = 0; c < 3; c++) {
+            e->q[3 * a + c] = q[3 * k + c];
+        }
+    }
+    const real_t *b = qb + (size_t)(i * m->ny + j) * (size_t)nb;
+    for (int l = 0; l < nb; l++) {
+        e->q[CM__NN + l] = b[l];
+    }
+    e->he = m->he[i * m->ny + j];
+    e->base = j == 0;
+    e->top = j == m->ny - 1;
+    e->outlet = i == 0;
+    e->inlet = i == m->nx - 1;
+}
+
+/* Solve Kbb X = [Kbn | rb] in place (Gaussian elimination with partial
+ * pivoting on the nb x (nb + 13) augmented matrix).  0 or -1 (singular). */
+static int bubble_solve(int nb, real_t *A)
+{
+    const int w = nb + NCOL;
+    for (int c = 0; c < nb; c++) {
+        int piv = c;
+        for (int r = c + 1; r < nb; r++) {
+            if (CM_FABS(A[r * w + c]) > CM_FABS(A[piv * w + c])) {
+                piv = r;
+            }
+        }
+        if (A[piv * w + c] == CM_R(0.0)) {
+            return -1;
+        }
+        if (piv != c) {
+            for (int l = 0; l < w; l++) {
+                real_t t = A[c * w + l];
+                A[c * w + l] = A[piv * w + l];
+                A[piv * w + l] = t;
+            }
+        }
+        for (int r = 0; r < nb; r++) {
+            if (r == c) {
+                continue;
+            }
+            real_t fct = A[r * w + c] / A[c * w + c];
+            for (int l = c; l < w; l++) {
+                A[r * w + l] -= fct * A[c * w + l];
+            }
+        }
+    }
+    for (int r = 0; r < nb; r++) {
+        real_t d = A[r * w + r];
+        for (int l = nb; l < w; l++) {
+            A[r * w + l] /= d;
+        }
+    }
+    return 0;
+}
+
+/* Condense element matrix K (ne x ne) and residual r: X -> cond (nb x 13),
+ * Kc (12 x 12) and rc (12).  0 or -1 (singular bubble block). */
+static int condense(int nb, const real_t *K, const real_t *r, real_t *cond,
+                    real_t *Kc, real_t *rc)
+{
+    const int ne = CM__NN + nb, w = nb + NCOL;
+    real_t A[NB_MAX * (NB_MAX + NCOL)];
+    for (int m = 0; m < nb; m++) {
+        const real_t *row = K + (size_t)(CM__NN + m) * (size_t)ne;
+        for (int l = 0; l < nb; l++) {
+            A[m * w + l] = row[CM__NN + l];
+        }
+        for (int l = 0; l < CM__NN; l++) {
+            A[m * w + nb + l] = row[l];
+        }
+        A[m * w + nb + CM__NN] = r[CM__NN + m];
+    }
+    if (bubble_solve(nb, A) != 0) {
+        return -1;
+    }
+    for (int m = 0; m < nb; m++) {
+        for (int l = 0; l < NCOL; l++) {
+            cond[m * NCOL + l] = A[m * w + nb + l];
+        }
+    }
+    for (int i = 0; i < CM__NN; i++) {
+        const real_t *row = K + (size_t)i * (size_t)ne;
+        real_t s = r[i];
+        for (int m = 0; m < nb; m++) {
+            s -= row[CM__NN + m] * cond[m * NCOL + CM__NN];
+        }
+        rc[i] = s;
+        for (int j = 0; j < CM__NN; j++) {
+            real_t t = row[j];
+            for (int m = 0; m < nb; m++) {
+                t -= row[CM__NN + m] * cond[m * NCOL + j];
+            }
+            Kc[i * CM__NN + j] = t;
+        }
+    }
+    return 0;
+}
+
+/* Global unknown of local nodal unknown l of element (i, j). */
+static int global_dof(const cm_flow_mesh *m, int i, int j, int l)
+{
+    return 3 * elem_node(m, i, j, l / 3) + l % 3;
+}
+
+static void scatter(cm_flow *f, int i, int j, const real_t *Kc,
+                    const real_t *rc)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    int g[CM__NN];
+    for (int l = 0; l < CM__NN; l++) {
+        g[l] = global_dof(m, i, j, l);
+    }
+    for (int a = 0; a < CM__NN; a++) {
+        f->w.rhs[g[a]] -= rc[a];
+        for (int b = 0; b < CM__NN; b++) {
+            CM_GB_AT(f->w.ab, m->ldab, m->kl, m->ku, g[a], g[b]) +=
+                Kc[a * CM__NN + b];
+        }
+    }
+}
+
+/* Eliminate unknown d with the known step s: column d moves to the right
+ * hand side, row d becomes the identity.  An empty column keeps pivoting
+ * away from it, so the step comes out exactly. */
+static void fix_unknown(cm_flow *f, int d, real_t s)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    int r0 = d - m->ku > 0 ? d - m->ku : 0;
+    int r1 = d + m->kl < m->ndof - 1 ? d + m->kl : m->ndof - 1;
+    for (int r = r0; r <= r1; r++) {
+        real_t *a = &CM_GB_AT(f->w.ab, m->ldab, m->kl, m->ku, r, d);
+        f->w.rhs[r] -= *a * s;
+        *a = CM_R(0.0);
+    }
+    int c0 = d - m->kl > 0 ? d - m->kl : 0;
+    int c1 = d + m->ku < m->ndof - 1 ? d + m->ku : m->ndof - 1;
+    for (int c = c0; c <= c1; c++) {
+        CM_GB_AT(f->w.ab, m->ldab, m->kl, m->ku, d, c) = CM_R(0.0);
+    }
+    CM_GB_AT(f->w.ab, m->ldab, m->kl, m->ku, d, d) = CM_R(1.0);
+    f->w.rhs[d] = s;
+}
+
+/* v = 0 at the inlet and outlet (strong): the step is -v. */
+static void dirichlet(cm_flow *f, const real_t *q, int with_jac)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    for (int s = 0; s < 2; s++) {
+        int i = s == 0 ? 0 : m->nx;
+        for (int j = 0; j <= m->ny; j++) {
+            int d = 3 * node_of(m, i, j) + 1;
+            f->w.res[d] = q[d];
+            if (with_jac) {
+                fix_unknown(f, d, -q[d]);
+            }
+        }
+    }
+}
+
+static void assemble_clear(cm_flow *f, int with_jac)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    for (int d = 0; d < m->ndof; d++) {
+        f->w.res[d] = CM_R(0.0);
+        f->w.rhs[d] = CM_R(0.0);
+    }
+    if (with_jac) {
+        memset(f->w.ab, 0,
+               sizeof(real_t) * (size_t)m->ldab * (size_t)m->ndof);
+    }
+    f->w.bub_res2 = CM_R(0.0);
+    f->w.clamp = 0;
+}
+
+/* One element: evaluate, add the nodal residual, condense and scatter. */
+static int assemble_elem(cm_flow *f, const cm__ctx *c, const real_t *q,
+                         const real_t *qb, int i, int j, int with_jac)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    const int nb = m->nb, e = i * m->ny + j;
+    cm__elem el;
+    real_t r[CM__NE], rc[CM__NN];
+    real_t *K = f->w.ke, *Kc = f->w.kc;
+    cm__elem_gather(f, q, qb, i, j, &el);
+    cm__elem_eval(c, &el, r, with_jac ? K : NULL, &f->w.clamp);
+    for (int l = 0; l < CM__NN; l++) {
+        f->w.res[global_dof(m, i, j, l)] += r[l];
+    }
+    for (int l = 0; l < nb; l++) {
+        f->w.bub_res2 += r[CM__NN + l] * r[CM__NN + l];
+    }
+    if (!with_jac) {
+        return 0;
+    }
+    real_t *cond = f->w.cond + (size_t)e * (size_t)(NB_MAX * NCOL);
+    if (condense(nb, K, r, cond, Kc, rc) != 0) {
+        return -1;
+    }
+    scatter(f, i, j, Kc, rc);
+    return 0;
+}
+
+real_t cm__assemble(cm_flow *f, const real_t *q, const real_t *qb,
+                    int with_jac)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    cm__ctx c;
+    cm__ctx_make(f, &c);
+    assemble_clear(f, with_jac);
+    int bad = 0;
+    for (int i = 0; i < m->nx; i++) {
+        for (int j = 0; j < m->ny; j++) {
+            bad |= assemble_elem(f, &c, q, qb, i, j, with_jac);
+        }
+    }
+    dirichlet(f, q, with_jac);
+    real_t s = f->w.bub_res2;
+    for (int d = 0; d < m->ndof; d++) {
+        s += f->w.res[d] * f->w.res[d];
+    }
+    if (bad) {
+        return CM_REAL_MAX * CM_R(2.0); /* inf: singular bubble block */
+    }
+    return CM_SQRT(s);
+}
+
+/* Bubble step of each element from its nodal step: db = -(y + X dn). */
+static void recover_bubbles(cm_flow *f)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    const int nb = m->nb;
+    for (int i = 0; i < m->nx; i++) {
+        for (int j = 0; j < m->ny; j++) {
+            const int e = i * m->ny + j;
+            const real_t *X = f->w.cond + (size_t)e * (size_t)(NB_MAX * NCOL);
+            real_t dn[CM__NN];
+            for (int l = 0; l < CM__NN; l++) {
+                dn[l] = f->w.rhs[global_dof(m, i, j, l)];
+            }
+            for (int b = 0; b < nb; b++) {
+                real_t s = X[b * NCOL + CM__NN];
+                for (int l = 0; l < CM__NN; l++) {
+                    s += X[b * NCOL + l] * dn[l];
+                }
+                f->w.dqb[(size_t)e * (size_t)nb + (size_t)b] = -s;
+            }
+        }
+    }
+}
+
+int cm__solve_step(cm_flow *f)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    int rc = cm_gbtrf(m->ndof, m->kl, m->ku, f->w.ab, m->ldab, f->w.ipiv);
+    if (rc != 0) {
+        return CM_ERR_SINGULAR;
+    }
+    rc = cm_gbtrs(m->ndof, m->kl, m->ku, f->w.ab, m->ldab, f->w.ipiv,
+                  f->w.rhs);
+    if (rc != 0) {
+        return CM_ERR_SINGULAR;
+    }
+    memcpy(f->w.dq, f->w.rhs, sizeof(real_t) * (size_t)m->ndof);
+    recover_bubbles(f);
+    return CM_OK;
+}

@@ -1,0 +1,620 @@
+/*
+ * flow2d_elem.c - element residual and consistent Jacobian of the 2D flow
+ * problem (paper sec. 3.2, with the conventions of model-notes).
+ *
+ * [V] below is the final variational form of sec. 3.2: (28a), (28b)
+ * completed with the Nitsche terms (unnumbered in the paper, between
+ * (28) and (31)).  The residual is the negative of [V], so that the
+ * viscous block of the Jacobian is positive.  For a velocity test
+ * function w and a pressure test function q:
+ *
+ *   R_w = int_K  tau(u):grad w - p div w - (F + f).w  dx        (28b), [V]
+ *       + int_walls (n.w)(p - tau_nn) + (t.w) k(|u_t|,p) u_t
+ *                   + xi (u.n)(w.n) - g.w  ds                   [V]
+ *       + int_in/out (n.w) p_bc - Lambda (tau n).w - g.w  ds     [V]
+ *   R_q = -int_K q div u dx + int_walls q (u.n) ds               (28a), [V]
+ *
+ * tau = phi gdot, gdot = grad u + grad u^T, |gdot| = sqrt(gdot:gdot / 2),
+ * -tau_slip = k u_t (eq. 5, model-notes sign), p_bc = p_in (25a) at x = L
+ * and p_out (25b, model-notes) at x = 0, xi = 10 q^2 / h_e with q = 2.
+ * n is the exact outward normal of the wall y = h(x) at the quadrature
+ * point (model-notes; Babuska's paradox).  f and g are test-only sources.
+ *
+ * Quadrature: 3x3 Gauss in the element, 3 points on an edge.  That
+ * integrates div u exactly (docs/flow2d.md: the discrete mass balance).
+ */
+#include <stddef.h>
+
+#include "flow2d_int.h"
+
+#define NV_MAX 7              /* velocity shape functions: 4 + 3 bubbles */
+#define VD_MAX (2 * NV_MAX)   /* velocity unknowns of an element          */
+#define GAUSS_N 3
+
+static const real_t gauss_x[GAUSS_N] = {CM_R(-0.77459666924148337704),
+                                        CM_R(0.0),
+                                        CM_R(0.77459666924148337704)};
+static const real_t gauss_w[GAUSS_N] = {CM_R(0.55555555555555555556),
+                                        CM_R(0.88888888888888888889),
+                                        CM_R(0.55555555555555555556)};
+
+/* Reference coordinates of the element nodes (counter-clockwise). */
+static const real_t node_xi[4] = {CM_R(-1.0), CM_R(1.0), CM_R(1.0),
+                                  CM_R(-1.0)};
+static const real_t node_eta[4] = {CM_R(-1.0), CM_R(-1.0), CM_R(1.0),
+                                   CM_R(1.0)};
+
+/* Shape functions and physical derivatives at one point. */
+typedef struct {
+    int nv;                   /* 4 + nbub                     */
+    real_t val[NV_MAX], dx[NV_MAX], dy[NV_MAX];
+    real_t xq, yq;            /* physical point               */
+    real_t x_xi, x_eta, y_xi, y_eta; /* map derivatives       */
+    real_t det;
+} pt_basis;
+
+/* Fields at one point. */
+typedef struct {
+    real_t u, v, ux, uy, vx, vy, p, lam;
+} pt_kin;
+
+/* The velocity unknowns at one point, flattened (test = trial list). */
+typedef struct {
+    int n;                    /* 2 nv                          */
+    int idx[VD_MAX];          /* local unknown index           */
+    int comp[VD_MAX];         /* 0: u, 1: v                    */
+    real_t val[VD_MAX], dx[VD_MAX], dy[VD_MAX];
+    real_t S[VD_MAX];         /* gdot(u) : grad w              */
+    real_t D[VD_MAX];         /* div w                         */
+} pt_vel;
+
+/* Viscosity and its derivatives at one point. */
+typedef struct {
+    real_t phi;               /* effective viscosity           */
+    real_t G;                 /* |gdot| d phi / d|gdot|         */
+    real_t phip;              /* d phi / dp                    */
+    real_t g;                 /* |gdot|                        */
+} pt_visc;
+
+int cm__elem_ne(const cm__ctx *c) { return CM__NN + 2 * c->nbub; }
+
+void cm__shape(real_t xi, real_t eta, real_t N[4], real_t Nxi[4],
+               real_t Neta[4], real_t B[3], real_t Bxi[3], real_t Beta[3])
+{
+    for (int a = 0; a < 4; a++) {
+        real_t sx = CM_R(1.0) + node_xi[a] * xi;
+        real_t sy = CM_R(1.0) + node_eta[a] * eta;
+        N[a] = CM_R(0.25) * sx * sy;
+        Nxi[a] = CM_R(0.25) * node_xi[a] * sy;
+        Neta[a] = CM_R(0.25) * node_eta[a] * sx;
+    }
+    /* bubbles b = (1 - xi^2)(1 - eta^2) times 1, xi, eta (docs/flow2d.md) */
+    real_t ax = CM_R(1.0) - xi * xi, ay = CM_R(1.0) - eta * eta;
+    real_t b = ax * ay, bxi = CM_R(-2.0) * xi * ay,
+           beta = CM_R(-2.0) * eta * ax;
+    B[0] = b;
+    Bxi[0] = bxi;
+    Beta[0] = beta;
+    B[1] = xi * b;
+    Bxi[1] = b + xi * bxi;
+    Beta[1] = xi * beta;
+    B[2] = eta * b;
+    Bxi[2] = eta * bxi;
+    Beta[2] = b + eta * beta;
+}
+
+/* Isoparametric map and physical derivatives of all shape functions. */
+static void basis_at(const cm__ctx *c, const cm__elem *e, real_t xi,
+                     real_t eta, pt_basis *b)
+{
+    real_t N[4], Nxi[4], Neta[4], B[3], Bxi[3], Beta[3];
+    real_t dxi[NV_MAX], deta[NV_MAX];
+    cm__shape(xi, eta, N, Nxi, Neta, B, Bxi, Beta);
+    b->nv = 4 + c->nbub;
+    b->xq = b->yq = b->x_xi = b->x_eta = b->y_xi = b->y_eta = CM_R(0.0);
+    for (int a = 0; a < 4; a++) {
+        b->xq += N[a] * e->x[a];
+        b->yq += N[a] * e->y[a];
+        b->x_xi += Nxi[a] * e->x[a];
+        b->x_eta += Neta[a] * e->x[a];
+        b->y_xi += Nxi[a] * e->y[a];
+        b->y_eta += Neta[a] * e->y[a];
+        b->val[a] = N[a];
+        dxi[a] = Nxi[a];
+        deta[a] = Neta[a];
+    }
+    for (int m = 0; m < c->nbub; m++) {
+        b->val[4 + m] = B[m];
+        dxi[4 + m] = Bxi[m];
+        deta[4 + m] = Beta[m];
+    }
+    b->det = b->x_xi * b->y_eta - b->x_eta * b->y_xi;
+    real_t id = CM_R(1.0) / b->det;
+    for (int m = 0; m < b->nv; m++) {
+        b->dx[m] = (b->y_eta * dxi[m] - b->y_xi * deta[m]) * id;
+        b->dy[m] = (b->x_xi * deta[m] - b->x_eta * dxi[m]) * id;
+    }
+}
+
+/* Local index of velocity component comp of shape function m. */
+static int vel_index(int m, int comp)
+{
+    return m < 4 ? 3 * m + comp : CM__NN + 2 * (m - 4) + comp;
+}
+
+static void kin_at(const pt_basis *b, const cm__elem *e, pt_kin *k)
+{
+    k->u = k->v = k->ux = k->uy = k->vx = k->vy = k->p = k->lam = CM_R(0.0);
+    for (int m = 0; m < b->nv; m++) {
+        real_t um = e->q[vel_index(m, 0)], vm = e->q[vel_index(m, 1)];
+        k->u += b->val[m] * um;
+        k->v += b->val[m] * vm;
+        k->ux += b->dx[m] * um;
+        k->uy += b->dy[m] * um;
+        k->vx += b->dx[m] * vm;
+        k->vy += b->dy[m] * vm;
+    }
+    for (int a = 0; a < 4; a++) {
+        k->p += b->val[a] * e->q[3 * a + 2];
+        k->lam += b->val[a] * e->lam[a];
+    }
+}
+
+/* Flatten the velocity unknowns; S = gdot(u):grad w, D = div w. */
+static void vel_at(const pt_basis *b, const pt_kin *k, pt_vel *pv)
+{
+    real_t e11 = CM_R(2.0) * k->ux, e22 = CM_R(2.0) * k->vy;
+    real_t e12 = k->uy + k->vx;
+    pv->n = 0;
+    for (int m = 0; m < b->nv && m < NV_MAX; m++) {
+        for (int cc = 0; cc < 2; cc++) {
+            int a = pv->n++;
+            pv->idx[a] = vel_index(m, cc);
+            pv->comp[a] = cc;
+            pv->val[a] = b->val[m];
+            pv->dx[a] = b->dx[m];
+            pv->dy[a] = b->dy[m];
+            pv->S[a] = cc == 0 ? e11 * b->dx[m] + e12 * b->dy[m]
+                               : e12 * b->dx[m] + e22 * b->dy[m];
+            pv->D[a] = cc == 0 ? b->dx[m] : b->dy[m];
+        }
+    }
+}
+
+/* phi(|gdot|, p, lambda) of sec. 3.1 (or the test's constant). */
+static void visc_at(const cm__ctx *c, const pt_kin *k, pt_visc *vs,
+                    int *clamp)
+{
+    real_t e12 = k->uy + k->vx;
+    /* |gdot| = sqrt(gdot:gdot / 2) (model-notes) */
+    vs->g = CM_SQRT(CM_R(2.0) * k->ux * k->ux + CM_R(2.0) * k->vy * k->vy +
+                    e12 * e12);
+    if (k->p < CM_P_FLOOR) {
+        *clamp = 1;
+    }
+    const cm_flow_hook *h = c->prm->hook;
+    if (h != NULL && h->mu_const > CM_R(0.0)) {
+        vs->phi = h->mu_const;
+        vs->G = CM_R(0.0);
+        vs->phip = CM_R(0.0);
+        return;
+    }
+    real_t dg;
+    cm_phi_d(&c->prm->rheo, vs->g, k->p, k->lam, &vs->phi, &dg, &vs->phip);
+    vs->G = dg * vs->g;
+}
+
+/* S / |gdot| (bounded), 0 at |gdot| = 0. */
+static void scaled_S(const pt_vel *pv, real_t g, real_t *sg)
+{
+    real_t ig = g > CM_R(0.0) ? CM_R(1.0) / g : CM_R(0.0);
+    for (int a = 0; a < pv->n; a++) {
+        sg[a] = pv->S[a] * ig;
+    }
+}
+
+/* (1/2) gdot(chi e_d) : gdot(psi e_c), the linear viscous form. */
+static real_t visc_form(const pt_vel *pv, int a, int b)
+{
+    int c = pv->comp[a], d = pv->comp[b];
+    if (c == 0 && d == 0) {
+        return CM_R(2.0) * pv->dx[a] * pv->dx[b] + pv->dy[a] * pv->dy[b];
+    }
+    if (c == 1 && d == 1) {
+        return pv->dx[a] * pv->dx[b] + CM_R(2.0) * pv->dy[a] * pv->dy[b];
+    }
+    return c == 0 ? pv->dy[a] * pv->dx[b] : pv->dx[a] * pv->dy[b];
+}
+
+/* Volume terms of (28a), (28b) / [V] at one quadrature point, weight w. */
+static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
+                      real_t w, int ne, real_t *r, real_t *K, int *clamp)
+{
+    pt_vel pv;
+    pt_visc vs;
+    real_t f[2] = {CM_R(0.0), CM_R(0.0)};
+    const cm_flow_hook *h = c->prm->hook;
+    if (h != NULL && h->body != NULL) {
+        h->body(h->ctx, b->xq, b->yq, f);
+    }
+    vel_at(b, k, &pv);
+    visc_at(c, k, &vs, clamp);
+    real_t force[2] = {c->Fx + f[0], c->Fy + f[1]};
+    real_t divu = k->ux + k->vy;
+    for (int a = 0; a < pv.n; a++) {
+        /* [V]: tau:grad w - p div w - F.w, tau = phi gdot (sec. 3.1) */
+        r[pv.idx[a]] += w * (vs.phi * pv.S[a] - k->p * pv.D[a] -
+                             force[pv.comp[a]] * pv.val[a]);
+    }
+    for (int a = 0; a < 4; a++) {
+        r[3 * a + 2] -= w * b->val[a] * divu; /* -q div u, (28a) */
+    }
+    if (K == NULL) {
+        return;
+    }
+    real_t sg[VD_MAX];
+    scaled_S(&pv, vs.g, sg);
+    for (int a = 0; a < pv.n; a++) {
+        real_t *row = K + (size_t)pv.idx[a] * (size_t)ne;
+        for (int bb = 0; bb < pv.n; bb++) {
+            row[pv.idx[bb]] += w * (vs.phi * visc_form(&pv, a, bb) +
+                                    vs.G * sg[a] * sg[bb]);
+        }
+        for (int n = 0; n < 4; n++) {
+            row[3 * n + 2] += w * b->val[n] * (vs.phip * pv.S[a] - pv.D[a]);
+        }
+    }
+    for (int n = 0; n < 4; n++) {
+        real_t *row = K + (size_t)(3 * n + 2) * (size_t)ne;
+        for (int bb = 0; bb < pv.n; bb++) {
+            row[pv.idx[bb]] -= w * b->val[n] * pv.D[bb];
+        }
+    }
+}
+
+/* gdot n (2-vector) and n.gdot n. */
+static void gdot_n(const pt_kin *k, const real_t n[2], real_t gn[2],
+                   real_t *gnn)
+{
+    real_t e11 = CM_R(2.0) * k->ux, e22 = CM_R(2.0) * k->vy;
+    real_t e12 = k->uy + k->vx;
+    gn[0] = e11 * n[0] + e12 * n[1];
+    gn[1] = e12 * n[0] + e22 * n[1];
+    *gnn = n[0] * gn[0] + n[1] * gn[1];
+}
+
+/* Exact wall data at one edge point. */
+typedef struct {
+    real_t n[2], t[2];        /* exact outward normal, tangent */
+    real_t xi_pen;            /* Nitsche penalty 10 q^2 / h_e   */
+    const cm_slip *slip;
+    real_t ds;                /* quadrature weight times |dx/ds| */
+} wall_pt;
+
+/* Wall terms of [V] at one point: consistency (n.w)(p - tau_nn),
+ * slip (t.w) k u_t, penalty xi (u.n)(w.n), continuity q (u.n). */
+static void wall_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
+                       const wall_pt *wp, int ne, real_t *r, real_t *K,
+                       int *clamp)
+{
+    pt_vel pv;
+    pt_visc vs;
+    real_t gn[2], gnn, kk, kut, kp;
+    vel_at(b, k, &pv);
+    visc_at(c, k, &vs, clamp);
+    gdot_n(k, wp->n, gn, &gnn);
+    real_t un = k->u * wp->n[0] + k->v * wp->n[1];
+    real_t ut = k->u * wp->t[0] + k->v * wp->t[1];
+    cm_slip_coef(wp->slip, CM_FABS(ut), k->p, &kk, &kut, &kp);
+    real_t ds = wp->ds;
+    for (int a = 0; a < pv.n; a++) {
+        real_t wn = pv.val[a] * wp->n[pv.comp[a]];
+        real_t wt = pv.val[a] * wp->t[pv.comp[a]];
+        /* [V]: -(n.w)(-p + tau_nn) - (t.w) tau_slip + xi (u.n)(w.n),
+         * tau_slip = -k u_t (eq. 5, model-notes sign) */
+        r[pv.idx[a]] += ds * (wn * (k->p - vs.phi * gnn) + wt * kk * ut +
+                              wp->xi_pen * un * wn);
+    }
+    for (int a = 0; a < 4; a++) {
+        r[3 * a + 2] += ds * b->val[a] * un; /* [V]: + q (n.u) */
+    }
+    if (K == NULL) {
+        return;
+    }
+    real_t sg[VD_MAX];
+    scaled_S(&pv, vs.g, sg);
+    real_t kt = kk + kut * CM_FABS(ut); /* d(k u_t)/d u_t */
+    real_t ig = vs.g > CM_R(0.0) ? CM_R(1.0) / vs.g : CM_R(0.0);
+    for (int a = 0; a < pv.n; a++) {
+        real_t wn = pv.val[a] * wp->n[pv.comp[a]];
+        real_t wt = pv.val[a] * wp->t[pv.comp[a]];
+        if (wn == CM_R(0.0) && wt == CM_R(0.0)) {
+            continue; /* bubbles vanish on the edge */
+        }
+        real_t *row = K + (size_t)pv.idx[a] * (size_t)ne;
+        for (int bb = 0; bb < pv.n; bb++) {
+            int d = pv.comp[bb];
+            real_t dn = pv.val[bb] * wp->n[d], dt = pv.val[bb] * wp->t[d];
+            real_t dgnn = CM_R(2.0) * wp->n[d] *
+                          (pv.dx[bb] * wp->n[0] + pv.dy[bb] * wp->n[1]);
+            /* d tau_nn = phi d(n.gdot n) + (d phi/d|gdot|) d|gdot| n.gdot n */
+            real_t dtnn = vs.phi * dgnn + vs.G * sg[bb] * gnn * ig;
+            row[pv.idx[bb]] += ds * (-wn * dtnn + wt * kt * dt +
+                                     wp->xi_pen * dn * wn);
+        }
+        for (int n = 0; n < 4; n++) {
+            real_t Nn = b->val[n];
+            row[3 * n + 2] += ds * Nn * (wn * (CM_R(1.0) - vs.phip * gnn) +
+                                         wt * ut * kp);
+        }
+    }
+    for (int n = 0; n < 4; n++) {
+        real_t *row = K + (size_t)(3 * n + 2) * (size_t)ne;
+        for (int bb = 0; bb < pv.n; bb++) {
+            row[pv.idx[bb]] +=
+                ds * b->val[n] * pv.val[bb] * wp->n[pv.comp[bb]];
+        }
+    }
+}
+
+/* Inlet/outlet terms of [V]: (n.w) p_bc - Lambda (tau n).w. */
+static void end_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
+                      const real_t n[2], real_t pbc, real_t ds, int ne,
+                      real_t *r, real_t *K, int *clamp)
+{
+    pt_vel pv;
+    pt_visc vs;
+    real_t gn[2], gnn;
+    vel_at(b, k, &pv);
+    visc_at(c, k, &vs, clamp);
+    gdot_n(k, n, gn, &gnn);
+    const real_t L = c->Lambda;
+    for (int a = 0; a < pv.n; a++) {
+        int cc = pv.comp[a];
+        /* [V]: (n.w) p_bc - Lambda (tau n).w, p_bc of eq. (25a,b) */
+        r[pv.idx[a]] += ds * pv.val[a] * (n[cc] * pbc - L * vs.phi * gn[cc]);
+    }
+    if (K == NULL || L == CM_R(0.0)) {
+        return;
+    }
+    real_t sg[VD_MAX];
+    scaled_S(&pv, vs.g, sg);
+    real_t ig = vs.g > CM_R(0.0) ? CM_R(1.0) / vs.g : CM_R(0.0);
+    for (int a = 0; a < pv.n; a++) {
+        int cc = pv.comp[a];
+        if (pv.val[a] == CM_R(0.0)) {
+            continue;
+        }
+        real_t *row = K + (size_t)pv.idx[a] * (size_t)ne;
+        for (int bb = 0; bb < pv.n; bb++) {
+            int d = pv.comp[bb];
+            real_t dnchi = pv.dx[bb] * n[0] + pv.dy[bb] * n[1];
+            real_t dchic = cc == 0 ? pv.dx[bb] : pv.dy[bb];
+            /* d(gdot n)_c = delta_cd dchi/dn + dchi/dx_c n_d */
+            real_t dgn = (cc == d ? dnchi : CM_R(0.0)) + dchic * n[d];
+            row[pv.idx[bb]] -= ds * L * pv.val[a] *
+                               (vs.phi * dgn + vs.G * sg[bb] * gn[cc] * ig);
+        }
+        for (int m = 0; m < 4; m++) {
+            row[3 * m + 2] -=
+                ds * L * pv.val[a] * vs.phip * b->val[m] * gn[cc];
+        }
+    }
+}
+
+/* Test-only traction g on boundary part `part`: R_w -= int g.w ds. */
+static void hook_traction(const cm__ctx *c, const pt_basis *b, int part,
+                          const real_t n[2], real_t ds, real_t *r)
+{
+    const cm_flow_hook *h = c->prm->hook;
+    if (h == NULL || h->traction == NULL) {
+        return;
+    }
+    real_t g[2] = {CM_R(0.0), CM_R(0.0)};
+    h->traction(h->ctx, part, b->xq, b->yq, n, g);
+    for (int m = 0; m < 4; m++) {
+        real_t *rm = r + (size_t)m * 3u;
+        rm[0] -= ds * b->val[m] * g[0];
+        rm[1] -= ds * b->val[m] * g[1];
+    }
+}
+
+/* Reference point of Gauss point g on edge `part`, and the edge tangent
+ * direction (0: along xi, 1: along eta). */
+static void edge_ref(int part, int g, real_t *xi, real_t *eta)
+{
+    switch (part) {
+    case CM_FLOW_BASE:
+        *xi = gauss_x[g];
+        *eta = CM_R(-1.0);
+        break;
+    case CM_FLOW_TOP:
+        *xi = gauss_x[g];
+        *eta = CM_R(1.0);
+        break;
+    case CM_FLOW_OUTLET:
+        *xi = CM_R(-1.0);
+        *eta = gauss_x[g];
+        break;
+    default:
+        *xi = CM_R(1.0);
+        *eta = gauss_x[g];
+        break;
+    }
+}
+
+/* Edge length element |dx/ds_ref| and the straight edge's outward normal. */
+static real_t edge_geom(int part, const pt_basis *b, real_t ne_out[2])
+{
+    int along_xi = part == CM_FLOW_BASE || part == CM_FLOW_TOP;
+    real_t tx = along_xi ? b->x_xi : b->x_eta;
+    real_t ty = along_xi ? b->y_xi : b->y_eta;
+    real_t len = CM_SQRT(tx * tx + ty * ty);
+    /* base and inlet: (ty, -tx); top and outlet: (-ty, tx) */
+    real_t s = (part == CM_FLOW_BASE || part == CM_FLOW_INLET) ? CM_R(1.0)
+                                                               : CM_R(-1.0);
+    ne_out[0] = s * ty / len;
+    ne_out[1] = -s * tx / len;
+    return len;
+}
+
+/* Exact outward normal of part at x: base (0,-1), top (-h',1)/|.|, ends
+ * (-1,0) and (1,0). */
+static void exact_normal(const cm__ctx *c, int part, real_t x, real_t n[2])
+{
+    n[0] = CM_R(0.0);
+    n[1] = CM_R(0.0);
+    if (part == CM_FLOW_BASE) {
+        n[1] = CM_R(-1.0);
+    } else if (part == CM_FLOW_TOP) {
+        real_t dh = cm_dh(&c->geo, x);
+        real_t s = CM_R(1.0) / CM_SQRT(CM_R(1.0) + dh * dh);
+        n[0] = -dh * s;
+        n[1] = s;
+    } else {
+        n[0] = part == CM_FLOW_OUTLET ? CM_R(-1.0) : CM_R(1.0);
+    }
+}
+
+/* Pressure data eq. (25a) at the inlet, eq. (25b) (model-notes) at the
+ * outlet. */
+static real_t p_bc(const cm__ctx *c, int part, real_t y)
+{
+    if (part == CM_FLOW_INLET) {
+        return c->ph - c->Fy * (CM_R(1.0) - y); /* eq. (25a) */
+    }
+    return c->ph - c->p_step - c->Fy * (c->geo.h_out - y); /* eq. (25b) */
+}
+
+static void edge_terms(const cm__ctx *c, const cm__elem *e, int part,
+                       int ne, real_t *r, real_t *K, int *clamp)
+{
+    for (int g = 0; g < GAUSS_N; g++) {
+        real_t xi, eta, n[2], nedge[2];
+        pt_basis b;
+        pt_kin k;
+        edge_ref(part, g, &xi, &eta);
+        basis_at(c, e, xi, eta, &b);
+        kin_at(&b, e, &k);
+        real_t ds = gauss_w[g] * edge_geom(part, &b, nedge);
+        exact_normal(c, part, b.xq, n);
+        if (part == CM_FLOW_BASE || part == CM_FLOW_TOP) {
+            const cm_flow_hook *h = c->prm->hook;
+            wall_pt wp;
+            if (h != NULL && h->edge_normals) {
+                n[0] = nedge[0];
+                n[1] = nedge[1];
+            }
+            wp.n[0] = n[0];
+            wp.n[1] = n[1];
+            wp.t[0] = n[1];
+            wp.t[1] = -n[0];
+            wp.xi_pen = CM_R(40.0) / e->he; /* sec. 3.2: 10 q^2/h_e, q = 2 */
+            wp.slip = part == CM_FLOW_BASE ? &c->prm->slip_base
+                                           : &c->prm->slip_top;
+            wp.ds = ds;
+            wall_point(c, &b, &k, &wp, ne, r, K, clamp);
+        } else {
+            end_point(c, &b, &k, n, p_bc(c, part, b.yq), ds, ne, r, K,
+                      clamp);
+        }
+        hook_traction(c, &b, part, n, ds, r);
+    }
+}
+
+void cm__elem_eval(const cm__ctx *c, const cm__elem *e, real_t *r,
+                   real_t *K, int *clamp)
+{
+    const int ne = cm__elem_ne(c);
+    for (int i = 0; i < ne; i++) {
+        r[i] = CM_R(0.0);
+    }
+    if (K != NULL) {
+        for (int i = 0; i < ne * ne; i++) {
+            K[i] = CM_R(0.0);
+        }
+    }
+    for (int gi = 0; gi < GAUSS_N; gi++) {
+        for (int gj = 0; gj < GAUSS_N; gj++) {
+            pt_basis b;
+            pt_kin k;
+            basis_at(c, e, gauss_x[gi], gauss_x[gj], &b);
+            kin_at(&b, e, &k);
+            vol_point(c, &b, &k, gauss_w[gi] * gauss_w[gj] * b.det, ne, r, K,
+                      clamp);
+        }
+    }
+    const int on[4] = {e->base, e->top, e->outlet, e->inlet};
+    for (int part = 0; part < 4; part++) {
+        if (on[part]) {
+            edge_terms(c, e, part, ne, r, K, clamp);
+        }
+    }
+}
+
+void cm__elem_point(const cm__ctx *c, const cm__elem *e, real_t xi,
+                    real_t eta, real_t out[5])
+{
+    pt_basis b;
+    pt_kin k;
+    basis_at(c, e, xi, eta, &b);
+    kin_at(&b, e, &k);
+    out[0] = b.xq;
+    out[1] = b.yq;
+    out[2] = k.u;
+    out[3] = k.v;
+    out[4] = k.p;
+}
+
+/* Boundary fluxes of one edge with the normals of the assembly. */
+static void edge_diag(const cm__ctx *c, const cm__elem *e, int part,
+                      real_t *acc)
+{
+    for (int g = 0; g < GAUSS_N; g++) {
+        real_t xi, eta, n[2], nedge[2];
+        pt_basis b;
+        pt_kin k;
+        edge_ref(part, g, &xi, &eta);
+        basis_at(c, e, xi, eta, &b);
+        kin_at(&b, e, &k);
+        real_t ds = gauss_w[g] * edge_geom(part, &b, nedge);
+        exact_normal(c, part, b.xq, n);
+        const cm_flow_hook *h = c->prm->hook;
+        if (h != NULL && h->edge_normals) {
+            n[0] = nedge[0];
+            n[1] = nedge[1];
+        }
+        real_t un = k.u * n[0] + k.v * n[1];
+        real_t une = k.u * nedge[0] + k.v * nedge[1];
+        if (part == CM_FLOW_OUTLET) {
+            acc[CM__D_QOUT] += ds * un;
+        } else if (part == CM_FLOW_INLET) {
+            acc[CM__D_QIN] -= ds * un;
+        } else {
+            acc[CM__D_QW_EXACT] += ds * un;
+            acc[CM__D_QW_EDGE] += ds * une;
+        }
+    }
+}
+
+void cm__elem_diag(const cm__ctx *c, const cm__elem *e, real_t *acc)
+{
+    for (int gi = 0; gi < GAUSS_N; gi++) {
+        for (int gj = 0; gj < GAUSS_N; gj++) {
+            pt_basis b;
+            pt_kin k;
+            basis_at(c, e, gauss_x[gi], gauss_x[gj], &b);
+            kin_at(&b, e, &k);
+            real_t w = gauss_w[gi] * gauss_w[gj] * b.det;
+            acc[CM__D_AREA] += w;
+            acc[CM__D_SPEED] += w * CM_SQRT(k.u * k.u + k.v * k.v);
+            acc[CM__D_P] += w * k.p;
+        }
+    }
+    const int on[4] = {e->base, e->top, e->outlet, e->inlet};
+    for (int part = 0; part < 4; part++) {
+        if (on[part]) {
+            edge_diag(c, e, part, acc);
+        }
+    }
+}

@@ -1,0 +1,87 @@
+/*
+ * flow2d_int.h - internals of the 2D flow solver shared by flow2d*.c and
+ * the white-box tests (prefix cm__).  Not part of the public API.
+ *
+ * Element unknowns (local numbering): node a = 0..3 counter-clockwise from
+ * (xi, eta) = (-1,-1), unknowns u, v, p of node a at 3a, 3a+1, 3a+2; then
+ * the bubble coefficients, bubble m component c at 12 + 2m + c.
+ */
+#ifndef CM_FLOW2D_INT_H
+#define CM_FLOW2D_INT_H
+
+#include "crusher.h"
+
+#define CM__NN 12                     /* nodal unknowns per element  */
+#define CM__NE (CM__NN + CM_FLOW_MAX_BUB) /* all unknowns, at most   */
+
+/* What the element kernel needs beyond the element's own data. */
+typedef struct {
+    const cm_flow_params *prm;
+    cm_channel geo;        /* current shape (exact wall normals)    */
+    real_t ph, p_step;     /* eq. (25a), (25b)                      */
+    real_t Lambda;         /* inlet/outlet viscous traction factor  */
+    real_t Fx, Fy;         /* gravity (-sin th, -cos th)            */
+    int nbub;              /* bubbles per component: 1 or 3         */
+} cm__ctx;
+
+/* One element: geometry, unknowns and which edges are boundary parts. */
+typedef struct {
+    real_t x[4], y[4];     /* node coordinates                      */
+    real_t lam[4];         /* nodal lambda                          */
+    real_t q[CM__NE];      /* local unknowns                        */
+    real_t he;             /* element diameter, for xi (sec. 3.2)   */
+    int base, top, outlet, inlet; /* edge eta=-1, eta=1, xi=-1, xi=1 */
+} cm__elem;
+
+/* Element residual r[ne] and, if K != NULL, the consistent Jacobian
+ * K[i*ne + j] = d r_i / d q_j, ne = 12 + 2 nbub.  *clamp is set to 1 if
+ * p < CM_P_FLOOR at a quadrature point (left alone otherwise). */
+void cm__elem_eval(const cm__ctx *c, const cm__elem *e, real_t *r,
+                   real_t *K, int *clamp);
+
+/* The solution at reference point (xi, eta): out = {x, y, u, v, p}. */
+void cm__elem_point(const cm__ctx *c, const cm__elem *e, real_t xi,
+                    real_t eta, real_t out[5]);
+
+/* Integrals of one element for the diagnostics, added to acc[]: */
+enum {
+    CM__D_AREA = 0,   /* int 1 dx                           */
+    CM__D_SPEED,      /* int |u| dx                         */
+    CM__D_P,          /* int p dx                           */
+    CM__D_QOUT,       /* int_outlet u.n ds                  */
+    CM__D_QIN,        /* -int_inlet u.n ds                  */
+    CM__D_QW_EXACT,   /* int_walls u.n ds, the wall-term normal */
+    CM__D_QW_EDGE,    /* int_walls u.n_edge ds              */
+    CM__D_COUNT
+};
+void cm__elem_diag(const cm__ctx *c, const cm__elem *e, real_t *acc);
+
+/* Number of element unknowns for ctx c. */
+int cm__elem_ne(const cm__ctx *c);
+
+/* Build the kernel context from the solver's current continuation state. */
+void cm__ctx_make(const cm_flow *f, cm__ctx *c);
+
+/* Gather element (i, j) of the current state (q, qb given). */
+void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,
+                     int i, int j, cm__elem *e);
+
+/* Mesh: node coordinates, element diameters and r_scale for shape geo
+ * (m->nx, m->ny set); scratch holds m->nnode reals. */
+void cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo, real_t *scratch);
+
+/* Shape functions at (xi, eta): bilinear N[4] and the bubbles B[3]
+ * ((1-xi^2)(1-eta^2) times 1, xi, eta), with reference derivatives. */
+void cm__shape(real_t xi, real_t eta, real_t N[4], real_t Nxi[4],
+               real_t Neta[4], real_t B[3], real_t Bxi[3], real_t Beta[3]);
+
+/* Assembly of the condensed Newton system (with_jac) or the residual only
+ * at state (q, qb) into f->w; returns ||r||_2 (NaN/inf when non-finite). */
+real_t cm__assemble(cm_flow *f, const real_t *q, const real_t *qb,
+                    int with_jac);
+
+/* Solve the assembled system, leaving the nodal step in f->w.dq and the
+ * bubble step in f->w.dqb.  CM_OK or CM_ERR_SINGULAR. */
+int cm__solve_step(cm_flow *f);
+
+#endif /* CM_FLOW2D_INT_H */

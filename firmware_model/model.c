@@ -1,0 +1,481 @@
+/*
+ * model.c - the soft sensor's tick: init once, step once per sample.
+ *
+ * Data flows one way (paper fig. 15): sample p_h -> flow Newton, warm
+ * started (cm_flow_solve: assemble -> factor -> solve) -> lambda update
+ * (cm_size_step, eq. 26) -> outputs (section 5 functionals).
+ */
+#include "crusher.h"
+
+#include <stddef.h>
+#include <string.h>
+
+static int finite_pos(real_t v) { return isfinite(v) && v > CM_R(0.0); }
+static int finite_nonneg(real_t v) { return isfinite(v) && v >= CM_R(0.0); }
+
+void cm_model_default_params(cm_model_params *prm)
+{
+    memset(prm, 0, sizeof *prm);
+    cm_flow_default_params(&prm->flow);
+    prm->crush.delta = CM_R(4.5); /* table 3 */
+    prm->crush.T_c = CM_R(7.0);
+    prm->crush.upsilon = CM_R(10.0);
+    prm->crush.psi = CM_R(0.630957344480193); /* 10^-0.2 */
+    prm->crush.x_crush = CM_R(2.0);           /* model-notes */
+    prm->crush.c = CM_R(0.0278);
+    prm->crush.E_e = CM_R(1e5);
+    prm->crush.s_c = CM_R(1e-4);
+    prm->crush.lambda_in = prm->flow.channel.h_out;
+    prm->dt = CM_R(0.05);
+    prm->avg_from = CM_R(59.0);
+    prm->avg_to = CM_R(75.0);
+    prm->cfl_max = CM_R(1.0);
+    prm->ref_points = 1;
+    prm->consistency = 1;
+}
+
+static const char *const par_names[CM_PAR_COUNT] = {
+    "", "theta", "zeta_s", "zeta_2", "I0", "kappa", "eps", "zeta_w_base",
+    "zeta_w_top", "tau_omega", "u_omega", "L", "h_out", "alpha", "beta",
+    "p_step", "nx", "ny", "newton_iters", "continuation_steps", "delta",
+    "T_c", "upsilon", "psi", "x_crush", "c", "E_e", "s_c", "lambda_in", "dt",
+    "avg_window", "ph0", "flow"};
+
+const char *cm_param_name(int code)
+{
+    int id = CM_ERR_PARAM_BASE - code;
+    return (id >= 1 && id < CM_PAR_COUNT) ? par_names[id] : NULL;
+}
+
+/* First failing check, in parameter-id order; 0 when all pass. */
+static int first_bad_flow(const cm_flow_params *f)
+{
+    const int ok[] = {
+        0,
+        finite_pos(f->theta) && f->theta < CM_PI / CM_R(2.0),
+        finite_nonneg(f->rheo.zeta_s),
+        isfinite(f->rheo.zeta_2) && f->rheo.zeta_2 > f->rheo.zeta_s,
+        finite_pos(f->rheo.I0),
+        finite_pos(f->rheo.kappa),
+        finite_pos(f->rheo.eps),
+        finite_nonneg(f->slip_base.zeta_w),
+        finite_nonneg(f->slip_top.zeta_w),
+        finite_nonneg(f->slip_base.tau_omega) &&
+            finite_nonneg(f->slip_top.tau_omega),
+        finite_pos(f->slip_base.u_omega) && finite_pos(f->slip_top.u_omega),
+        finite_pos(f->channel.L),
+        finite_pos(f->channel.h_out) && f->channel.h_out <= CM_R(1.0),
+        isfinite(f->channel.tan_alpha),
+        isfinite(f->channel.tan_beta),
+        finite_nonneg(f->p_step),
+        f->nx >= 1 && f->nx <= CM_MAX_NX,
+        f->ny >= 1 && f->ny <= CM_MAX_NY,
+        f->newton_iters >= 1 && f->newton_iters <= CM_FLOW_MAX_NEWTON,
+        f->continuation_steps >= 0 &&
+            f->continuation_steps <= CM_FLOW_MAX_CONT,
+    };
+    for (int id = 1; id <= CM_PAR_CONTINUATION_STEPS; id++) {
+        if (!ok[id]) {
+            return id;
+        }
+    }
+    return 0;
+}
+
+static int first_bad_model(const cm_model_params *p)
+{
+    const cm_crush *c = &p->crush;
+    const int ok[] = {
+        finite_nonneg(c->delta),
+        finite_pos(c->T_c),
+        finite_nonneg(c->upsilon),
+        finite_nonneg(c->psi),
+        isfinite(c->x_crush),
+        finite_nonneg(c->c),
+        finite_nonneg(c->E_e),
+        finite_nonneg(c->s_c),
+        finite_pos(c->lambda_in),
+        finite_pos(p->dt) && finite_pos(p->cfl_max),
+        isfinite(p->avg_from) && isfinite(p->avg_to) &&
+            p->avg_to >= p->avg_from,
+    };
+    for (int k = 0; k <= CM_PAR_AVG_WINDOW - CM_PAR_DELTA; k++) {
+        if (!ok[k]) {
+            return CM_PAR_DELTA + k;
+        }
+    }
+    return 0;
+}
+
+int cm_model_set_crush(cm_model *m, const cm_crush *crush)
+{
+    if (m == NULL || crush == NULL || !m->ready) {
+        return CM_ERR_ARG;
+    }
+    cm_model_params trial = m->prm;
+    trial.crush = *crush;
+    int id = first_bad_model(&trial);
+    if (id) {
+        return CM_ERR_PARAM_BASE - id;
+    }
+    m->prm.crush = *crush;
+    return CM_OK;
+}
+
+static int validate(const cm_model_params *prm, real_t ph0, real_t ph_hi)
+{
+    int id = first_bad_flow(&prm->flow);
+    id = id ? id : first_bad_model(prm);
+    if (!id && !(finite_nonneg(ph0) && ph0 < ph_hi)) {
+        id = CM_PAR_PH0;
+    }
+    if (!id && cm_flow_validate(&prm->flow) != CM_OK) {
+        id = CM_PAR_FLOW;
+    }
+    return id ? CM_ERR_PARAM_BASE - id : CM_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+/* Section 5 functionals                                                  */
+/* ---------------------------------------------------------------------- */
+static const real_t gauss3_x[3] = {CM_R(-0.7745966692414834), CM_R(0.0),
+                                   CM_R(0.7745966692414834)};
+static const real_t gauss3_w[3] = {CM_R(0.5555555555555556),
+                                   CM_R(0.8888888888888888),
+                                   CM_R(0.5555555555555556)};
+
+/* |det J| of the bilinear map of element (i, j) at (xi, eta). */
+static real_t elem_detj(const cm_flow *f, int i, int j, real_t xi,
+                        real_t eta)
+{
+    const int ny = f->mesh.ny;
+    const int k[4] = {CM_FLOW_NODE(ny, i, j), CM_FLOW_NODE(ny, i + 1, j),
+                      CM_FLOW_NODE(ny, i + 1, j + 1),
+                      CM_FLOW_NODE(ny, i, j + 1)};
+    const real_t sx[4] = {CM_R(-1.0), CM_R(1.0), CM_R(1.0), CM_R(-1.0)};
+    const real_t sy[4] = {CM_R(-1.0), CM_R(-1.0), CM_R(1.0), CM_R(1.0)};
+    real_t xa = 0, xb = 0, ya = 0, yb = 0;
+    for (int a = 0; a < 4; a++) {
+        real_t dxi = CM_R(0.25) * sx[a] * (CM_R(1.0) + sy[a] * eta);
+        real_t deta = CM_R(0.25) * sy[a] * (CM_R(1.0) + sx[a] * xi);
+        xa += dxi * f->mesh.x[k[a]];
+        ya += dxi * f->mesh.y[k[a]];
+        xb += deta * f->mesh.x[k[a]];
+        yb += deta * f->mesh.y[k[a]];
+    }
+    return CM_FABS(xa * yb - xb * ya);
+}
+
+/* M(|u|) and varsigma(|u|) over Omega (3x3 Gauss, bubbles included). */
+static void speed_stats(const cm_flow *f, int want_sd, real_t *mean,
+                        real_t *sd)
+{
+    real_t s0 = 0, s1 = 0, s2 = 0, val[5];
+    for (int i = 0; i < f->mesh.nx; i++) {
+        for (int j = 0; j < f->mesh.ny; j++) {
+            for (int q = 0; q < 9; q++) {
+                real_t xi = gauss3_x[q % 3], eta = gauss3_x[q / 3];
+                real_t w = gauss3_w[q % 3] * gauss3_w[q / 3] *
+                           elem_detj(f, i, j, xi, eta);
+                (void)cm_flow_eval_ref(f, i, j, xi, eta, val);
+                real_t sp = CM_SQRT(val[2] * val[2] + val[3] * val[3]);
+                s0 += w;
+                s1 += w * sp;
+                s2 += w * sp * sp;
+            }
+        }
+    }
+    *mean = s1 / s0;
+    real_t var = s2 - s1 * s1 / s0; /* int (|u| - M)^2 */
+    *sd = want_sd ? CM_SQRT(var > CM_R(0.0) ? var : CM_R(0.0)) : CM_R(0.0);
+}
+
+/* Outlet line x = 0: M(lambda), varsigma(lambda) and the flux-weighted
+ * size int lambda u.n / int u.n (n = (-1, 0)); exact for the piecewise
+ * linear traces. */
+static void outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd)
+{
+    const int ny = f->mesh.ny;
+    const real_t hout = f->mesh.y[CM_FLOW_NODE(ny, 0, ny)];
+    const real_t dy = hout / (real_t)ny;
+    real_t il = 0, iw = 0, ilw = 0, var = 0;
+    for (int j = 0; j < ny; j++) {
+        int k0 = CM_FLOW_NODE(ny, 0, j), k1 = k0 + 1;
+        real_t a = f->lambda[k0], b = f->lambda[k1];
+        real_t c = -f->st.q[(size_t)3 * (size_t)k0];
+        real_t d = -f->st.q[(size_t)3 * (size_t)k1];
+        il += dy * (a + b) / CM_R(2.0);
+        iw += dy * (c + d) / CM_R(2.0);
+        ilw += dy * (CM_R(2.0) * a * c + a * d + b * c + CM_R(2.0) * b * d) /
+               CM_R(6.0);
+    }
+    o->lambda_out = il / hout;
+    for (int j = 0; want_sd && j < ny; j++) {
+        int k0 = CM_FLOW_NODE(ny, 0, j);
+        real_t a = f->lambda[k0] - o->lambda_out;
+        real_t b = f->lambda[k0 + 1] - o->lambda_out;
+        var += dy * (a * a + a * b + b * b) / CM_R(3.0);
+    }
+    o->lambda_out_consistency = CM_SQRT(var);
+    o->lambda_out_flux = iw > CM_R(0.0) ? ilw / iw : o->lambda_out;
+}
+
+/* Mean tangential speed on the base (eta = -1) or the top (eta = +1). */
+static real_t wall_slip(const cm_flow *f, int top)
+{
+    const int j = top ? f->mesh.ny - 1 : 0;
+    const real_t eta = top ? CM_R(1.0) : CM_R(-1.0);
+    real_t num = 0, len = 0, val[5];
+    for (int i = 0; i < f->mesh.nx; i++) {
+        for (int q = 0; q < 3; q++) {
+            (void)cm_flow_eval_ref(f, i, j, gauss3_x[q], eta, val);
+            real_t hp = top ? cm_dh(&f->mesh.geo, val[0]) : CM_R(0.0);
+            real_t ds = CM_SQRT(CM_R(1.0) + hp * hp);
+            real_t ut = (val[2] + hp * val[3]) / ds; /* u . t */
+            num += gauss3_w[q] * ds * CM_FABS(ut);
+            len += gauss3_w[q] * ds;
+        }
+    }
+    return num / len;
+}
+
+static void ref_points(const cm_model *m, cm_outputs *o)
+{
+    const cm_channel *g = &m->prm.flow.channel;
+    real_t val[5];
+    for (int i = 0; i < CM_REF_POINTS; i++) {
+        real_t x = g->L * (real_t)i / CM_R(6.0);
+        real_t y = CM_R(0.5) * cm_h(g, x); /* figure 16 */
+        (void)cm_flow_eval(&m->flow, x, y, val);
+        o->p_ref[i] = val[4];
+        o->lambda_ref[i] = cm_size_eval(&m->grid, m->flow.lambda, x, y);
+    }
+}
+
+static void flow_outputs(const cm_model *m, const cm_flow_info *info,
+                         cm_outputs *o)
+{
+    o->flow_status = info->status;
+    o->newton_iters = info->iters;
+    o->residual = info->residual;
+    o->Q_out = info->Q_out;
+    o->Q_in = info->Q_in;
+    o->Q_wall = info->Q_wall;
+    o->outlet_mean_speed = info->outlet_mean_speed;
+    speed_stats(&m->flow, m->prm.consistency, &o->mean_speed,
+                &o->speed_consistency);
+    o->slip_base = wall_slip(&m->flow, 0);
+    o->slip_top = wall_slip(&m->flow, 1);
+}
+
+/* Running time means M_2 over [avg_from, avg_to] (rectangle rule). */
+static void m2_update(cm_model *m, cm_outputs *o)
+{
+    const real_t v[6] = {o->Q_out, o->mean_speed, o->speed_consistency,
+                         o->lambda_out, o->lambda_out_consistency,
+                         o->lambda_out_flux};
+    real_t *dst[6] = {&o->m2_Q_out, &o->m2_mean_speed,
+                      &o->m2_speed_consistency, &o->m2_lambda_out,
+                      &o->m2_lambda_out_consistency, &o->m2_lambda_out_flux};
+    real_t eps_t = CM_R(1e-3) * m->prm.dt;
+    if (o->t >= m->prm.avg_from - eps_t && o->t <= m->prm.avg_to + eps_t) {
+        o->m2_count++;
+        for (int k = 0; k < 6; k++) {
+            m->m2_sum[k] += v[k];
+        }
+    }
+    for (int k = 0; k < 6; k++) {
+        *dst[k] = o->m2_count > 0 ? m->m2_sum[k] / (real_t)o->m2_count
+                                  : CM_R(0.0);
+    }
+}
+
+/* The model never emits NaN: a non-finite output keeps its previous value
+ * (0 if that is not finite either) and the tick is marked degraded. */
+static void fix_value(real_t *v, real_t old, int *bad)
+{
+    if (!isfinite(*v)) {
+        *v = isfinite(old) ? old : CM_R(0.0);
+        *bad = 1;
+    }
+}
+
+static void sanitize(const cm_outputs *prev, cm_outputs *o)
+{
+    int bad = 0;
+    fix_value(&o->residual, prev->residual, &bad);
+    fix_value(&o->Q_out, prev->Q_out, &bad);
+    fix_value(&o->Q_in, prev->Q_in, &bad);
+    fix_value(&o->Q_wall, prev->Q_wall, &bad);
+    fix_value(&o->mean_speed, prev->mean_speed, &bad);
+    fix_value(&o->speed_consistency, prev->speed_consistency, &bad);
+    fix_value(&o->outlet_mean_speed, prev->outlet_mean_speed, &bad);
+    fix_value(&o->lambda_out, prev->lambda_out, &bad);
+    fix_value(&o->lambda_out_consistency, prev->lambda_out_consistency, &bad);
+    fix_value(&o->lambda_out_flux, prev->lambda_out_flux, &bad);
+    fix_value(&o->slip_base, prev->slip_base, &bad);
+    fix_value(&o->slip_top, prev->slip_top, &bad);
+    for (int i = 0; i < CM_REF_POINTS; i++) {
+        fix_value(&o->p_ref[i], prev->p_ref[i], &bad);
+        fix_value(&o->lambda_ref[i], prev->lambda_ref[i], &bad);
+    }
+    if (bad) {
+        o->status = CM_STEP_DEGRADED;
+    }
+}
+
+static void size_outputs(const cm_model *m, cm_outputs *o)
+{
+    outlet_stats(&m->flow, o, m->prm.consistency);
+    if (m->prm.ref_points) {
+        ref_points(m, o);
+    }
+}
+
+/* ---------------------------------------------------------------------- */
+/* init / step                                                            */
+/* ---------------------------------------------------------------------- */
+
+/* The paper's step criterion (sec. 4): material should not travel more
+ * than a mean element diameter in one step. */
+static real_t paper_courant(const cm_flow *f, real_t dt)
+{
+    real_t umax = 0, hmean = 0;
+    for (int k = 0; k < f->mesh.nnode; k++) {
+        real_t u = f->st.q[(size_t)3 * (size_t)k];
+        real_t v = f->st.q[(size_t)3 * (size_t)k + 1];
+        real_t s = CM_SQRT(u * u + v * v);
+        umax = s > umax ? s : umax;
+    }
+    for (int e = 0; e < f->mesh.nelem; e++) {
+        hmean += f->mesh.he[e];
+    }
+    hmean /= (real_t)f->mesh.nelem;
+    return umax * dt / hmean;
+}
+
+int cm_model_init(cm_model *m, const cm_model_params *prm, real_t ph0)
+{
+    real_t lo, hi;
+    cm_flow_info info;
+    if (m == NULL || prm == NULL) {
+        return CM_ERR_ARG;
+    }
+    cm_ph_bounds(prm->flow.theta, prm->flow.rheo.zeta_s,
+                 prm->flow.rheo.zeta_2, &lo, &hi);
+    int rc = validate(prm, ph0, hi);
+    if (rc != CM_OK) {
+        return rc;
+    }
+    memset(&m->out, 0, sizeof m->out);
+    memset(m->m2_sum, 0, sizeof m->m2_sum);
+    m->prm = *prm;
+    m->ph_hi = hi;
+    m->grid.nx = prm->flow.nx;
+    m->grid.ny = prm->flow.ny;
+    m->grid.chan = prm->flow.channel;
+    m->ready = 0;
+    rc = cm_flow_init(&m->flow, &prm->flow, ph0, NULL, &info); /* h_out */
+    if (rc != CM_OK) {
+        return CM_ERR_PARAM_BASE - CM_PAR_FLOW;
+    }
+    if (paper_courant(&m->flow, prm->dt) > prm->cfl_max) {
+        return CM_ERR_DT;
+    }
+    m->last_ph = ph0;
+    m->lam_changed = 0;
+    m->out.ph = ph0;
+    m->out.status = info.status == CM_FLOW_CONVERGED ? CM_STEP_OK
+                                                      : CM_STEP_DEGRADED;
+    flow_outputs(m, &info, &m->out);
+    size_outputs(m, &m->out);
+    m->ready = 1;
+    return CM_OK;
+}
+
+static int sample_ok(const cm_model *m, real_t ph)
+{
+    return isfinite(ph) && ph >= CM_R(0.0) && ph < m->ph_hi;
+}
+
+/* lambda needs no update when nothing crushes and the field already is
+ * the inflow value everywhere (pure transport of a constant). */
+static int size_is_static(const cm_model *m)
+{
+    if (m->prm.crush.delta != CM_R(0.0)) {
+        return 0;
+    }
+    for (int k = 0; k < m->flow.mesh.nnode; k++) {
+        if (m->flow.lambda[k] != m->prm.crush.lambda_in) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void size_update(cm_model *m, cm_outputs *o)
+{
+    const int n = m->flow.mesh.nnode;
+    o->size_skipped = size_is_static(m);
+    m->lam_changed = 0;
+    if (o->size_skipped) {
+        return;
+    }
+    (void)cm_size_step(&m->grid, &m->prm.crush, m->flow.st.q, m->prm.dt,
+                       m->flow.lambda, m->lam_new);
+    m->lam_changed = memcmp(m->lam_new, m->flow.lambda,
+                            sizeof(real_t) * (size_t)n) != 0;
+    (void)cm_flow_set_lambda(&m->flow, m->lam_new, n);
+}
+
+int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)
+{
+    if (m == NULL || out == NULL) {
+        return CM_ERR_ARG;
+    }
+    if (!m->ready || !sample_ok(m, ph)) {
+        *out = m->out; /* the state is not touched */
+        out->status = CM_STEP_REJECTED;
+        out->ph = ph;
+        return m->ready ? CM_ERR_SAMPLE : CM_ERR_NOT_READY;
+    }
+    cm_outputs o = m->out;
+    o.ph = ph;
+    o.ticks++;
+    o.t = (real_t)o.ticks * m->prm.dt; /* no drift from repeated sums */
+    o.flow_skipped = (ph == m->last_ph && !m->lam_changed);
+    if (!o.flow_skipped) {
+        cm_flow_info info;
+        (void)cm_flow_solve(&m->flow, ph, &info);
+        flow_outputs(m, &info, &o);
+    }
+    o.status = o.flow_status == CM_FLOW_CONVERGED ? CM_STEP_OK
+                                                   : CM_STEP_DEGRADED;
+    size_update(m, &o);
+    size_outputs(m, &o);
+    sanitize(&m->out, &o);
+    m2_update(m, &o);
+    m->last_ph = ph;
+    m->out = o;
+    *out = o;
+    return CM_OK;
+}
+
+int cm_to_plant(const cm_plant *pl, const cm_outputs *o, cm_plant_outputs *po)
+{
+    if (pl == NULL || o == NULL || po == NULL || !finite_pos(pl->h) ||
+        !finite_pos(pl->rho_s) || !finite_pos(pl->width) ||
+        !finite_pos(pl->g)) {
+        return CM_ERR_ARG;
+    }
+    real_t vel = CM_SQRT(pl->g * pl->h);          /* velocity scale */
+    real_t q2d = pl->h * vel;                       /* flux per width */
+    real_t mass = o->Q_out * q2d * pl->width * pl->rho_s; /* kg/s */
+    po->throughput_tph = mass * CM_R(3.6);          /* t/h */
+    po->size_mm = o->lambda_out_flux * pl->h * CM_R(1000.0);
+    po->size_mean_mm = o->lambda_out * pl->h * CM_R(1000.0);
+    po->speed_mps = o->mean_speed * vel;
+    po->outlet_speed_mps = o->outlet_mean_speed * vel;
+    po->t_s = o->t * CM_SQRT(pl->h / pl->g);
+    return CM_OK;
+}

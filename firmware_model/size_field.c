@@ -1,0 +1,151 @@
+/*
+ * size_field.c - particle size lambda, eq. (26) / (31).
+ *
+ *   D lambda / Dt = -(lambda delta / (4 T_c)) (1 + tanh(Y (p - p_crush(lambda))))
+ *                                       (1 - tanh(psi (x - x_crush)))
+ *
+ * lambda is bilinear on the flow mesh (nodal values).  Scheme: semi-
+ * Lagrangian.  For each node X the characteristic is traced back over dt
+ * with a midpoint rule, lambda_old is interpolated bilinearly at the foot
+ * X*, and the reaction is integrated exactly for a rate frozen at the
+ * arrival node:
+ *     lambda_new(X) = lambda_old(X*) exp(-r dt),   r >= 0.
+ * Bilinear interpolation is a convex combination and exp(-r dt) is in
+ * (0, 1], so lambda stays positive and never exceeds the largest inflow or
+ * initial value (discrete maximum principle), for any dt.  Feet beyond the
+ * inlet x = L take lambda_in; feet outside the walls are clamped to them.
+ * Order: first in time (frozen reaction), first to second in space
+ * (interpolation error O(h^2/dt)); see docs/model.md.
+ */
+#include "crusher.h"
+
+#include <stddef.h>
+
+/* Reaction rate r of eq. (26): D lambda/Dt = -r lambda. */
+real_t cm_size_rate(const cm_crush *cp, real_t x, real_t p, real_t lambda)
+{
+    real_t pc = cm_p_crush(cp->c, cp->E_e, cp->s_c, lambda); /* eq. (27) */
+    real_t sw_p = CM_R(1.0) + CM_TANH(cp->upsilon * (p - pc));
+    real_t sw_x = CM_R(1.0) - CM_TANH(cp->psi * (x - cp->x_crush));
+    return cp->delta / (CM_R(4.0) * cp->T_c) * sw_p * sw_x;
+}
+
+/* Locate (x, y) in the mapped mesh: cell (i, j) and local (s, t) in [0,1].
+ * Inside a cell the bilinear map is x = x_i + s dx,
+ * y = (j + t)/ny * ((1-s) h_i + s h_{i+1}), so the inverse is exact. */
+typedef struct {
+    int i, j;
+    real_t s, t;
+    int inflow; /* foot beyond the inlet */
+} cm_loc;
+
+static cm_loc locate(const cm_size_grid *g, real_t x, real_t y)
+{
+    cm_loc c = {0, 0, CM_R(0.0), CM_R(0.0), 0};
+    real_t dx = g->chan.L / (real_t)g->nx;
+    real_t xi = x / dx;
+    if (x >= g->chan.L) {
+        c.inflow = 1;
+        xi = (real_t)g->nx;
+    }
+    xi = xi < CM_R(0.0) ? CM_R(0.0) : xi;
+    c.i = (int)xi;
+    c.i = c.i >= g->nx ? g->nx - 1 : c.i;
+    c.s = xi - (real_t)c.i;
+    real_t hl = cm_h(&g->chan, (real_t)c.i * dx);
+    real_t hr = cm_h(&g->chan, (real_t)(c.i + 1) * dx);
+    real_t H = (CM_R(1.0) - c.s) * hl + c.s * hr;
+    real_t eta = y / H * (real_t)g->ny;
+    eta = eta < CM_R(0.0) ? CM_R(0.0)
+                          : (eta > (real_t)g->ny ? (real_t)g->ny : eta);
+    c.j = (int)eta;
+    c.j = c.j >= g->ny ? g->ny - 1 : c.j;
+    c.t = eta - (real_t)c.j;
+    return c;
+}
+
+static real_t lerp(real_t a, real_t b, real_t t) { return a + t * (b - a); }
+
+static real_t min4(real_t a, real_t b, real_t c, real_t d)
+{
+    real_t m = a < b ? a : b;
+    m = m < c ? m : c;
+    return m < d ? m : d;
+}
+
+static real_t max4(real_t a, real_t b, real_t c, real_t d)
+{
+    real_t m = a > b ? a : b;
+    m = m > c ? m : c;
+    return m > d ? m : d;
+}
+
+/* Bilinear interpolation of a nodal field with stride and offset.  The
+ * lerp form reproduces a constant exactly, and the clamp to the corner
+ * range makes the discrete maximum principle exact in floating point
+ * (a convex combination can otherwise overshoot by an ulp). */
+static real_t interp(const cm_size_grid *g, const real_t *f, int stride,
+                     cm_loc c)
+{
+    int n0 = c.i * (g->ny + 1) + c.j, n1 = n0 + g->ny + 1;
+    real_t a = f[(size_t)n0 * (size_t)stride];
+    real_t b = f[(size_t)(n0 + 1) * (size_t)stride];
+    real_t d = f[(size_t)n1 * (size_t)stride];
+    real_t e = f[(size_t)(n1 + 1) * (size_t)stride];
+    real_t v = lerp(lerp(a, b, c.t), lerp(d, e, c.t), c.s);
+    real_t lo = min4(a, b, d, e), hi = max4(a, b, d, e);
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+real_t cm_size_eval(const cm_size_grid *g, const real_t *lam, real_t x,
+                    real_t y)
+{
+    return interp(g, lam, 1, locate(g, x, y));
+}
+
+void cm_size_node_xy(const cm_size_grid *g, int i, int j, real_t *x,
+                     real_t *y)
+{
+    *x = g->chan.L * (real_t)i / (real_t)g->nx;
+    *y = cm_h(&g->chan, *x) * (real_t)j / (real_t)g->ny;
+}
+
+/* Foot of the characteristic through node (i, j), midpoint rule. */
+static cm_loc foot(const cm_size_grid *g, const real_t *uvp, int i, int j,
+                   real_t dt)
+{
+    real_t x, y;
+    int k = i * (g->ny + 1) + j;
+    cm_size_node_xy(g, i, j, &x, &y);
+    real_t u = uvp[(size_t)3 * (size_t)k];
+    real_t v = uvp[(size_t)3 * (size_t)k + 1];
+    cm_loc m = locate(g, x - CM_R(0.5) * dt * u, y - CM_R(0.5) * dt * v);
+    real_t um = interp(g, uvp, 3, m), vm = interp(g, uvp + 1, 3, m);
+    return locate(g, x - dt * um, y - dt * vm);
+}
+
+int cm_size_step(const cm_size_grid *g, const cm_crush *cp,
+                 const real_t *uvp, real_t dt, const real_t *lam_old,
+                 real_t *lam_new)
+{
+    if (g == NULL || cp == NULL || uvp == NULL || lam_old == NULL ||
+        lam_new == NULL || lam_old == lam_new || !(dt > CM_R(0.0))) {
+        return CM_ERR_ARG;
+    }
+    for (int i = 0; i <= g->nx; i++) {
+        for (int j = 0; j <= g->ny; j++) {
+            int k = i * (g->ny + 1) + j;
+            real_t x, y, lam;
+            cm_size_node_xy(g, i, j, &x, &y);
+            if (i == g->nx) {
+                lam_new[k] = cp->lambda_in; /* inlet condition */
+                continue;
+            }
+            cm_loc c = foot(g, uvp, i, j, dt);
+            lam = c.inflow ? cp->lambda_in : interp(g, lam_old, 1, c);
+            real_t r = cm_size_rate(cp, x, uvp[(size_t)3 * (size_t)k + 2], lam);
+            lam_new[k] = lam * CM_EXP(-r * dt); /* exact for frozen r */
+        }
+    }
+    return CM_OK;
+}

@@ -1,0 +1,963 @@
+/*
+ * test_flow2d.c - the 2D quasi-steady channel-flow solver (flow2d*.c,
+ * issue 3 section 5).
+ *
+ * Independent references only: finite differences of the element residual
+ * (Jacobian), a manufactured Stokes solution on the curved mapped mesh,
+ * the 1D regularised solver (a different discretisation of the same
+ * unidirectional problem), the divergence theorem (mass balance) and
+ * sequences of refined meshes (orders of convergence, mesh convergence).
+ *
+ * Run time: the meshes are kept small (the largest: 64 x 32 for the
+ * linear manufactured solution, 128 x 16 for the free-slip flux) so that
+ * the whole file takes a few seconds optimised and under a minute with
+ * ASan.  Float builds run every test with float tolerances.
+ */
+#include <string.h>
+#include <time.h>
+
+#include "test_util.h"
+#include "flow2d_int.h"
+
+#define PI_D 3.14159265358979323846
+#define DEG (PI_D / 180.0)
+
+/* One solver object (about 32 MB at the host capacity): static. */
+static cm_flow flow;
+
+/* ---- small helpers ---------------------------------------------------- */
+
+/* Gauss-Legendre 3-point rule, written here independently of the solver. */
+static const double gx3[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
+static const double gw3[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+
+/* Bilinear map of element (i, j) at (xi, eta): det J from the nodes. */
+static double elem_det(const cm_flow *f, int i, int j, double xi, double eta)
+{
+    static const int di[4] = {0, 1, 1, 0}, dj[4] = {0, 0, 1, 1};
+    static const double sx[4] = {-1, 1, 1, -1}, sy[4] = {-1, -1, 1, 1};
+    double xx = 0, xe = 0, yx = 0, ye = 0;
+    int ny = f->mesh.ny;
+    for (int a = 0; a < 4; a++) {
+        real_t x, y;
+        cm_flow_node(f, CM_FLOW_NODE(ny, i + di[a], j + dj[a]), &x, &y, NULL,
+                     NULL, NULL);
+        double nxi = 0.25 * sx[a] * (1 + sy[a] * eta);
+        double neta = 0.25 * sy[a] * (1 + sx[a] * xi);
+        xx += nxi * (double)x;
+        xe += neta * (double)x;
+        yx += nxi * (double)y;
+        ye += neta * (double)y;
+    }
+    return xx * ye - xe * yx;
+}
+
+/* Observed order of a sequence of errors on meshes refined by 2. */
+static double order(double e_coarse, double e_fine)
+{
+    return log(e_coarse / e_fine) / log(2.0);
+}
+
+/* ===================================================================== */
+/* Manufactured solution: constant-viscosity Stokes on the curved channel */
+/* ===================================================================== */
+/*
+ * Stream function psi = Psi(s), s = y / h(x), Psi(s) = -Q (s + a sin(2 pi s)
+ * / (2 pi)): u = psi_y, v = -psi_x is divergence free, tangent to both
+ * walls (psi is constant on y = 0 and y = h) and v = 0 at the ends where
+ * h' = 0 (alpha = beta = 0).  p is any smooth field.  The body force and
+ * the boundary tractions are computed here from (u, p) by 4th-order
+ * central differences (truncation ~1e-12, far below the FE errors).
+ */
+typedef struct {
+    double L, hout, Q, a, mu;
+    double theta, ph, p_step;
+    double k; /* linear slip coefficient tau_omega / u_omega (zeta_w = 0) */
+} mms_ctx;
+
+static void mms_h(const mms_ctx *m, double x, double *h, double *hp)
+{
+    /* eq. (22) with alpha = beta = 0, written out independently */
+    double t = x / m->L, d = 1.0 - m->hout;
+    *h = m->hout + d * (3 * t * t - 2 * t * t * t);
+    *hp = d * (6 * t - 6 * t * t) / m->L;
+}
+
+static void mms_uv(const mms_ctx *m, double x, double y, double uv[2])
+{
+    double h, hp;
+    mms_h(m, x, &h, &hp);
+    double s = y / h;
+    double P1 = -m->Q * (1.0 + m->a * cos(2 * PI_D * s)); /* Psi'(s) */
+    uv[0] = P1 / h;
+    uv[1] = P1 * s * hp / h;
+}
+
+static double mms_p(const mms_ctx *m, double x, double y)
+{
+    return 1.0 + 0.3 * cos(PI_D * x / m->L) * (1.0 + y) + 0.2 * y * y;
+}
+
+#define FDH 1e-3
+
+/* grad of (u, v): g[c][d] = d u_c / d x_d. */
+static void mms_grad(const mms_ctx *m, double x, double y, double g[2][2])
+{
+    static const double w[4] = {1.0, -8.0, 8.0, -1.0};
+    static const double o[4] = {-2.0, -1.0, 1.0, 2.0};
+    memset(g, 0, 4 * sizeof(double));
+    for (int k = 0; k < 4; k++) {
+        double a[2], b[2];
+        mms_uv(m, x + o[k] * FDH, y, a);
+        mms_uv(m, x, y + o[k] * FDH, b);
+        for (int c = 0; c < 2; c++) {
+            g[c][0] += w[k] * a[c] / (12 * FDH);
+            g[c][1] += w[k] * b[c] / (12 * FDH);
+        }
+    }
+}
+
+/* Laplacian of (u, v). */
+static void mms_lap(const mms_ctx *m, double x, double y, double l[2])
+{
+    static const double w[5] = {-1.0, 16.0, -30.0, 16.0, -1.0};
+    static const double o[5] = {-2.0, -1.0, 0.0, 1.0, 2.0};
+    l[0] = l[1] = 0;
+    for (int k = 0; k < 5; k++) {
+        double a[2], b[2];
+        mms_uv(m, x + o[k] * FDH, y, a);
+        mms_uv(m, x, y + o[k] * FDH, b);
+        for (int c = 0; c < 2; c++) {
+            l[c] += w[k] * (a[c] + b[c]) / (12 * FDH * FDH);
+        }
+    }
+}
+
+static void mms_dp(const mms_ctx *m, double x, double y, double dp[2])
+{
+    static const double w[4] = {1.0, -8.0, 8.0, -1.0};
+    static const double o[4] = {-2.0, -1.0, 1.0, 2.0};
+    dp[0] = dp[1] = 0;
+    for (int k = 0; k < 4; k++) {
+        dp[0] += w[k] * mms_p(m, x + o[k] * FDH, y) / (12 * FDH);
+        dp[1] += w[k] * mms_p(m, x, y + o[k] * FDH) / (12 * FDH);
+    }
+}
+
+/* f = -F + grad p - mu lap u, so that F + f + div sigma = 0. */
+static void mms_body(const void *ctx, real_t x, real_t y, real_t f[2])
+{
+    const mms_ctx *m = ctx;
+    double l[2], dp[2];
+    mms_lap(m, (double)x, (double)y, l);
+    mms_dp(m, (double)x, (double)y, dp);
+    f[0] = (real_t)(sin(m->theta) + dp[0] - m->mu * l[0]);
+    f[1] = (real_t)(cos(m->theta) + dp[1] - m->mu * l[1]);
+}
+
+/* sigma n of the exact solution. */
+static void mms_sigma_n(const mms_ctx *m, double x, double y, const real_t n[2],
+                        double sn[2])
+{
+    double g[2][2];
+    mms_grad(m, x, y, g);
+    double p = mms_p(m, x, y);
+    for (int c = 0; c < 2; c++) {
+        sn[c] = -p * (double)n[c];
+        for (int d = 0; d < 2; d++) {
+            sn[c] += m->mu * (g[c][d] + g[d][c]) * (double)n[d];
+        }
+    }
+}
+
+/* Walls (linear slip law, tau_nt = -k u_t): the tangential exact traction
+ * plus k u_t of the exact solution; the normal one is the solver's
+ * consistency term.  Ends: sigma n plus p_bc n, which cancels the eq. (25)
+ * data the solver applies. */
+static void mms_traction(const void *ctx, int part, real_t x, real_t y,
+                         const real_t n[2], real_t g[2])
+{
+    const mms_ctx *m = ctx;
+    double sn[2];
+    mms_sigma_n(m, (double)x, (double)y, n, sn);
+    if (part == CM_FLOW_BASE || part == CM_FLOW_TOP) {
+        double t[2] = {(double)n[1], -(double)n[0]}, uv[2];
+        mms_uv(m, (double)x, (double)y, uv);
+        double gt = sn[0] * t[0] + sn[1] * t[1] +
+                    m->k * (uv[0] * t[0] + uv[1] * t[1]);
+        g[0] = (real_t)(gt * t[0]);
+        g[1] = (real_t)(gt * t[1]);
+        return;
+    }
+    double ct = cos(m->theta), yy = (double)y;
+    double pbc = part == CM_FLOW_INLET
+                     ? m->ph + ct * (1.0 - yy)
+                     : m->ph - m->p_step + ct * (m->hout - yy);
+    g[0] = (real_t)(sn[0] + pbc * (double)n[0]);
+    g[1] = (real_t)(sn[1] + pbc * (double)n[1]);
+}
+
+static void mms_params(const mms_ctx *m, const cm_flow_hook *hook, int nx,
+                       int ny, cm_flow_params *p)
+{
+    cm_flow_default_params(p);
+    p->theta = (real_t)m->theta;
+    p->channel.L = (real_t)m->L;
+    p->channel.h_out = (real_t)m->hout;
+    p->p_step = (real_t)m->p_step;
+    p->slip_base.zeta_w = CM_R(0.0);
+    p->slip_base.u_omega = CM_R(0.1);
+    p->slip_base.tau_omega = (real_t)(0.1 * m->k);
+    p->slip_top = p->slip_base;
+    p->nx = nx;
+    p->ny = ny;
+    p->continuation_steps = 0; /* linear problem: solve at the target */
+    p->newton_iters = 2;
+    p->hook = hook;
+}
+
+/* L2 errors of velocity and pressure over the mesh domain. */
+static void mms_errors(const mms_ctx *m, const cm_flow *f, double *eu,
+                       double *ep)
+{
+    double su = 0, sp = 0;
+    for (int i = 0; i < f->mesh.nx; i++) {
+        for (int j = 0; j < f->mesh.ny; j++) {
+            for (int a = 0; a < 9; a++) {
+                double xi = gx3[a % 3], eta = gx3[a / 3];
+                real_t o[5];
+                assert_int_equal(cm_flow_eval_ref(f, i, j, (real_t)xi,
+                                                  (real_t)eta, o),
+                                 CM_OK);
+                double w = gw3[a % 3] * gw3[a / 3] * elem_det(f, i, j, xi, eta);
+                double uv[2];
+                mms_uv(m, (double)o[0], (double)o[1], uv);
+                double du = (double)o[2] - uv[0], dv = (double)o[3] - uv[1];
+                double dp = (double)o[4] - mms_p(m, (double)o[0], (double)o[1]);
+                su += w * (du * du + dv * dv);
+                sp += w * dp * dp;
+            }
+        }
+    }
+    *eu = sqrt(su);
+    *ep = sqrt(sp);
+}
+
+static mms_ctx mms_default(void)
+{
+    mms_ctx m = {2.0, 0.5, 0.3, 0.4, 1.0, 65.0 * DEG, 0.8, 0.2, 1.0};
+    return m;
+}
+
+static void mms_run(int bubbles, int levels, double eu[], double ep[])
+{
+    mms_ctx m = mms_default();
+    cm_flow_hook hook;
+    memset(&hook, 0, sizeof(hook));
+    hook.mu_const = (real_t)m.mu;
+    hook.body = mms_body;
+    hook.traction = mms_traction;
+    hook.ctx = &m;
+    for (int l = 0; l < levels; l++) {
+        cm_flow_params p;
+        cm_flow_info info;
+        mms_params(&m, &hook, 8 << l, 4 << l, &p);
+        p.bubbles = bubbles;
+        assert_int_equal(cm_flow_init(&flow, &p, (real_t)m.ph, NULL, &info),
+                         CM_OK);
+        assert_int_equal(info.status, CM_FLOW_CONVERGED);
+        mms_errors(&m, &flow, &eu[l], &ep[l]);
+        print_message("MMS bubbles=%d %3dx%-3d  |u-u_h| = %.3e  |p-p_h| = "
+                      "%.3e\n",
+                      bubbles, p.nx, p.ny, eu[l], ep[l]);
+    }
+}
+
+/* Velocity L2 order ~2 and pressure order ~1 over three refinements, for
+ * the enriched pair (the default) and the paper's single-bubble pair (on
+ * smooth data both converge; test_infsup shows where they differ). */
+static void test_mms_orders(void **state)
+{
+    (void)state;
+    static const int pairs[2] = {3, 1};
+    for (int b = 0; b < 2; b++) {
+        double eu[4], ep[4];
+        mms_run(pairs[b], 4, eu, ep);
+        for (int l = 1; l < 4; l++) {
+            double ou = order(eu[l - 1], eu[l]), op = order(ep[l - 1], ep[l]);
+            print_message("  orders: velocity %.2f pressure %.2f\n", ou, op);
+            assert_true(ou > 1.8);
+            assert_true(op > 0.9);
+        }
+    }
+}
+
+/* ===================================================================== */
+/* Parallel channel against the 1D regularised solver                    */
+/* ===================================================================== */
+/*
+ * alpha = beta = 0, h_out = 1, p_step = 0: the unidirectional profile of
+ * section 2 solves the 2D problem exactly.  Base friction phi_w = 89.5 deg
+ * (the wall sticks: slip speed ~ u_omega tau / (zeta_w p) ~ 1e-3 of the
+ * profile), top zeta_w = 0 (the slip law keeps tau_omega/u_omega, exactly
+ * as the 1D solver's slip top at zeta_w = 0), p_h = 0.2 > 0 so that the
+ * top stays off the pressure floor.
+ */
+static cm_1d_work w1d;
+static cm_1d_result r1d;
+
+static void test_parallel_vs_1d(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info info;
+    cm_flow_default_params(&p);
+    p.channel.L = CM_R(1.0);
+    p.channel.h_out = CM_R(1.0);
+    p.p_step = CM_R(0.0);
+    p.slip_base.zeta_w = (real_t)tan(89.5 * DEG);
+    p.slip_top.zeta_w = CM_R(0.0);
+    p.nx = 4;
+    p.ny = 32;
+    p.continuation_steps = 4;
+    p.newton_iters = 12;
+    const real_t ph = CM_R(0.2), lambda = CM_R(1.0);
+    assert_int_equal(cm_flow_init(&flow, &p, ph, NULL, &info), CM_OK);
+    print_message("parallel channel: Newton %d, |r| = %.2e (scale %.2e)\n",
+                  info.status, (double)info.residual, (double)info.r_scale);
+    assert_int_equal(info.status, CM_FLOW_CONVERGED);
+
+    cm_1d_params q;
+    memset(&q, 0, sizeof(q));
+    q.theta = p.theta;
+    q.rheo = p.rheo;
+    q.slip = p.slip_top;
+    q.ph = ph;
+    q.lambda = lambda;
+    q.top = CM_TOP_SLIP;
+    q.n = 32 * 64 + 1; /* y_j = j/32 are grid points */
+    assert_int_equal(cm_1d_solve(&q, &w1d, &r1d), CM_OK);
+    assert_int_equal(r1d.status, CM_1D_FLOWING);
+
+    double umax = 0, dmax = 0;
+    for (int j = 0; j <= p.ny; j++) {
+        real_t y, u, v;
+        cm_flow_node(&flow, CM_FLOW_NODE(p.ny, p.nx / 2, j), NULL, &y, &u, &v,
+                     NULL);
+        double u1 = (double)r1d.u[j * 64];
+        assert_double_near(y, r1d.y[j * 64], 1e-6);
+        umax = fmax(umax, fabs(u1));
+        dmax = fmax(dmax, fabs((double)u - u1));
+    }
+    print_message("parallel channel: max|u_1D| = %.5f, max|u_2D - u_1D| = "
+                  "%.3e (%.3f%%)\n",
+                  umax, dmax, 100 * dmax / umax);
+    assert_true(umax > 0.1);
+    assert_true(dmax <= 0.01 * umax);
+}
+
+/* ===================================================================== */
+/* Element Jacobian against central differences of the element residual   */
+/* ===================================================================== */
+
+/* A distorted element with all four edges flagged as boundary parts, so
+ * that every term (volume, both walls with friction and Nitsche, inlet and
+ * outlet with Lambda != 0) enters; a random flowing state with p > 0. */
+static void fd_element(int nbub, cm_flow_params *p, cm__ctx *c, cm__elem *e)
+{
+    cm_flow_default_params(p);
+    p->bubbles = nbub;
+    memset(c, 0, sizeof(*c));
+    c->prm = p;
+    c->geo = p->channel;
+    c->ph = CM_R(0.9);
+    c->p_step = CM_R(0.4);
+    c->Lambda = CM_R(0.4);
+    c->Fx = (real_t)-sin(65.0 * DEG);
+    c->Fy = (real_t)-cos(65.0 * DEG);
+    c->nbub = nbub;
+    memset(e, 0, sizeof(*e));
+    const double x0 = 1.1, x1 = 1.45;
+    double h0 = (double)cm_h(&p->channel, (real_t)x0);
+    double h1 = (double)cm_h(&p->channel, (real_t)x1);
+    e->x[0] = e->x[3] = (real_t)x0;
+    e->x[1] = e->x[2] = (real_t)x1;
+    e->y[0] = (real_t)(0.55 * h0);
+    e->y[1] = (real_t)(0.45 * h1);
+    e->y[2] = (real_t)h1;
+    e->y[3] = (real_t)h0;
+    unsigned seed = 12345u;
+    for (int i = 0; i < CM__NE; i++) {
+        seed = seed * 1103515245u + 12345u;
+        e->q[i] = (real_t)(((seed >> 8) % 2001u) / 1000.0 - 1.0) * CM_R(0.3);
+    }
+    for (int a = 0; a < 4; a++) {
+        e->q[3 * a + 2] = (real_t)(0.8 + 0.15 * a); /* p well above floor */
+        e->lam[a] = (real_t)(0.1 + 0.02 * a);
+    }
+    e->he = CM_R(0.5);
+    e->base = e->top = e->outlet = e->inlet = 1;
+}
+
+static void check_element_jacobian(int nbub)
+{
+    cm_flow_params p;
+    cm__ctx c;
+    cm__elem e;
+    fd_element(nbub, &p, &c, &e);
+    const int ne = cm__elem_ne(&c);
+    real_t r[CM__NE], K[CM__NE * CM__NE], rp[CM__NE], rm[CM__NE];
+    int clamp = 0;
+    cm__elem_eval(&c, &e, r, K, &clamp);
+    assert_int_equal(clamp, 0);
+    double kmax = 0, emax = 0;
+    for (int i = 0; i < ne * ne; i++) {
+        kmax = fmax(kmax, fabs((double)K[i]));
+    }
+    const double h = IS_FLOAT_BUILD ? 1e-2 : 1e-6;
+    for (int j = 0; j < ne; j++) {
+        cm__elem ep = e, em = e;
+        ep.q[j] += (real_t)h;
+        em.q[j] -= (real_t)h;
+        double dh = (double)ep.q[j] - (double)em.q[j];
+        cm__elem_eval(&c, &ep, rp, NULL, &clamp);
+        cm__elem_eval(&c, &em, rm, NULL, &clamp);
+        for (int i = 0; i < ne; i++) {
+            double fd = ((double)rp[i] - (double)rm[i]) / dh;
+            emax = fmax(emax, fabs(fd - (double)K[i * ne + j]));
+        }
+    }
+    print_message("element Jacobian (%d bubble(s)): max|K - FD| = %.2e, "
+                  "max|K| = %.2e\n",
+                  nbub, emax, kmax);
+    assert_true(emax <= TOL(1e-7, 2e-2) * kmax);
+}
+
+static void test_element_jacobian(void **state)
+{
+    (void)state;
+    check_element_jacobian(1);
+    check_element_jacobian(3);
+}
+
+/* ===================================================================== */
+/* Global Newton step: condensation, band assembly, Dirichlet rows and    */
+/* bubble recovery together.  For the step d of J d = -r,                 */
+/* r(x + e d) = (1 - e) r(x) + O(e^2).                                    */
+/* ===================================================================== */
+static real_t q_save[CM_FLOW_MAX_DOF], qb_save[CM_FLOW_MAX_ELEM * 6];
+static real_t r_save[CM_FLOW_MAX_DOF], q_try[CM_FLOW_MAX_DOF],
+    qb_try[CM_FLOW_MAX_ELEM * 6];
+
+static void test_global_step(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info info;
+    cm_flow_default_params(&p);
+    p.nx = 12;
+    p.ny = 3;
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
+    /* move away from the solution: new p_h, perturbed state */
+    flow.st.ph = CM_R(0.9);
+    const int nq = flow.mesh.ndof, nb = flow.mesh.nelem * flow.mesh.nb;
+    for (int d = 0; d < nq; d++) {
+        q_save[d] = flow.st.q[d] * (real_t)(1.0 + 0.05 * sin(1.0 + d));
+    }
+    for (int d = 0; d < nb; d++) {
+        qb_save[d] = flow.st.qb[d];
+    }
+    double r0 = (double)cm__assemble(&flow, q_save, qb_save, 1);
+    double b0 = sqrt((double)flow.w.bub_res2);
+    memcpy(r_save, flow.w.res, sizeof(real_t) * (size_t)nq);
+    assert_int_equal(cm__solve_step(&flow), CM_OK);
+    double dev[2], bdev[2];
+    const double eps[2] = {IS_FLOAT_BUILD ? 4e-2 : 1e-3,
+                           IS_FLOAT_BUILD ? 2e-2 : 5e-4};
+    for (int k = 0; k < 2; k++) {
+        for (int d = 0; d < nq; d++) {
+            q_try[d] = q_save[d] + (real_t)eps[k] * flow.w.dq[d];
+        }
+        for (int d = 0; d < nb; d++) {
+            qb_try[d] = qb_save[d] + (real_t)eps[k] * flow.w.dqb[d];
+        }
+        (void)cm__assemble(&flow, q_try, qb_try, 0);
+        double s = 0;
+        for (int d = 0; d < nq; d++) {
+            double e = (double)flow.w.res[d] - (1 - eps[k]) * (double)r_save[d];
+            s += e * e;
+        }
+        dev[k] = sqrt(s);
+        /* the bubble equations: only their norm is kept */
+        bdev[k] = fabs(sqrt((double)flow.w.bub_res2) - (1 - eps[k]) * b0);
+    }
+    print_message("Newton step: r0 = %.3e, |r(x+e d) - (1-e) r(x)| = %.3e, "
+                  "%.3e (halving e); bubble rows %.3e, %.3e\n",
+                  r0, dev[0], dev[1], bdev[0], bdev[1]);
+    /* a second-order remainder: small, and / ~4 when e is halved */
+    assert_true(dev[0] <= 0.02 * eps[0] * r0);
+    assert_true(bdev[0] <= 0.02 * eps[0] * r0);
+    if (!IS_FLOAT_BUILD) {
+        assert_true(dev[1] < 0.35 * dev[0]);
+    }
+}
+
+/* ===================================================================== */
+/* Discrete inf-sup constant of the velocity-pressure pair                */
+/* ===================================================================== */
+/*
+ * beta_h^2 = smallest eigenvalue of (S, M_p) where S = B A^-1 B^T is the
+ * pressure Schur complement (with the bubbles; the pressure block of the
+ * inverse of the condensed matrix is -S^-1) and M_p the pressure mass
+ * matrix.  Estimated by power iteration on sym(S^-1) M_p.  Linear Stokes
+ * (mu = 1) on the curved channel, linear slip k = 1.
+ */
+#define IS_NP_MAX 160
+static double is_Z[IS_NP_MAX][IS_NP_MAX], is_M[IS_NP_MAX][IS_NP_MAX];
+static real_t is_col[CM_FLOW_MAX_DOF];
+
+static void infsup_mass(const cm_flow *f, int np)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    memset(is_M, 0, sizeof(is_M));
+    (void)np;
+    for (int i = 0; i < m->nx; i++) {
+        for (int j = 0; j < m->ny; j++) {
+            const int kk[4] = {CM_FLOW_NODE(m->ny, i, j),
+                               CM_FLOW_NODE(m->ny, i + 1, j),
+                               CM_FLOW_NODE(m->ny, i + 1, j + 1),
+                               CM_FLOW_NODE(m->ny, i, j + 1)};
+            for (int g = 0; g < 9; g++) {
+                real_t N[4], Nx[4], Ne[4], B[3], Bx[3], Be[3];
+                double xi = gx3[g % 3], eta = gx3[g / 3];
+                cm__shape((real_t)xi, (real_t)eta, N, Nx, Ne, B, Bx, Be);
+                double w = gw3[g % 3] * gw3[g / 3] * elem_det(f, i, j, xi, eta);
+                for (int a = 0; a < 4; a++) {
+                    for (int b = 0; b < 4; b++) {
+                        is_M[kk[a]][kk[b]] += w * (double)N[a] * (double)N[b];
+                    }
+                }
+            }
+        }
+    }
+}
+
+static double infsup_power(int np)
+{
+    static double x[IS_NP_MAX], y[IS_NP_MAX], t[IS_NP_MAX];
+    for (int a = 0; a < np; a++) {
+        x[a] = 1.0 + 0.1 * (double)((a * 7919) % 13);
+    }
+    double lam = 0;
+    for (int it = 0; it < 1500; it++) {
+        double num = 0, den = 0, nn = 0;
+        for (int a = 0; a < np; a++) {
+            t[a] = 0;
+            for (int b = 0; b < np; b++) {
+                t[a] += is_M[a][b] * x[b];
+            }
+            den += x[a] * t[a];
+        }
+        for (int a = 0; a < np; a++) {
+            y[a] = 0;
+            for (int b = 0; b < np; b++) {
+                y[a] += 0.5 * (is_Z[a][b] + is_Z[b][a]) * t[b];
+            }
+            num += y[a] * t[a];
+            nn += y[a] * y[a];
+        }
+        lam = num / den;
+        for (int a = 0; a < np; a++) {
+            x[a] = y[a] / sqrt(nn);
+        }
+    }
+    return 1.0 / sqrt(lam);
+}
+
+static double infsup_beta(int bubbles, int nx, int ny)
+{
+    cm_flow_params p;
+    cm_flow_hook hook;
+    cm_flow_info info;
+    memset(&hook, 0, sizeof(hook));
+    hook.mu_const = CM_R(1.0);
+    cm_flow_default_params(&p);
+    p.hook = &hook;
+    p.channel.L = CM_R(2.0);
+    p.channel.h_out = CM_R(0.5);
+    p.nx = nx;
+    p.ny = ny;
+    p.bubbles = bubbles;
+    p.continuation_steps = 0;
+    p.continuation_iters = 1;
+    p.newton_iters = 1;
+    p.slip_base.zeta_w = CM_R(0.0);
+    p.slip_base.tau_omega = CM_R(0.1);
+    p.slip_top = p.slip_base;
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.0), NULL, &info), CM_OK);
+    (void)cm__assemble(&flow, flow.st.q, flow.st.qb, 1);
+    const cm_flow_mesh *m = &flow.mesh;
+    const int n = m->ndof, np = m->nnode;
+    assert_true(np <= IS_NP_MAX);
+    assert_int_equal(cm_gbtrf(n, m->kl, m->ku, flow.w.ab, m->ldab, flow.w.ipiv),
+                     0);
+    for (int a = 0; a < np; a++) {
+        memset(is_col, 0, sizeof(real_t) * (size_t)n);
+        is_col[3 * a + 2] = CM_R(1.0);
+        assert_int_equal(cm_gbtrs(n, m->kl, m->ku, flow.w.ab, m->ldab,
+                                  flow.w.ipiv, is_col),
+                         0);
+        for (int b = 0; b < np; b++) {
+            is_Z[b][a] = -(double)is_col[3 * b + 2];
+        }
+    }
+    infsup_mass(&flow, np);
+    return infsup_power(np);
+}
+
+/* The paper's pair (one bubble (1-xi^2)(1-eta^2) per component) loses
+ * inf-sup stability as the mesh is refined (the checkerboard pressure
+ * escapes the symmetric bubble); the enriched pair (bubbles times 1, xi,
+ * eta) keeps beta_h bounded below.  This is why bubbles = 3 is the
+ * default (docs/flow2d.md). */
+static void test_infsup(void **state)
+{
+    (void)state;
+    double b1[3], b3[3];
+    for (int l = 0; l < 3; l++) {
+        b1[l] = infsup_beta(1, 4 << l, 2 << l);
+        b3[l] = infsup_beta(3, 4 << l, 2 << l);
+        print_message("inf-sup estimate %2dx%-2d: 1 bubble %.4f, 3 bubbles "
+                      "%.4f\n",
+                      4 << l, 2 << l, b1[l], b3[l]);
+    }
+    for (int l = 0; l < 3; l++) {
+        assert_true(b3[l] > 0.3);
+    }
+    assert_true(b3[2] > 0.85 * b3[0]); /* uniform in h */
+    assert_true(b1[2] < 0.7 * b1[0]);  /* decays with h */
+}
+
+/* ===================================================================== */
+/* The reference case: mass balance, Newton, warm start, failures         */
+/* ===================================================================== */
+
+static void reference_params(cm_flow_params *p, int nx, int ny)
+{
+    cm_flow_default_params(p);
+    p->nx = nx;
+    p->ny = ny;
+}
+
+/*
+ * Q_in = Q_out + Q_wall, Q_wall = int_walls u.(n_edge - n_exact) ds, is an
+ * identity of the discrete equations: summing the continuity rows (the
+ * test function q = 1) gives int div u_h = int_walls u_h.n_exact, and the
+ * divergence theorem on the polygonal mesh domain (exact for the FE fields
+ * and the quadrature used) gives int div u_h = Q_out - Q_in +
+ * int_walls u_h.n_edge.  It fails when the continuity equations are not
+ * satisfied globally (q = 1 sees only the boundary fluxes), as the
+ * perturbed outlet velocity below shows, or when a flux is integrated
+ * with a wrong sign, normal or length element.
+ */
+static void test_mass_balance(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info info;
+    reference_params(&p, 24, 6);
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
+    assert_int_equal(info.status, CM_FLOW_CONVERGED);
+    double bal = (double)info.Q_in - (double)info.Q_out - (double)info.Q_wall;
+    print_message("mass balance: Q_in = %.10f Q_out = %.10f Q_wall = %.3e "
+                  "(exact-normal leak %.3e), defect %.2e\n",
+                  (double)info.Q_in, (double)info.Q_out, (double)info.Q_wall,
+                  (double)info.Q_wall_exact, bal);
+    assert_true(info.Q_in > 0 && info.Q_out > 0);
+    assert_true(fabs(bal) <= TOL(1e-10, 1e-5) * (double)info.Q_in);
+    /* the Nitsche leak is small against the throughput */
+    assert_true(fabs((double)info.Q_wall_exact) < 0.02 * (double)info.Q_in);
+    /* negative control: violate continuity at one outlet node */
+    int k = CM_FLOW_NODE(p.ny, 0, p.ny / 2);
+    flow.st.q[3 * k] += CM_R(0.1) * info.outlet_mean_speed;
+    cm_flow_info bad;
+    cm_flow_diagnostics(&flow, &bad);
+    double bal2 = (double)bad.Q_in - (double)bad.Q_out - (double)bad.Q_wall;
+    print_message("  perturbed outlet node: defect %.2e\n", bal2);
+    assert_true(fabs(bal2) > 1e-3 * (double)info.Q_in);
+}
+
+/* Observed convergence order of Newton's residuals at iteration k. */
+static double newton_order(const real_t *h, int k)
+{
+    return log((double)h[k + 1] / (double)h[k]) /
+           log((double)h[k] / (double)h[k - 1]);
+}
+
+/* Quadratic convergence in the last iterations (above round-off), on the
+ * reference case, from the p_h = 1.2 state to p_h = 0.7 (the largest jump
+ * of the stroke). */
+static void test_newton_quadratic(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info info;
+    reference_params(&p, 24, 6);
+    p.newton_iters = 10;
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
+    assert_int_equal(cm_flow_solve(&flow, CM_R(0.7), &info), CM_OK);
+    assert_int_equal(info.status, CM_FLOW_CONVERGED);
+    /* round-off floor of the residual: ~1e-15 (double), ~3e-7 (float) */
+    const double floor_ = TOL(1e-13, 1e-5) * (double)info.r_scale;
+    int last = 0;
+    for (int k = 0; k <= info.iters; k++) {
+        print_message("  Newton |r_%d| = %.3e\n", k, (double)info.history[k]);
+        if ((double)info.history[k] > floor_) {
+            last = k;
+        }
+    }
+    /* orders at the last two iterations that end above round-off (float:
+     * the last one only, the one before is still pre-asymptotic) */
+    assert_true(last >= 3);
+    for (int k = last - 1; k >= last - (IS_FLOAT_BUILD ? 1 : 2); k--) {
+        double q = newton_order(info.history, k);
+        print_message("  order at iteration %d: %.2f\n", k, q);
+        assert_true(q >= 1.8);
+    }
+    assert_true(info.reduction < TOL(1e-10, 1e-4));
+}
+
+/* Per-tick solve: warm start at a new p_h matches a cold init there, the
+ * same p_h again changes nothing, and a hopeless sample never gives NaN. */
+static void test_warm_start(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info a, b;
+    reference_params(&p, 16, 4);
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.5), NULL, &a), CM_OK);
+    double Q15 = (double)a.Q_out;
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &a), CM_OK);
+    assert_int_equal(cm_flow_solve(&flow, CM_R(1.5), &b), CM_OK);
+    assert_int_equal(b.status, CM_FLOW_CONVERGED);
+    assert_rel_near(b.Q_out, Q15, TOL(1e-9, 1e-3), 0);
+    assert_true(b.Q_out < a.Q_out); /* more pressure, less flow (sec. 5) */
+    memcpy(q_save, flow.st.q, sizeof(real_t) * (size_t)flow.mesh.ndof);
+    assert_int_equal(cm_flow_solve(&flow, CM_R(1.5), &b), CM_OK);
+    assert_int_equal(b.status, CM_FLOW_CONVERGED);
+    for (int d = 0; d < flow.mesh.ndof; d++) {
+        assert_double_near(flow.st.q[d], q_save[d], TOL(1e-12, 1e-5));
+    }
+    /* p_h = -5: pressures far below zero, negative viscosity: whatever the
+     * outcome, the state and the outputs stay finite */
+    p.newton_iters = 8;
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &a), CM_OK);
+    assert_int_equal(cm_flow_solve(&flow, CM_R(-5.0), &b), CM_OK);
+    assert_true(b.status != CM_FLOW_CONVERGED);
+    assert_true(isfinite((double)b.residual));
+    assert_true(isfinite((double)b.Q_out) && isfinite((double)b.mean_speed));
+    for (int d = 0; d < flow.mesh.ndof; d++) {
+        assert_true(isfinite((double)flow.st.q[d]));
+    }
+    assert_int_equal(b.clamp_active, 1);
+    /* and it recovers at a valid sample */
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &a), CM_OK);
+    assert_int_equal(a.clamp_active, 0);
+}
+
+/* ===================================================================== */
+/* Curved free-slip walls: Q_out at second order with exact normals       */
+/* ===================================================================== */
+
+static double free_slip_qout(int nx, int ny, int edge_normals)
+{
+    static cm_flow_hook hook;
+    cm_flow_params p;
+    cm_flow_info info;
+    reference_params(&p, nx, ny);
+    p.slip_base.zeta_w = CM_R(0.0);
+    p.slip_top.zeta_w = CM_R(0.0);
+    p.newton_iters = 10;
+    memset(&hook, 0, sizeof(hook));
+    hook.edge_normals = edge_normals;
+    p.hook = edge_normals ? &hook : NULL;
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
+    assert_int_equal(info.status, CM_FLOW_CONVERGED);
+    return (double)info.Q_out;
+}
+
+/* Meshes 16x2 .. 128x16: the free-slip plug flow needs x resolution along
+ * the curved wall much more than y resolution, and a thin band (ny <= 16)
+ * keeps the 128-column mesh cheap. */
+static void test_curved_free_slip(void **state)
+{
+    (void)state;
+    double q[4], qe[3];
+    for (int l = 0; l < 4; l++) {
+        q[l] = free_slip_qout(16 << l, 2 << l, 0);
+        if (l < 3) {
+            qe[l] = free_slip_qout(16 << l, 2 << l, 1);
+        }
+        print_message("free slip %3dx%-2d: Q_out exact normals %.6f%s", 16 << l,
+                      2 << l, q[l], l < 3 ? "" : "\n");
+        if (l < 3) {
+            print_message(", edge normals %.6f\n", qe[l]);
+        }
+    }
+    for (int l = 0; l < 2; l++) {
+        double o = order(fabs(q[l + 1] - q[l]), fabs(q[l + 2] - q[l + 1]));
+        print_message("  observed order %.2f\n", o);
+        assert_true(o > 1.7);
+    }
+    /* Babuska: with edge normals the flux is far off and not settling */
+    assert_true(qe[2] < 0.8 * q[2]);
+    assert_true(fabs(qe[2] - qe[1]) > 0.5 * fabs(qe[1] - qe[0]));
+}
+
+/* ===================================================================== */
+/* Mesh convergence of the reference case                                 */
+/* ===================================================================== */
+
+static void test_mesh_convergence(void **state)
+{
+    (void)state;
+    double Q[4], S[4];
+    for (int l = 0; l < 4; l++) {
+        cm_flow_params p;
+        cm_flow_info info;
+        reference_params(&p, 8 << l, 2 << l);
+        p.newton_iters = 8;
+        assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info),
+                         CM_OK);
+        assert_int_equal(info.status, CM_FLOW_CONVERGED);
+        Q[l] = (double)info.Q_out;
+        S[l] = (double)info.mean_speed;
+        print_message("reference %3dx%-2d: Q_out %.7f mean_speed %.7f\n",
+                      8 << l, 2 << l, Q[l], S[l]);
+    }
+    assert_true(fabs(Q[3] - Q[2]) < 0.01 * Q[3]);
+    assert_true(fabs(S[3] - S[2]) < 0.01 * S[3]);
+    /* and the changes shrink over the sequence */
+    assert_true(fabs(Q[3] - Q[2]) < fabs(Q[1] - Q[0]));
+    assert_true(fabs(S[3] - S[2]) < fabs(S[1] - S[0]));
+}
+
+/* ===================================================================== */
+/* API: validation, lambda, accessors                                     */
+/* ===================================================================== */
+
+static void test_validation(void **state)
+{
+    (void)state;
+    cm_flow_params p, b;
+    cm_flow_info info;
+    reference_params(&p, 8, 2);
+    assert_int_equal(cm_flow_validate(&p), CM_OK);
+    b = p;
+    b.nx = CM_MAX_NX + 1;
+    assert_int_equal(cm_flow_validate(&b), CM_ERR_CAPACITY);
+    b = p;
+    b.ny = 0;
+    assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
+    b = p;
+    b.bubbles = 2;
+    assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
+    b = p;
+    b.newton_iters = CM_FLOW_MAX_NEWTON + 1;
+    assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
+    b = p;
+    b.rheo.eps = CM_R(0.0);
+    assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
+    b = p;
+    b.slip_top.u_omega = CM_R(0.0);
+    assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
+    b = p;
+    b.channel.h_out = CM_R(-0.1);
+    assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
+    b = p;
+    b.channel.tan_alpha = CM_R(-20.0); /* h(x) < 0 inside the channel */
+    assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
+    b = p;
+    b.tol = CM_R(0.0);
+    assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
+    b = p;
+    b.theta = (real_t)(90.0 * DEG);
+    assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
+    /* not initialised / bad samples */
+    memset(&flow, 0, sizeof(flow));
+    assert_int_equal(cm_flow_solve(&flow, CM_R(1.0), &info), CM_ERR_ARG);
+    assert_int_equal(cm_flow_init(&flow, &p, (real_t)NAN, NULL, &info),
+                     CM_ERR_ARG);
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
+    assert_int_equal(cm_flow_solve(&flow, (real_t)INFINITY, &info), CM_ERR_ARG);
+    real_t lam[CM_FLOW_MAX_NODE];
+    for (int k = 0; k < cm_flow_node_count(&flow); k++) {
+        lam[k] = CM_R(0.1);
+    }
+    lam[3] = CM_R(0.0);
+    assert_int_equal(cm_flow_set_lambda(&flow, lam, cm_flow_node_count(&flow)),
+                     CM_ERR_ARG);
+    assert_int_equal(cm_flow_set_lambda(&flow, lam, 5), CM_ERR_ARG);
+}
+
+/* Larger grains are more viscous in the mu(I) term: less flow.  The mesh
+ * geometry and the field accessors agree with the node formula. */
+static void test_lambda_and_accessors(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info a, b;
+    reference_params(&p, 12, 3);
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &a), CM_OK);
+    const int n = cm_flow_node_count(&flow);
+    assert_int_equal(n, 13 * 4);
+    static real_t lam[CM_FLOW_MAX_NODE];
+    for (int k = 0; k < n; k++) {
+        lam[k] = CM_R(0.3);
+    }
+    assert_int_equal(cm_flow_set_lambda(&flow, lam, n), CM_OK);
+    assert_int_equal(cm_flow_solve(&flow, CM_R(1.2), &b), CM_OK);
+    assert_int_equal(b.status, CM_FLOW_CONVERGED);
+    assert_true(b.Q_out < a.Q_out);
+    /* nodes: x_i = i L/nx, y_ij = (j/ny) h(x_i) (eq. 22 via cm_h) */
+    for (int i = 0; i <= p.nx; i++) {
+        for (int j = 0; j <= p.ny; j++) {
+            real_t x, y, u, v, pp, out[5];
+            int k = CM_FLOW_NODE(p.ny, i, j);
+            cm_flow_node(&flow, k, &x, &y, &u, &v, &pp);
+            double xe = 3.0 * i / p.nx;
+            assert_double_near(x, xe, 1e-6);
+            assert_double_near(y, (double)cm_h(&p.channel, x) * j / p.ny,
+                               1e-6);
+            /* the point evaluator reproduces nodal values at the nodes */
+            assert_int_equal(cm_flow_eval(&flow, x, y, out), CM_OK);
+            assert_double_near(out[2], u, TOL(1e-12, 1e-6));
+            assert_double_near(out[3], v, TOL(1e-12, 1e-6));
+            assert_double_near(out[4], pp, TOL(1e-12, 1e-5));
+            if (i == 0 || i == p.nx) {
+                assert_double_near(v, 0.0, 1e-14); /* v = 0 strongly */
+            }
+        }
+    }
+    assert_int_equal(flow.mesh.kl, 3 * (p.ny + 2) + 2);
+    assert_double_near(flow.mesh.Lambda, 0.0, 0.0); /* final solve at 0 */
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_element_jacobian),
+        cmocka_unit_test(test_global_step),
+        cmocka_unit_test(test_mms_orders),
+        cmocka_unit_test(test_infsup),
+        cmocka_unit_test(test_parallel_vs_1d),
+        cmocka_unit_test(test_mass_balance),
+        cmocka_unit_test(test_newton_quadratic),
+        cmocka_unit_test(test_warm_start),
+        cmocka_unit_test(test_curved_free_slip),
+        cmocka_unit_test(test_mesh_convergence),
+        cmocka_unit_test(test_validation),
+        cmocka_unit_test(test_lambda_and_accessors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

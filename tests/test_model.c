@@ -1,0 +1,270 @@
+/* test_model.c - the step-per-tick soft-sensor API (issue 4). */
+#include "test_util.h"
+
+#include <string.h>
+
+static cm_model model, copy, other;
+
+static cm_model_params small_params(void)
+{
+    cm_model_params prm;
+    cm_model_default_params(&prm);
+    prm.flow.nx = 8; /* contract tests: a small mesh is enough */
+    prm.flow.ny = 2;
+    return prm;
+}
+
+static real_t stroke(real_t p_high, double t)
+{
+    return cm_stroke_ph((real_t)0.7, p_high, (real_t)1.0, (real_t)t);
+}
+
+static int outputs_finite(const cm_outputs *o)
+{
+    const real_t v[] = {o->t, o->ph, o->residual, o->Q_out, o->mean_speed,
+                        o->speed_consistency, o->outlet_mean_speed,
+                        o->lambda_out, o->lambda_out_consistency,
+                        o->lambda_out_flux, o->slip_base, o->slip_top,
+                        o->m2_Q_out, o->m2_mean_speed, o->m2_lambda_out};
+    for (size_t k = 0; k < sizeof v / sizeof v[0]; k++) {
+        if (!isfinite(v[k])) {
+            return 0;
+        }
+    }
+    for (int i = 0; i < CM_REF_POINTS; i++) {
+        if (!isfinite(o->p_ref[i]) || !isfinite(o->lambda_ref[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void run_ticks(cm_model *m, int n, real_t p_high)
+{
+    cm_outputs o;
+    for (int k = 0; k < n; k++) {
+        double t = (double)(m->out.t + m->prm.dt);
+        assert_int_equal(cm_model_step(m, stroke(p_high, t), &o), CM_OK);
+        assert_true(outputs_finite(&o));
+    }
+}
+
+/* Bad samples are rejected and leave the state exactly as it was; the
+ * next valid sample proceeds as if the bad ones never came. */
+static void test_reject_leaves_state_untouched(void **state)
+{
+    (void)state;
+    cm_model_params prm = small_params();
+    cm_outputs o, o2;
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
+    run_ticks(&model, 5, (real_t)1.2);
+    memcpy(&copy, &model, sizeof model);
+    const real_t bad[] = {(real_t)NAN, (real_t)INFINITY, (real_t)-INFINITY,
+                          (real_t)-0.1, model.ph_hi, model.ph_hi + 1};
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        assert_int_equal(cm_model_step(&model, bad[k], &o), CM_ERR_SAMPLE);
+        assert_int_equal(o.status, CM_STEP_REJECTED);
+        assert_true(outputs_finite(&o) || !isfinite(o.ph));
+        assert_int_equal(memcmp(&copy, &model, sizeof model), 0);
+    }
+    assert_int_equal(cm_model_step(&model, (real_t)0.9, &o), CM_OK);
+    assert_int_equal(cm_model_step(&copy, (real_t)0.9, &o2), CM_OK);
+    assert_int_equal(o.status, CM_STEP_OK);
+    assert_true(o.Q_out == o2.Q_out && o.lambda_out == o2.lambda_out);
+    assert_int_equal(o.ticks, 6);
+}
+
+/* Two runs from the same inputs are bit-identical. */
+static void test_determinism(void **state)
+{
+    (void)state;
+    cm_model_params prm = small_params();
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
+    assert_int_equal(cm_model_init(&other, &prm, (real_t)0.7), CM_OK);
+    run_ticks(&model, 40, (real_t)1.2);
+    run_ticks(&other, 40, (real_t)1.2);
+    int n = model.flow.mesh.nnode;
+    assert_int_equal(memcmp(model.flow.st.q, other.flow.st.q,
+                            sizeof(real_t) * 3 * (size_t)n), 0);
+    assert_int_equal(memcmp(model.flow.lambda, other.flow.lambda,
+                            sizeof(real_t) * (size_t)n), 0);
+    assert_true(model.out.Q_out == other.out.Q_out);
+    assert_true(model.out.lambda_out_flux == other.out.lambda_out_flux);
+    assert_true(model.out.speed_consistency == other.out.speed_consistency);
+}
+
+/* A Newton budget too small to converge: degraded, never NaN. */
+static void test_degraded_is_finite(void **state)
+{
+    (void)state;
+    cm_model_params prm = small_params();
+    prm.flow.newton_iters = 1;
+    prm.flow.tol = (real_t)1e-30;
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
+    cm_outputs o;
+    for (int k = 1; k <= 20; k++) {
+        assert_int_equal(cm_model_step(&model, stroke((real_t)1.4, 0.05 * k), &o), CM_OK);
+        assert_int_equal(o.status, CM_STEP_DEGRADED);
+        assert_true(outputs_finite(&o));
+    }
+}
+
+/* Skips: delta = 0 skips lambda (exactly: the update would return the
+ * inflow value everywhere); a repeated sample with lambda unchanged skips
+ * the flow solve, and re-solving gives the same result. */
+static void test_skips_leave_results_unchanged(void **state)
+{
+    (void)state;
+    cm_model_params prm = small_params();
+    prm.crush.delta = 0;
+    cm_outputs o1, o2;
+    cm_flow_info info;
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.9), CM_OK);
+    assert_int_equal(cm_model_step(&model, (real_t)0.95, &o1), CM_OK);
+    assert_int_equal(o1.size_skipped, 1);
+    assert_int_equal(o1.flow_skipped, 0);
+    /* what the skipped lambda update would have produced */
+    assert_int_equal(cm_size_step(&model.grid, &model.prm.crush,
+                                  model.flow.st.q, model.prm.dt,
+                                  model.flow.lambda, model.lam_new), CM_OK);
+    for (int k = 0; k < model.flow.mesh.nnode; k++) {
+        assert_true(model.lam_new[k] == model.flow.lambda[k]);
+    }
+    memcpy(&copy, &model, sizeof model);
+    assert_int_equal(cm_model_step(&model, (real_t)0.95, &o2), CM_OK);
+    assert_int_equal(o2.flow_skipped, 1);
+    assert_true(o2.Q_out == o1.Q_out && o2.mean_speed == o1.mean_speed);
+    /* forcing the solve on the copy changes nothing beyond round-off */
+    assert_int_equal(cm_flow_solve(&copy.flow, (real_t)0.95, &info), CM_OK);
+    assert_rel_near(info.Q_out, o1.Q_out, TOL(1e-10, 1e-4), 0.0);
+    /* diagnostics switched off: the other outputs are unchanged */
+    cm_model_params lean = prm;
+    lean.ref_points = 0;
+    lean.consistency = 0;
+    assert_int_equal(cm_model_init(&other, &lean, (real_t)0.9), CM_OK);
+    assert_int_equal(cm_model_step(&other, (real_t)0.95, &o2), CM_OK);
+    assert_true(o2.Q_out == o1.Q_out && o2.mean_speed == o1.mean_speed &&
+                o2.lambda_out == o1.lambda_out);
+    assert_true(o2.speed_consistency == 0 && o2.lambda_out_consistency == 0);
+}
+
+static void test_bad_init_names_parameter(void **state)
+{
+    (void)state;
+    cm_model_params prm = small_params();
+    prm.crush.T_c = -1;
+    int rc = cm_model_init(&model, &prm, (real_t)0.7);
+    assert_int_equal(rc, CM_ERR_PARAM_BASE - CM_PAR_T_C);
+    assert_string_equal(cm_param_name(rc), "T_c");
+    prm = small_params();
+    prm.flow.nx = CM_MAX_NX + 1;
+    rc = cm_model_init(&model, &prm, (real_t)0.7);
+    assert_string_equal(cm_param_name(rc), "nx");
+    prm = small_params();
+    prm.dt = (real_t)50.0; /* material would cross many cells per step */
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_ERR_DT);
+    prm = small_params();
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)NAN),
+                     CM_ERR_PARAM_BASE - CM_PAR_PH0);
+    cm_outputs o;
+    model.ready = 0;
+    assert_int_equal(cm_model_step(&model, (real_t)0.7, &o), CM_ERR_NOT_READY);
+}
+
+/* Plant units: Q_out sqrt(g h^3) width rho_s, in t/h; lambda h in mm. */
+static void test_plant_units(void **state)
+{
+    (void)state;
+    cm_outputs o;
+    memset(&o, 0, sizeof o);
+    o.Q_out = (real_t)0.2;
+    o.lambda_out_flux = (real_t)0.04;
+    o.mean_speed = (real_t)0.3;
+    o.t = (real_t)10;
+    cm_plant pl = {(real_t)0.25, (real_t)2660, (real_t)0.25, (real_t)9.8};
+    cm_plant_outputs po;
+    assert_int_equal(cm_to_plant(&pl, &o, &po), CM_OK);
+    double q = 0.2 * sqrt(9.8 * pow(0.25, 5.0)); /* m^3/s, width = h */
+    assert_rel_near(po.throughput_tph, q * 2660 * 3.6, TOL(1e-12, 1e-5), 0.0);
+    assert_rel_near(po.size_mm, 10.0, TOL(1e-12, 1e-5), 0.0);
+    assert_rel_near(po.speed_mps, 0.3 * sqrt(9.8 * 0.25), TOL(1e-12, 1e-5), 0.0);
+    assert_rel_near(po.t_s, 10 * sqrt(0.25 / 9.8), TOL(1e-12, 1e-5), 0.0);
+    pl.h = 0;
+    assert_int_equal(cm_to_plant(&pl, &o, &po), CM_ERR_ARG);
+}
+
+/* Largest nodal lambda must not exceed the initial/inflow value, and
+ * lambda stays positive, at every tick. */
+static void check_lambda_bounds(const cm_model *m)
+{
+    real_t hi = m->prm.crush.lambda_in > m->prm.flow.channel.h_out
+                    ? m->prm.crush.lambda_in
+                    : m->prm.flow.channel.h_out;
+    for (int k = 0; k < m->flow.mesh.nnode; k++) {
+        assert_true(m->flow.lambda[k] > 0 && m->flow.lambda[k] <= hi);
+    }
+}
+
+static void run_checked(cm_model *m, double t_end, real_t p_high)
+{
+    cm_outputs o;
+    while ((double)m->out.t + 0.5 * (double)m->prm.dt < t_end) {
+        double t = (double)(m->out.t + m->prm.dt);
+        assert_int_equal(cm_model_step(m, stroke(p_high, t), &o), CM_OK);
+        assert_true(outputs_finite(&o));
+        check_lambda_bounds(m);
+    }
+}
+
+/* The reference scene (docs/scenes/reference.ini defaults), the paper's
+ * sweep protocol for p_high (sec. 5.2): reference to t = 50, continue
+ * with p_high to 75, M_2 over [59, 75]. */
+static void test_reference_run_and_ph_high_trend(void **state)
+{
+    (void)state;
+    cm_model_params prm;
+    cm_model_default_params(&prm);
+    assert_int_equal(cm_model_init(&model, &prm, stroke((real_t)1.2, 0.0)), CM_OK);
+    run_checked(&model, 50.0, (real_t)1.2);
+    memcpy(&copy, &model, sizeof model);
+    run_checked(&model, 75.0, (real_t)1.2);
+    const cm_outputs *o = &model.out;
+    print_message("reference: M2 M(lambda_out)=%.5f flux=%.5f sd=%.6f "
+                  "M(|u|)=%.4f sd=%.4f Q_out=%.4f (n=%d)\n",
+                  (double)o->m2_lambda_out, (double)o->m2_lambda_out_flux,
+                  (double)o->m2_lambda_out_consistency,
+                  (double)o->m2_mean_speed, (double)o->m2_speed_consistency,
+                  (double)o->m2_Q_out, o->m2_count);
+    /* documented physical ranges (docs/results.md) */
+    assert_int_equal(o->m2_count, 321);
+    assert_true(o->m2_lambda_out > 0.001 && o->m2_lambda_out < 0.1);
+    assert_true(o->m2_mean_speed > 0.005 && o->m2_mean_speed < 1.0);
+    assert_true(o->m2_Q_out > 0.001 && o->m2_Q_out < 1.0);
+    assert_true(o->m2_lambda_out_consistency >= 0 &&
+                o->m2_lambda_out_consistency < o->m2_lambda_out);
+    double prev = 1e300;
+    for (int k = 0; k < 5; k++) {
+        real_t ph = (real_t)(1.0 + 0.1 * k);
+        memcpy(&other, &copy, sizeof copy);
+        run_checked(&other, 75.0, ph);
+        print_message("p_high=%.1f: M2 M(lambda_out)=%.6f M(|u|)=%.5f\n",
+                      (double)ph, (double)other.out.m2_lambda_out,
+                      (double)other.out.m2_mean_speed);
+        assert_true((double)other.out.m2_lambda_out < prev);
+        prev = (double)other.out.m2_lambda_out;
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_reject_leaves_state_untouched),
+        cmocka_unit_test(test_determinism),
+        cmocka_unit_test(test_degraded_is_finite),
+        cmocka_unit_test(test_skips_leave_results_unchanged),
+        cmocka_unit_test(test_bad_init_names_parameter),
+        cmocka_unit_test(test_plant_units),
+        cmocka_unit_test(test_reference_run_and_ph_high_trend),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
