@@ -145,14 +145,26 @@ sanitize:
 
 # ---- products ------------------------------------------------------------
 run: $(CLI)
-	$(CLI) profile1d
+	$(CLI) run docs/scenes/reference.ini
 
+# 1D figures, the reference run's figures 17-22, the sweeps of figures 23
+# and 24 and a steady field plot (docs/cli.md).  About a minute.
 figures: $(CLI)
 	@mkdir -p docs/figures
 	$(CLI) figures docs/figures
+	$(CLI) run docs/scenes/reference.ini --svg docs/figures
+	$(CLI) sweep R 0.25,0.5,1,2,4 docs/scenes/reference.ini \
+	  --svg docs/figures/fig23_sweep_R.svg --json
+	$(CLI) sweep ph_high 1.0,1.1,1.2,1.3,1.4 docs/scenes/reference.ini \
+	  --svg docs/figures/fig24_sweep_ph_high.svg --json
+	$(CLI) steady --svg docs/figures/steady_field.svg
 
+# Benchmarks, not tests (docs/performance.md): tick cost, 1D solvers, the
+# stress test and the 2D error-against-cost table (several minutes).
 bench: $(CLI)
 	$(CLI) bench
+	$(CLI) stress
+	$(CLI) bench flow2d
 
 # ---- Cortex-M cross build ----------------------------------------------
 # The library and the example firmware (firmware_model/example/) for a

@@ -1,6 +1,7 @@
 /* cli.c - crusher entry point: command table, option parsing, help. */
 #include "cli.h"
 
+#include <ctype.h>
 #include <string.h>
 
 typedef struct {
@@ -15,6 +16,16 @@ static const ct_command k_commands[] = {
      "1D flow profile in a parallel channel (paper section 2)"},
     {"figures", ct_cmd_figures, ct_help_figures,
      "write the paper's 1D figures 6, 7, 9, 10, 12, 13 as SVG"},
+    {"steady", ct_cmd_steady, ct_help_steady,
+     "one quasi-steady 2D channel solve (paper sections 3-4)"},
+    {"run", ct_cmd_run, ct_help_run,
+     "the soft-sensor model over t in [0, t_end] (figures 17-22)"},
+    {"sweep", ct_cmd_sweep, ct_help_sweep,
+     "continuation on one stroke or crushing key at t = 50 (figs 23, 24)"},
+    {"bench", ct_cmd_bench, ct_help_bench,
+     "benchmarks: tick cost, 1D solvers, 2D error against cost"},
+    {"stress", ct_cmd_stress, ct_help_stress,
+     "random scenes over table 2's ranges: the step contract under stress"},
 };
 
 #define N_COMMANDS ((int)(sizeof k_commands / sizeof k_commands[0]))
@@ -67,6 +78,12 @@ static int add_positional(const ct_io *io, int max_pos, const char *w,
     return 0;
 }
 
+/* "-1", "-.5,2": a negative number is a positional word, not an option. */
+static int looks_numeric(const char *w)
+{
+    return w[0] == '-' && (isdigit((unsigned char)w[1]) || w[1] == '.');
+}
+
 int ct_args_parse(const ct_io *io, const ct_opt *opts, int nopts,
                   int max_pos, int argc, char **argv, ct_args *a)
 {
@@ -78,7 +95,7 @@ int ct_args_parse(const ct_io *io, const ct_opt *opts, int nopts,
         int rc = 0;
         if (strcmp(w, "--help") == 0 || strcmp(w, "-h") == 0)
             a->help = 1;
-        else if (w[0] == '-' && w[1] != '\0')
+        else if (w[0] == '-' && w[1] != '\0' && !looks_numeric(w))
             rc = parse_option(io, opts, nopts, argc, argv, &i, a);
         else
             rc = add_positional(io, max_pos, w, a);

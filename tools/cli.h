@@ -3,6 +3,12 @@
  *
  *   crusher profile1d [--set key=value]... [--csv FILE] [--svg FILE] [--json]
  *   crusher figures DIR
+ *   crusher steady [scene.ini] [--set key=value]... [--json] [--svg FILE]
+ *                  [--vtk FILE]
+ *   crusher run [scene.ini] [--set key=value]... [--trace FILE]
+ *               [--csv FILE] [--svg DIR] [--json]
+ *   crusher sweep KEY v1,v2,... [scene.ini] [--set key=value]...
+ *                 [--switch T] [--json] [--svg FILE]
  *
  * ct_main is main(); ct_main_io is the same with explicit streams, so that
  * tests can capture the output.  Exit status: CT_EXIT_OK, CT_EXIT_FAIL
@@ -42,7 +48,8 @@ typedef struct {
 } ct_args;
 
 /* Parse argv[0..argc-1] (the words after the command name).  --set and
- * --help are built in; max_pos positionals are allowed.  0 or
+ * --help are built in; max_pos positionals are allowed (a word starting
+ * with '-' and a digit or '.', a negative number, is positional).  0 or
  * CT_EXIT_USAGE (one error line printed). */
 int ct_args_parse(const ct_io *io, const ct_opt *opts, int nopts,
                   int max_pos, int argc, char **argv, ct_args *a);
@@ -58,5 +65,15 @@ int ct_cmd_profile1d(const ct_io *io, int argc, char **argv);
 void ct_help_profile1d(FILE *f);
 int ct_cmd_figures(const ct_io *io, int argc, char **argv);
 void ct_help_figures(FILE *f);
+int ct_cmd_steady(const ct_io *io, int argc, char **argv);
+void ct_help_steady(FILE *f);
+int ct_cmd_run(const ct_io *io, int argc, char **argv);
+void ct_help_run(FILE *f);
+int ct_cmd_sweep(const ct_io *io, int argc, char **argv);
+void ct_help_sweep(FILE *f);
+int ct_cmd_bench(const ct_io *io, int argc, char **argv);
+void ct_help_bench(FILE *f);
+int ct_cmd_stress(const ct_io *io, int argc, char **argv);
+void ct_help_stress(FILE *f);
 
 #endif /* CT_CLI_H */

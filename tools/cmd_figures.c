@@ -353,7 +353,11 @@ void ct_help_figures(FILE *f)
         "  fig10_stress_rate.svg      tau against du/dy for the same\n"
         "  fig12_reg_profiles.svg     regularised u(y), eps = 1e-1..1e-4 and\n"
         "                             eps = 0, p_h = 0.25\n"
-        "  fig13_reg_stress_rate.svg  tau against du/dy for the same\n",
+        "  fig13_reg_stress_rate.svg  tau against du/dy for the same\n"
+        "The 2D figures come from the other commands: 17-22 from\n"
+        "'run --svg DIR', 23 and 24 from 'sweep R ...' / 'sweep ph_high ...'\n"
+        "with --svg FILE, a field plot from 'steady --svg FILE'; 'make figures'\n"
+        "writes them all into docs/figures (docs/cli.md).\n",
         f);
 }
 

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
+#include <string.h>
 
 #define REAL(field, def, lok, lo, hik, hi, help)                          \
     {#field, CT_KEY_REAL, def, lok, lo, hik, hi, NULL,                    \
@@ -25,7 +26,7 @@ static const ct_key k_phys[] = {
     REAL(phi_2_deg, 75.0, INC, 0.0, EXC, 90.0,
          "limiting friction angle, zeta_2 = tan(phi_2) [deg]"),
     REAL(ph, 0.25, INC, 0.0, NON, 0.0,
-         "applied pressure p_h at the top wall y = 1"),
+         "applied pressure p_h (1D: at the top wall y = 1; 2D: eq. 25a/b)"),
     REAL(lambda, 0.1, EXC, 0.0, NON, 0.0, "particle size lambda"),
     REAL(kappa, 0.7, EXC, 0.0, NON, 0.0,
          "packing fraction kappa in I = |gdot| lambda sqrt(kappa/p)"),
@@ -117,4 +118,261 @@ int ct_keys_check_oned(const ct_params *ps, const ct_phys_keys *k,
         return 0;
     (void)snprintf(v, sizeof v, "%.10g", k->ph);
     return ct_params_reject(ps, "ph", v, "must be 0 with top=free");
+}
+
+/* ===================================================================== */
+/* 2D commands                                                            */
+/* ===================================================================== */
+#define FREAL(field, def, lok, lo, hik, hi, help)                         \
+    {#field, CT_KEY_REAL, def, lok, lo, hik, hi, NULL,                    \
+     offsetof(ct_flow_keys, field), help}
+#define FINT(field, def, lo, hi, help)                                    \
+    {#field, CT_KEY_INT, (double)(def), INC, (double)(lo), INC,            \
+     (double)(hi), NULL, offsetof(ct_flow_keys, field), help}
+#define RREAL(field, def, lok, lo, hik, hi, help)                         \
+    {#field, CT_KEY_REAL, def, lok, lo, hik, hi, NULL,                    \
+     offsetof(ct_run_keys, field), help}
+
+/* Defaults: the reference scene (model-notes: table 3 and the values the
+ * paper leaves out); mesh and Newton defaults from config.h. */
+static const ct_key k_flow[] = {
+    FREAL(L, 3.0, EXC, 0.0, NON, 0.0,
+          "channel length L: outlet at x = 0, inlet at x = L"),
+    FREAL(h_out, 0.1, EXC, 0.0, INC, 1.0,
+          "outlet gap h(0); the inlet gap h(L) = 1 is the length scale"),
+    FREAL(alpha_deg, 0.0, EXC, -90.0, EXC, 90.0,
+          "outlet wall slope, h'(0) = tan(alpha) [deg] (eq. 22)"),
+    FREAL(beta_deg, 0.0, EXC, -90.0, EXC, 90.0,
+          "inlet wall slope, h'(L) = tan(beta) [deg] (eq. 22)"),
+    FREAL(p_step, 0.4, INC, 0.0, NON, 0.0,
+          "inlet-outlet pressure drop p_step, eq. (25b)"),
+    FREAL(phi_w_base_deg, 25.0, INC, 0.0, EXC, 90.0,
+          "base wall (y = 0) friction angle [deg]; unset: phi_w_deg"),
+    FREAL(phi_w_top_deg, 25.0, INC, 0.0, EXC, 90.0,
+          "top wall (y = h(x)) friction angle [deg]; unset: phi_w_deg"),
+    FINT(nx, CM_FLOW_DEFAULT_NX, 1, CM_MAX_NX, "elements along the channel"),
+    FINT(ny, CM_FLOW_DEFAULT_NY, 1, CM_MAX_NY, "elements across the channel"),
+    FINT(newton_iters, CM_FLOW_DEFAULT_NEWTON_ITERS, 1, CM_FLOW_MAX_NEWTON,
+         "Newton iterations per solve (fixed count)"),
+    FINT(continuation_steps, CM_FLOW_DEFAULT_CONT_STEPS, 0, CM_FLOW_MAX_CONT,
+         "steps of the continuation on G = (alpha,beta,h_out,p_step,Lambda)"),
+};
+
+const ct_key_group ct_group_flow = {
+    "Channel, wall and 2D solver keys", k_flow,
+    (int)(sizeof k_flow / sizeof k_flow[0])};
+
+static const ct_key k_run[] = {
+    RREAL(ph_low, 0.7, INC, 0.0, NON, 0.0,
+          "stroke p_low: p_h(t) = p_low + (p_high-p_low)(1+sin(2piRt-pi/2))"),
+    RREAL(ph_high, 1.2, INC, 0.0, NON, 0.0,
+          "stroke p_high (eq. 25c; p_h peaks at 2 p_high - p_low)"),
+    RREAL(R, 1.0, EXC, 0.0, NON, 0.0, "stroke frequency R (eq. 25c)"),
+    RREAL(dt, 0.05, EXC, 0.0, NON, 0.0, "sample period (one tick)"),
+    RREAL(t_end, 75.0, EXC, 0.0, NON, 0.0,
+          "end time: round(t_end/dt) ticks after the init at t = 0"),
+    RREAL(avg_from, 59.0, NON, 0.0, NON, 0.0, "start of the M_2 window"),
+    RREAL(avg_to, 75.0, NON, 0.0, NON, 0.0, "end of the M_2 window"),
+    RREAL(lambda_in, 0.1, EXC, 0.0, NON, 0.0,
+          "particle size at the inlet; unset: h_out"),
+    RREAL(s_c, 1e-4, INC, 0.0, NON, 0.0, "p_crush constant s_c, eq. (27)"),
+    RREAL(c, 0.0278, INC, 0.0, NON, 0.0, "p_crush constant c, eq. (27)"),
+    RREAL(E_e, 1e5, INC, 0.0, NON, 0.0, "Young's modulus E_e, eq. (27)"),
+    RREAL(delta, 4.5, INC, 0.0, NON, 0.0,
+          "crushing rate delta, eq. (26); 0 = no crushing"),
+    RREAL(T_c, 7.0, EXC, 0.0, NON, 0.0, "travel time T_c, eq. (26)"),
+    RREAL(upsilon, 10.0, INC, 0.0, NON, 0.0,
+          "pressure switch steepness Upsilon, eq. (26)"),
+    RREAL(psi, 0.630957344480193, INC, 0.0, NON, 0.0,
+          "position switch steepness psi = 10^-0.2, eq. (26)"),
+    RREAL(x_crush, 2.0, NON, 0.0, NON, 0.0,
+          "crushing zone x < x_crush, eq. (26)"),
+};
+
+const ct_key_group ct_group_run = {
+    "Stroke, crushing and time keys", k_run,
+    (int)(sizeof k_run / sizeof k_run[0])};
+
+/* Table 3 of the paper for the material keys shared with profile1d. */
+static void reference_defaults(ct_params *ps)
+{
+    static const struct {
+        const char *name;
+        double v;
+    } d[] = {{"theta_deg", 65.0}, {"phi_s_deg", 8.0}, {"phi_w_deg", 25.0},
+             {"phi_2_deg", 75.0}, {"ph", 1.2},        {"lambda", 0.1},
+             {"kappa", 0.7},      {"I0", 10.0},       {"eps", 1.0},
+             {"u_omega", 1e-1},   {"tau_omega", 1e-4}};
+    for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
+        (void)ct_params_set_default(ps, d[i].name, d[i].v);
+}
+
+void ct_keys_bind_2d(ct_keyset *k, const ct_io *io, int with_run)
+{
+    ct_params_init(&k->ps, io);
+    (void)ct_params_add(&k->ps, &ct_group_phys, &k->phys);
+    (void)ct_params_add(&k->ps, &ct_group_flow, &k->flow);
+    if (with_run)
+        (void)ct_params_add(&k->ps, &ct_group_run, &k->run);
+    (void)ct_params_add(&k->ps, &ct_group_oned, &k->oned);
+    k->with_run = with_run;
+    reference_defaults(&k->ps);
+}
+
+static int explicit_key(const ct_keyset *k, const char *name)
+{
+    return ct_params_origin(&k->ps, name) > CT_FROM_DEFAULT;
+}
+
+double ct_keys_phi_w_base(const ct_keyset *k)
+{
+    return explicit_key(k, "phi_w_base_deg") ? k->flow.phi_w_base_deg
+                                             : k->phys.phi_w_deg;
+}
+
+double ct_keys_phi_w_top(const ct_keyset *k)
+{
+    return explicit_key(k, "phi_w_top_deg") ? k->flow.phi_w_top_deg
+                                            : k->phys.phi_w_deg;
+}
+
+double ct_keys_lambda(const ct_keyset *k)
+{
+    return explicit_key(k, "lambda") ? k->phys.lambda : k->flow.h_out;
+}
+
+double ct_keys_lambda_in(const ct_keyset *k)
+{
+    return explicit_key(k, "lambda_in") ? k->run.lambda_in : k->flow.h_out;
+}
+
+int ct_keys_ticks(const ct_run_keys *r)
+{
+    double q = r->t_end / r->dt;
+    if (!(q < (double)CT_RUN_MAX_TICKS + 0.5))
+        return CT_RUN_MAX_TICKS + 1; /* too many: rejected by the check */
+    return (int)lround(q);
+}
+
+int ct_keys_stroke_ticks(const ct_run_keys *r)
+{
+    double q = 1.0 / (r->R * r->dt);
+    if (!(q < 1e9))
+        return 1000000000;
+    return q < 1.5 ? 1 : (int)lround(q);
+}
+
+static int reject_num(const ct_params *ps, const char *key, double v,
+                      const char *why)
+{
+    char text[40];
+    (void)snprintf(text, sizeof text, "%.10g", v);
+    return ct_params_reject(ps, key, text, why);
+}
+
+static int check_run(const ct_keyset *k)
+{
+    const ct_run_keys *r = &k->run;
+    char why[120];
+    int n = ct_keys_ticks(r);
+    if (r->ph_high < r->ph_low) {
+        (void)snprintf(why, sizeof why, "must be >= ph_low = %.10g",
+                       r->ph_low);
+        return reject_num(&k->ps, "ph_high", r->ph_high, why);
+    }
+    if (r->avg_to < r->avg_from) {
+        (void)snprintf(why, sizeof why, "must be >= avg_from = %.10g",
+                       r->avg_from);
+        return reject_num(&k->ps, "avg_to", r->avg_to, why);
+    }
+    if (n < 1 || n > CT_RUN_MAX_TICKS) {
+        (void)snprintf(why, sizeof why,
+                       "round(t_end/dt) must be in [1, %d], dt = %.10g",
+                       CT_RUN_MAX_TICKS, r->dt);
+        return reject_num(&k->ps, "t_end", r->t_end, why);
+    }
+    return 0;
+}
+
+int ct_keys_check_2d(const ct_keyset *k)
+{
+    int rc = ct_keys_check_phys(&k->ps, &k->phys);
+    if (rc != 0)
+        return rc;
+    if (!(k->phys.eps > 0.0))
+        return reject_num(&k->ps, "eps", k->phys.eps, "must be > 0 in 2D");
+    return k->with_run ? check_run(k) : 0;
+}
+
+void ct_keys_note_ignored(const ct_keyset *k)
+{
+    static const char *const always[] = {"top", "n"};
+    static const char *const in_run[] = {"ph", "lambda"};
+    for (size_t i = 0; i < sizeof always / sizeof always[0]; i++)
+        if (explicit_key(k, always[i]))
+            ct_errorf(k->ps.io, "note: key '%s' has no effect in 2D "
+                                "(accepted for script compatibility)",
+                      always[i]);
+    for (size_t i = 0; k->with_run && i < sizeof in_run / sizeof in_run[0];
+         i++)
+        if (explicit_key(k, in_run[i]))
+            ct_errorf(k->ps.io, "note: key '%s' has no effect here (p_h "
+                                "comes from the stroke or the trace, "
+                                "lambda starts at h_out)",
+                      in_run[i]);
+}
+
+void ct_keys_fill_flow(const ct_keyset *k, cm_flow_params *prm)
+{
+    const ct_flow_keys *f = &k->flow;
+    cm_flow_default_params(prm);
+    prm->theta = (real_t)ct_deg2rad(k->phys.theta_deg);
+    prm->rheo = ct_keys_rheo(&k->phys);
+    prm->slip_base = ct_keys_slip(&k->phys, ct_keys_phi_w_base(k));
+    prm->slip_top = ct_keys_slip(&k->phys, ct_keys_phi_w_top(k));
+    prm->channel.L = (real_t)f->L;
+    prm->channel.h_out = (real_t)f->h_out;
+    prm->channel.tan_alpha = (real_t)tan(ct_deg2rad(f->alpha_deg));
+    prm->channel.tan_beta = (real_t)tan(ct_deg2rad(f->beta_deg));
+    prm->p_step = (real_t)f->p_step;
+    prm->nx = f->nx;
+    prm->ny = f->ny;
+    prm->newton_iters = f->newton_iters;
+    prm->continuation_steps = f->continuation_steps;
+}
+
+void ct_keys_fill_model(const ct_keyset *k, cm_model_params *prm)
+{
+    const ct_run_keys *r = &k->run;
+    cm_model_default_params(prm);
+    ct_keys_fill_flow(k, &prm->flow);
+    prm->crush.delta = (real_t)r->delta;
+    prm->crush.T_c = (real_t)r->T_c;
+    prm->crush.upsilon = (real_t)r->upsilon;
+    prm->crush.psi = (real_t)r->psi;
+    prm->crush.x_crush = (real_t)r->x_crush;
+    prm->crush.c = (real_t)r->c;
+    prm->crush.E_e = (real_t)r->E_e;
+    prm->crush.s_c = (real_t)r->s_c;
+    prm->crush.lambda_in = (real_t)ct_keys_lambda_in(k);
+    prm->dt = (real_t)r->dt;
+    prm->avg_from = (real_t)r->avg_from;
+    prm->avg_to = (real_t)r->avg_to;
+}
+
+const char *ct_keys_cli_name(const char *fw_name)
+{
+    static const char *const map[][2] = {
+        {"theta", "theta_deg"},        {"zeta_s", "phi_s_deg"},
+        {"zeta_2", "phi_2_deg"},       {"zeta_w_base", "phi_w_base_deg"},
+        {"zeta_w_top", "phi_w_top_deg"}, {"alpha", "alpha_deg"},
+        {"beta", "beta_deg"},          {"avg_window", "avg_from/avg_to"},
+        {"ph0", "ph_low"},
+        {"flow", "the 2D parameter set (cm_flow_validate)"}};
+    if (!fw_name)
+        return "?";
+    for (size_t i = 0; i < sizeof map / sizeof map[0]; i++)
+        if (strcmp(map[i][0], fw_name) == 0)
+            return map[i][1];
+    return fw_name;
 }

@@ -5,6 +5,9 @@
  * later steady/run/sweep commands (which change defaults with
  * ct_params_set_default and add groups of their own).
  * ct_group_oned: keys of the 1D solver only (top, n).
+ * ct_group_flow / ct_group_run: the 2D solver's channel, wall and mesh
+ * keys (steady) and the stroke, crushing and time keys (run, sweep);
+ * ct_keyset binds them all with the reference-scene defaults.
  * Angles are in degrees; friction coefficients are zeta = tan(phi).
  */
 #ifndef CT_KEYS_H
@@ -54,5 +57,84 @@ void ct_keys_fill_1d(const ct_phys_keys *k, const ct_oned_keys *o,
 int ct_keys_check_phys(const ct_params *ps, const ct_phys_keys *k);
 int ct_keys_check_oned(const ct_params *ps, const ct_phys_keys *k,
                        const ct_oned_keys *o);
+
+/* ===================================================================== */
+/* 2D commands: steady, run, sweep                                        */
+/* ===================================================================== */
+/* Channel, wall and solver keys of the 2D solver (steady and up). */
+typedef struct {
+    double L;              /* channel length                           */
+    double h_out;          /* outlet gap h(0) (inlet gap h(L) = 1)     */
+    double alpha_deg;      /* h'(0) = tan(alpha)                        */
+    double beta_deg;       /* h'(L) = tan(beta)                         */
+    double p_step;         /* inlet-outlet pressure drop, eq. (25b)     */
+    double phi_w_base_deg; /* base wall friction (default: phi_w_deg)   */
+    double phi_w_top_deg;  /* top wall friction (default: phi_w_deg)    */
+    int nx, ny;            /* elements along x and across y             */
+    int newton_iters;      /* Newton iterations per solve               */
+    int continuation_steps;/* steps of the continuation on G, eq. (33)  */
+} ct_flow_keys;
+
+/* Stroke, crushing and time keys of the time-dependent model (run). */
+typedef struct {
+    double ph_low, ph_high, R;   /* stroke generator, eq. (25c)        */
+    double dt, t_end;            /* sample period, run length          */
+    double avg_from, avg_to;     /* M_2 window                         */
+    double lambda_in;            /* inlet size (default: h_out)        */
+    double s_c, c, E_e;          /* p_crush, eq. (27)                  */
+    double delta, T_c, upsilon, psi, x_crush; /* eq. (26)              */
+} ct_run_keys;
+
+extern const ct_key_group ct_group_flow;
+extern const ct_key_group ct_group_run;
+
+/* Longest run the CLI keeps in memory (time series of `run --svg`, trace
+ * samples): round(t_end / dt) must not exceed it. */
+#define CT_RUN_MAX_TICKS 20000
+
+/* All keys of a 2D command, bound to one registry.  Make it static. */
+typedef struct {
+    ct_params ps;
+    ct_phys_keys phys;
+    ct_oned_keys oned; /* accepted for script compatibility, ignored */
+    ct_flow_keys flow;
+    ct_run_keys run;
+    int with_run;      /* 1: the run group is bound (run, sweep)      */
+} ct_keyset;
+
+/* Bind phys + oned + flow (+ run) and install the reference-scene
+ * defaults (model-notes table 3; docs/cli.md). */
+void ct_keys_bind_2d(ct_keyset *k, const ct_io *io, int with_run);
+
+/* Checks across keys, after the scene and --set were applied:
+ * phi_2 > phi_s, eps > 0, and for run: ph_high >= ph_low,
+ * avg_to >= avg_from, 1 <= round(t_end/dt) <= CT_RUN_MAX_TICKS.
+ * 0 or CT_EXIT_USAGE (one line printed). */
+int ct_keys_check_2d(const ct_keyset *k);
+
+/* One stderr note per explicitly set key that a 2D command ignores
+ * (top, n; for run and sweep also ph and lambda). */
+void ct_keys_note_ignored(const ct_keyset *k);
+
+/* Resolved values: the wall angles (an explicitly set per-wall key wins
+ * over phi_w_deg), lambda and lambda_in (default: h_out). */
+double ct_keys_phi_w_base(const ct_keyset *k);
+double ct_keys_phi_w_top(const ct_keyset *k);
+double ct_keys_lambda(const ct_keyset *k);
+double ct_keys_lambda_in(const ct_keyset *k);
+
+/* Solver / model parameters from the keys (firmware defaults for what
+ * has no key: bubbles, continuation_iters, tol, cfl_max, switches). */
+void ct_keys_fill_flow(const ct_keyset *k, cm_flow_params *prm);
+void ct_keys_fill_model(const ct_keyset *k, cm_model_params *prm);
+
+/* The CLI key behind a firmware parameter name (cm_param_name), e.g.
+ * "zeta_s" -> "phi_s_deg"; the name itself when there is no key. */
+const char *ct_keys_cli_name(const char *fw_name);
+
+/* Number of steps round(t_end / dt) and of ticks per stroke
+ * round(1 / (R dt)) (at least 1). */
+int ct_keys_ticks(const ct_run_keys *r);
+int ct_keys_stroke_ticks(const ct_run_keys *r);
 
 #endif /* CT_KEYS_H */

@@ -556,12 +556,21 @@ static void tick_label_log(double v, char *buf, size_t size)
         (void)snprintf(buf, size, "10^{%d}", e);
 }
 
+/* Significant digits that tell ticks step apart at v (3 to 12). */
+static int tick_digits(double v, double step)
+{
+    int d = 3;
+    if (fabs(v) > 0.0 && step > 0.0 && isfinite(v) && isfinite(step))
+        d = (int)(floor(log10(fabs(v))) - floor(log10(step))) + 1;
+    return d < 3 ? 3 : d > 12 ? 12 : d;
+}
+
 void ct_tick_label_plain(const ct_ticks *t, double v, char *buf, size_t size)
 {
     if (t->log) {
         tick_label_log(v, buf, size);
     } else if (t->step < 1e-4 || fabs(v) >= 1e5) {
-        (void)snprintf(buf, size, "%.3g", v);
+        (void)snprintf(buf, size, "%.*g", tick_digits(v, t->step), v);
     } else {
         int dec = t->step >= 1.0 ? 0 : (int)(-floor(log10(t->step) + 1e-9));
         (void)snprintf(buf, size, "%.*f", dec, v);

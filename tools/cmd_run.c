@@ -1,0 +1,319 @@
+/* cmd_run.c - `crusher run`: the soft-sensor model over t in [0, t_end]. */
+#include <math.h>
+#include <string.h>
+
+#include "cli.h"
+#include "host/hal_host.h"
+#include "keys.h"
+#include "runner.h"
+#include "runplots.h"
+
+enum { OPT_TRACE, OPT_CSV, OPT_SVG, OPT_JSON, N_OPTS };
+
+static const ct_opt k_opts[N_OPTS] = {
+    {"--trace", "FILE",
+     "p_h samples, one per tick (CSV, first field; '-' = stdin) instead of "
+     "the stroke generator"},
+    {"--csv", "FILE", "one row of outputs per tick (hal_host_csv_row)"},
+    {"--svg", "DIR", "write figures 17-22 of the run into DIR"},
+    {"--json", NULL,
+     "print only the final JSON line on stdout (stroke lines go to stderr)"},
+};
+
+static void help_text(FILE *f, const ct_params *ps)
+{
+    (void)fputs(
+        "usage: crusher run [scene.ini] [--set key=value]... [--trace FILE] "
+        "[--csv FILE] [--svg DIR] [--json]\n\n"
+        "Runs the soft-sensor model (cm_model_init, then cm_model_step once\n"
+        "per sample) over t in [0, t_end]: init at t = 0 with p_h(0), then\n"
+        "ticks k = 1..round(t_end/dt) with the stroke sample\n"
+        "p_h(k dt) = ph_low + (ph_high - ph_low)(1 + sin(2 pi R k dt - pi/2))\n"
+        "(eq. 25c as printed), or with the samples of --trace (one per tick;\n"
+        "a non-numeric first line is a header, blank lines and # comments are\n"
+        "skipped, nan/inf/negative values are samples the model rejects; at\n"
+        "most round(t_end/dt) samples are used; the init uses the first\n"
+        "sample in [0, bound (19)), else ph_low).\n"
+        "Output: one line per stroke (every round(1/(R dt)) ticks) and a\n"
+        "summary; progress lines on stderr for runs of 200 ticks or more.\n\n",
+        f);
+    ct_opts_help(k_opts, N_OPTS, f);
+    (void)fputs("\nKeys (angles in degrees):\n", f);
+    ct_params_help(ps, f);
+    (void)fputs(
+        "\nDefaults: docs/scenes/reference.ini (paper table 3 and\n"
+        "model-notes).  lambda_in follows h_out unless set.  The keys ph and\n"
+        "lambda (steady's) and top, n (profile1d's) are accepted and ignored.\n"
+        "JSON: {M2_lambda_out, M2_lambda_out_consistency, M2_lambda_out_flux,\n"
+        "M2_mean_speed, M2_speed_consistency, M2_Q_out, ticks, rejected,\n"
+        "degraded, status}; M2_* are time means over [avg_from, avg_to]\n"
+        "(null when no tick fell in the window); status is \"rejected\" if a\n"
+        "sample was rejected, else \"degraded\" if a tick was degraded, else\n"
+        "\"ok\".\n"
+        "Exit status: 0 ok (whatever the status), 1 I/O failure, 2 bad\n"
+        "option, key, value, scene or trace file, or a parameter refused at\n"
+        "init (nothing is written then).\n",
+        f);
+}
+
+void ct_help_run(FILE *f)
+{
+    static ct_keyset k;
+    ct_io io = {f, stderr, "run"};
+    ct_keys_bind_2d(&k, &io, 1);
+    help_text(f, &k.ps);
+}
+
+/* ---- trace --------------------------------------------------------------- */
+typedef struct {
+    int n;
+    real_t ph[CT_RUN_MAX_TICKS];
+    int extra; /* samples beyond round(t_end/dt) were left */
+} trace_buf;
+
+static int read_trace(const ct_io *io, const char *path, int nmax,
+                      trace_buf *t)
+{
+    int use_stdin = strcmp(path, "-") == 0;
+    FILE *f = use_stdin ? stdin : fopen(path, "r");
+    int line = 0, rc = HAL_SAMPLE_OK;
+    real_t v = CM_R(0.0);
+    if (!f) {
+        ct_errorf(io, "cannot open trace '%s'", path);
+        return CT_EXIT_USAGE;
+    }
+    t->n = 0;
+    t->extra = 0;
+    while (t->n < nmax &&
+           (rc = hal_host_read_trace(f, &line, &t->ph[t->n])) ==
+               HAL_SAMPLE_OK)
+        t->n++;
+    if (rc == HAL_SAMPLE_OK && hal_host_read_trace(f, &line, &v) ==
+                                   HAL_SAMPLE_OK)
+        t->extra = 1;
+    if (!use_stdin)
+        (void)fclose(f);
+    if (rc == HAL_SAMPLE_ERROR) {
+        ct_errorf(io, "%s:%d: not a number (trace: one p_h sample per line)",
+                  path, line);
+        return CT_EXIT_USAGE;
+    }
+    if (t->n == 0) {
+        ct_errorf(io, "trace '%s' has no samples", path);
+        return CT_EXIT_USAGE;
+    }
+    return 0;
+}
+
+/* The first sample the model accepts at init, or ph_low. */
+static double trace_ph0(const trace_buf *t, const cm_model_params *prm,
+                        double ph_low)
+{
+    real_t lo = CM_R(0.0), hi = CM_R(0.0);
+    cm_ph_bounds(prm->flow.theta, prm->flow.rheo.zeta_s,
+                 prm->flow.rheo.zeta_2, &lo, &hi);
+    for (int i = 0; i < t->n; i++)
+        if (isfinite(t->ph[i]) && t->ph[i] >= CM_R(0.0) && t->ph[i] < hi)
+            return (double)t->ph[i];
+    return ph_low;
+}
+
+/* ---- set-up ---------------------------------------------------------------- */
+typedef struct {
+    ct_keyset k;
+    ct_args a;
+    cm_model_params prm;
+    ct_stroke_gen gen;
+    trace_buf trace;
+    int use_trace;
+    int nticks;
+    double ph0;
+    FILE *lines; /* stroke and summary lines */
+} run_job;
+
+static int read_inputs(const ct_io *io, run_job *j, int argc, char **argv)
+{
+    int rc = ct_args_parse(io, k_opts, N_OPTS, 1, argc, argv, &j->a);
+    if (rc != 0 || j->a.help)
+        return rc;
+    rc = ct_args_apply(&j->k.ps, &j->a, j->a.npos > 0 ? j->a.pos[0] : NULL);
+    if (rc == 0)
+        rc = ct_keys_check_2d(&j->k);
+    if (rc != 0)
+        return rc;
+    ct_keys_note_ignored(&j->k);
+    ct_keys_fill_model(&j->k, &j->prm);
+    if (cm_flow_validate(&j->prm.flow) != CM_OK) {
+        ct_errorf(io, "parameter set rejected by the 2D solver "
+                      "(cm_flow_validate): h(x) must stay > 0 along the "
+                      "continuation (check alpha_deg, beta_deg, h_out)");
+        return CT_EXIT_USAGE;
+    }
+    j->nticks = ct_keys_ticks(&j->k.run);
+    j->gen = (ct_stroke_gen){j->k.run.ph_low, j->k.run.ph_high, j->k.run.R,
+                             0.0};
+    j->use_trace = j->a.given[OPT_TRACE];
+    j->ph0 = ct_stroke_at(&j->gen, 0.0);
+    if (!j->use_trace)
+        return 0;
+    rc = read_trace(io, j->a.value[OPT_TRACE], j->nticks, &j->trace);
+    if (rc != 0)
+        return rc;
+    j->nticks = j->trace.n;
+    j->ph0 = trace_ph0(&j->trace, &j->prm, j->k.run.ph_low);
+    return 0;
+}
+
+static void header_lines(const run_job *j, const ct_runner *r)
+{
+    const cm_outputs *o = &r->m->out;
+    const ct_run_keys *rk = &j->k.run;
+    (void)fprintf(j->lines,
+                  "run: %s, mesh %d x %d, dt %g, %d ticks to t = %g, ",
+                  j->a.npos > 0 ? j->a.pos[0] : "default scene",
+                  j->prm.flow.nx, j->prm.flow.ny, rk->dt, j->nticks,
+                  (double)j->nticks * rk->dt);
+    if (j->use_trace)
+        (void)fprintf(j->lines, "trace %s\n", j->a.value[OPT_TRACE]);
+    else
+        (void)fprintf(j->lines,
+                      "stroke p_h in [%g, %g] at R %g (%d ticks per stroke)\n",
+                      rk->ph_low, 2.0 * rk->ph_high - rk->ph_low, rk->R,
+                      r->stroke_ticks);
+    (void)fprintf(j->lines,
+                  "init: t = 0, p_h %.4f, Newton %s (%d iterations), Q_out "
+                  "%.6f, M|u| %.5f, M(lam_out) %.6f (%.2f s)\n",
+                  (double)o->ph, ct_flow_status_name(o->flow_status),
+                  o->newton_iters, (double)o->Q_out, (double)o->mean_speed,
+                  (double)o->lambda_out, (double)r->init_us * 1e-6);
+}
+
+static void summary_lines(const run_job *j, const ct_runner *r)
+{
+    const cm_outputs *o = &r->m->out;
+    double sec = (double)(hal_time_us() - r->t0_us) * 1e-6;
+    (void)fprintf(j->lines,
+                  "end: %u ticks: %u ok, %u degraded, %u rejected -> status "
+                  "%s (%.1f s, %.2f ms per tick)\n",
+                  r->st.ticks, r->st.ticks - r->st.degraded - r->st.rejected,
+                  r->st.degraded, r->st.rejected, ct_run_status(&r->st), sec,
+                  1e3 * sec / (double)(r->st.ticks > 0 ? r->st.ticks : 1));
+    if (o->m2_count <= 0) {
+        (void)fprintf(j->lines, "M_2: no tick in the window [%g, %g]\n",
+                      j->k.run.avg_from, j->k.run.avg_to);
+        return;
+    }
+    (void)fprintf(j->lines,
+                  "M_2 over t in [%g, %g] (%d ticks): M(lambda_out) %.6f  "
+                  "varsigma(lambda_out) %.6f  flux-weighted size %.6f  "
+                  "M(|u|) %.5f  varsigma(|u|) %.5f  Q_out %.6f\n",
+                  j->k.run.avg_from, j->k.run.avg_to, o->m2_count,
+                  (double)o->m2_lambda_out,
+                  (double)o->m2_lambda_out_consistency,
+                  (double)o->m2_lambda_out_flux, (double)o->m2_mean_speed,
+                  (double)o->m2_speed_consistency, (double)o->m2_Q_out);
+}
+
+/* ---- the run ------------------------------------------------------------------ */
+static void run_loop(run_job *j, ct_runner *r)
+{
+    for (int k = 1; k <= j->nticks; k++) {
+        double ph = j->use_trace ? (double)j->trace.ph[k - 1]
+                                 : ct_stroke_at(&j->gen, (double)k * r->dt);
+        ct_run_tick(r, k, ph);
+    }
+    ct_run_finish(r);
+}
+
+static int figures(const ct_io *io, const run_job *j, const ct_runner *r)
+{
+    static char sub[512];
+    const ct_keyset *k = &j->k;
+    ct_runplot_info info;
+    (void)snprintf(sub, sizeof sub,
+                   "%s; \u03b8=%.4g\u00b0, \u03c6_{s}=%.4g\u00b0, "
+                   "\u03c6_{w}=%.4g\u00b0/%.4g\u00b0, \u03c6_{2}=%.4g\u00b0, "
+                   "I_{0}=%.3g, L=%.3g, h_{out}=%.3g, p_{step}=%.3g, "
+                   "\u03b4=%.3g, T_{c}=%.3g, mesh %dx%d, dt=%.3g",
+                   j->use_trace ? "trace" : "stroke eq. (25c)",
+                   k->phys.theta_deg, k->phys.phi_s_deg,
+                   ct_keys_phi_w_base(k), ct_keys_phi_w_top(k),
+                   k->phys.phi_2_deg, k->phys.I0, k->flow.L, k->flow.h_out,
+                   k->flow.p_step, k->run.delta, k->run.T_c, j->prm.flow.nx,
+                   j->prm.flow.ny, k->run.dt);
+    info.L = k->flow.L;
+    info.h_out = k->flow.h_out;
+    info.avg_from = k->run.avg_from;
+    info.avg_to = k->run.avg_to;
+    info.zoom_span = 3.0 * (double)r->stroke_ticks * k->run.dt; /* 3 strokes */
+    info.subtitle = sub;
+    return ct_runplot_all(io, r->ser, &info, j->a.value[OPT_SVG],
+                          j->a.given[OPT_JSON] ? io->err : io->out);
+}
+
+static int open_outputs(const ct_io *io, run_job *j, ct_runner *r,
+                        ct_run_series *ser)
+{
+    if (j->a.given[OPT_SVG]) {
+        if (ct_runplot_make_dir(io, j->a.value[OPT_SVG]) != 0)
+            return CT_EXIT_FAIL;
+        ser->n = 0;
+        r->ser = ser;
+    }
+    if (j->a.given[OPT_CSV]) {
+        r->csv = ct_out_open(io, j->a.value[OPT_CSV]);
+        if (!r->csv)
+            return CT_EXIT_FAIL;
+        hal_host_csv_header(r->csv);
+    }
+    return 0;
+}
+
+static int finish(const ct_io *io, run_job *j, ct_runner *r)
+{
+    int rc = 0;
+    if (r->csv && ct_out_close(io, r->csv, j->a.value[OPT_CSV], 0) != 0)
+        rc = CT_EXIT_FAIL;
+    r->csv = NULL;
+    summary_lines(j, r);
+    if (rc == 0 && r->ser)
+        rc = figures(io, j, r);
+    if (j->a.given[OPT_JSON])
+        ct_run_json(io->out, r, NULL, 0.0);
+    return rc;
+}
+
+int ct_cmd_run(const ct_io *io, int argc, char **argv)
+{
+    static run_job j;
+    static ct_runner r;
+    static ct_run_series ser;
+    int rc = 0;
+    memset(&j, 0, sizeof j);
+    ct_keys_bind_2d(&j.k, io, 1);
+    rc = read_inputs(io, &j, argc, argv);
+    if (rc != 0 || j.a.help) {
+        if (j.a.help)
+            help_text(io->out, &j.k.ps);
+        return rc;
+    }
+    rc = ct_run_init(&r, io, &j.prm, j.ph0);
+    if (rc != CM_OK)
+        return ct_run_init_error(io, rc, &j.prm,
+                                 j.use_trace ? "--trace" : "ph_low", j.ph0);
+    if (j.use_trace && j.trace.extra)
+        ct_errorf(io, "note: trace longer than t_end = %g: the first %d "
+                      "samples are used",
+                  j.k.run.t_end, j.nticks);
+    j.lines = j.a.given[OPT_JSON] ? io->err : io->out;
+    r.lines = j.lines;
+    r.stroke_ticks = ct_keys_stroke_ticks(&j.k.run);
+    r.total = j.nticks;
+    r.progress = 1;
+    rc = open_outputs(io, &j, &r, &ser);
+    if (rc != 0)
+        return rc;
+    header_lines(&j, &r);
+    run_loop(&j, &r);
+    return finish(io, &j, &r);
+}

@@ -1,0 +1,257 @@
+/* runner.c - the time loop of `run` and `sweep`: model, counts, lines. */
+#include "runner.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "host/hal_host.h"
+#include "json.h"
+
+#define PROGRESS_MIN_TICKS 200 /* shorter runs print no progress lines */
+
+/* The model (tens of MB at host capacity) and the sweep's saved copy. */
+static cm_model g_model;
+static cm_model g_saved;
+static ct_run_stats g_saved_stats;
+
+const char *ct_flow_status_name(int status)
+{
+    switch (status) {
+    case CM_FLOW_CONVERGED: return "converged";
+    case CM_FLOW_MAX_ITERS: return "max_iters";
+    case CM_FLOW_DIVERGED: return "diverged";
+    default: return "unknown";
+    }
+}
+
+/* ---- stroke generator ----------------------------------------------------- */
+double ct_stroke_at(const ct_stroke_gen *g, double t)
+{
+    return (double)cm_stroke_ph((real_t)g->ph_low, (real_t)g->ph_high,
+                                (real_t)g->R, (real_t)(t + g->t_shift));
+}
+
+void ct_stroke_set_R(ct_stroke_gen *g, double R, double ts)
+{
+    /* phase 2 pi R_old (ts + shift_old) = 2 pi R (ts + shift_new) */
+    g->t_shift = g->R * (ts + g->t_shift) / R - ts;
+    g->R = R;
+}
+
+/* ---- series ---------------------------------------------------------------- */
+static void series_add(ct_run_series *s, const cm_model *m, double t,
+                       double ph, const cm_outputs *o)
+{
+    const cm_channel *g = &m->prm.flow.channel;
+    const double cth = cos((double)m->prm.flow.theta);
+    const double ph_acc = (double)m->out.ph; /* last accepted sample */
+    const double hout = (double)g->h_out;
+    real_t val[5];
+    int n = s->n;
+    if (n >= CT_SERIES_CAP)
+        return;
+    s->t[n] = t;
+    s->ph[n] = ph;
+    s->q_out[n] = (double)o->Q_out;
+    s->q_in[n] = (double)o->Q_in;
+    s->q_wall[n] = (double)o->Q_wall;
+    s->speed[n] = (double)o->mean_speed;
+    s->speed_sd[n] = (double)o->speed_consistency;
+    s->lam_out[n] = (double)o->lambda_out;
+    s->lam_sd[n] = (double)o->lambda_out_consistency;
+    s->lam_flux[n] = (double)o->lambda_out_flux;
+    s->slip_base[n] = (double)o->slip_base;
+    s->slip_top[n] = (double)o->slip_top;
+    for (int i = 0; i < CM_REF_POINTS; i++) {
+        s->p_ref[i][n] = (double)o->p_ref[i];
+        s->lam_ref[i][n] = (double)o->lambda_ref[i];
+    }
+    (void)cm_flow_eval(&m->flow, g->L, CM_R(0.5), val);
+    s->p_in[n] = (double)val[4];
+    (void)cm_flow_eval(&m->flow, CM_R(0.0), CM_R(0.5) * g->h_out, val);
+    s->p_out[n] = (double)val[4];
+    s->p_in_bc[n] = ph_acc + cth * 0.5;                     /* eq. (25a) */
+    s->p_out_bc[n] = ph_acc - (double)m->prm.flow.p_step + /* eq. (25b) */
+                     cth * (hout - 0.5 * hout);
+    s->n = n + 1;
+}
+
+/* ---- init -------------------------------------------------------------------- */
+int ct_run_init(ct_runner *r, const ct_io *io, const cm_model_params *prm,
+                double ph0)
+{
+    int rc = 0;
+    memset(r, 0, sizeof *r);
+    r->io = io;
+    r->m = &g_model;
+    r->dt = (double)prm->dt;
+    r->stroke_ticks = 1;
+    r->next_pct = 10;
+    r->t0_us = hal_time_us();
+    rc = cm_model_init(&g_model, prm, (real_t)ph0);
+    r->init_us = hal_time_us() - r->t0_us;
+    r->t0_us += r->init_us; /* the clock of the ticks starts here */
+    return rc;
+}
+
+/* Call after ct_run_init when the series is wanted: sample 0. */
+static void init_sample(ct_runner *r)
+{
+    if (r->ser && r->ser->n == 0)
+        series_add(r->ser, r->m, 0.0, (double)r->m->out.ph, &r->m->out);
+}
+
+int ct_run_init_error(const ct_io *io, int code, const cm_model_params *prm,
+                      const char *ph0_key, double ph0)
+{
+    const char *fw = cm_param_name(code);
+    if (code == CM_ERR_DT) {
+        ct_errorf(io, "bad value for 'dt': '%.10g' (beyond the advective "
+                      "limit: Courant number above %.3g at the initial "
+                      "state)",
+                  (double)prm->dt, (double)prm->cfl_max);
+    } else if (fw && strcmp(fw, "ph0") == 0) {
+        ct_errorf(io, "bad value for '%s': '%.10g' (initial p_h must be in "
+                      "[0, bound (19)) for these angles)",
+                  ph0_key, ph0);
+    } else if (fw) {
+        ct_errorf(io, "bad parameter '%s' (model init refused it: %s)",
+                  ct_keys_cli_name(fw), fw);
+    } else {
+        ct_errorf(io, "model init failed (code %d)", code);
+    }
+    return CT_EXIT_USAGE;
+}
+
+/* ---- per-stroke lines and progress ------------------------------------------- */
+static void stroke_reset(ct_run_stats *st)
+{
+    st->s_ticks = st->s_acc = 0;
+    st->s_rej = st->s_deg = 0;
+    st->s_phmin = st->s_phmax = 0.0;
+    st->s_q = st->s_u = st->s_lam = st->s_flux = 0.0;
+}
+
+static void stroke_add(ct_run_stats *st, const cm_outputs *o)
+{
+    double ph = (double)o->ph;
+    st->s_ticks++;
+    if (o->status == CM_STEP_REJECTED) {
+        st->s_rej++;
+        return;
+    }
+    st->s_deg += o->status == CM_STEP_DEGRADED;
+    if (st->s_acc == 0 || ph < st->s_phmin)
+        st->s_phmin = ph;
+    if (st->s_acc == 0 || ph > st->s_phmax)
+        st->s_phmax = ph;
+    st->s_acc++;
+    st->s_q += (double)o->Q_out;
+    st->s_u += (double)o->mean_speed;
+    st->s_lam += (double)o->lambda_out;
+    st->s_flux += (double)o->lambda_out_flux;
+}
+
+static void stroke_line(ct_runner *r, double t)
+{
+    ct_run_stats *st = &r->st;
+    double a = st->s_acc > 0 ? 1.0 / (double)st->s_acc : NAN;
+    st->stroke++;
+    if (r->lines)
+        (void)fprintf(r->lines,
+                      "stroke %4d  t %8.2f  p_h %.4f..%.4f  Q_out %.6f  "
+                      "M|u| %.5f  M(lam_out) %.6f  lam_flux %.6f  "
+                      "ok %d degraded %u rejected %u\n",
+                      st->stroke, t, st->s_phmin, st->s_phmax, st->s_q * a,
+                      st->s_u * a, st->s_lam * a, st->s_flux * a,
+                      st->s_acc - (int)st->s_deg, st->s_deg, st->s_rej);
+    stroke_reset(st);
+}
+
+static void progress(ct_runner *r, int k)
+{
+    int pct = 0;
+    if (!r->progress || r->total < PROGRESS_MIN_TICKS)
+        return;
+    pct = (int)((100L * k) / r->total);
+    if (pct < r->next_pct)
+        return;
+    (void)fprintf(r->io->err ? r->io->err : stderr,
+                  "crusher: %s: %3d%% (tick %d of %d, t = %.2f, %.1f s)\n",
+                  r->io->cmd ? r->io->cmd : "run", pct, k, r->total,
+                  (double)k * r->dt,
+                  (double)(hal_time_us() - r->t0_us) * 1e-6);
+    r->next_pct = (pct / 10 + 1) * 10;
+}
+
+/* ---- tick ------------------------------------------------------------------- */
+void ct_run_tick(ct_runner *r, int k, double ph)
+{
+    cm_outputs o;
+    if (k == 1)
+        init_sample(r);
+    (void)cm_model_step(r->m, (real_t)ph, &o);
+    r->st.ticks++;
+    r->st.rejected += o.status == CM_STEP_REJECTED;
+    r->st.degraded += o.status == CM_STEP_DEGRADED;
+    stroke_add(&r->st, &o);
+    if (r->csv)
+        hal_host_csv_row(r->csv, &o);
+    if (r->ser)
+        series_add(r->ser, r->m, (double)k * r->dt, ph, &o);
+    if (r->stroke_ticks > 0 && k % r->stroke_ticks == 0)
+        stroke_line(r, (double)k * r->dt);
+    progress(r, k);
+}
+
+void ct_run_finish(ct_runner *r)
+{
+    if (r->st.s_ticks > 0)
+        stroke_line(r, (double)r->st.ticks * r->dt);
+}
+
+const char *ct_run_status(const ct_run_stats *st)
+{
+    if (st->rejected > 0)
+        return "rejected";
+    return st->degraded > 0 ? "degraded" : "ok";
+}
+
+void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
+{
+    const cm_outputs *o = &r->m->out;
+    const int empty = o->m2_count <= 0;
+    ct_json j;
+    ct_json_begin(&j, f);
+    if (key) {
+        ct_json_str(&j, "key", key);
+        ct_json_num(&j, "value", value);
+    }
+    ct_json_num(&j, "M2_lambda_out", empty ? NAN : (double)o->m2_lambda_out);
+    ct_json_num(&j, "M2_lambda_out_consistency",
+                empty ? NAN : (double)o->m2_lambda_out_consistency);
+    ct_json_num(&j, "M2_lambda_out_flux",
+                empty ? NAN : (double)o->m2_lambda_out_flux);
+    ct_json_num(&j, "M2_mean_speed", empty ? NAN : (double)o->m2_mean_speed);
+    ct_json_num(&j, "M2_speed_consistency",
+                empty ? NAN : (double)o->m2_speed_consistency);
+    ct_json_num(&j, "M2_Q_out", empty ? NAN : (double)o->m2_Q_out);
+    ct_json_int(&j, "ticks", (long)r->st.ticks);
+    ct_json_int(&j, "rejected", (long)r->st.rejected);
+    ct_json_int(&j, "degraded", (long)r->st.degraded);
+    ct_json_str(&j, "status", ct_run_status(&r->st));
+    ct_json_end(&j);
+}
+
+/* ---- save / restore --------------------------------------------------------- */
+void ct_run_save(const ct_runner *r)
+{
+    memcpy(&g_saved, r->m, sizeof g_saved);
+    g_saved_stats = r->st;
+}
+
+void ct_run_restore(ct_runner *r)
+{
+    memcpy(r->m, &g_saved, sizeof g_saved);
+    r->st = g_saved_stats;
+}
