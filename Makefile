@@ -148,7 +148,8 @@ run: $(CLI)
 	$(CLI) run docs/scenes/reference.ini
 
 # 1D figures, the reference run's figures 17-22, the sweeps of figures 23
-# and 24 and a steady field plot (docs/cli.md).  About a minute.
+# and 24, a steady field plot (docs/cli.md) and the 2D solver's Pareto plot
+# of error against cost (docs/performance.md).  A minute or two.
 figures: $(CLI)
 	@mkdir -p docs/figures
 	$(CLI) figures docs/figures
@@ -158,6 +159,8 @@ figures: $(CLI)
 	$(CLI) sweep ph_high 1.0,1.1,1.2,1.3,1.4 docs/scenes/reference.ini \
 	  --svg docs/figures/fig24_sweep_ph_high.svg --json
 	$(CLI) steady --svg docs/figures/steady_field.svg
+	$(CLI) bench flow2d --meshes 8x2,12x3,16x4,24x6,32x8,48x12,64x16 \
+	  --repeats 3 --svg docs/figures/pareto_flow2d.svg > /dev/null
 
 # Benchmarks, not tests (docs/performance.md): tick cost, 1D solvers, the
 # stress test and the 2D error-against-cost table (several minutes).

@@ -128,7 +128,9 @@ typedef double real_t;
 #define CM_FLOW_DEFAULT_NEWTON_ITERS 3
 #define CM_FLOW_DEFAULT_TOL CM_R(1e-3)
 #else
-#define CM_FLOW_DEFAULT_NEWTON_ITERS 5
+/* 5 suffice for the reference stroke; 6 cover the paper's p_high sweep
+ * up to 1.4 (docs/flow2d.md section 6). */
+#define CM_FLOW_DEFAULT_NEWTON_ITERS 6
 #define CM_FLOW_DEFAULT_TOL CM_R(1e-10)
 #endif
 

@@ -23,6 +23,7 @@
 #include <time.h>
 
 #include "crusher.h"
+#include "svg.h"
 #include "util.h"
 
 #define BF_MAX_MESH 24
@@ -44,6 +45,7 @@ typedef struct {
     bf_mesh mesh[BF_MAX_MESH];
     double ph[BF_MAX_PH];
     double dph;
+    const char *svg; /* --svg FILE: the Pareto plot, or NULL */
 } bf_opts;
 
 typedef struct {
@@ -149,6 +151,7 @@ static void bf_defaults(bf_opts *o)
     o->bubbles = 3;
     o->cont_steps = CM_FLOW_DEFAULT_CONT_STEPS;
     o->cont_iters = CM_FLOW_DEFAULT_CONT_ITERS;
+    o->svg = NULL;
 }
 
 static int bf_option(bf_opts *o, const char *key, const char *val)
@@ -159,6 +162,10 @@ static int bf_option(bf_opts *o, const char *key, const char *val)
     }
     if (strcmp(key, "--ph") == 0) {
         return bf_parse_ph(val, o);
+    }
+    if (strcmp(key, "--svg") == 0) {
+        o->svg = val;
+        return 0;
     }
     if (strcmp(key, "--dph") == 0) {
         return ct_parse_real(val, &o->dph);
@@ -398,6 +405,47 @@ static void bf_pick(const bf_opts *o)
            (int)sizeof(real_t));
 }
 
+/* Pareto plot: per-tick solve time against the worst error over p_h of
+ * Q_out and mean_speed, one point per mesh (the finest is the reference). */
+static int bf_pareto(const bf_opts *o)
+{
+    static double x[BF_MAX_MESH], y[BF_MAX_MESH], lim_x[2], lim_y[2];
+    static char sub[256];
+    const int f = o->nmesh - 1;
+    const ct_io io = {stdout, stderr, "bench flow2d"};
+    ct_plot p;
+    for (int m = 0; m < f; m++) {
+        x[m] = y[m] = 0;
+        for (int k = 0; k < o->nph; k++) {
+            const bf_result *r = &bf_res[m][k];
+            x[m] = fmax(x[m], r->solve_ms);
+            y[m] = fmax(y[m], fmax(bf_err(r->Q, bf_res[f][k].Q),
+                                   bf_err(r->S, bf_res[f][k].S)));
+        }
+    }
+    ct_plot_init(&p);
+    p.title = "2D flow solver: error against cost (Pareto)";
+    (void)snprintf(sub, sizeof sub,
+                   "reference scene; error vs the %dx%d mesh, worst of Q_out "
+                   "and mean_speed over %d values of p_h\ntime: one per-tick "
+                   "solve from a warm start (median of %d repeats)",
+                   o->mesh[f].nx, o->mesh[f].ny, o->nph, o->repeats);
+    p.subtitle = sub;
+    p.xlabel = "time per solve [ms]";
+    p.ylabel = "worst relative error [%]";
+    p.logx = p.logy = 1;
+    p.grid = 1;
+    ct_series *sr = ct_plot_add(&p, x, y, f, "meshes 8x2 ... (cost order)");
+    if (sr != NULL) {
+        sr->marker = CT_MARK_CIRCLE;
+    }
+    lim_x[0] = x[0];
+    lim_x[1] = x[f > 1 ? f - 1 : 0];
+    lim_y[0] = lim_y[1] = 2.0;
+    (void)ct_plot_add_ref(&p, lim_x, lim_y, "2 % budget");
+    return ct_plot_write(&p, o->svg, 760, 480, &io);
+}
+
 int ct_bench_flow2d(int argc, char **argv)
 {
     bf_opts o;
@@ -418,5 +466,5 @@ int ct_bench_flow2d(int argc, char **argv)
     }
     bf_table(&o);
     bf_pick(&o);
-    return 0;
+    return o.svg != NULL && o.nmesh > 1 ? bf_pareto(&o) : 0;
 }

@@ -76,22 +76,12 @@ static int solve(const ct_io *io, const cm_1d_params *prm, cm_1d_result *r)
     return CT_EXIT_FAIL;
 }
 
-static int join(const ct_io *io, char *buf, size_t size, const char *dir,
-                const char *name)
-{
-    int len = snprintf(buf, size, "%s/%s", dir, name);
-    if (len < 0 || (size_t)len >= size) {
-        ct_errorf(io, "path too long: '%.80s/%s'", dir, name);
-        return CT_EXIT_USAGE;
-    }
-    return 0;
-}
 
 static int write_fig(const ct_io *io, const ct_plot *p, const char *dir,
                      const char *name)
 {
     char path[4096];
-    int rc = join(io, path, sizeof path, dir, name);
+    int rc = ct_path_join(io, path, sizeof path, dir, name) ? CT_EXIT_USAGE : 0;
     if (rc == 0)
         rc = ct_plot_write(p, path, FIG_W, FIG_H, io);
     if (rc == 0)

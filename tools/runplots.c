@@ -243,16 +243,6 @@ static void panels_draw(ct_svg *s, const panel_fig *fig)
     }
 }
 
-static int join(const ct_io *io, char *buf, size_t size, const char *dir,
-                const char *name)
-{
-    int len = snprintf(buf, size, "%s/%s", dir, name);
-    if (len < 0 || (size_t)len >= size) {
-        ct_errorf(io, "path too long: '%.80s/%s'", dir, name);
-        return CT_EXIT_FAIL;
-    }
-    return 0;
-}
 
 static int panels_write(const ct_io *io, panel_fig *fig, const char *path,
                         FILE *log)
@@ -328,7 +318,7 @@ static ct_series *add(ct_plot *p, const time_ctx *c, const double *y,
 static int time_fig_write(time_ctx *c, panel_fig *fig, const char *name)
 {
     char path[PATH_LEN];
-    int rc = join(c->io, path, sizeof path, c->dir, name);
+    int rc = ct_path_join(c->io, path, sizeof path, c->dir, name) ? CT_EXIT_FAIL : 0;
     return rc == 0 ? panels_write(c->io, fig, path, c->log) : rc;
 }
 

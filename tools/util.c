@@ -85,3 +85,14 @@ void ct_fmt_num(char *buf, size_t size, double v)
     else
         (void)snprintf(buf, size, "null");
 }
+
+int ct_path_join(const ct_io *io, char *buf, size_t size, const char *dir,
+                 const char *name)
+{
+    int len = snprintf(buf, size, "%s/%s", dir, name);
+    if (len < 0 || (size_t)len >= size) {
+        ct_errorf(io, "path too long: '%.80s/%s'", dir, name);
+        return -1;
+    }
+    return 0;
+}

@@ -53,4 +53,8 @@ int ct_out_close(const ct_io *io, FILE *f, const char *path, int failed);
 /* Format v as "%.10g", or "null" when it is not finite (JSON style). */
 void ct_fmt_num(char *buf, size_t size, double v);
 
+/* buf = "dir/name"; -1 (error line printed) if it does not fit. */
+int ct_path_join(const ct_io *io, char *buf, size_t size, const char *dir,
+                 const char *name);
+
 #endif /* CT_UTIL_H */
