@@ -14,6 +14,7 @@
 #include "cli.h"
 #include "hal.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -122,13 +123,14 @@ static int bench_oned(const ct_io *io)
     for (int e = 0; e < 3; e++) {
         cm_1d_params p;
         memset(&p, 0, sizeof p);
-        p.theta = (real_t)(55.0 * CM_PI / 180.0);
-        p.rheo.zeta_s = (real_t)0.2493280028;
-        p.rheo.zeta_2 = (real_t)3.7320508076;
+        const double deg = 3.14159265358979323846 / 180.0;
+        p.theta = (real_t)(55.0 * deg);
+        p.rheo.zeta_s = (real_t)tan(14.0 * deg);
+        p.rheo.zeta_2 = (real_t)tan(75.0 * deg);
         p.rheo.I0 = (real_t)0.279;
         p.rheo.kappa = (real_t)0.7;
         p.rheo.eps = (real_t)eps[e];
-        p.slip.zeta_w = (real_t)1.7320508076;
+        p.slip.zeta_w = (real_t)tan(60.0 * deg);
         p.slip.u_omega = (real_t)1e-3;
         p.slip.tau_omega = (real_t)1e-6;
         p.ph = (real_t)0.25;
