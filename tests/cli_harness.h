@@ -156,4 +156,43 @@ static inline int teardown(void **state)
     return rmdir(g_dir);
 }
 
+/* ---- JSON: "key": values of a one-line object --------------------- */
+/* Value of "key": as text up to the next , or }. */
+static inline int json_field(const char *line, const char *key, char *val,
+                      size_t size)
+{
+    char pat[64];
+    const char *p = NULL;
+    size_t n = 0;
+    (void)snprintf(pat, sizeof pat, "\"%s\":", key);
+    p = strstr(line, pat);
+    if (!p)
+        return -1;
+    p += strlen(pat);
+    n = strcspn(p, ",}");
+    if (n >= size)
+        return -1;
+    memcpy(val, p, n);
+    val[n] = '\0';
+    return 0;
+}
+
+/* The number of "key" (null: NaN); fails the test when missing. */
+static inline double json_number(const char *line, const char *key)
+{
+    char val[64];
+    char *end = NULL;
+    double v = 0.0;
+    if (json_field(line, key, val, sizeof val) != 0) {
+        print_error("no field '%s' in %s\n", key, line);
+        fail();
+    }
+    if (strcmp(val, "null") == 0)
+        return NAN;
+    v = strtod(val, &end);
+    assert_true(end != val && *end == '\0');
+    return v;
+}
+
+
 #endif

@@ -162,37 +162,6 @@ static void test_help(void **state)
 }
 
 /* ---- JSON ------------------------------------------------------------- */
-/* Value of "key": in a one-line object, as text up to the next , or }. */
-static int json_field(const char *line, const char *key, char *val,
-                      size_t size)
-{
-    char pat[64];
-    const char *p = NULL;
-    size_t n = 0;
-    (void)snprintf(pat, sizeof pat, "\"%s\":", key);
-    p = strstr(line, pat);
-    if (!p)
-        return -1;
-    p += strlen(pat);
-    n = strcspn(p, ",}");
-    if (n >= size)
-        return -1;
-    memcpy(val, p, n);
-    val[n] = '\0';
-    return 0;
-}
-
-static double json_number(const char *line, const char *key)
-{
-    char val[64];
-    char *end = NULL;
-    double v = 0.0;
-    assert_int_equal(json_field(line, key, val, sizeof val), 0);
-    v = strtod(val, &end);
-    assert_true(end != val && *end == '\0');
-    return v;
-}
-
 /* Exactly the seven fields, in order, numbers finite, status a known word. */
 static void check_json_line(const char *line)
 {

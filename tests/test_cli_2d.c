@@ -18,42 +18,6 @@ static char g_text[OUT_MAX];
 /* A small, fast scene for run and sweep: 8 x 2 mesh, t in [0, 1]. */
 #define SMALL "--set", "nx=8", "--set", "ny=2", "--set", "t_end=1"
 
-/* ---- JSON ------------------------------------------------------------- */
-static int json_field(const char *line, const char *key, char *val,
-                      size_t size)
-{
-    char pat[64];
-    const char *p = NULL;
-    size_t n = 0;
-    (void)snprintf(pat, sizeof pat, "\"%s\":", key);
-    p = strstr(line, pat);
-    if (!p)
-        return -1;
-    p += strlen(pat);
-    n = strcspn(p, ",}");
-    if (n >= size)
-        return -1;
-    memcpy(val, p, n);
-    val[n] = '\0';
-    return 0;
-}
-
-static double json_number(const char *line, const char *key)
-{
-    char val[64];
-    char *end = NULL;
-    double v = 0.0;
-    if (json_field(line, key, val, sizeof val) != 0) {
-        print_error("no field '%s' in %s\n", key, line);
-        fail();
-    }
-    if (strcmp(val, "null") == 0)
-        return NAN;
-    v = strtod(val, &end);
-    assert_true(end != val && *end == '\0');
-    return v;
-}
-
 /* The fields in this order, then "status" with one of the words. */
 static void check_json_line(const char *line, const char *const *fields,
                             int n, const char *const *words)
