@@ -186,6 +186,10 @@ M4_FLAGS  := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DCM_USE
 
 firmware:
 	$(call need_tool,$(ARM_CC),gcc-arm-none-eabi libnewlib-arm-none-eabi)
+	@$(ARM_CC) -print-file-name=nosys.specs | grep -q / || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libnewlib-arm-none-eabi >/dev/null; \
+	  else echo "newlib for arm-none-eabi not found: sudo apt-get install -y libnewlib-arm-none-eabi"; exit 1; fi; }
 	@for t in m7 m4f; do \
 	  d=build/firmware/$$t; rm -rf $$d; mkdir -p $$d; \
 	  if [ $$t = m7 ]; then f="$(M7_FLAGS)"; else f="$(M4_FLAGS)"; fi; \
