@@ -206,12 +206,20 @@ static int condense(int nb, const real_t *K, const real_t *r, real_t *cond,
             s -= row[CM__NN + m] * cond[m * NCOL + CM__NN];
         }
         rc[i] = s;
+        /* row i of Knn - Knb X, one bubble at a time (same order per entry) */
+        real_t t[CM__NN];
         for (int j = 0; j < CM__NN; j++) {
-            real_t t = row[j];
-            for (int m = 0; m < nb; m++) {
-                t -= row[CM__NN + m] * cond[m * NCOL + j];
+            t[j] = row[j];
+        }
+        for (int m = 0; m < nb; m++) {
+            const real_t kb = row[CM__NN + m];
+            const real_t *x = cond + (size_t)m * NCOL;
+            for (int j = 0; j < CM__NN; j++) {
+                t[j] -= kb * x[j];
             }
-            Kc[i * CM__NN + j] = t;
+        }
+        for (int j = 0; j < CM__NN; j++) {
+            Kc[i * CM__NN + j] = t[j];
         }
     }
     return 0;
@@ -286,8 +294,12 @@ static void assemble_clear(cm_flow *f, int with_jac)
         f->w.rhs[d] = CM_R(0.0);
     }
     if (with_jac) {
-        memset(f->w.ab, 0,
-               sizeof(real_t) * (size_t)m->ldab * (size_t)m->ndof);
+        /* Only the rows of A: cm_gbtrf zeroes its kl fill-in rows itself. */
+        const size_t ld = (size_t)m->ldab, top = (size_t)m->kl;
+        for (int d = 0; d < m->ndof; d++) {
+            memset(f->w.ab + (size_t)d * ld + top, 0,
+                   sizeof(real_t) * (ld - top));
+        }
     }
     f->w.bub_res2 = CM_R(0.0);
     f->w.clamp = 0;

@@ -213,17 +213,73 @@ static void scaled_S(const pt_vel *pv, real_t g, real_t *sg)
     }
 }
 
-/* (1/2) gdot(chi e_d) : gdot(psi e_c), the linear viscous form. */
-static real_t visc_form(const pt_vel *pv, int a, int b)
+/* Add the 2x2 block k[c][d] at rows i + c, columns j + d of K. */
+static void add_block(real_t *K, int ne, int i, int j, const real_t k[2][2])
 {
-    int c = pv->comp[a], d = pv->comp[b];
-    if (c == 0 && d == 0) {
-        return CM_R(2.0) * pv->dx[a] * pv->dx[b] + pv->dy[a] * pv->dy[b];
+    real_t *ru = K + (size_t)i * (size_t)ne + (size_t)j;
+    real_t *rv = ru + ne;
+    ru[0] += k[0][0];
+    ru[1] += k[0][1];
+    rv[0] += k[1][0];
+    rv[1] += k[1][1];
+}
+
+/* Velocity-velocity volume tangent, weight w (sec. 3.1, docs/flow2d.md):
+ *   phi (1/2) gdot(du):gdot(w) + G (S(du)/|gdot|) (S(w)/|gdot|).
+ * pv lists the u and v unknowns of each shape function next to each other
+ * (a, a+1), so the loops run over 2x2 component blocks of shape-function
+ * pairs.  The form is symmetric: the blocks with b >= a are computed and
+ * block (b, a) is the transpose of block (a, b). */
+static void vol_tangent_vv(const pt_vel *pv, const pt_visc *vs,
+                           const real_t *sg, real_t w, int ne, real_t *K)
+{
+    const real_t wphi = w * vs->phi, wG = w * vs->G;
+    for (int a = 0; a + 1 < pv->n && a + 1 < VD_MAX; a += 2) {
+        const real_t dxa = pv->dx[a], dya = pv->dy[a];
+        const real_t gu = wG * sg[a], gv = wG * sg[a + 1];
+        for (int bb = a; bb + 1 < pv->n && bb + 1 < VD_MAX; bb += 2) {
+            const real_t dxb = pv->dx[bb], dyb = pv->dy[bb];
+            const real_t xx = dxa * dxb, yy = dya * dyb;
+            const real_t su = sg[bb], sv = sg[bb + 1];
+            const real_t k[2][2] = {
+                {wphi * (CM_R(2.0) * xx + yy) + gu * su,
+                 wphi * (dya * dxb) + gu * sv},
+                {wphi * (dxa * dyb) + gv * su,
+                 wphi * (xx + CM_R(2.0) * yy) + gv * sv}};
+            add_block(K, ne, pv->idx[a], pv->idx[bb], k);
+            if (bb != a) {
+                const real_t kt[2][2] = {{k[0][0], k[1][0]},
+                                         {k[0][1], k[1][1]}};
+                add_block(K, ne, pv->idx[bb], pv->idx[a], kt);
+            }
+        }
     }
-    if (c == 1 && d == 1) {
-        return pv->dx[a] * pv->dx[b] + CM_R(2.0) * pv->dy[a] * pv->dy[b];
+}
+
+/* Velocity-pressure volume tangent, weight w: d/dp of tau:grad w - p div w
+ * (rows of w, columns of p) and of -q div u (rows of q). */
+static void vol_tangent_p(const pt_basis *b, const pt_vel *pv,
+                          const pt_visc *vs, real_t w, int ne, real_t *K)
+{
+    real_t wN[4];
+    for (int n = 0; n < 4; n++) {
+        wN[n] = w * b->val[n];
     }
-    return c == 0 ? pv->dy[a] * pv->dx[b] : pv->dx[a] * pv->dy[b];
+    for (int a = 0; a < pv->n; a++) {
+        real_t *row = K + (size_t)pv->idx[a] * (size_t)ne;
+        const real_t t = vs->phip * pv->S[a] - pv->D[a];
+        for (int n = 0; n < 4; n++) {
+            row[3 * n + 2] += wN[n] * t;
+        }
+    }
+    for (int n = 0; n < 4; n++) {
+        real_t *row = K + (size_t)(3 * n + 2) * (size_t)ne;
+        for (int bb = 0; bb + 1 < pv->n && bb + 1 < VD_MAX; bb += 2) {
+            real_t *rb = row + pv->idx[bb]; /* u, then v: div = dx, dy */
+            rb[0] -= wN[n] * pv->dx[bb];
+            rb[1] -= wN[n] * pv->dy[bb];
+        }
+    }
 }
 
 /* Volume terms of (28a), (28b) / [V] at one quadrature point, weight w. */
@@ -254,22 +310,8 @@ static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     }
     real_t sg[VD_MAX];
     scaled_S(&pv, vs.g, sg);
-    for (int a = 0; a < pv.n; a++) {
-        real_t *row = K + (size_t)pv.idx[a] * (size_t)ne;
-        for (int bb = 0; bb < pv.n; bb++) {
-            row[pv.idx[bb]] += w * (vs.phi * visc_form(&pv, a, bb) +
-                                    vs.G * sg[a] * sg[bb]);
-        }
-        for (int n = 0; n < 4; n++) {
-            row[3 * n + 2] += w * b->val[n] * (vs.phip * pv.S[a] - pv.D[a]);
-        }
-    }
-    for (int n = 0; n < 4; n++) {
-        real_t *row = K + (size_t)(3 * n + 2) * (size_t)ne;
-        for (int bb = 0; bb < pv.n; bb++) {
-            row[pv.idx[bb]] -= w * b->val[n] * pv.D[bb];
-        }
-    }
+    vol_tangent_vv(&pv, &vs, sg, w, ne, K);
+    vol_tangent_p(b, &pv, &vs, w, ne, K);
 }
 
 /* gdot n (2-vector) and n.gdot n. */
