@@ -82,7 +82,7 @@ typedef double real_t;
 #define CM_1D_NEWTON_RTOL CM_R(1e-10)
 #endif
 
-/* 2D channel mesh (issue 3): elements along x and across y.  The firmware
+/* 2D channel mesh: elements along x and across y.  The firmware
  * capacity is the firmware default mesh (CM_FLOW_DEFAULT_NX/NY below,
  * chosen from the error-against-cost table of docs/flow2d.md). */
 #ifndef CM_MAX_NX

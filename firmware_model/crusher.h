@@ -226,7 +226,7 @@ real_t cm_size_eval(const cm_size_grid *g, const real_t *lam, real_t x,
                     real_t y);
 
 /* ===================================================================== */
-/* 2D quasi-steady channel flow (issue 3) - to be added below            */
+/* 2D quasi-steady channel flow (paper sections 3.1, 3.2 and 4)        */
 /* ===================================================================== */
 /*
  * Paper sections 3.1, 3.2 and 4; design and measurements in docs/flow2d.md.
@@ -391,7 +391,7 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 
 
 /* ===================================================================== */
-/* The soft sensor: init once, step once per stroke sample (issue 4)     */
+/* The soft sensor: init once, step once per stroke sample             */
 /* ===================================================================== */
 #define CM_REF_POINTS 7 /* figure 16: (iL/6, h(iL/6)/2), i = 0..6 */
 
