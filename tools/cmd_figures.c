@@ -9,10 +9,8 @@
  *   fig12_reg_profiles.svg, fig13_reg_stress_rate.svg  regularised
  *        solutions for eps = 1e-1 .. 1e-4 and the unregularised one, p_h 0.25.
  */
-#include <errno.h>
 #include <math.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "cli.h"
 #include "keys.h"
@@ -351,17 +349,6 @@ void ct_help_figures(FILE *f)
         f);
 }
 
-static int make_dir(const ct_io *io, const char *dir)
-{
-    struct stat st;
-    if (mkdir(dir, 0777) == 0 || errno == EEXIST) {
-        if (stat(dir, &st) == 0 && S_ISDIR(st.st_mode))
-            return 0;
-    }
-    ct_errorf(io, "cannot use '%s' as output directory", dir);
-    return CT_EXIT_FAIL;
-}
-
 static int all_figures(const ct_io *io, const char *dir)
 {
     static slip_set slip;
@@ -400,6 +387,6 @@ int ct_cmd_figures(const ct_io *io, int argc, char **argv)
         ct_errorf(io, "usage: crusher figures DIR");
         return CT_EXIT_USAGE;
     }
-    rc = make_dir(io, a.pos[0]);
+    rc = ct_make_dir(io, a.pos[0]);
     return rc == 0 ? all_figures(io, a.pos[0]) : rc;
 }

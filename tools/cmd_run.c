@@ -255,7 +255,7 @@ static int open_outputs(const ct_io *io, run_job *j, ct_runner *r,
                         ct_run_series *ser)
 {
     if (j->a.given[OPT_SVG]) {
-        if (ct_runplot_make_dir(io, j->a.value[OPT_SVG]) != 0)
+        if (ct_make_dir(io, j->a.value[OPT_SVG]) != 0)
             return CT_EXIT_FAIL;
         ser->n = 0;
         r->ser = ser;

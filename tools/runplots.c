@@ -2,10 +2,8 @@
  * figure (23, 24). */
 #include "runplots.h"
 
-#include <errno.h>
 #include <math.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "svg.h"
 
@@ -260,17 +258,6 @@ static int panels_write(const ct_io *io, panel_fig *fig, const char *path,
     if (log)
         (void)fprintf(log, "wrote %s\n", path);
     return 0;
-}
-
-int ct_runplot_make_dir(const ct_io *io, const char *dir)
-{
-    struct stat st;
-    if (mkdir(dir, 0777) == 0 || errno == EEXIST) {
-        if (stat(dir, &st) == 0 && S_ISDIR(st.st_mode))
-            return 0;
-    }
-    ct_errorf(io, "cannot use '%s' as output directory", dir);
-    return CT_EXIT_FAIL;
 }
 
 /* ---- time figures --------------------------------------------------------- */

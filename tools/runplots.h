@@ -35,9 +35,6 @@ typedef struct {
 int ct_runplot_all(const ct_io *io, const ct_run_series *s,
                    const ct_runplot_info *info, const char *dir, FILE *log);
 
-/* Make dir if missing; 0, or CT_EXIT_FAIL (error printed). */
-int ct_runplot_make_dir(const ct_io *io, const char *dir);
-
 #define CT_SWEEP_MAX 32 /* values per sweep */
 
 typedef struct {

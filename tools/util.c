@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 void ct_error_line(const ct_io *io, const char *msg)
 {
@@ -95,4 +96,15 @@ int ct_path_join(const ct_io *io, char *buf, size_t size, const char *dir,
         return -1;
     }
     return 0;
+}
+
+int ct_make_dir(const ct_io *io, const char *dir)
+{
+    struct stat st;
+    if (mkdir(dir, 0777) == 0 || errno == EEXIST) {
+        if (stat(dir, &st) == 0 && S_ISDIR(st.st_mode))
+            return 0;
+    }
+    ct_errorf(io, "cannot use '%s' as output directory", dir);
+    return CT_EXIT_FAIL;
 }

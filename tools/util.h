@@ -57,4 +57,7 @@ void ct_fmt_num(char *buf, size_t size, double v);
 int ct_path_join(const ct_io *io, char *buf, size_t size, const char *dir,
                  const char *name);
 
+/* Create directory dir if needed; 0, or CT_EXIT_FAIL (error printed). */
+int ct_make_dir(const ct_io *io, const char *dir);
+
 #endif /* CT_UTIL_H */
