@@ -50,7 +50,7 @@ static void sweepable_list(char *buf, size_t size)
                                 k_sweep[i].name);
 }
 
-static void help_text(FILE *f, const ct_params *ps)
+static void help_text(FILE *f)
 {
     char list[256];
     sweepable_list(list, sizeof list);
@@ -73,19 +73,12 @@ static void help_text(FILE *f, const ct_params *ps)
     ct_opts_help(k_opts, N_OPTS, f);
     (void)fputs("\nKeys: those of 'crusher run' (see crusher run --help).\n",
                 f);
-    (void)ps;
     (void)fputs("Exit status: 0 ok, 1 I/O failure, 2 bad option, key, value "
                 "list, scene file, or a key that cannot be swept.\n",
                 f);
 }
 
-void ct_help_sweep(FILE *f)
-{
-    static ct_keyset k;
-    ct_io io = {f, stderr, "sweep"};
-    ct_keys_bind_2d(&k, &io, 1);
-    help_text(f, &k.ps);
-}
+void ct_help_sweep(FILE *f) { help_text(f); }
 
 /* ---- input ------------------------------------------------------------------- */
 typedef struct {
@@ -333,7 +326,7 @@ int ct_cmd_sweep(const ct_io *io, int argc, char **argv)
     rc = read_inputs(io, &j, argc, argv);
     if (rc != 0 || j.a.help) {
         if (j.a.help)
-            help_text(io->out, &j.k.ps);
+            help_text(io->out);
         return rc;
     }
     j.info = j.a.given[OPT_JSON] ? (io->err ? io->err : stderr) : io->out;
