@@ -6,6 +6,8 @@
 #   make check      cppcheck, clang-tidy, no-heap symbol check, sanitizer tests
 #   make figures    SVG figures into docs/figures/
 #   make bench      benchmarks (not tests)
+#   make firmware   Cortex-M7 (double) and Cortex-M4F (float) cross builds
+#   make qemu       instructions per tick on those cores under QEMU
 #
 # Variables: CC (gcc or clang), FLOAT=1 (real_t = float), BUILD (build dir).
 
@@ -43,7 +45,8 @@ STAMP    := $(BUILD)/.flags
 FLAGLINE := $(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS)
 
 .PHONY: all run test check figures bench clean cmocka run-tests \
-        lint tidy cppcheck heapcheck sanitize firmware FORCE
+        lint tidy cppcheck heapcheck sanitize firmware arm-tools \
+        qemu qemu-images qemu-tools FORCE
 
 all: $(LIB) $(CLI)
 
@@ -113,11 +116,12 @@ check: cmocka
 	@$(MAKE) --no-print-directory cppcheck tidy heapcheck sanitize
 	@echo "CHECK PASSED"
 
+# $(call need_tool,COMMAND,PACKAGES[,APT-GET OPTIONS])
 define need_tool
 	@command -v $(1) >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(2) >/dev/null; \
-	  else echo "$(1) not found: sudo apt-get install -y $(2)"; exit 1; fi; }
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(3) $(2) >/dev/null; \
+	  else echo "$(1) not found: sudo apt-get install -y $(3) $(2)"; exit 1; fi; }
 endef
 
 cppcheck:
@@ -184,12 +188,15 @@ M7_FLAGS  := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard
 M4_FLAGS  := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DCM_USE_FLOAT \
              -Wdouble-promotion
 
-firmware:
+# The cross compiler and newlib, installed when missing (root + apt-get).
+arm-tools:
 	$(call need_tool,$(ARM_CC),gcc-arm-none-eabi libnewlib-arm-none-eabi)
 	@$(ARM_CC) -print-file-name=nosys.specs | grep -q / || { \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libnewlib-arm-none-eabi >/dev/null; \
 	  else echo "newlib for arm-none-eabi not found: sudo apt-get install -y libnewlib-arm-none-eabi"; exit 1; fi; }
+
+firmware: arm-tools
 	@for t in m7 m4f; do \
 	  d=build/firmware/$$t; rm -rf $$d; mkdir -p $$d; \
 	  if [ $$t = m7 ]; then f="$(M7_FLAGS)"; else f="$(M4_FLAGS)"; fi; \
@@ -210,9 +217,70 @@ firmware:
 	  awk -v root=main -f tools/stack_depth.awk $$d/*.ci; \
 	done
 
+# ---- Cortex-M instruction counts under QEMU -----------------------------
+# The tick measured on the target's instruction set rather than estimated:
+# tools/qemu/ is a bare-metal image (own start-up, semihosting I/O, the
+# CMSDK timer as counter) that drives the public API with the reference
+# stroke; QEMU runs it with -icount shift=0 (one instruction per ns) on
+# mps2-an500 (Cortex-M7, double) and mps2-an386 (Cortex-M4F, float).
+# Counts are instructions, not cycles (docs/firmware.md).  Installs
+# qemu-system-arm when missing (root + apt-get).
+#   make qemu QEMU_ARGS="nx=24 ny=6 newton_iters=3" QEMU_NX=24 QEMU_NY=6
+#   tools/qemu/count.sh m7 nx=24 ny=6 newton_iters=3   (JSON line only)
+# The default image capacity is the firmware's (config.h with CM_FIRMWARE),
+# read with the host preprocessor so the number lives in one place.
+CM_FW_CAP    := $(shell printf 'CM_MAX_NX CM_MAX_NY\n' | \
+                  $(CC) -E -P -DCM_FIRMWARE -imacros firmware_model/config.h - 2>/dev/null)
+QEMU_NX      ?= $(word 1,$(CM_FW_CAP))
+QEMU_NY      ?= $(word 2,$(CM_FW_CAP))
+QEMU_ARGS    ?=
+QEMU_TARGETS ?= m7 m4f
+QEMU_TIMEOUT ?= 300
+QEMU_DIR     := build/qemu/$(QEMU_NX)x$(QEMU_NY)
+QEMU_SRC     := $(wildcard tools/qemu/*.c)
+QEMU_CFLAGS  := $(filter-out -fstack-usage -fcallgraph-info=su,$(ARM_FLAGS)) \
+                -DCM_MAX_NX=$(QEMU_NX) -DCM_MAX_NY=$(QEMU_NY)
+QEMU_LDFLAGS := -nostartfiles --specs=nano.specs --specs=nosys.specs \
+                -T tools/qemu/qemu.ld -Wl,--gc-sections -u _printf_float
+
+# $(call qemu_image,TARGET,CPU FLAGS): library and image objects of one
+# target, the library archive and the ELF.
+define qemu_image
+$(QEMU_DIR)/$(1)/lib/%.o: firmware_model/%.c Makefile | arm-tools
+	@mkdir -p $$(@D)
+	$(ARM_CC) $(QEMU_CFLAGS) $(2) -MMD -MP -c $$< -o $$@
+$(QEMU_DIR)/$(1)/img/%.o: tools/qemu/%.c Makefile | arm-tools
+	@mkdir -p $$(@D)
+	$(ARM_CC) $(QEMU_CFLAGS) $(2) -DQM_TARGET=$(1) -MMD -MP -c $$< -o $$@
+$(QEMU_DIR)/$(1)/libcrusher.a: $(LIB_SRC:firmware_model/%.c=$(QEMU_DIR)/$(1)/lib/%.o)
+	@rm -f $$@
+	arm-none-eabi-ar rcs $$@ $$^
+$(QEMU_DIR)/$(1)/crusher_qemu.elf: $(QEMU_SRC:tools/qemu/%.c=$(QEMU_DIR)/$(1)/img/%.o) \
+                                   $(QEMU_DIR)/$(1)/libcrusher.a tools/qemu/qemu.ld
+	$(ARM_CC) $(2) $(QEMU_LDFLAGS) -o $$@ $$(filter %.o %.a,$$^) -lm
+endef
+$(eval $(call qemu_image,m7,$(M7_FLAGS)))
+$(eval $(call qemu_image,m4f,$(M4_FLAGS)))
+
+qemu-images: $(foreach t,$(QEMU_TARGETS),$(QEMU_DIR)/$(t)/crusher_qemu.elf)
+
+# QEMU without the recommended GUI and firmware packages: not needed for
+# -nographic runs, and the install stays quick.
+qemu-tools:
+	$(call need_tool,qemu-system-arm,qemu-system-arm,--no-install-recommends)
+
+qemu: qemu-images qemu-tools
+	@for t in $(QEMU_TARGETS); do \
+	  echo "== $$t: $(QEMU_DIR)/$$t/crusher_qemu.elf (capacity $(QEMU_NX) x $(QEMU_NY))"; \
+	  arm-none-eabi-size $(QEMU_DIR)/$$t/crusher_qemu.elf; \
+	  tools/qemu/count.sh -v -B -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
+	    $$t $(QEMU_ARGS) || exit 1; \
+	done
+
 clean:
 	rm -rf build
 
 FORCE:
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
+-include $(wildcard $(QEMU_DIR)/*/*/*.d)
