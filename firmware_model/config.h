@@ -111,6 +111,13 @@ typedef double real_t;
 #define CM_FLOW_MAX_BUB 6      /* bubble unknowns per element (3 per component) */
 #define CM_FLOW_MAX_NEWTON 64  /* upper bound of newton_iters (history size)    */
 #define CM_FLOW_MAX_CONT 256   /* upper bound of continuation_steps             */
+#define CM_FLOW_CONT_ATTEMPTS 4 /* stage solves per planned stage, at most      */
+/* A continuation stage is accepted at ||r|| <= this * r_scale. */
+#ifdef CM_USE_FLOAT
+#define CM_FLOW_STAGE_TOL CM_R(3e-2)
+#else
+#define CM_FLOW_STAGE_TOL CM_R(1e-5)
+#endif
 #define CM_FLOW_LS_TRIALS 8    /* step halvings per Newton iteration, at most   */
 #define CM_FLOW_BLOWUP CM_R(1e6) /* ||r|| > this * r_scale: status diverged  */
 
@@ -120,6 +127,10 @@ typedef double real_t;
  * (docs/flow2d.md, section "Error against cost"). */
 #define CM_FLOW_DEFAULT_NX 16
 #define CM_FLOW_DEFAULT_NY 4
+/* Column grading to the gap, 0 (uniform) .. 1 (cm_mesh_columns). */
+#define CM_FLOW_DEFAULT_GRADING CM_R(1.0)
+/* Row clustering at the walls, 0 (uniform) .. 1 (cm_mesh_rows). */
+#define CM_FLOW_DEFAULT_WALL_GRADING CM_R(0.0)
 #define CM_FLOW_DEFAULT_CONT_STEPS 16
 #define CM_FLOW_DEFAULT_CONT_ITERS 4
 /* Convergence: ||r||_2 <= tol * r_scale; float stops at its round-off

@@ -26,7 +26,10 @@ enum {
     CM_OK = 0,
     CM_ERR_ARG = -1,      /* an argument is out of range or not finite */
     CM_ERR_CAPACITY = -2, /* a size exceeds a compile-time capacity    */
-    CM_ERR_SINGULAR = -3  /* exactly zero pivot in a factorisation     */
+    CM_ERR_SINGULAR = -3, /* exactly zero pivot in a factorisation     */
+    /* the 2D init found no steady flow: the continuation from the parallel
+     * channel failed within its bounded budget (cm_flow_init) */
+    CM_ERR_NO_CONVERGENCE = -7
 };
 
 /* ===================================================================== */
@@ -121,6 +124,29 @@ typedef struct {
 real_t cm_h(const cm_channel *g, real_t x);
 real_t cm_dh(const cm_channel *g, real_t x);
 
+/* Mesh columns graded to the gap (docs/flow2d.md section 1):
+ * 0 = xc[0] < xc[1] < ... < xc[nx] = L with dx/ds proportional to
+ * h(x)^grading for a uniform s, so grading = 0 is uniform and grading = 1
+ * keeps the element aspect ratio dx/(h/ny) nearly constant along the
+ * channel.  The density is integrated on CM_GRADE_SAMPLES sub-intervals
+ * (midpoint rule) and the cumulative is inverted piecewise linearly.
+ * CM_OK, or CM_ERR_ARG when nx is out of 1..CM_MAX_NX, grading is outside
+ * [0, 1] or h <= 0 somewhere on [0, L]. */
+#define CM_GRADE_SAMPLES 512
+int cm_mesh_columns(const cm_channel *g, int nx, real_t grading,
+                    real_t *xc);
+
+/* Mesh rows across the gap: y_ij = eta[j] h(x_i), 0 = eta[0] < ... <
+ * eta[ny] = 1, eta_j = (1 - w) j/ny + w (1 - cos(pi j/ny))/2: w = 0 is
+ * uniform, w = 1 the cosine spacing that clusters rows at both walls,
+ * where the shear localises (docs/flow2d.md section 1).  CM_OK, or
+ * CM_ERR_ARG for ny outside 1..CM_MAX_NY or w outside [0, 1]. */
+int cm_mesh_rows(int ny, real_t wall_grading, real_t *eta);
+
+/* Interval i (0..n-1) with z[i] <= x < z[i+1] of the increasing nodes
+ * z[0..n], x clipped to [z[0], z[n]] (bisection, at most 32 steps). */
+int cm_interval_of(const real_t *z, int n, real_t x);
+
 /* Test stroke, eq. (25c) as printed:
  * p_h(t) = p_low + (p_high - p_low) [1 + sin(2 pi R t - pi/2)]. */
 real_t cm_stroke_ph(real_t p_low, real_t p_high, real_t R, real_t t);
@@ -201,12 +227,21 @@ typedef struct {
     real_t lambda_in; /* inlet size                                    */
 } cm_crush;
 
-/* The structured mapped mesh: nodes x_i = i L/nx, y_ij = (j/ny) h(x_i),
- * node k = i (ny+1) + j; nodal flow fields interleaved (u, v, p) at 3k. */
+/* The structured mapped mesh: nodes at the columns x_i = xc[i] (graded,
+ * cm_mesh_columns), y_ij = eta[j] h(x_i) (cm_mesh_rows), node k = i (ny+1) + j; nodal
+ * flow fields interleaved (u, v, p) at 3k. */
 typedef struct {
     int nx, ny;
     cm_channel chan;
+    real_t xc[CM_MAX_NX + 1];
+    real_t eta[CM_MAX_NY + 1];
 } cm_size_grid;
+
+/* Fill g for an nx x ny mesh of channel chan with column grading
+ * (cm_mesh_columns); CM_OK or CM_ERR_ARG. */
+int cm_size_grid_init(cm_size_grid *g, int nx, int ny,
+                      const cm_channel *chan, real_t grading,
+                      real_t wall_grading);
 
 /* Reaction rate r >= 0 of eq. (26), D lambda/Dt = -r lambda. */
 real_t cm_size_rate(const cm_crush *cp, real_t x, real_t p, real_t lambda);
@@ -230,7 +265,8 @@ real_t cm_size_eval(const cm_size_grid *g, const real_t *lam, real_t x,
 /* ===================================================================== */
 /*
  * Paper sections 3.1, 3.2 and 4; design and measurements in docs/flow2d.md.
- * Mesh: x_i = i L/nx, y_ij = (j/ny) h(x_i), bilinear isoparametric quads;
+ * Mesh: columns x_i graded to the gap (cm_mesh_columns), y_ij = (j/ny)
+ * h(x_i), bilinear isoparametric quads;
  * node k = CM_FLOW_NODE(ny, i, j) = i (ny+1) + j, nodal unknowns
  * (u, v, p) at 3k, 3k+1, 3k+2 (the `uvp` layout of cm_size_step).  u, v are
  * bilinear plus element bubbles (condensed), p is bilinear.
@@ -269,6 +305,8 @@ typedef struct {
     cm_channel channel;    /* target shape, eq. (22)                     */
     real_t p_step;         /* inlet-outlet pressure drop, eq. (25b)      */
     int nx, ny;            /* 1 <= nx <= CM_MAX_NX, 1 <= ny <= CM_MAX_NY  */
+    real_t grading;        /* column grading to the gap, 0..1 (geometry) */
+    real_t wall_grading;   /* row clustering at the walls, 0..1          */
     int bubbles;           /* bubbles per velocity component: 1 or 3     */
     int newton_iters;      /* per cm_flow_solve, 1..CM_FLOW_MAX_NEWTON    */
     int continuation_steps;/* steps of G, 0..CM_FLOW_MAX_CONT (sec. 4)    */
@@ -295,6 +333,8 @@ typedef struct {
     real_t Q_wall_edge;    /* int_walls u.n_edge ds (polygon boundary)     */
     real_t area;           /* |Omega_h|                                    */
     real_t mean_speed;     /* int |u| dx / |Omega_h|                       */
+    real_t speed_consistency; /* varsigma(|u|) = (int (|u|-M)^2 dx)^(1/2)   */
+    real_t slip_base, slip_top; /* mean |u.t| on each wall (edge integral) */
     real_t outlet_mean_speed; /* Q_out / h_out                             */
     real_t p_min;          /* smallest nodal pressure                      */
     real_t p_mean;         /* int p dx / |Omega_h|                         */
@@ -308,7 +348,10 @@ typedef struct {
     real_t p_step, Lambda; /* current p_step and Lambda                  */
     real_t r_scale;        /* ||gravity load||_2                         */
     real_t x[CM_FLOW_MAX_NODE], y[CM_FLOW_MAX_NODE];
+    real_t xc[CM_MAX_NX + 1];    /* column positions (cm_mesh_columns)  */
+    real_t eta[CM_MAX_NY + 1];   /* row fractions (cm_mesh_rows)        */
     real_t he[CM_FLOW_MAX_ELEM]; /* element diameter (longer diagonal)   */
+    real_t hn[CM_FLOW_MAX_ELEM]; /* size normal to the walls, |K|/|edge| */
 } cm_flow_mesh;
 
 /* The solution: what a tick carries over (copy it to save/restore). */
@@ -332,6 +375,7 @@ typedef struct {
     real_t ke[(12 + CM_FLOW_MAX_BUB) * (12 + CM_FLOW_MAX_BUB)];
     real_t kc[12 * 12];
     cm_flow_state base;          /* iterate before the line search       */
+    cm_flow_state stage;         /* last accepted continuation stage     */
     real_t bub_res2;             /* sum of squared bubble residuals       */
     int clamp;                   /* clamp seen in the last assembly        */
 } cm_flow_work;
@@ -345,6 +389,7 @@ typedef struct {
     cm_flow_state st;
     cm_flow_work w;
     int ready;                       /* 1 after a successful init       */
+    int cont_stages;                 /* stage solves of the last init    */
 } cm_flow;
 
 /* The reference scene (model-notes table 3) and the firmware defaults. */
@@ -355,10 +400,13 @@ int cm_flow_validate(const cm_flow_params *prm);
 
 /* Validate, build the mesh, set lambda (nodal, (nx+1)(ny+1) values in node
  * order; NULL = uniform h_out) and run the continuation of section 4 from
- * the parallel channel to the target at p_h = ph: continuation_steps + 1
- * stages of continuation_iters Newton iterations, then newton_iters more
- * at the target (Lambda = 0).  The outcome of that last Newton run is in
- * info (may be NULL); the return value is CM_OK or an argument error. */
+ * the parallel channel to the target at p_h = ph: stages of
+ * continuation_iters Newton iterations with a step of at most
+ * 1/continuation_steps, halved after a rejected stage (at most
+ * CM_FLOW_CONT_ATTEMPTS (continuation_steps + 1) stages), then
+ * newton_iters more at the target (Lambda = 0).  The outcome of that last
+ * Newton run is in info (may be NULL).  CM_OK, an argument error, or
+ * CM_ERR_NO_CONVERGENCE when no steady flow was reached (not ready). */
 int cm_flow_init(cm_flow *f, const cm_flow_params *prm, real_t ph,
                  const real_t *lambda, cm_flow_info *info);
 

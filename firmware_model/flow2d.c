@@ -42,6 +42,8 @@ void cm_flow_default_params(cm_flow_params *prm)
     prm->p_step = CM_R(0.4);
     prm->nx = CM_FLOW_DEFAULT_NX;
     prm->ny = CM_FLOW_DEFAULT_NY;
+    prm->grading = CM_FLOW_DEFAULT_GRADING;
+    prm->wall_grading = CM_FLOW_DEFAULT_WALL_GRADING;
     prm->bubbles = 3;
     prm->newton_iters = CM_FLOW_DEFAULT_NEWTON_ITERS;
     prm->continuation_steps = CM_FLOW_DEFAULT_CONT_STEPS;
@@ -88,7 +90,8 @@ static real_t stage_t(int s, int S)
     return S > 0 ? (real_t)s / (real_t)S : CM_R(1.0);
 }
 
-/* h(x_i) > 0 at every mesh column of every continuation stage. */
+/* The graded columns exist (h > 0 on [0, L]) at every continuation
+ * stage. */
 static int channel_ok(const cm_flow_params *prm)
 {
     const cm_channel *g = &prm->channel;
@@ -99,12 +102,12 @@ static int channel_ok(const cm_flow_params *prm)
     }
     for (int s = 0; s <= prm->continuation_steps; s++) {
         cm_channel gs;
+        real_t xc[CM_MAX_NX + 1];
         stage_channel(prm, stage_t(s, prm->continuation_steps), &gs);
-        for (int i = 0; i <= prm->nx; i++) {
-            real_t h = cm_h(&gs, gs.L * (real_t)i / (real_t)prm->nx);
-            if (!(h > CM_R(0.0))) {
-                return 0;
-            }
+        real_t eta[CM_MAX_NY + 1];
+        if (cm_mesh_columns(&gs, prm->nx, prm->grading, xc) != CM_OK ||
+            cm_mesh_rows(prm->ny, prm->wall_grading, eta) != CM_OK) {
+            return 0;
         }
     }
     return 1;
@@ -128,7 +131,8 @@ int cm_flow_validate(const cm_flow_params *prm)
         prm->continuation_iters > CM_FLOW_MAX_NEWTON) {
         return CM_ERR_ARG;
     }
-    if (prm->bubbles != 1 && prm->bubbles != 3) {
+    if ((prm->bubbles != 1 && prm->bubbles != 3) ||
+        !(prm->grading >= CM_R(0.0)) || !(prm->grading <= CM_R(1.0))) {
         return CM_ERR_ARG;
     }
     if (!is_finite(prm->theta) || !(prm->theta > CM_R(0.0)) ||
@@ -150,7 +154,8 @@ static void set_continuation(cm_flow *f, real_t t)
     stage_channel(&f->prm, t, &g);
     f->mesh.p_step = t * f->prm.p_step;
     f->mesh.Lambda = CM_R(1.0) - t;
-    cm__mesh_build(&f->mesh, &g, f->w.res);
+    (void)cm__mesh_build(&f->mesh, &g, &f->prm, f->w.res);
+    /* cannot fail: cm_flow_validate built these columns (channel_ok) */
 }
 
 static void copy_state(const cm_flow *f, const cm_flow_state *from,
@@ -302,6 +307,63 @@ static void initial_state(cm_flow *f, real_t ph)
     }
 }
 
+/* A continuation stage is accepted when its Newton run ends finite with
+ * ||r|| <= CM_FLOW_STAGE_TOL r_scale: well inside the basin of the next
+ * stage, whatever the final tolerance. */
+static int stage_ok(const cm_flow *f, const cm_flow_info *inf)
+{
+    return inf->status != CM_FLOW_DIVERGED &&
+           inf->residual <= CM_FLOW_STAGE_TOL * f->mesh.r_scale;
+}
+
+/* Adaptive continuation of sec. 4 from t = 0 to t = 1: the step starts
+ * at 1/S, halves when a stage is rejected (state and mesh go back to the
+ * last accepted stage) and doubles, up to 1/S, after two accepted stages
+ * in a row.  At most CM_FLOW_CONT_ATTEMPTS (S + 1) stage solves: bounded.
+ * 1 when t = 1 was reached with an accepted stage, else 0. */
+static int continuation(cm_flow *f, cm_flow_info *inf)
+{
+    const int S = f->prm.continuation_steps;
+    const real_t dmax = S > 0 ? CM_R(1.0) / (real_t)S : CM_R(1.0);
+    const int budget = CM_FLOW_CONT_ATTEMPTS * (S + 1);
+    real_t t = CM_R(0.0), d = dmax;
+    int streak = 0;
+    set_continuation(f, S > 0 ? CM_R(0.0) : CM_R(1.0));
+    /* the parallel channel from rest may slide fast: up to
+     * CM_FLOW_CONT_ATTEMPTS runs of Newton to settle it */
+    newton(f, f->prm.continuation_iters, inf);
+    for (int r = 1; r < CM_FLOW_CONT_ATTEMPTS && !stage_ok(f, inf) &&
+                    inf->status != CM_FLOW_DIVERGED;
+         r++) {
+        newton(f, f->prm.continuation_iters, inf);
+    }
+    if (!stage_ok(f, inf)) {
+        return 0;
+    }
+    t = S > 0 ? CM_R(0.0) : CM_R(1.0);
+    int a = 1;
+    for (; a < budget && t < CM_R(1.0); a++) {
+        real_t tn = t + d > CM_R(1.0) - CM_R(1e-6) * dmax ? CM_R(1.0) : t + d;
+        copy_state(f, &f->st, &f->w.stage);
+        set_continuation(f, tn);
+        newton(f, f->prm.continuation_iters, inf);
+        if (stage_ok(f, inf)) {
+            t = tn;
+            streak++;
+            d = streak >= 2 && d < dmax ? CM_R(2.0) * d : d;
+            d = d > dmax ? dmax : d;
+            streak = streak >= 2 ? 0 : streak;
+        } else {
+            copy_state(f, &f->w.stage, &f->st);
+            set_continuation(f, t);
+            d *= CM_R(0.5);
+            streak = 0;
+        }
+    }
+    f->cont_stages = a;
+    return t >= CM_R(1.0);
+}
+
 int cm_flow_init(cm_flow *f, const cm_flow_params *prm, real_t ph,
                  const real_t *lambda, cm_flow_info *info)
 {
@@ -321,18 +383,20 @@ int cm_flow_init(cm_flow *f, const cm_flow_params *prm, real_t ph,
         return CM_ERR_ARG;
     }
     cm_flow_info *inf = info != NULL ? info : &local;
-    /* sec. 4: stages t = s/S, s = 0..S (t = 1 only when S = 0), each
+    /* sec. 4: adaptive stages from the parallel channel, each
      * continuation_iters iterations, then newton_iters at the target */
-    const int S = prm->continuation_steps;
-    set_continuation(f, stage_t(0, S));
+    set_continuation(f, CM_R(0.0));
     initial_state(f, ph);
-    for (int s = 0; s <= S; s++) {
-        set_continuation(f, stage_t(s, S));
-        newton(f, prm->continuation_iters, inf);
+    if (!continuation(f, inf)) {
+        inf->status = CM_FLOW_DIVERGED;
+        return CM_ERR_NO_CONVERGENCE;
     }
     newton(f, prm->newton_iters, inf);
-    f->ready = 1;
     cm_flow_diagnostics(f, inf);
+    if (inf->status == CM_FLOW_DIVERGED) {
+        return CM_ERR_NO_CONVERGENCE;
+    }
+    f->ready = 1;
     return CM_OK;
 }
 
@@ -380,6 +444,12 @@ void cm_flow_diagnostics(const cm_flow *f, cm_flow_info *info)
     }
     info->area = acc[CM__D_AREA];
     info->mean_speed = acc[CM__D_SPEED] / acc[CM__D_AREA];
+    /* varsigma(|u|) = (int (|u| - M)^2)^(1/2), unnormalised (sec. 5) */
+    real_t var = acc[CM__D_SPEED2] -
+                 acc[CM__D_SPEED] * acc[CM__D_SPEED] / acc[CM__D_AREA];
+    info->speed_consistency = CM_SQRT(var > CM_R(0.0) ? var : CM_R(0.0));
+    info->slip_base = acc[CM__D_SLIP_BASE] / acc[CM__D_LEN_BASE];
+    info->slip_top = acc[CM__D_SLIP_TOP] / acc[CM__D_LEN_TOP];
     info->p_mean = acc[CM__D_P] / acc[CM__D_AREA];
     info->p_min = pmin;
     info->Q_out = acc[CM__D_QOUT];
@@ -444,19 +514,19 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5])
     if (!is_finite(x) || !is_finite(y)) {
         return CM_ERR_ARG;
     }
-    /* columns are vertical: xi is linear in x */
-    real_t sx = clip(x / m->geo.L, CM_R(0.0), CM_R(1.0)) * (real_t)m->nx;
-    int i = (int)sx;
-    i = i >= m->nx ? m->nx - 1 : i;
-    real_t xi = CM_R(2.0) * (sx - (real_t)i) - CM_R(1.0);
-    /* at fixed xi, y is linear in eta between j h_lin/ny and (j+1) h_lin/ny */
+    /* columns are vertical: xi is linear in x inside column i */
+    int i = cm_interval_of(m->xc, m->nx, x);
+    real_t sx = (x - m->xc[i]) / (m->xc[i + 1] - m->xc[i]);
+    real_t xi = CM_R(2.0) * clip(sx, CM_R(0.0), CM_R(1.0)) - CM_R(1.0);
+    /* at fixed xi, y is linear in eta between rows eta_j h_lin and
+     * eta_{j+1} h_lin */
     real_t h0 = m->y[CM_FLOW_NODE(m->ny, i, m->ny)];
     real_t h1 = m->y[CM_FLOW_NODE(m->ny, i + 1, m->ny)];
     real_t hl = CM_R(0.5) * ((CM_R(1.0) - xi) * h0 + (CM_R(1.0) + xi) * h1);
-    real_t sy = clip(y / hl, CM_R(0.0), CM_R(1.0)) * (real_t)m->ny;
-    int j = (int)sy;
-    j = j >= m->ny ? m->ny - 1 : j;
-    real_t eta = CM_R(2.0) * (sy - (real_t)j) - CM_R(1.0);
+    real_t sy = clip(y / hl, CM_R(0.0), CM_R(1.0));
+    int j = cm_interval_of(m->eta, m->ny, sy);
+    real_t ty = (sy - m->eta[j]) / (m->eta[j + 1] - m->eta[j]);
+    real_t eta = CM_R(2.0) * ty - CM_R(1.0);
     return cm_flow_eval_ref(f, i, j, clip(xi, CM_R(-1.0), CM_R(1.0)),
                             clip(eta, CM_R(-1.0), CM_R(1.0)), out);
 }

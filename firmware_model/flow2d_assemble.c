@@ -70,30 +70,48 @@ static real_t gravity_scale(const cm_flow_mesh *m, real_t *work)
     return CM_SQRT(s);
 }
 
-void cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo, real_t *scratch)
+/* Diameter (longer diagonal) and size normal to the walls,
+ * |K| / (mean length of the base and top edges), of element (i, j). */
+static void elem_sizes(cm_flow_mesh *m, int i, int j)
+{
+    int k0 = elem_node(m, i, j, 0), k1 = elem_node(m, i, j, 1);
+    int k2 = elem_node(m, i, j, 2), k3 = elem_node(m, i, j, 3);
+    real_t ax = m->x[k2] - m->x[k0], ay = m->y[k2] - m->y[k0];
+    real_t bx = m->x[k3] - m->x[k1], by = m->y[k3] - m->y[k1];
+    real_t d1 = ax * ax + ay * ay, d2 = bx * bx + by * by;
+    real_t area = CM_R(0.5) * CM_FABS(ax * by - ay * bx);
+    real_t lb = CM_SQRT((m->x[k1] - m->x[k0]) * (m->x[k1] - m->x[k0]) +
+                        (m->y[k1] - m->y[k0]) * (m->y[k1] - m->y[k0]));
+    real_t lt = CM_SQRT((m->x[k2] - m->x[k3]) * (m->x[k2] - m->x[k3]) +
+                        (m->y[k2] - m->y[k3]) * (m->y[k2] - m->y[k3]));
+    m->he[i * m->ny + j] = CM_SQRT(d1 > d2 ? d1 : d2);
+    m->hn[i * m->ny + j] = CM_R(2.0) * area / (lb + lt);
+}
+
+int cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo,
+                   const cm_flow_params *prm, real_t *scratch)
 {
     m->geo = *geo;
+    if (cm_mesh_columns(geo, m->nx, prm->grading, m->xc) != CM_OK ||
+        cm_mesh_rows(m->ny, prm->wall_grading, m->eta) != CM_OK) {
+        return CM_ERR_ARG;
+    }
     for (int i = 0; i <= m->nx; i++) {
-        real_t x = geo->L * (real_t)i / (real_t)m->nx;
+        real_t x = m->xc[i];
         real_t h = cm_h(geo, x); /* eq. (22) */
         for (int j = 0; j <= m->ny; j++) {
             int k = node_of(m, i, j);
             m->x[k] = x;
-            m->y[k] = h * (real_t)j / (real_t)m->ny;
+            m->y[k] = h * m->eta[j];
         }
     }
     for (int i = 0; i < m->nx; i++) {
         for (int j = 0; j < m->ny; j++) {
-            int k0 = elem_node(m, i, j, 0), k1 = elem_node(m, i, j, 1);
-            int k2 = elem_node(m, i, j, 2), k3 = elem_node(m, i, j, 3);
-            real_t ax = m->x[k2] - m->x[k0], ay = m->y[k2] - m->y[k0];
-            real_t bx = m->x[k3] - m->x[k1], by = m->y[k3] - m->y[k1];
-            real_t d1 = ax * ax + ay * ay, d2 = bx * bx + by * by;
-            /* h_e of sec. 3.2: the element diameter (longer diagonal) */
-            m->he[i * m->ny + j] = CM_SQRT(d1 > d2 ? d1 : d2);
+            elem_sizes(m, i, j);
         }
     }
     m->r_scale = gravity_scale(m, scratch);
+    return CM_OK;
 }
 
 void cm__ctx_make(const cm_flow *f, cm__ctx *c)
@@ -126,7 +144,7 @@ void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,
     for (int l = 0; l < nb; l++) {
         e->q[CM__NN + l] = b[l];
     }
-    e->he = m->he[i * m->ny + j];
+    e->he = m->hn[i * m->ny + j];
     e->base = j == 0;
     e->top = j == m->ny - 1;
     e->outlet = i == 0;

@@ -551,7 +551,9 @@ static void edge_terms(const cm__ctx *c, const cm__elem *e, int part,
             wp.n[1] = n[1];
             wp.t[0] = n[1];
             wp.t[1] = -n[0];
-            wp.xi_pen = CM_R(40.0) / e->he; /* sec. 3.2: 10 q^2/h_e, q = 2 */
+            /* sec. 3.2: 10 q^2/h_e, q = 2, with h_e the element's size
+             * normal to the wall (robust on stretched elements) */
+            wp.xi_pen = CM_R(40.0) / e->he;
             wp.slip = part == CM_FLOW_BASE ? &c->prm->slip_base
                                            : &c->prm->slip_top;
             wp.ds = ds;
@@ -633,8 +635,13 @@ static void edge_diag(const cm__ctx *c, const cm__elem *e, int part,
         } else if (part == CM_FLOW_INLET) {
             acc[CM__D_QIN] -= ds * un;
         } else {
+            /* t = (n_y, -n_x), the tangent of the wall terms */
+            real_t ut = CM_FABS(k.u * n[1] - k.v * n[0]);
+            int top = part == CM_FLOW_TOP;
             acc[CM__D_QW_EXACT] += ds * un;
             acc[CM__D_QW_EDGE] += ds * une;
+            acc[top ? CM__D_SLIP_TOP : CM__D_SLIP_BASE] += ds * ut;
+            acc[top ? CM__D_LEN_TOP : CM__D_LEN_BASE] += ds;
         }
     }
 }
@@ -649,7 +656,9 @@ void cm__elem_diag(const cm__ctx *c, const cm__elem *e, real_t *acc)
             kin_at(&b, e, &k);
             real_t w = gauss_w[gi] * gauss_w[gj] * b.det;
             acc[CM__D_AREA] += w;
-            acc[CM__D_SPEED] += w * CM_SQRT(k.u * k.u + k.v * k.v);
+            real_t s2 = k.u * k.u + k.v * k.v;
+            acc[CM__D_SPEED] += w * CM_SQRT(s2);
+            acc[CM__D_SPEED2] += w * s2;
             acc[CM__D_P] += w * k.p;
         }
     }

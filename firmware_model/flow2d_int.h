@@ -29,7 +29,7 @@ typedef struct {
     real_t x[4], y[4];     /* node coordinates                      */
     real_t lam[4];         /* nodal lambda                          */
     real_t q[CM__NE];      /* local unknowns                        */
-    real_t he;             /* element diameter, for xi (sec. 3.2)   */
+    real_t he;             /* size normal to the walls, for xi      */
     int base, top, outlet, inlet; /* edge eta=-1, eta=1, xi=-1, xi=1 */
 } cm__elem;
 
@@ -52,6 +52,11 @@ enum {
     CM__D_QIN,        /* -int_inlet u.n ds                  */
     CM__D_QW_EXACT,   /* int_walls u.n ds, the wall-term normal */
     CM__D_QW_EDGE,    /* int_walls u.n_edge ds              */
+    CM__D_SPEED2,     /* int |u|^2 dx                       */
+    CM__D_SLIP_BASE,  /* int_base |u.t| ds                  */
+    CM__D_LEN_BASE,   /* int_base ds                        */
+    CM__D_SLIP_TOP,   /* int_top |u.t| ds                   */
+    CM__D_LEN_TOP,    /* int_top ds                         */
     CM__D_COUNT
 };
 void cm__elem_diag(const cm__ctx *c, const cm__elem *e, real_t *acc);
@@ -66,9 +71,11 @@ void cm__ctx_make(const cm_flow *f, cm__ctx *c);
 void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,
                      int i, int j, cm__elem *e);
 
-/* Mesh: node coordinates, element diameters and r_scale for shape geo
- * (m->nx, m->ny set); scratch holds m->nnode reals. */
-void cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo, real_t *scratch);
+/* Mesh: graded columns and rows, node coordinates, element sizes and r_scale for
+ * shape geo (m->nx, m->ny set); scratch holds m->nnode reals.  CM_OK, or
+ * CM_ERR_ARG when the columns cannot be built (h <= 0 somewhere). */
+int cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo,
+                   const cm_flow_params *prm, real_t *scratch);
 
 /* Shape functions at (xi, eta): bilinear N[4] and the bubbles B[3]
  * ((1-xi^2)(1-eta^2) times 1, xi, eta), with reference derivatives. */

@@ -53,3 +53,82 @@ real_t cm_stroke_ph(real_t p_low, real_t p_high, real_t R, real_t t)
     real_t arg = CM_R(2.0) * CM_PI * R * t - CM_R(0.5) * CM_PI;
     return p_low + (p_high - p_low) * (CM_R(1.0) + CM_SIN(arg));
 }
+
+/* Density h(x)^-grading of the column parameter s at the midpoint of
+ * sub-interval k of [0, L]; 0 when h <= 0 there (refused by the caller). */
+static real_t grade_density(const cm_channel *g, real_t grading, int k)
+{
+    real_t w = g->L / (real_t)CM_GRADE_SAMPLES;
+    real_t h = cm_h(g, ((real_t)k + CM_R(0.5)) * w);
+    if (!(h > CM_R(0.0))) {
+        return CM_R(0.0);
+    }
+    return grading == CM_R(0.0) ? CM_R(1.0) : CM_POW(h, -grading);
+}
+
+int cm_mesh_columns(const cm_channel *g, int nx, real_t grading, real_t *xc)
+{
+    if (g == NULL || xc == NULL || nx < 1 || nx > CM_MAX_NX ||
+        !(g->L > CM_R(0.0)) || !(grading >= CM_R(0.0)) ||
+        !(grading <= CM_R(1.0)) || !(cm_h(g, CM_R(0.0)) > CM_R(0.0)) ||
+        !(cm_h(g, g->L) > CM_R(0.0))) {
+        return CM_ERR_ARG;
+    }
+    real_t total = CM_R(0.0);
+    for (int k = 0; k < CM_GRADE_SAMPLES; k++) {
+        real_t d = grade_density(g, grading, k);
+        if (!(d > CM_R(0.0)) || !(d < CM_REAL_MAX)) {
+            return CM_ERR_ARG;
+        }
+        total += d;
+    }
+    /* walk the cumulative once; column i sits where it reaches i/nx */
+    const real_t w = g->L / (real_t)CM_GRADE_SAMPLES;
+    real_t cum = CM_R(0.0);
+    int i = 1;
+    xc[0] = CM_R(0.0);
+    for (int k = 0; k < CM_GRADE_SAMPLES && i < nx; k++) {
+        real_t d = grade_density(g, grading, k);
+        while (i < nx && cum + d >= total * (real_t)i / (real_t)nx) {
+            real_t frac = (total * (real_t)i / (real_t)nx - cum) / d;
+            xc[i] = ((real_t)k + frac) * w;
+            i++;
+        }
+        cum += d;
+    }
+    for (; i <= nx; i++) {
+        xc[i] = g->L; /* round-off can leave the last targets unreached */
+    }
+    xc[nx] = g->L;
+    return CM_OK;
+}
+
+int cm_interval_of(const real_t *z, int n, real_t x)
+{
+    int lo = 0, hi = n; /* invariant: z[lo] <= x < z[hi] (after clip) */
+    for (int it = 0; it < 32 && hi - lo > 1; it++) {
+        int mid = (lo + hi) / 2;
+        if (x >= z[mid]) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+int cm_mesh_rows(int ny, real_t wall_grading, real_t *eta)
+{
+    if (eta == NULL || ny < 1 || ny > CM_MAX_NY ||
+        !(wall_grading >= CM_R(0.0)) || !(wall_grading <= CM_R(1.0))) {
+        return CM_ERR_ARG;
+    }
+    for (int j = 0; j <= ny; j++) {
+        real_t s = (real_t)j / (real_t)ny;
+        real_t c = CM_R(0.5) * (CM_R(1.0) - CM_COS(CM_PI * s));
+        eta[j] = (CM_R(1.0) - wall_grading) * s + wall_grading * c;
+    }
+    eta[0] = CM_R(0.0);
+    eta[ny] = CM_R(1.0);
+    return CM_OK;
+}

@@ -138,58 +138,6 @@ static int validate(const cm_model_params *prm, real_t ph0, real_t ph_hi)
 /* ---------------------------------------------------------------------- */
 /* Section 5 functionals                                                  */
 /* ---------------------------------------------------------------------- */
-static const real_t gauss3_x[3] = {CM_R(-0.7745966692414834), CM_R(0.0),
-                                   CM_R(0.7745966692414834)};
-static const real_t gauss3_w[3] = {CM_R(0.5555555555555556),
-                                   CM_R(0.8888888888888888),
-                                   CM_R(0.5555555555555556)};
-
-/* |det J| of the bilinear map of element (i, j) at (xi, eta). */
-static real_t elem_detj(const cm_flow *f, int i, int j, real_t xi,
-                        real_t eta)
-{
-    const int ny = f->mesh.ny;
-    const int k[4] = {CM_FLOW_NODE(ny, i, j), CM_FLOW_NODE(ny, i + 1, j),
-                      CM_FLOW_NODE(ny, i + 1, j + 1),
-                      CM_FLOW_NODE(ny, i, j + 1)};
-    const real_t sx[4] = {CM_R(-1.0), CM_R(1.0), CM_R(1.0), CM_R(-1.0)};
-    const real_t sy[4] = {CM_R(-1.0), CM_R(-1.0), CM_R(1.0), CM_R(1.0)};
-    real_t xa = 0, xb = 0, ya = 0, yb = 0;
-    for (int a = 0; a < 4; a++) {
-        real_t dxi = CM_R(0.25) * sx[a] * (CM_R(1.0) + sy[a] * eta);
-        real_t deta = CM_R(0.25) * sy[a] * (CM_R(1.0) + sx[a] * xi);
-        xa += dxi * f->mesh.x[k[a]];
-        ya += dxi * f->mesh.y[k[a]];
-        xb += deta * f->mesh.x[k[a]];
-        yb += deta * f->mesh.y[k[a]];
-    }
-    return CM_FABS(xa * yb - xb * ya);
-}
-
-/* M(|u|) and varsigma(|u|) over Omega (3x3 Gauss, bubbles included). */
-static void speed_stats(const cm_flow *f, int want_sd, real_t *mean,
-                        real_t *sd)
-{
-    real_t s0 = 0, s1 = 0, s2 = 0, val[5];
-    for (int i = 0; i < f->mesh.nx; i++) {
-        for (int j = 0; j < f->mesh.ny; j++) {
-            for (int q = 0; q < 9; q++) {
-                real_t xi = gauss3_x[q % 3], eta = gauss3_x[q / 3];
-                real_t w = gauss3_w[q % 3] * gauss3_w[q / 3] *
-                           elem_detj(f, i, j, xi, eta);
-                (void)cm_flow_eval_ref(f, i, j, xi, eta, val);
-                real_t sp = CM_SQRT(val[2] * val[2] + val[3] * val[3]);
-                s0 += w;
-                s1 += w * sp;
-                s2 += w * sp * sp;
-            }
-        }
-    }
-    *mean = s1 / s0;
-    real_t var = s2 - s1 * s1 / s0; /* int (|u| - M)^2 */
-    *sd = want_sd ? CM_SQRT(var > CM_R(0.0) ? var : CM_R(0.0)) : CM_R(0.0);
-}
-
 /* Outlet line x = 0: M(lambda), varsigma(lambda) and the flux-weighted
  * size int lambda u.n / int u.n (n = (-1, 0)); exact for the piecewise
  * linear traces. */
@@ -197,10 +145,10 @@ static void outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd)
 {
     const int ny = f->mesh.ny;
     const real_t hout = f->mesh.y[CM_FLOW_NODE(ny, 0, ny)];
-    const real_t dy = hout / (real_t)ny;
     real_t il = 0, iw = 0, ilw = 0, var = 0;
     for (int j = 0; j < ny; j++) {
         int k0 = CM_FLOW_NODE(ny, 0, j), k1 = k0 + 1;
+        real_t dy = f->mesh.y[k1] - f->mesh.y[k0];
         real_t a = f->lambda[k0], b = f->lambda[k1];
         real_t c = -f->st.q[(size_t)3 * (size_t)k0];
         real_t d = -f->st.q[(size_t)3 * (size_t)k1];
@@ -212,31 +160,13 @@ static void outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd)
     o->lambda_out = il / hout;
     for (int j = 0; want_sd && j < ny; j++) {
         int k0 = CM_FLOW_NODE(ny, 0, j);
+        real_t dy = f->mesh.y[k0 + 1] - f->mesh.y[k0];
         real_t a = f->lambda[k0] - o->lambda_out;
         real_t b = f->lambda[k0 + 1] - o->lambda_out;
         var += dy * (a * a + a * b + b * b) / CM_R(3.0);
     }
     o->lambda_out_consistency = CM_SQRT(var);
     o->lambda_out_flux = iw > CM_R(0.0) ? ilw / iw : o->lambda_out;
-}
-
-/* Mean tangential speed on the base (eta = -1) or the top (eta = +1). */
-static real_t wall_slip(const cm_flow *f, int top)
-{
-    const int j = top ? f->mesh.ny - 1 : 0;
-    const real_t eta = top ? CM_R(1.0) : CM_R(-1.0);
-    real_t num = 0, len = 0, val[5];
-    for (int i = 0; i < f->mesh.nx; i++) {
-        for (int q = 0; q < 3; q++) {
-            (void)cm_flow_eval_ref(f, i, j, gauss3_x[q], eta, val);
-            real_t hp = top ? cm_dh(&f->mesh.geo, val[0]) : CM_R(0.0);
-            real_t ds = CM_SQRT(CM_R(1.0) + hp * hp);
-            real_t ut = (val[2] + hp * val[3]) / ds; /* u . t */
-            num += gauss3_w[q] * ds * CM_FABS(ut);
-            len += gauss3_w[q] * ds;
-        }
-    }
-    return num / len;
 }
 
 static void ref_points(const cm_model *m, cm_outputs *o)
@@ -262,10 +192,11 @@ static void flow_outputs(const cm_model *m, const cm_flow_info *info,
     o->Q_in = info->Q_in;
     o->Q_wall = info->Q_wall;
     o->outlet_mean_speed = info->outlet_mean_speed;
-    speed_stats(&m->flow, m->prm.consistency, &o->mean_speed,
-                &o->speed_consistency);
-    o->slip_base = wall_slip(&m->flow, 0);
-    o->slip_top = wall_slip(&m->flow, 1);
+    o->mean_speed = info->mean_speed; /* one quadrature: flow2d diagnostics */
+    o->speed_consistency = m->prm.consistency ? info->speed_consistency
+                                              : CM_R(0.0);
+    o->slip_base = info->slip_base;
+    o->slip_top = info->slip_top;
 }
 
 /* Running time means M_2 over [avg_from, avg_to] (rectangle rule). */
@@ -371,11 +302,14 @@ int cm_model_init(cm_model *m, const cm_model_params *prm, real_t ph0)
     memset(m->m2_sum, 0, sizeof m->m2_sum);
     m->prm = *prm;
     m->ph_hi = hi;
-    m->grid.nx = prm->flow.nx;
-    m->grid.ny = prm->flow.ny;
-    m->grid.chan = prm->flow.channel;
+    (void)cm_size_grid_init(&m->grid, prm->flow.nx, prm->flow.ny,
+                            &prm->flow.channel, prm->flow.grading,
+                            prm->flow.wall_grading);
     m->ready = 0;
     rc = cm_flow_init(&m->flow, &prm->flow, ph0, NULL, &info); /* h_out */
+    if (rc == CM_ERR_NO_CONVERGENCE) {
+        return rc; /* no steady flow reached: not a parameter error */
+    }
     if (rc != CM_OK) {
         return CM_ERR_PARAM_BASE - CM_PAR_FLOW;
     }

@@ -30,8 +30,24 @@ real_t cm_size_rate(const cm_crush *cp, real_t x, real_t p, real_t lambda)
     return cp->delta / (CM_R(4.0) * cp->T_c) * sw_p * sw_x;
 }
 
+int cm_size_grid_init(cm_size_grid *g, int nx, int ny,
+                      const cm_channel *chan, real_t grading,
+                      real_t wall_grading)
+{
+    if (g == NULL || chan == NULL || ny < 1 || ny > CM_MAX_NY) {
+        return CM_ERR_ARG;
+    }
+    g->nx = nx;
+    g->ny = ny;
+    g->chan = *chan;
+    if (cm_mesh_rows(ny, wall_grading, g->eta) != CM_OK) {
+        return CM_ERR_ARG;
+    }
+    return cm_mesh_columns(chan, nx, grading, g->xc);
+}
+
 /* Locate (x, y) in the mapped mesh: cell (i, j) and local (s, t) in [0,1].
- * Inside a cell the bilinear map is x = x_i + s dx,
+ * Inside a cell the bilinear map is x = x_i + s (x_{i+1} - x_i),
  * y = (j + t)/ny * ((1-s) h_i + s h_{i+1}), so the inverse is exact. */
 typedef struct {
     int i, j;
@@ -42,25 +58,18 @@ typedef struct {
 static cm_loc locate(const cm_size_grid *g, real_t x, real_t y)
 {
     cm_loc c = {0, 0, CM_R(0.0), CM_R(0.0), 0};
-    real_t dx = g->chan.L / (real_t)g->nx;
-    real_t xi = x / dx;
-    if (x >= g->chan.L) {
-        c.inflow = 1;
-        xi = (real_t)g->nx;
-    }
-    xi = xi < CM_R(0.0) ? CM_R(0.0) : xi;
-    c.i = (int)xi;
-    c.i = c.i >= g->nx ? g->nx - 1 : c.i;
-    c.s = xi - (real_t)c.i;
-    real_t hl = cm_h(&g->chan, (real_t)c.i * dx);
-    real_t hr = cm_h(&g->chan, (real_t)(c.i + 1) * dx);
+    c.inflow = x >= g->chan.L;
+    c.i = cm_interval_of(g->xc, g->nx, x);
+    real_t x0 = g->xc[c.i], x1 = g->xc[c.i + 1];
+    c.s = c.inflow ? CM_R(1.0) : (x - x0) / (x1 - x0);
+    c.s = c.s < CM_R(0.0) ? CM_R(0.0) : (c.s > CM_R(1.0) ? CM_R(1.0) : c.s);
+    real_t hl = cm_h(&g->chan, x0);
+    real_t hr = cm_h(&g->chan, x1);
     real_t H = (CM_R(1.0) - c.s) * hl + c.s * hr;
-    real_t eta = y / H * (real_t)g->ny;
-    eta = eta < CM_R(0.0) ? CM_R(0.0)
-                          : (eta > (real_t)g->ny ? (real_t)g->ny : eta);
-    c.j = (int)eta;
-    c.j = c.j >= g->ny ? g->ny - 1 : c.j;
-    c.t = eta - (real_t)c.j;
+    real_t sy = y / H;
+    sy = sy < CM_R(0.0) ? CM_R(0.0) : (sy > CM_R(1.0) ? CM_R(1.0) : sy);
+    c.j = cm_interval_of(g->eta, g->ny, sy);
+    c.t = (sy - g->eta[c.j]) / (g->eta[c.j + 1] - g->eta[c.j]);
     return c;
 }
 
@@ -106,8 +115,8 @@ real_t cm_size_eval(const cm_size_grid *g, const real_t *lam, real_t x,
 void cm_size_node_xy(const cm_size_grid *g, int i, int j, real_t *x,
                      real_t *y)
 {
-    *x = g->chan.L * (real_t)i / (real_t)g->nx;
-    *y = cm_h(&g->chan, *x) * (real_t)j / (real_t)g->ny;
+    *x = g->xc[i];
+    *y = cm_h(&g->chan, *x) * g->eta[j];
 }
 
 /* Foot of the characteristic through node (i, j), midpoint rule. */

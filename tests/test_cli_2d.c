@@ -329,12 +329,13 @@ static void test_vtk_file(void **state)
     for (int j = 0; j <= NY; j++) {
         for (int i = 0; i <= NX; i++) {
             int q = i + (NX + 1) * j, k = i * (NY + 1) + j;
-            double xi = 3.0 * i / NX;
-            real_t nu = 0, nv = 0, np = 0;
-            cm_flow_node(&g_flow, k, NULL, NULL, &nu, &nv, &np);
-            assert_double_near(x[q], xi, 1e-9);
-            assert_double_near(y[q], h_closed(xi, 3.0, 0.1) * j / NY,
-                               TOL(1e-9, 1e-6));
+            real_t nx = 0, ny = 0, nu = 0, nv = 0, np = 0;
+            cm_flow_node(&g_flow, k, &nx, &ny, &nu, &nv, &np);
+            /* graded columns (tested in test_flow2d), rows at j/ny of the
+             * closed-form gap */
+            assert_double_near(x[q], nx, 1e-9);
+            assert_double_near(y[q], h_closed(x[q], 3.0, 0.1) * j / NY,
+                               TOL(1e-8, 1e-6));
             assert_rel_near(u[q], nu, TOL(1e-8, 1e-4), 1e-6);
             assert_rel_near(v[q], nv, TOL(1e-8, 1e-4), 1e-6);
             assert_rel_near(p[q], np, TOL(1e-8, 1e-4), 1e-6);

@@ -900,6 +900,24 @@ static void test_validation(void **state)
     assert_int_equal(cm_flow_set_lambda(&flow, lam, 5), CM_ERR_ARG);
 }
 
+/* int_0^x h(s)^-g ds by composite Simpson (3000 panels), with h from the
+ * cubic's end conditions, not from cm_h. */
+static double int_h_pow(const cm_channel *c, double x, double g)
+{
+    const double L = (double)c->L, h0 = (double)c->h_out;
+    const double ta = (double)c->tan_alpha, tb = (double)c->tan_beta;
+    const double c2 = 3.0 * (1.0 - h0) / (L * L) - (2.0 * ta + tb) / L;
+    const double c3 = -2.0 * (1.0 - h0) / (L * L * L) + (ta + tb) / (L * L);
+    const int n = 3000;
+    double s = 0.0, w = x / n;
+    for (int k = 0; k <= n; k++) {
+        double z = k * w, h = h0 + z * (ta + z * (c2 + z * c3));
+        double f = pow(h, -g);
+        s += (k == 0 || k == n) ? f : (k % 2 ? 4.0 * f : 2.0 * f);
+    }
+    return s * w / 3.0;
+}
+
 /* Larger grains are more viscous in the mu(I) term: less flow.  The mesh
  * geometry and the field accessors agree with the node formula. */
 static void test_lambda_and_accessors(void **state)
@@ -919,14 +937,17 @@ static void test_lambda_and_accessors(void **state)
     assert_int_equal(cm_flow_solve(&flow, CM_R(1.2), &b), CM_OK);
     assert_int_equal(b.status, CM_FLOW_CONVERGED);
     assert_true(b.Q_out < a.Q_out);
-    /* nodes: x_i = i L/nx, y_ij = (j/ny) h(x_i) (eq. 22 via cm_h) */
+    /* nodes: graded columns, int_0^x_i h^-g dx = (i/nx) int_0^L h^-g dx
+     * (Simpson on 3000 panels here), y_ij = (j/ny) h(x_i) (eq. 22) */
+    const double total = int_h_pow(&p.channel, 3.0, (double)p.grading);
     for (int i = 0; i <= p.nx; i++) {
         for (int j = 0; j <= p.ny; j++) {
             real_t x, y, u, v, pp, out[5];
             int k = CM_FLOW_NODE(p.ny, i, j);
             cm_flow_node(&flow, k, &x, &y, &u, &v, &pp);
-            double xe = 3.0 * i / p.nx;
-            assert_double_near(x, xe, 1e-6);
+            double frac = int_h_pow(&p.channel, (double)x, (double)p.grading);
+            assert_double_near(frac / total, (double)i / p.nx,
+                               TOL(2e-5, 1e-4));
             assert_double_near(y, (double)cm_h(&p.channel, x) * j / p.ny,
                                1e-6);
             /* the point evaluator reproduces nodal values at the nodes */

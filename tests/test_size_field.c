@@ -27,12 +27,12 @@ static cm_crush ref_crush(void)
 static cm_size_grid straight(int nx, int ny)
 {
     cm_size_grid g;
-    g.nx = nx;
-    g.ny = ny;
-    g.chan.L = (real_t)3.0;
-    g.chan.h_out = (real_t)1.0; /* h = 1: a straight channel */
-    g.chan.tan_alpha = 0;
-    g.chan.tan_beta = 0;
+    cm_channel ch;
+    ch.L = (real_t)3.0;
+    ch.h_out = (real_t)1.0; /* h = 1: a straight channel */
+    ch.tan_alpha = 0;
+    ch.tan_beta = 0;
+    assert_int_equal(cm_size_grid_init(&g, nx, ny, &ch, (real_t)0.0, (real_t)0.0), CM_OK);
     return g;
 }
 
@@ -104,9 +104,9 @@ static double steady_error(int nx, double cfl)
 static void test_steady_streamline_ode(void **state)
 {
     (void)state;
-    double e1 = steady_error(40, 0.8), e2 = steady_error(80, 0.8);
-    double e3 = steady_error(160, 0.8);
-    print_message("max err nx=40 %.3e, 80 %.3e, 160 %.3e; orders %.2f %.2f\n",
+    double e1 = steady_error(32, 0.8), e2 = steady_error(64, 0.8);
+    double e3 = steady_error(128, 0.8); /* CM_MAX_NX */
+    print_message("max err nx=32 %.3e, 64 %.3e, 128 %.3e; orders %.2f %.2f\n",
                   e1, e2, e3, log(e1 / e2) / log(2.0), log(e2 / e3) / log(2.0));
     assert_true(e3 < 2e-3);
     assert_true(e2 < e1 && e3 < e2);

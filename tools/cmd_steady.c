@@ -233,8 +233,14 @@ int ct_cmd_steady(const ct_io *io, int argc, char **argv)
     for (int i = 0; i < CM_FLOW_MAX_NODE; i++)
         lam[i] = (real_t)ct_keys_lambda(&k);
     memset(&info, 0, sizeof info);
-    if (cm_flow_init(&g_flow, &prm, (real_t)k.phys.ph, lam, &info) !=
-        CM_OK) {
+    rc = cm_flow_init(&g_flow, &prm, (real_t)k.phys.ph, lam, &info);
+    if (rc == CM_ERR_NO_CONVERGENCE) {
+        ct_errorf(io, "no steady flow found: the continuation from the "
+                      "parallel channel did not converge (%d stage solves)",
+                  g_flow.cont_stages);
+        return CT_EXIT_FAIL;
+    }
+    if (rc != CM_OK) {
         ct_errorf(io, "2D solver refused the parameter set");
         return CT_EXIT_USAGE;
     }

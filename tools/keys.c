@@ -152,6 +152,11 @@ static const ct_key k_flow[] = {
           "top wall (y = h(x)) friction angle [deg]; unset: phi_w_deg"),
     FINT(nx, CM_FLOW_DEFAULT_NX, 1, CM_MAX_NX, "elements along the channel"),
     FINT(ny, CM_FLOW_DEFAULT_NY, 1, CM_MAX_NY, "elements across the channel"),
+    FREAL(grading, (double)CM_FLOW_DEFAULT_GRADING, INC, 0.0, INC, 1.0,
+          "column grading to the gap: dx ~ h(x)^grading (0 = uniform)"),
+    FREAL(wall_grading, (double)CM_FLOW_DEFAULT_WALL_GRADING, INC, 0.0, INC,
+          1.0, "row clustering at the walls (0 = uniform, 1 = cosine)"),
+    FINT(bubbles, 3, 1, 3, "element bubbles per component: 3, or 1 (paper)"),
     FINT(newton_iters, CM_FLOW_DEFAULT_NEWTON_ITERS, 1, CM_FLOW_MAX_NEWTON,
          "Newton iterations per solve (fixed count)"),
     FINT(continuation_steps, CM_FLOW_DEFAULT_CONT_STEPS, 0, CM_FLOW_MAX_CONT,
@@ -337,6 +342,9 @@ void ct_keys_fill_flow(const ct_keyset *k, cm_flow_params *prm)
     prm->p_step = (real_t)f->p_step;
     prm->nx = f->nx;
     prm->ny = f->ny;
+    prm->grading = (real_t)f->grading;
+    prm->wall_grading = (real_t)f->wall_grading;
+    prm->bubbles = f->bubbles;
     prm->newton_iters = f->newton_iters;
     prm->continuation_steps = f->continuation_steps;
 }

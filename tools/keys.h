@@ -71,6 +71,9 @@ typedef struct {
     double phi_w_base_deg; /* base wall friction (default: phi_w_deg)   */
     double phi_w_top_deg;  /* top wall friction (default: phi_w_deg)    */
     int nx, ny;            /* elements along x and across y             */
+    double grading;        /* column grading to the gap, 0..1           */
+    double wall_grading;   /* row clustering at the walls, 0..1         */
+    int bubbles;           /* bubbles per velocity component: 1 or 3    */
     int newton_iters;      /* Newton iterations per solve               */
     int continuation_steps;/* steps of the continuation on G, eq. (33)  */
 } ct_flow_keys;

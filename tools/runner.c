@@ -105,6 +105,13 @@ int ct_run_init_error(const ct_io *io, int code, const cm_model_params *prm,
                       const char *ph0_key, double ph0)
 {
     const char *fw = cm_param_name(code);
+    if (code == CM_ERR_NO_CONVERGENCE) {
+        ct_errorf(io, "no steady flow found at the initial p_h %.10g: the "
+                      "continuation from the parallel channel did not "
+                      "converge",
+                  ph0);
+        return CT_EXIT_FAIL;
+    }
     if (code == CM_ERR_DT) {
         ct_errorf(io, "bad value for 'dt': '%.10g' (beyond the advective "
                       "limit: Courant number above %.3g at the initial "
