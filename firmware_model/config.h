@@ -120,6 +120,9 @@ typedef double real_t;
 #endif
 #define CM_FLOW_LS_TRIALS 8    /* step halvings per Newton iteration, at most   */
 #define CM_FLOW_BLOWUP CM_R(1e6) /* ||r|| > this * r_scale: status diverged  */
+/* A warm solve that ends diverged or above this * r_scale keeps the state
+ * it started from (cm_flow_solve: info.held). */
+#define CM_FLOW_HOLD_TOL CM_R(1e-1)
 
 /* Defaults of the 2D solver (firmware and `steady`): the cheapest mesh
  * whose Q_out and mean speed stay within 2 % of 128 x 32 at p_h = 0.7, 1.2,
@@ -131,7 +134,17 @@ typedef double real_t;
 #define CM_FLOW_DEFAULT_GRADING CM_R(1.0)
 /* Row clustering at the walls, 0 (uniform) .. 1 (cm_mesh_rows). */
 #define CM_FLOW_DEFAULT_WALL_GRADING CM_R(0.0)
+/* Warm-start predictor of cm_flow_solve: 1 = secant in p_h. */
+#define CM_FLOW_DEFAULT_PREDICTOR 1
 #define CM_FLOW_DEFAULT_CONT_STEPS 16
+/* Tick acceptance: ||r|| <= this * r_scale.  Measured on the reference
+ * stroke, the per-tick relative error of Q_out and M(|u|) against a fully
+ * converged solve stays below about twice this value (docs/flow2d.md). */
+#ifdef CM_USE_FLOAT
+#define CM_MODEL_DEFAULT_TICK_TOL CM_R(3e-3)
+#else
+#define CM_MODEL_DEFAULT_TICK_TOL CM_R(1e-3)
+#endif
 #define CM_FLOW_DEFAULT_CONT_ITERS 4
 /* Convergence: ||r||_2 <= tol * r_scale; float stops at its round-off
  * floor (measured up to ~1e-4 r_scale), two Newton iterations earlier. */

@@ -309,6 +309,8 @@ typedef struct {
     real_t wall_grading;   /* row clustering at the walls, 0..1          */
     int bubbles;           /* bubbles per velocity component: 1 or 3     */
     int newton_iters;      /* per cm_flow_solve, 1..CM_FLOW_MAX_NEWTON    */
+    int predictor;         /* cm_flow_solve start: 0 last solution,
+                            * 1 secant in p_h through the last two       */
     int continuation_steps;/* steps of G, 0..CM_FLOW_MAX_CONT (sec. 4)    */
     int continuation_iters;/* Newton iterations per step, 1..MAX_NEWTON  */
     real_t tol;            /* converged when ||r||_2 <= tol * r_scale     */
@@ -326,6 +328,7 @@ typedef struct {
     real_t r_scale;        /* ||gravity load||_2, scale of tol           */
     real_t history[CM_FLOW_MAX_NEWTON + 1]; /* [0]: start, [k]: after it. k */
     int clamp_active;      /* p < CM_P_FLOOR at a quadrature point       */
+    int held;              /* solve failed: the state before it was kept */
     real_t Q_in;           /* inflow at x = L, -int u.n ds (> 0)           */
     real_t Q_out;          /* outflow at x = 0, int u.n ds (> 0)           */
     real_t Q_wall;         /* closes Q_in = Q_out + Q_wall (docs/flow2d.md) */
@@ -375,7 +378,8 @@ typedef struct {
     real_t ke[(12 + CM_FLOW_MAX_BUB) * (12 + CM_FLOW_MAX_BUB)];
     real_t kc[12 * 12];
     cm_flow_state base;          /* iterate before the line search       */
-    cm_flow_state stage;         /* last accepted continuation stage     */
+    cm_flow_state saved;         /* init: last accepted continuation
+                                  * stage; solve: the state before it    */
     real_t bub_res2;             /* sum of squared bubble residuals       */
     int clamp;                   /* clamp seen in the last assembly        */
 } cm_flow_work;
@@ -387,6 +391,8 @@ typedef struct {
     cm_flow_mesh mesh;
     real_t lambda[CM_FLOW_MAX_NODE]; /* nodal particle size             */
     cm_flow_state st;
+    cm_flow_state prev;              /* the solution before st (predictor) */
+    int have_prev;                   /* prev holds a solution            */
     cm_flow_work w;
     int ready;                       /* 1 after a successful init       */
     int cont_stages;                 /* stage solves of the last init    */
@@ -474,6 +480,7 @@ typedef struct {
     real_t avg_from;     /* running means M_2 over t in [avg_from,      */
     real_t avg_to;       /*                            avg_to]           */
     real_t cfl_max;      /* reject dt with Courant number above this    */
+    real_t tick_tol;     /* a tick is ok at ||r|| <= tick_tol r_scale   */
     int ref_points;      /* 1: p and lambda at the 7 reference points   */
     int consistency;     /* 1: the consistencies (standard deviations)  */
 } cm_model_params;
@@ -485,6 +492,10 @@ typedef struct {
     int newton_iters;
     int flow_skipped;        /* 1: same sample, same lambda: no re-solve */
     int size_skipped;        /* 1: delta = 0: no lambda update           */
+    int flow_ok;             /* flow residual within tick_tol            */
+    int flow_held;           /* 1: the solve failed, last good flow kept */
+    unsigned fail_run;       /* consecutive ticks whose flow was not ok  */
+    unsigned fail_total;     /* such ticks since init                    */
     unsigned ticks;          /* steps accepted since init                */
     real_t t;                /* model time of this output                */
     real_t ph;               /* the sample that produced it              */

@@ -46,6 +46,7 @@ void cm_flow_default_params(cm_flow_params *prm)
     prm->wall_grading = CM_FLOW_DEFAULT_WALL_GRADING;
     prm->bubbles = 3;
     prm->newton_iters = CM_FLOW_DEFAULT_NEWTON_ITERS;
+    prm->predictor = CM_FLOW_DEFAULT_PREDICTOR;
     prm->continuation_steps = CM_FLOW_DEFAULT_CONT_STEPS;
     prm->continuation_iters = CM_FLOW_DEFAULT_CONT_ITERS;
     prm->tol = CM_FLOW_DEFAULT_TOL;
@@ -132,6 +133,7 @@ int cm_flow_validate(const cm_flow_params *prm)
         return CM_ERR_ARG;
     }
     if ((prm->bubbles != 1 && prm->bubbles != 3) ||
+        (prm->predictor != 0 && prm->predictor != 1) ||
         !(prm->grading >= CM_R(0.0)) || !(prm->grading <= CM_R(1.0))) {
         return CM_ERR_ARG;
     }
@@ -344,7 +346,7 @@ static int continuation(cm_flow *f, cm_flow_info *inf)
     int a = 1;
     for (; a < budget && t < CM_R(1.0); a++) {
         real_t tn = t + d > CM_R(1.0) - CM_R(1e-6) * dmax ? CM_R(1.0) : t + d;
-        copy_state(f, &f->st, &f->w.stage);
+        copy_state(f, &f->st, &f->w.saved);
         set_continuation(f, tn);
         newton(f, f->prm.continuation_iters, inf);
         if (stage_ok(f, inf)) {
@@ -354,7 +356,7 @@ static int continuation(cm_flow *f, cm_flow_info *inf)
             d = d > dmax ? dmax : d;
             streak = streak >= 2 ? 0 : streak;
         } else {
-            copy_state(f, &f->w.stage, &f->st);
+            copy_state(f, &f->w.saved, &f->st);
             set_continuation(f, t);
             d *= CM_R(0.5);
             streak = 0;
@@ -393,11 +395,36 @@ int cm_flow_init(cm_flow *f, const cm_flow_params *prm, real_t ph,
     }
     newton(f, prm->newton_iters, inf);
     cm_flow_diagnostics(f, inf);
-    if (inf->status == CM_FLOW_DIVERGED) {
+    if (inf->status == CM_FLOW_DIVERGED ||
+        !(inf->residual <= CM_FLOW_HOLD_TOL * f->mesh.r_scale)) {
         return CM_ERR_NO_CONVERGENCE;
     }
+    f->have_prev = 0;
     f->ready = 1;
     return CM_OK;
+}
+
+/* Start of a warm solve at p_h = ph: the last solution, or with the
+ * predictor the secant through the last two solutions in p_h,
+ * q = q_k + s (q_k - q_k-1), s = (ph - p_k)/(p_k - p_k-1) clipped to
+ * [-1, 1], which is exact when the state depends on p_h alone (lambda
+ * frozen) and linearly, and never extrapolates further than one step. */
+static void predict(cm_flow *f, real_t ph)
+{
+    const cm_flow_state *a = &f->prev, *b = &f->st;
+    const real_t dp = b->ph - a->ph;
+    if (f->prm.predictor != 1 || !f->have_prev || dp == CM_R(0.0)) {
+        return;
+    }
+    real_t s = (ph - b->ph) / dp;
+    s = s > CM_R(1.0) ? CM_R(1.0) : (s < CM_R(-1.0) ? CM_R(-1.0) : s);
+    const int nq = f->mesh.ndof, nb = f->mesh.nelem * f->mesh.nb;
+    for (int d = 0; d < nq; d++) {
+        f->st.q[d] += s * (b->q[d] - a->q[d]);
+    }
+    for (int d = 0; d < nb; d++) {
+        f->st.qb[d] += s * (b->qb[d] - a->qb[d]);
+    }
 }
 
 int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
@@ -408,8 +435,21 @@ int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
         return CM_ERR_ARG;
     }
     cm_flow_info *inf = info != NULL ? info : &local;
+    copy_state(f, &f->st, &f->w.saved);
+    predict(f, ph);
     f->st.ph = ph;
     newton(f, f->prm.newton_iters, inf);
+    inf->held = inf->status == CM_FLOW_DIVERGED ||
+                !(inf->residual <= CM_FLOW_HOLD_TOL * f->mesh.r_scale);
+    if (inf->held) {
+        /* no defensible state: keep the last good one (issue: honest
+         * failure); the status says so */
+        copy_state(f, &f->w.saved, &f->st);
+        inf->status = CM_FLOW_DIVERGED;
+    } else {
+        copy_state(f, &f->w.saved, &f->prev);
+        f->have_prev = 1;
+    }
     cm_flow_diagnostics(f, inf);
     return CM_OK;
 }

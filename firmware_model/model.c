@@ -30,6 +30,7 @@ void cm_model_default_params(cm_model_params *prm)
     prm->avg_from = CM_R(59.0);
     prm->avg_to = CM_R(75.0);
     prm->cfl_max = CM_R(1.0);
+    prm->tick_tol = CM_MODEL_DEFAULT_TICK_TOL;
     prm->ref_points = 1;
     prm->consistency = 1;
 }
@@ -319,8 +320,8 @@ int cm_model_init(cm_model *m, const cm_model_params *prm, real_t ph0)
     m->last_ph = ph0;
     m->lam_changed = 0;
     m->out.ph = ph0;
-    m->out.status = info.status == CM_FLOW_CONVERGED ? CM_STEP_OK
-                                                      : CM_STEP_DEGRADED;
+    m->out.flow_ok = info.status == CM_FLOW_CONVERGED;
+    m->out.status = m->out.flow_ok ? CM_STEP_OK : CM_STEP_DEGRADED;
     flow_outputs(m, &info, &m->out);
     size_outputs(m, &m->out);
     m->ready = 1;
@@ -362,6 +363,27 @@ static void size_update(cm_model *m, cm_outputs *o)
     (void)cm_flow_set_lambda(&m->flow, m->lam_new, n);
 }
 
+/* The flow part of a tick.  A held solve (cm_flow_solve kept the last
+ * good state) keeps the last good flow outputs, which o already holds.
+ * The tick is ok when the residual is within tick_tol r_scale; every
+ * other tick counts into the failure run a controller can act on. */
+static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
+{
+    cm_flow_info info;
+    (void)cm_flow_solve(&m->flow, ph, &info);
+    o->flow_held = info.held;
+    if (info.held) {
+        o->flow_status = CM_FLOW_DIVERGED;
+        o->newton_iters = info.iters;
+    } else {
+        flow_outputs(m, &info, o);
+    }
+    o->flow_ok = !info.held &&
+                 info.residual <= m->prm.tick_tol * info.r_scale;
+    o->fail_run = o->flow_ok ? 0u : o->fail_run + 1u;
+    o->fail_total += o->flow_ok ? 0u : 1u;
+}
+
 int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)
 {
     if (m == NULL || out == NULL) {
@@ -379,12 +401,9 @@ int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)
     o.t = (real_t)o.ticks * m->prm.dt; /* no drift from repeated sums */
     o.flow_skipped = (ph == m->last_ph && !m->lam_changed);
     if (!o.flow_skipped) {
-        cm_flow_info info;
-        (void)cm_flow_solve(&m->flow, ph, &info);
-        flow_outputs(m, &info, &o);
+        flow_tick(m, ph, &o);
     }
-    o.status = o.flow_status == CM_FLOW_CONVERGED ? CM_STEP_OK
-                                                   : CM_STEP_DEGRADED;
+    o.status = o.flow_ok ? CM_STEP_OK : CM_STEP_DEGRADED;
     size_update(m, &o);
     size_outputs(m, &o);
     sanitize(&m->out, &o);

@@ -900,6 +900,50 @@ static void test_validation(void **state)
     assert_int_equal(cm_flow_set_lambda(&flow, lam, 5), CM_ERR_ARG);
 }
 
+/* Mesh refinement on the graded, wall-clustered mesh (issue 7): refining
+ * ny at fixed nx and nx at fixed ny, every solve converges (also at
+ * 16 x 16 and 32 x 32, where the uniform-x mesh used to fail) and Q_out
+ * and the mean speed approach the finest mesh, 32 x 32 (steady, uniform
+ * lambda, p_h = 0.7). */
+static cm_flow_info refine_solve(int nx, int ny)
+{
+    cm_flow_params p;
+    cm_flow_info info;
+    reference_params(&p, nx, ny);
+    p.grading = (real_t)1.0;
+    p.wall_grading = (real_t)0.5;
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(0.7), NULL, &info), CM_OK);
+    assert_int_equal(info.status, CM_FLOW_CONVERGED);
+    return info;
+}
+
+static void test_mesh_refinement(void **state)
+{
+    (void)state;
+    static const int ny_seq[3][2] = {{16, 4}, {16, 8}, {16, 16}};
+    static const int nx_seq[3][2] = {{4, 8}, {8, 8}, {16, 8}};
+    const cm_flow_info ref = refine_solve(32, 32);
+    for (int s = 0; s < 2; s++) {
+        const int (*seq)[2] = s == 0 ? ny_seq : nx_seq;
+        double first_q = 0.0, first_u = 0.0, eq = 1.0, eu = 1.0;
+        for (int k = 0; k < 3; k++) {
+            cm_flow_info in = refine_solve(seq[k][0], seq[k][1]);
+            eq = fabs((double)(in.Q_out - ref.Q_out)) / (double)ref.Q_out;
+            eu = fabs((double)(in.mean_speed - ref.mean_speed)) /
+                 (double)ref.mean_speed;
+            print_message("%2d x %2d: Q_out %.6f (%.3f%%), M|u| %.6f (%.3f%%)\n",
+                          seq[k][0], seq[k][1], (double)in.Q_out, 100 * eq,
+                          (double)in.mean_speed, 100 * eu);
+            first_q = k == 0 ? eq : first_q;
+            first_u = k == 0 ? eu : first_u;
+        }
+        /* the finest of each sequence is closer than the coarsest and
+         * within 1 % (intermediate errors may cancel) */
+        assert_true(eq < first_q && eu < first_u);
+        assert_true(eq < 0.01 && eu < 0.01);
+    }
+}
+
 /* int_0^x h(s)^-g ds by composite Simpson (3000 panels), with h from the
  * cubic's end conditions, not from cm_h. */
 static double int_h_pow(const cm_channel *c, double x, double g)
@@ -979,6 +1023,7 @@ int main(void)
         cmocka_unit_test(test_mesh_convergence),
         cmocka_unit_test(test_validation),
         cmocka_unit_test(test_lambda_and_accessors),
+        cmocka_unit_test(test_mesh_refinement),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -100,6 +100,7 @@ static void test_degraded_is_finite(void **state)
     cm_model_params prm = small_params();
     prm.flow.newton_iters = 1;
     prm.flow.tol = (real_t)1e-30;
+    prm.tick_tol = (real_t)1e-30; /* no tick can be ok */
     assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
     cm_outputs o;
     for (int k = 1; k <= 20; k++) {
@@ -107,6 +108,50 @@ static void test_degraded_is_finite(void **state)
         assert_int_equal(o.status, CM_STEP_DEGRADED);
         assert_true(outputs_finite(&o));
     }
+}
+
+/* A solve that diverges (here a test-hook body force that turns NaN)
+ * keeps the last good flow state to the byte, publishes the last good flow
+ * outputs, flags the tick and counts the failure run; the next good
+ * sample recovers. */
+static int g_poison;
+static void poison_body(const void *ctx, real_t x, real_t y, real_t f[2])
+{
+    (void)ctx;
+    (void)x;
+    (void)y;
+    f[0] = g_poison ? (real_t)NAN : (real_t)0.0;
+    f[1] = (real_t)0.0;
+}
+
+static void test_diverged_tick_holds_last_good_state(void **state)
+{
+    (void)state;
+    static const cm_flow_hook hook = {0, 0, poison_body, NULL, NULL};
+    cm_model_params prm = small_params();
+    cm_outputs o;
+    g_poison = 0;
+    prm.flow.hook = &hook;
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
+    run_ticks(&model, 5, (real_t)1.2);
+    const cm_flow_state good = model.flow.st;
+    const cm_outputs last = model.out;
+    g_poison = 1;
+    for (unsigned k = 1; k <= 3; k++) {
+        real_t ph = stroke((real_t)1.2, (double)(model.out.t + model.prm.dt));
+        assert_int_equal(cm_model_step(&model, ph, &o), CM_OK);
+        assert_int_equal(o.status, CM_STEP_DEGRADED);
+        assert_int_equal(o.flow_held, 1);
+        assert_int_equal(o.fail_run, k);
+        assert_true(outputs_finite(&o));
+        assert_true(o.Q_out == last.Q_out && o.mean_speed == last.mean_speed);
+        assert_int_equal(memcmp(&good, &model.flow.st, sizeof good), 0);
+    }
+    g_poison = 0;
+    run_ticks(&model, 1, (real_t)1.2);
+    assert_int_equal(model.out.status, CM_STEP_OK);
+    assert_int_equal(model.out.fail_run, 0);
+    assert_int_equal(model.out.fail_total, 3);
 }
 
 /* Skips: delta = 0 skips lambda (exactly: the update would return the
@@ -262,6 +307,7 @@ int main(void)
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_degraded_is_finite),
         cmocka_unit_test(test_skips_leave_results_unchanged),
+        cmocka_unit_test(test_diverged_tick_holds_last_good_state),
         cmocka_unit_test(test_bad_init_names_parameter),
         cmocka_unit_test(test_plant_units),
         cmocka_unit_test(test_reference_run_and_ph_high_trend),
