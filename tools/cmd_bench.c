@@ -11,6 +11,7 @@
  * Without a sub-command, tick and oned run (flow2d takes minutes).
  */
 #include "bench_flow2d.h"
+#include "bench_frontier.h"
 #include "cli.h"
 #include "hal.h"
 
@@ -154,12 +155,15 @@ static int bench_oned(const ct_io *io)
 void ct_help_bench(FILE *f)
 {
     (void)fputs(
-        "usage: crusher bench [tick|oned|flow2d] [options]\n"
+        "usage: crusher bench [tick|oned|flow2d|frontier] [options]\n"
         "  Benchmarks (not tests); markdown tables on stdout.\n"
         "  tick   [--ticks N] [--warmup N]  per-tick cost of the soft sensor\n"
         "  oned                             1D solver timings\n"
         "  flow2d [--meshes AxB,...] [--ph a,b,c] [--repeats N] ...\n"
         "         error against cost of the 2D solver (docs/flow2d.md)\n"
+        "  frontier RUNS.csv COUNTS.csv [--svg F]\n"
+        "         the tick's time-dependent error-cost frontier\n"
+        "         (tools/frontier.sh makes the files; docs/performance.md)\n"
         "  no sub-command: tick and oned.\n",
         f);
 }
@@ -190,6 +194,9 @@ int ct_cmd_bench(const ct_io *io, int argc, char **argv)
     }
     if (argc > 0 && strcmp(argv[0], "flow2d") == 0) {
         return ct_bench_flow2d(argc - 1, argv + 1);
+    }
+    if (argc > 0 && strcmp(argv[0], "frontier") == 0) {
+        return ct_bench_frontier(io, argc - 1, argv + 1);
     }
     if (argc > 0 && strcmp(argv[0], "oned") == 0) {
         return bench_oned(io);

@@ -69,7 +69,7 @@ typedef struct {
     int set;
 } qm_key;
 
-enum { QM_NKEYS = 27 };
+enum { QM_NKEYS = 31 };
 
 /* The keys: run length, mesh and Newton counts, the stroke (names of
  * `crusher run`), and model parameters under their firmware names
@@ -85,6 +85,10 @@ static void bind_keys(qm_key k[QM_NKEYS], cm_model_params *m, qm_stroke *s)
         {"continuation_steps", QM_INT, &f->continuation_steps, 0},
         {"continuation_iters", QM_INT, &f->continuation_iters, 0},
         {"bubbles", QM_INT, &f->bubbles, 0},
+        {"predictor", QM_INT, &f->predictor, 0},
+        {"grading", QM_REAL_T, &f->grading, 0},
+        {"wall_grading", QM_REAL_T, &f->wall_grading, 0},
+        {"tick_tol", QM_REAL_T, &m->tick_tol, 0},
         {"ph_low", QM_DOUBLE, &s->ph_low, 0},
         {"ph_high", QM_DOUBLE, &s->ph_high, 0},
         {"R", QM_DOUBLE, &s->R, 0},

@@ -1,0 +1,83 @@
+#!/bin/sh
+# frontier.sh - the time-dependent error-cost frontier of the tick
+# (issue 7; docs/performance.md).
+#
+#   tools/frontier.sh [-j N] [-s] CANDIDATES OUTDIR
+#
+# CANDIDATES: one candidate per line, "label key=value ...", with the keys
+# of `crusher run` (nx, ny, grading, wall_grading, newton_iters, predictor,
+# ...); '#' starts a comment.  The line labelled "ref" is the converged
+# reference run.  A label ending in "-f32" runs the float build
+# (build/f32/crusher, FLOAT=1) and is counted on the Cortex-M4F; the others
+# run in double and are counted on the Cortex-M7.
+#
+# Every candidate runs the five frontier scenes (reference; p_high 1.0 and
+# 1.4; R 0.5 and 2) with `crusher run docs/scenes/reference.ini --json`, N
+# at a time (xargs -P, default 2), into OUTDIR/json/.  Then
+# tools/qemu/count.sh counts instructions per tick on the target (unless
+# -s), and `crusher bench frontier` prints the markdown table and writes
+# OUTDIR/pareto_tick.svg.  Runs whose JSON exists are not repeated, so an
+# interrupted frontier resumes.
+set -u
+root=$(cd "$(dirname "$0")/.." && pwd)
+jobs=2 skip_qemu=0
+while getopts j:s o; do
+    case $o in
+    j) jobs=$OPTARG ;;
+    s) skip_qemu=1 ;;
+    *) sed -n '2,22p' "$0" >&2; exit 2 ;;
+    esac
+done
+shift $((OPTIND - 1))
+[ $# -eq 2 ] || { sed -n '2,22p' "$0" >&2; exit 2; }
+cand=$1 out=$2
+mkdir -p "$out/json" || exit 1
+scenes="reference: ph10:ph_high=1.0 ph14:ph_high=1.4 R05:R=0.5 R2:R=2"
+
+# one job line per candidate and scene: "label scene binary args..."
+jobs_file=$out/jobs.txt
+: > "$jobs_file"
+grep -v '^[[:space:]]*#' "$cand" | while read -r label args; do
+    [ -n "$label" ] || continue
+    case $label in *-f32) bin=$root/build/f32/crusher ;; *) bin=$root/build/crusher ;; esac
+    for sc in $scenes; do
+        name=${sc%%:*} extra=${sc#*:}
+        sets=""
+        for kv in $args $extra; do sets="$sets --set $kv"; done
+        [ -s "$out/json/$label.$name.json" ] ||
+            echo "$label $name $bin$sets" >> "$jobs_file"
+    done
+done
+# shellcheck disable=SC2016
+xargs -P "$jobs" -L 1 sh -c '
+    label=$1 name=$2 bin=$3; shift 3
+    cd "'"$root"'" &&
+    "$bin" run docs/scenes/reference.ini --json "$@" \
+        > "'"$out"'/json/$label.$name.json" 2> "'"$out"'/json/$label.$name.err" ||
+        echo "frontier: $label $name failed (see $label.$name.err)" >&2
+' sh < "$jobs_file"
+
+# RUNS.csv from the JSON lines
+field() { sed -n "s/.*\"$1\":\([^,}]*\).*/\1/p" "$2"; }
+runs=$out/runs.csv
+echo "# label,scene,Q,U,Lf,sL,degraded,not_ok,ms_per_tick" > "$runs"
+for f in "$out"/json/*.json; do
+    [ -s "$f" ] || continue
+    b=$(basename "$f" .json) label=${b%.*} name=${b##*.}
+    echo "$label,$name,$(field M2_Q_out "$f"),$(field M2_mean_speed "$f"),$(field M2_lambda_out_flux "$f"),$(field M2_lambda_out_consistency "$f"),$(field degraded "$f"),$(field not_ok_flow "$f"),$(field ms_per_tick "$f")" >> "$runs"
+done
+
+# COUNTS.csv: instructions per tick on the target (reference stroke)
+counts=$out/counts.csv
+[ -s "$counts" ] || echo "# label,target,init,median,worst,model_bytes" > "$counts"
+if [ "$skip_qemu" = 0 ]; then
+    grep -v '^[[:space:]]*#' "$cand" | while read -r label args; do
+        [ -n "$label" ] && [ "$label" != ref ] || continue
+        grep -q "^$label," "$counts" && continue
+        case $label in *-f32) tgt=m4f ;; *) tgt=m7 ;; esac
+        j=$("$root/tools/qemu/count.sh" "$tgt" ticks=40 $args) || {
+            echo "frontier: qemu $label failed" >&2; continue; }
+        echo "$label,$tgt,$(echo "$j" | sed -n 's/.*"init_insn":\([0-9]*\).*/\1/p'),$(echo "$j" | sed -n 's/.*"tick_median_insn":\([0-9]*\).*/\1/p'),$(echo "$j" | sed -n 's/.*"tick_worst_insn":\([0-9]*\).*/\1/p'),$(echo "$j" | sed -n 's/.*"model_bytes":\([0-9]*\).*/\1/p')" >> "$counts"
+    done
+fi
+"$root/build/crusher" bench frontier "$runs" "$counts" --svg "$out/pareto_tick.svg"
