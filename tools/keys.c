@@ -159,6 +159,8 @@ static const ct_key k_flow[] = {
     FINT(bubbles, 3, 1, 3, "element bubbles per component: 3, or 1 (paper)"),
     FINT(newton_iters, CM_FLOW_DEFAULT_NEWTON_ITERS, 1, CM_FLOW_MAX_NEWTON,
          "Newton iterations per solve (fixed count)"),
+    FINT(predictor, CM_FLOW_DEFAULT_PREDICTOR, 0, 1,
+         "tick start: 1 = secant in p_h through the last two solutions"),
     FINT(continuation_steps, CM_FLOW_DEFAULT_CONT_STEPS, 0, CM_FLOW_MAX_CONT,
          "steps of the continuation on G = (alpha,beta,h_out,p_step,Lambda)"),
 };
@@ -192,6 +194,8 @@ static const ct_key k_run[] = {
           "position switch steepness psi = 10^-0.2, eq. (26)"),
     RREAL(x_crush, 2.0, NON, 0.0, NON, 0.0,
           "crushing zone x < x_crush, eq. (26)"),
+    RREAL(tick_tol, (double)CM_MODEL_DEFAULT_TICK_TOL, EXC, 0.0, INC, 1.0,
+          "a tick is ok when the flow residual <= tick_tol * r_scale"),
 };
 
 const ct_key_group ct_group_run = {
@@ -346,6 +350,7 @@ void ct_keys_fill_flow(const ct_keyset *k, cm_flow_params *prm)
     prm->wall_grading = (real_t)f->wall_grading;
     prm->bubbles = f->bubbles;
     prm->newton_iters = f->newton_iters;
+    prm->predictor = f->predictor;
     prm->continuation_steps = f->continuation_steps;
 }
 
@@ -364,6 +369,7 @@ void ct_keys_fill_model(const ct_keyset *k, cm_model_params *prm)
     prm->crush.s_c = (real_t)r->s_c;
     prm->crush.lambda_in = (real_t)ct_keys_lambda_in(k);
     prm->dt = (real_t)r->dt;
+    prm->tick_tol = (real_t)r->tick_tol;
     prm->avg_from = (real_t)r->avg_from;
     prm->avg_to = (real_t)r->avg_to;
 }

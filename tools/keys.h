@@ -75,6 +75,7 @@ typedef struct {
     double wall_grading;   /* row clustering at the walls, 0..1         */
     int bubbles;           /* bubbles per velocity component: 1 or 3    */
     int newton_iters;      /* Newton iterations per solve               */
+    int predictor;         /* warm start: 1 secant in p_h, 0 last state */
     int continuation_steps;/* steps of the continuation on G, eq. (33)  */
 } ct_flow_keys;
 
@@ -86,6 +87,7 @@ typedef struct {
     double lambda_in;            /* inlet size (default: h_out)        */
     double s_c, c, E_e;          /* p_crush, eq. (27)                  */
     double delta, T_c, upsilon, psi, x_crush; /* eq. (26)              */
+    double tick_tol;             /* tick ok at ||r|| <= tick_tol r_scale */
 } ct_run_keys;
 
 extern const ct_key_group ct_group_flow;
