@@ -134,8 +134,10 @@ typedef double real_t;
 #define CM_FLOW_DEFAULT_GRADING CM_R(1.0)
 /* Row clustering at the walls, 0 (uniform) .. 1 (cm_mesh_rows). */
 #define CM_FLOW_DEFAULT_WALL_GRADING CM_R(0.0)
-/* Warm-start predictor of cm_flow_solve: 1 = secant in p_h. */
-#define CM_FLOW_DEFAULT_PREDICTOR 1
+/* Warm-start predictor of cm_flow_solve: 1 = secant in p_h, 0 = the last
+ * solution.  0: on the frontier the secant did not pay, and at R = 2
+ * (10 samples per stroke) it overshoots on the up-stroke (performance.md). */
+#define CM_FLOW_DEFAULT_PREDICTOR 0
 #define CM_FLOW_DEFAULT_CONT_STEPS 16
 /* Tick acceptance: ||r|| <= this * r_scale.  Measured on the reference
  * stroke, the per-tick relative error of Q_out and M(|u|) against a fully

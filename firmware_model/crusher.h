@@ -393,6 +393,7 @@ typedef struct {
     cm_flow_state st;
     cm_flow_state prev;              /* the solution before st (predictor) */
     int have_prev;                   /* prev holds a solution            */
+    int held;                        /* the last solve was held          */
     cm_flow_work w;
     int ready;                       /* 1 after a successful init       */
     int cont_stages;                 /* stage solves of the last init    */

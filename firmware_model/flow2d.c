@@ -400,6 +400,7 @@ int cm_flow_init(cm_flow *f, const cm_flow_params *prm, real_t ph,
         return CM_ERR_NO_CONVERGENCE;
     }
     f->have_prev = 0;
+    f->held = 0;
     f->ready = 1;
     return CM_OK;
 }
@@ -413,7 +414,8 @@ static void predict(cm_flow *f, real_t ph)
 {
     const cm_flow_state *a = &f->prev, *b = &f->st;
     const real_t dp = b->ph - a->ph;
-    if (f->prm.predictor != 1 || !f->have_prev || dp == CM_R(0.0)) {
+    if (f->prm.predictor != 1 || !f->have_prev || f->held ||
+        dp == CM_R(0.0)) {
         return;
     }
     real_t s = (ph - b->ph) / dp;
@@ -441,6 +443,7 @@ int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
     newton(f, f->prm.newton_iters, inf);
     inf->held = inf->status == CM_FLOW_DIVERGED ||
                 !(inf->residual <= CM_FLOW_HOLD_TOL * f->mesh.r_scale);
+    f->held = inf->held; /* the next start is then the plain last state */
     if (inf->held) {
         /* no defensible state: keep the last good one (issue: honest
          * failure); the status says so */
