@@ -87,14 +87,14 @@ typedef double real_t;
  * chosen from the error-against-cost table of docs/flow2d.md). */
 #ifndef CM_MAX_NX
 #ifdef CM_FIRMWARE
-#define CM_MAX_NX 16
+#define CM_MAX_NX 12
 #else
 #define CM_MAX_NX 128
 #endif
 #endif
 #ifndef CM_MAX_NY
 #ifdef CM_FIRMWARE
-#define CM_MAX_NY 4
+#define CM_MAX_NY 8
 #else
 #define CM_MAX_NY 32
 #endif
@@ -124,40 +124,40 @@ typedef double real_t;
  * it started from (cm_flow_solve: info.held). */
 #define CM_FLOW_HOLD_TOL CM_R(1e-1)
 
-/* Defaults of the 2D solver (firmware and `steady`): the cheapest mesh
- * whose Q_out and mean speed stay within 2 % of 128 x 32 at p_h = 0.7, 1.2,
- * 1.7, and the Newton iterations it needs from a one-tick warm start
- * (docs/flow2d.md, section "Error against cost"). */
-#define CM_FLOW_DEFAULT_NX 16
-#define CM_FLOW_DEFAULT_NY 4
+/* Defaults of the 2D solver and the tick (firmware and the CLI), chosen
+ * from the time-dependent error-cost frontier (docs/performance.md,
+ * `make frontier`): the cheapest candidate on the Cortex-M7 whose M_2 means
+ * of Q_out, M(|u|) and the flux-weighted lambda_out stay within 2 % of the
+ * converged run in all five frontier scenes, and whose model fits 512 KiB:
+ * 12 x 8, columns graded to the gap, rows half-clustered at the walls, 3
+ * Newton iterations from the last solution (worst 1.31 %, Q_out). */
+#define CM_FLOW_DEFAULT_NX 12
+#define CM_FLOW_DEFAULT_NY 8
 /* Column grading to the gap, 0 (uniform) .. 1 (cm_mesh_columns). */
 #define CM_FLOW_DEFAULT_GRADING CM_R(1.0)
 /* Row clustering at the walls, 0 (uniform) .. 1 (cm_mesh_rows). */
-#define CM_FLOW_DEFAULT_WALL_GRADING CM_R(0.0)
+#define CM_FLOW_DEFAULT_WALL_GRADING CM_R(0.5)
 /* Warm-start predictor of cm_flow_solve: 1 = secant in p_h, 0 = the last
  * solution.  0: on the frontier the secant did not pay, and at R = 2
- * (10 samples per stroke) it overshoots on the up-stroke (performance.md). */
+ * (10 samples per stroke) it overshoots on the up-stroke (flow2d.md). */
 #define CM_FLOW_DEFAULT_PREDICTOR 0
 #define CM_FLOW_DEFAULT_CONT_STEPS 16
-/* Tick acceptance: ||r|| <= this * r_scale.  Measured on the reference
- * stroke, the per-tick relative error of Q_out and M(|u|) against a fully
- * converged solve stays below about twice this value (docs/flow2d.md). */
-#ifdef CM_USE_FLOAT
-#define CM_MODEL_DEFAULT_TICK_TOL CM_R(3e-3)
-#else
-#define CM_MODEL_DEFAULT_TICK_TOL CM_R(1e-3)
-#endif
 #define CM_FLOW_DEFAULT_CONT_ITERS 4
-/* Convergence: ||r||_2 <= tol * r_scale; float stops at its round-off
- * floor (measured up to ~1e-4 r_scale), two Newton iterations earlier. */
-#ifdef CM_USE_FLOAT
+/* Newton iterations per tick: 3 (2 miss the 2 % target on the frontier,
+ * 4 give the same M_2 means to 0.02 % for 31 % more work). */
 #define CM_FLOW_DEFAULT_NEWTON_ITERS 3
+/* Convergence of init and steady solves: ||r||_2 <= tol * r_scale; float
+ * stops at its round-off floor (measured up to ~1e-4 r_scale). */
+#ifdef CM_USE_FLOAT
 #define CM_FLOW_DEFAULT_TOL CM_R(1e-3)
 #else
-/* 5 suffice for the reference stroke; 6 cover the paper's p_high sweep
- * up to 1.4 (docs/flow2d.md section 6). */
-#define CM_FLOW_DEFAULT_NEWTON_ITERS 6
 #define CM_FLOW_DEFAULT_TOL CM_R(1e-10)
 #endif
+/* Tick acceptance: the tick is ok at ||r|| <= this * r_scale.  Measured
+ * on the reference stroke, a tick's relative error in Q_out and M(|u|)
+ * against a fully converged solve is about its relative residual (1.29e-2
+ * at 1.37e-2, the worst of 300 two-iteration ticks; docs/flow2d.md), so an
+ * ok tick is within about 1 %, half the product's 2 % target. */
+#define CM_MODEL_DEFAULT_TICK_TOL CM_R(1e-2)
 
 #endif /* CM_CONFIG_H */

@@ -53,7 +53,7 @@ static const char *const k_run_fields[] = {
     "M2_lambda_out",        "M2_lambda_out_consistency", "M2_lambda_out_flux",
     "M2_mean_speed",        "M2_speed_consistency",      "M2_Q_out",
     "ticks",                "rejected",                  "degraded",
-    "status"};
+    "not_ok_flow",          "status"};
 static const char *const k_run_words[] = {"\"ok\"", "\"degraded\"",
                                           "\"rejected\"", NULL};
 
@@ -331,10 +331,13 @@ static void test_vtk_file(void **state)
             int q = i + (NX + 1) * j, k = i * (NY + 1) + j;
             real_t nx = 0, ny = 0, nu = 0, nv = 0, np = 0;
             cm_flow_node(&g_flow, k, &nx, &ny, &nu, &nv, &np);
-            /* graded columns (tested in test_flow2d), rows at j/ny of the
-             * closed-form gap */
+            /* graded columns (tested in test_flow2d); rows at
+             * eta_j = (1-w) j/ny + w (1 - cos(pi j/ny))/2 of the
+             * closed-form gap, w the default wall grading */
+            double s = (double)j / NY, w = (double)CM_FLOW_DEFAULT_WALL_GRADING;
+            double eta = (1.0 - w) * s + w * 0.5 * (1.0 - cos(3.14159265358979323846 * s));
             assert_double_near(x[q], nx, 1e-9);
-            assert_double_near(y[q], h_closed(x[q], 3.0, 0.1) * j / NY,
+            assert_double_near(y[q], h_closed(x[q], 3.0, 0.1) * eta,
                                TOL(1e-8, 1e-6));
             assert_rel_near(u[q], nu, TOL(1e-8, 1e-4), 1e-6);
             assert_rel_near(v[q], nv, TOL(1e-8, 1e-4), 1e-6);
@@ -389,7 +392,7 @@ static void test_run_json_short(void **state)
 {
     (void)state;
     assert_int_equal(RUN("run", SMALL, "--json"), 0);
-    check_json_line(g_out, k_run_fields, 10, k_run_words);
+    check_json_line(g_out, k_run_fields, 11, k_run_words);
     assert_double_near(json_number(g_out, "ticks"), 20.0, 0.0); /* 1/0.05 */
     assert_double_near(json_number(g_out, "rejected"), 0.0, 0.0);
     assert_non_null(strstr(g_out, "\"status\":\"ok\""));
@@ -512,7 +515,7 @@ static void test_run_trace(void **state)
     assert_int_equal(RUN("run", SMALL, "--trace", trace, "--csv", csv,
                          "--json"),
                      0);
-    check_json_line(g_out, k_run_fields, 10, k_run_words);
+    check_json_line(g_out, k_run_fields, 11, k_run_words);
     assert_double_near(json_number(g_out, "ticks"), 6.0, 0.0);
     assert_double_near(json_number(g_out, "rejected"), 2.0, 0.0);
     assert_double_near(json_number(g_out, "degraded"), 0.0, 0.0);

@@ -23,6 +23,15 @@
 #define DEG (PI_D / 180.0)
 
 /* One solver object (about 32 MB at the host capacity): static. */
+/* The solver-property tests below were set up on uniform rows with six
+ * Newton iterations per solve; the shipped defaults (config.h) are chosen
+ * by the frontier and may move, so these tests pin their own. */
+static void pin_test_defaults(cm_flow_params *p)
+{
+    p->wall_grading = (real_t)0.0;
+    p->newton_iters = 6;
+}
+
 static cm_flow flow;
 
 /* ---- small helpers ---------------------------------------------------- */
@@ -201,6 +210,7 @@ static void mms_params(const mms_ctx *m, const cm_flow_hook *hook, int nx,
                        int ny, cm_flow_params *p)
 {
     cm_flow_default_params(p);
+    pin_test_defaults(p);
     p->theta = (real_t)m->theta;
     p->channel.L = (real_t)m->L;
     p->channel.h_out = (real_t)m->hout;
@@ -312,6 +322,7 @@ static void test_parallel_vs_1d(void **state)
     cm_flow_params p;
     cm_flow_info info;
     cm_flow_default_params(&p);
+    pin_test_defaults(&p);
     p.channel.L = CM_R(1.0);
     p.channel.h_out = CM_R(1.0);
     p.p_step = CM_R(0.0);
@@ -366,6 +377,7 @@ static void test_parallel_vs_1d(void **state)
 static void fd_element(int nbub, cm_flow_params *p, cm__ctx *c, cm__elem *e)
 {
     cm_flow_default_params(p);
+    pin_test_defaults(p);
     p->bubbles = nbub;
     memset(c, 0, sizeof(*c));
     c->prm = p;
@@ -455,6 +467,7 @@ static void test_global_step(void **state)
     cm_flow_params p;
     cm_flow_info info;
     cm_flow_default_params(&p);
+    pin_test_defaults(&p);
     p.nx = 12;
     p.ny = 3;
     assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
@@ -582,6 +595,7 @@ static double infsup_beta(int bubbles, int nx, int ny)
     memset(&hook, 0, sizeof(hook));
     hook.mu_const = CM_R(1.0);
     cm_flow_default_params(&p);
+    pin_test_defaults(&p);
     p.hook = &hook;
     p.channel.L = CM_R(2.0);
     p.channel.h_out = CM_R(0.5);
@@ -645,6 +659,7 @@ static void test_infsup(void **state)
 static void reference_params(cm_flow_params *p, int nx, int ny)
 {
     cm_flow_default_params(p);
+    pin_test_defaults(p);
     p->nx = nx;
     p->ny = ny;
 }

@@ -7,9 +7,10 @@
  * instructions per tick on the Cortex-M target under QEMU (COUNTS.csv).
  * This command compares each candidate's M_2 means with those of the
  * candidate labelled "ref" (the converged run) scene by scene, prints one
- * markdown row per candidate and marks the Pareto set: no other candidate
- * is both cheaper (worst instructions per tick) and more accurate (worst
- * relative error of Q_out, M(|u|) and the flux-weighted lambda_out).
+ * markdown row per candidate and marks the Pareto set of each target: no
+ * other candidate on that target is both cheaper (worst instructions per
+ * tick) and more accurate (worst relative error of Q_out, M(|u|) and the
+ * flux-weighted lambda_out).
  *
  *   RUNS.csv   label,scene,Q,U,Lf,sL,degraded,not_ok,ms_per_tick
  *   COUNTS.csv label,target,init,median,worst,model_bytes
@@ -185,8 +186,9 @@ static void mark_pareto(int ref)
         a->pareto = i != ref && a->have_count && isfinite(a->err_max);
         for (int j = 0; j < g_ncand && a->pareto; j++) {
             const fr_cand *b = &g_cand[j];
-            if (j == i || j == ref || !b->have_count) {
-                continue;
+            if (j == i || j == ref || !b->have_count ||
+                strcmp(a->target, b->target) != 0) {
+                continue; /* a frontier per target */
             }
             if (b->worst <= a->worst && b->err_max <= a->err_max &&
                 (b->worst < a->worst || b->err_max < a->err_max)) {
@@ -200,8 +202,8 @@ static void print_table(FILE *out, int ref)
 {
     (void)fprintf(out,
                   "| candidate | target | worst err Q_out | M(\\|u\\|) | "
-                  "flux lambda_out | varsigma(lambda_out) | ticks not ok "
-                  "(worst scene) | instr/tick median | worst | init | "
+                  "flux lambda_out | varsigma(lambda_out) | ticks not ok, "
+                  "worst scene | instr/tick median | worst | init | "
                   "model RAM [KiB] | host ms/tick | Pareto |\n"
                   "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int i = 0; i < g_ncand; i++) {

@@ -51,10 +51,12 @@ done
 # shellcheck disable=SC2016
 xargs -P "$jobs" -L 1 sh -c '
     label=$1 name=$2 bin=$3; shift 3
-    cd "'"$root"'" &&
+    cd "'"$root"'" || exit 1
+    t0=$(date +%s%N)
     "$bin" run docs/scenes/reference.ini --json "$@" \
         > "'"$out"'/json/$label.$name.json" 2> "'"$out"'/json/$label.$name.err" ||
         echo "frontier: $label $name failed (see $label.$name.err)" >&2
+    echo $(( ($(date +%s%N) - t0) / 1000 )) > "'"$out"'/json/$label.$name.us"
 ' sh < "$jobs_file"
 
 # RUNS.csv from the JSON lines
@@ -64,7 +66,11 @@ echo "# label,scene,Q,U,Lf,sL,degraded,not_ok,ms_per_tick" > "$runs"
 for f in "$out"/json/*.json; do
     [ -s "$f" ] || continue
     b=$(basename "$f" .json) label=${b%.*} name=${b##*.}
-    echo "$label,$name,$(field M2_Q_out "$f"),$(field M2_mean_speed "$f"),$(field M2_lambda_out_flux "$f"),$(field M2_lambda_out_consistency "$f"),$(field degraded "$f"),$(field not_ok_flow "$f"),$(field ms_per_tick "$f")" >> "$runs"
+    us=$(cat "$out/json/$b.us" 2>/dev/null || echo 0)
+    ticks=$(field ticks "$f")
+    # host wall time of the whole run (init included) per tick
+    ms=$(awk -v u="$us" -v n="$ticks" 'BEGIN { printf "%.3f", n > 0 ? u / n / 1000 : 0 }')
+    echo "$label,$name,$(field M2_Q_out "$f"),$(field M2_mean_speed "$f"),$(field M2_lambda_out_flux "$f"),$(field M2_lambda_out_consistency "$f"),$(field degraded "$f"),$(field not_ok_flow "$f"),$ms" >> "$runs"
 done
 
 # COUNTS.csv: instructions per tick on the target (reference stroke)

@@ -247,11 +247,6 @@ void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
     ct_json_int(&j, "rejected", (long)r->st.rejected);
     ct_json_int(&j, "degraded", (long)r->st.degraded);
     ct_json_int(&j, "not_ok_flow", (long)o->fail_total);
-    /* wall time since the init over the ticks (without --svg figures) */
-    ct_json_num(&j, "ms_per_tick",
-                r->st.ticks > 0 ? 1e-3 * (double)(hal_time_us() - r->t0_us) /
-                                      (double)r->st.ticks
-                                : 0.0);
     ct_json_str(&j, "status", ct_run_status(&r->st));
     ct_json_end(&j);
 }
