@@ -10,7 +10,7 @@
 #   key=value  run options of the image (tools/qemu/qemu_main.c): ticks=,
 #            nx=, ny=, newton_iters=, ph_low=, ph_high=, R=, dt=, tol=, ...
 #   -c NXxNY capacity the image is built for (CM_MAX_NX x CM_MAX_NY);
-#            default: the nx= and ny= given, else the firmware's 16 x 4
+#            default: the nx= and ny= given, else the firmware's (config.h)
 #   -t SEC   timeout of one QEMU run (default 300 s)
 #   -v       print the image's whole output (human lines too)
 #   -B       do not build (the caller has built the image: make qemu)
@@ -52,7 +52,13 @@ for a in "$@"; do
     esac
 done
 if [ -z "$cap" ]; then
-    cap="${nx:-16}x${ny:-4}"
+    # the firmware capacity of config.h (CM_FIRMWARE), as the Makefile reads it
+    fw=$(printf 'CM_MAX_NX CM_MAX_NY\n' |
+        ${CC:-cc} -E -P -DCM_FIRMWARE -imacros "$root/firmware_model/config.h" - 2>/dev/null |
+        grep -E '^[[:space:]]*[0-9]+[[:space:]]+[0-9]+[[:space:]]*$' | tail -n 1)
+    fw=$(echo $fw)
+    fnx=${fw% *} fny=${fw#* }
+    cap="${nx:-$fnx}x${ny:-$fny}"
 fi
 case $cap in
 *[!0-9x]* | *x*x*) bad=1 ;;
