@@ -36,15 +36,15 @@ typedef struct {
 } fr_run;
 
 typedef struct {
-    char label[FR_LABEL];
-    char target[8];
     fr_run run[FR_MAX_SCENE];
     double init, median, worst, bytes; /* instructions, bytes */
-    int have_count;
     double err[4];                     /* worst over scenes, % */
     double err_max;                    /* of Q, U, Lf           */
     long not_ok;                       /* worst over scenes     */
+    int have_count;
     int pareto;
+    char label[FR_LABEL];
+    char target[8];
 } fr_cand;
 
 static fr_cand g_cand[FR_MAX_CAND];
@@ -79,6 +79,22 @@ static int scene_index(const char *name)
     return g_nscene++;
 }
 
+/* A CSV number; NaN when the field is not one. */
+static double num(const char *f)
+{
+    char *end = NULL;
+    double v = strtod(f, &end);
+    return end != f && *end == '\0' ? v : NAN;
+}
+
+/* A CSV count; -1 when the field is not one. */
+static long count_of(const char *f)
+{
+    char *end = NULL;
+    long v = strtol(f, &end, 10);
+    return end != f && *end == '\0' ? v : -1L;
+}
+
 /* Split line at commas into at most n fields; returns the count. */
 static int split(char *line, char **f, int n)
 {
@@ -109,13 +125,13 @@ static int read_runs(const ct_io *io, const char *path)
             continue;
         }
         fr_run *r = &g_cand[c].run[s];
-        r->q = atof(f[2]);
-        r->u = atof(f[3]);
-        r->lf = atof(f[4]);
-        r->sl = atof(f[5]);
-        r->degraded = atol(f[6]);
-        r->not_ok = atol(f[7]);
-        r->ms = atof(f[8]);
+        r->q = num(f[2]);
+        r->u = num(f[3]);
+        r->lf = num(f[4]);
+        r->sl = num(f[5]);
+        r->degraded = count_of(f[6]);
+        r->not_ok = count_of(f[7]);
+        r->ms = num(f[8]);
         r->have = isfinite(r->q) && r->q > 0.0;
     }
     (void)fclose(fp);
@@ -140,10 +156,10 @@ static int read_counts(const ct_io *io, const char *path)
         }
         fr_cand *k = &g_cand[c];
         (void)snprintf(k->target, sizeof k->target, "%s", f[1]);
-        k->init = atof(f[2]);
-        k->median = atof(f[3]);
-        k->worst = atof(f[4]);
-        k->bytes = atof(f[5]);
+        k->init = num(f[2]);
+        k->median = num(f[3]);
+        k->worst = num(f[4]);
+        k->bytes = num(f[5]);
         k->have_count = k->worst > 0.0;
     }
     (void)fclose(fp);
