@@ -8,6 +8,7 @@
 #   make bench      benchmarks (not tests)
 #   make firmware   Cortex-M7 (double) and Cortex-M4F (float) cross builds
 #   make qemu       instructions per tick on those cores under QEMU
+#   make frontier   the tick's time-dependent error-cost frontier (an hour)
 #
 # Variables: CC (gcc or clang), FLOAT=1 (real_t = float), BUILD (build dir).
 
@@ -44,7 +45,7 @@ TESTS    := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 STAMP    := $(BUILD)/.flags
 FLAGLINE := $(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS)
 
-.PHONY: all run test check figures bench clean cmocka run-tests \
+.PHONY: all run test check figures bench frontier clean cmocka run-tests \
         lint tidy cppcheck heapcheck sanitize firmware arm-tools \
         qemu qemu-images qemu-tools FORCE
 
@@ -172,6 +173,16 @@ bench: $(CLI)
 	$(CLI) bench
 	$(CLI) stress
 	$(CLI) bench flow2d
+
+# The tick's time-dependent error-cost frontier (issue 7, docs/performance.md):
+# every candidate of docs/frontier_candidates.txt through five scenes, the
+# reference run included (about an hour on 2 cores), instructions per tick
+# under QEMU, the table on stdout and the Pareto plot.  Resumes where it
+# stopped (build/frontier/json).
+frontier: $(CLI)
+	@$(MAKE) --no-print-directory BUILD=build/f32 FLOAT=1 build/f32/crusher
+	tools/frontier.sh -j 2 docs/frontier_candidates.txt build/frontier
+	cp build/frontier/pareto_tick.svg docs/figures/pareto_tick.svg
 
 # ---- Cortex-M cross build ----------------------------------------------
 # The library and the example firmware (firmware_model/example/) for a

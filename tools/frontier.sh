@@ -69,7 +69,7 @@ for f in "$out"/json/*.json; do
     us=$(cat "$out/json/$b.us" 2>/dev/null || echo 0)
     ticks=$(field ticks "$f")
     # host wall time of the whole run (init included) per tick
-    ms=$(awk -v u="$us" -v n="$ticks" 'BEGIN { printf "%.3f", n > 0 ? u / n / 1000 : 0 }')
+    ms=$(awk -v u="$us" -v n="$ticks" 'BEGIN { printf "%.3f", (n > 0 ? u / n / 1000 : 0) }')
     [ "$us" != 0 ] || ms=$(field ms_per_tick "$f") # runs of an older CLI
     [ -n "$ms" ] || ms=0
     echo "$label,$name,$(field M2_Q_out "$f"),$(field M2_mean_speed "$f"),$(field M2_lambda_out_flux "$f"),$(field M2_lambda_out_consistency "$f"),$(field degraded "$f"),$(field not_ok_flow "$f"),$ms" >> "$runs"
