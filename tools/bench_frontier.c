@@ -238,64 +238,78 @@ static void print_table(FILE *out, int ref)
     }
 }
 
-/* Error against worst instructions per tick: every candidate, the
- * Pareto set joined, the 2 % target and the 2 M budget. */
-static int plot(const ct_io *io, const char *path, int ref)
+/* Candidates of target tgt (all, or only the Pareto set in cost order)
+ * as plot points (worst instructions [M], worst error [%]). */
+static int points(int ref, const char *tgt, int pareto_only, double *x,
+                  double *y)
 {
-    static double ax[FR_MAX_CAND], ay[FR_MAX_CAND];
-    static double px[FR_MAX_CAND], py[FR_MAX_CAND];
-    static double tx[2], ty[2], bx[2], by[2];
-    int na = 0, np = 0;
-    for (int i = 0; i < g_ncand; i++) {
-        const fr_cand *k = &g_cand[i];
-        if (i == ref || !k->have_count || !isfinite(k->err_max)) {
-            continue;
-        }
-        ax[na] = k->worst * 1e-6;
-        ay[na++] = fmax(k->err_max, 1e-3);
-    }
-    for (int pass = 0; pass < g_ncand; pass++) { /* Pareto set by cost */
+    int n = 0;
+    for (int pass = 0; pass < g_ncand; pass++) {
         int best = -1;
         for (int i = 0; i < g_ncand; i++) {
             const fr_cand *k = &g_cand[i];
-            if (k->pareto && (np == 0 || k->worst * 1e-6 > px[np - 1]) &&
-                (best < 0 || k->worst < g_cand[best].worst)) {
+            int fresh = n == 0 || k->worst * 1e-6 > x[n - 1];
+            if (i == ref || !k->have_count || !isfinite(k->err_max) ||
+                strcmp(k->target, tgt) != 0 || (pareto_only && !k->pareto) ||
+                !fresh) {
+                continue;
+            }
+            if (best < 0 || k->worst < g_cand[best].worst) {
                 best = i;
             }
         }
         if (best < 0) {
             break;
         }
-        px[np] = g_cand[best].worst * 1e-6;
-        py[np++] = fmax(g_cand[best].err_max, 1e-3);
+        x[n] = g_cand[best].worst * 1e-6;
+        y[n++] = fmax(g_cand[best].err_max, 1e-3);
     }
+    return n;
+}
+
+/* Error against worst instructions per tick: the candidates of each
+ * target, the M7 Pareto set joined, the 2 % target and the 2 M budget. */
+static int plot(const ct_io *io, const char *path, int ref)
+{
+    static double x7[FR_MAX_CAND], y7[FR_MAX_CAND], x4[FR_MAX_CAND],
+        y4[FR_MAX_CAND], px[FR_MAX_CAND], py[FR_MAX_CAND];
+    static const double tx[2] = {1.0, 100.0}, ty[2] = {2.0, 2.0};
+    static const double bx[2] = {2.0, 2.0}, by[2] = {0.1, 100.0};
     ct_plot p;
     ct_plot_init(&p);
     p.title = "The tick: time-dependent error against cost on the target";
     p.subtitle = "worst over 5 scenes of the M_2 errors of Q_out, M(|u|) and "
                  "the flux-weighted lambda_out, against the converged run\n"
-                 "cost: worst instructions per tick under QEMU";
+                 "cost: worst instructions per tick under QEMU (reference "
+                 "stroke, 40 ticks)";
     p.xlabel = "instructions per tick, worst [M]";
     p.ylabel = "worst relative error [%]";
     p.logx = p.logy = 1;
+    p.fix_x = p.fix_y = 1;
+    p.xmin = 1.0;
+    p.xmax = 100.0;
+    p.ymin = 0.1;
+    p.ymax = 100.0;
     p.grid = 1;
-    ct_series *s = ct_plot_add(&p, ax, ay, na, "candidates");
+    const int n7 = points(ref, "m7", 0, x7, y7);
+    const int n4 = points(ref, "m4f", 0, x4, y4);
+    const int np = points(ref, "m7", 1, px, py);
+    ct_series *s = ct_plot_add(&p, x7, y7, n7, "Cortex-M7, double");
     if (s != NULL) {
         s->marker = CT_MARK_CIRCLE;
         s->no_line = 1;
     }
-    s = ct_plot_add(&p, px, py, np, "Pareto set");
+    s = ct_plot_add(&p, x4, y4, n4, "Cortex-M4F, float");
+    if (s != NULL) {
+        s->marker = CT_MARK_TRIANGLE;
+        s->no_line = 1;
+    }
+    s = ct_plot_add(&p, px, py, np, "M7 Pareto set");
     if (s != NULL) {
         s->marker = CT_MARK_SQUARE;
     }
-    tx[0] = 0.1;
-    tx[1] = 1e3;
-    ty[0] = ty[1] = 2.0;
     (void)ct_plot_add_ref(&p, tx, ty, "2 % target");
-    bx[0] = bx[1] = 2.0;
-    by[0] = 1e-3;
-    by[1] = 1e3;
-    (void)ct_plot_add_ref(&p, bx, by, "2 M instructions");
+    (void)ct_plot_add_ref(&p, bx, by, "2 M instructions budget");
     return ct_plot_write(&p, path, 820, 520, io);
 }
 

@@ -49,7 +49,7 @@ grep -v '^[[:space:]]*#' "$cand" | while read -r label args; do
     done
 done
 # shellcheck disable=SC2016
-xargs -P "$jobs" -L 1 sh -c '
+xargs -r -P "$jobs" -L 1 sh -c '
     label=$1 name=$2 bin=$3; shift 3
     cd "'"$root"'" || exit 1
     t0=$(date +%s%N)
