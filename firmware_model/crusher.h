@@ -3,14 +3,19 @@
  *
  * Model: Bain, Billingham, Houston & Lowndes (2015), "Flows of granular
  * material in two-dimensional channels".  Equation numbers below are the
- * paper's; ../shared/model-notes.md settles its typos (see docs/model.md).
+ * paper's; docs/model.md settles its typos and the values it leaves out
+ * (the "model-notes" conventions cited in comments).
  *
  * Everything is non-dimensional with the paper's scalings.  Channel
  * coordinates: x along the base, y across; gravity F = (-sin th, -cos th);
  * material flows toward -x, so velocities along x are <= 0.
  *
  * No function here allocates; all storage is static or caller-owned and
- * sized by the capacities in config.h.
+ * sized by the capacities in config.h.  A client must be compiled with the
+ * precision and capacities of the library it links (the defines of its
+ * crusher.pc or crusher::crusher): the init and solve entry points below
+ * reference a symbol named after that configuration, so a mismatch fails
+ * to link (section "ABI" at the end, docs/integration.md).
  */
 #ifndef CM_CRUSHER_H
 #define CM_CRUSHER_H
@@ -18,6 +23,10 @@
 #include "config.h"
 
 #include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /* ===================================================================== */
 /* Status codes                                                          */
@@ -100,7 +109,7 @@ int cm_inverse_rate(const cm_rheo *r, real_t tau, real_t p, real_t lambda,
 /* Slip coefficient k(|u_t|, p) = tau_omega/u_omega
  *                              + zeta_w p / sqrt(u_omega^2 + |u_t|^2),
  * so that the wall traction is tau_nt = -k u_t: both terms oppose slip
- * (eq. 5 with the sign of model-notes).  Derivatives optional (NULL). */
+ * (eq. 5 with the sign of docs/model.md).  Derivatives optional (NULL). */
 void cm_slip_coef(const cm_slip *s, real_t ut_mag, real_t p, real_t *k,
                   real_t *dk_dut, real_t *dk_dp);
 
@@ -198,21 +207,34 @@ typedef struct {
     real_t utrial[CM_1D_MAX_N];
 } cm_1d_work;
 
-/* Check a parameter set; returns CM_OK or CM_ERR_ARG / CM_ERR_CAPACITY. */
+/* Check a parameter set against the parameter table (cm_param_get): the
+ * rows theta, zeta_s, zeta_2 (> zeta_s), I0, kappa, eps (0 selects the
+ * unregularised solver, otherwise the table's range), and for a slip top
+ * zeta_w_top, tau_omega_base and u_omega_base; ph in ph0's range (0 for a
+ * free surface), lambda in lambda_in's.  cm_1d_check returns CM_OK,
+ * CM_ERR_ARG (NULL, bad top), CM_ERR_CAPACITY (n outside [3,
+ * CM_1D_MAX_N]) or CM_ERR_PARAM_BASE - id naming the row (ph: CM_PAR_PH0,
+ * lambda: CM_PAR_LAMBDA_IN); cm_1d_validate the same with CM_ERR_ARG for
+ * a bad parameter. */
+int cm_1d_check(const cm_1d_params *prm);
 int cm_1d_validate(const cm_1d_params *prm);
+
+/* The three solvers are checked entry points: the header maps each name
+ * to its _abi variant (section "ABI" at the end); the parentheses keep the
+ * macro off the declarations. */
 
 /* Unregularised (eps = 0) solver: rigid plug between shear layers, y0 from
  * a bracketed root finder, closed-form u(y).  Returns CM_OK (the physical
  * outcome is in out->status) or an error code for bad parameters. */
-int cm_1d_solve_unreg(const cm_1d_params *prm, cm_1d_result *out);
+int (cm_1d_solve_unreg)(const cm_1d_params *prm, cm_1d_result *out);
 
 /* Regularised (eps > 0) solver: conservative finite differences, Newton
  * with a bounded number of iterations, banded LU. */
-int cm_1d_solve_reg(const cm_1d_params *prm, cm_1d_work *w,
-                    cm_1d_result *out);
+int (cm_1d_solve_reg)(const cm_1d_params *prm, cm_1d_work *w,
+                      cm_1d_result *out);
 
 /* Dispatch on prm->rheo.eps (0: unregularised). */
-int cm_1d_solve(const cm_1d_params *prm, cm_1d_work *w, cm_1d_result *out);
+int (cm_1d_solve)(const cm_1d_params *prm, cm_1d_work *w, cm_1d_result *out);
 
 /* ===================================================================== */
 /* Particle size lambda: eq. (26), (27), (31)                            */
@@ -399,10 +421,12 @@ typedef struct {
     int cont_stages;                 /* stage solves of the last init    */
 } cm_flow;
 
-/* The reference scene (model-notes table 3) and the firmware defaults. */
+/* The reference scene (table 3, docs/model.md) and the firmware defaults. */
 void cm_flow_default_params(cm_flow_params *prm);
 
-/* Check a parameter set: CM_OK, CM_ERR_ARG or CM_ERR_CAPACITY. */
+/* Check a parameter set against the parameter table: CM_OK,
+ * CM_ERR_CAPACITY (nx or ny above the capacity) or CM_ERR_ARG;
+ * cm_flow_check (below) names the parameter. */
 int cm_flow_validate(const cm_flow_params *prm);
 
 /* Validate, build the mesh, set lambda (nodal, (nx+1)(ny+1) values in node
@@ -413,9 +437,10 @@ int cm_flow_validate(const cm_flow_params *prm);
  * CM_FLOW_CONT_ATTEMPTS (continuation_steps + 1) stages), then
  * newton_iters more at the target (Lambda = 0).  The outcome of that last
  * Newton run is in info (may be NULL).  CM_OK, an argument error, or
- * CM_ERR_NO_CONVERGENCE when no steady flow was reached (not ready). */
-int cm_flow_init(cm_flow *f, const cm_flow_params *prm, real_t ph,
-                 const real_t *lambda, cm_flow_info *info);
+ * CM_ERR_NO_CONVERGENCE when no steady flow was reached (not ready).
+ * A checked entry point (section "ABI"). */
+int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
+                   const real_t *lambda, cm_flow_info *info);
 
 /* newton_iters Newton iterations from the current state at a new p_h
  * (warm start), then the diagnostics.  Work: at most newton_iters banded
@@ -450,29 +475,51 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 /* ===================================================================== */
 #define CM_REF_POINTS 7 /* figure 16: (iL/6, h(iL/6)/2), i = 0..6 */
 
-/* Step status (cm_outputs.status). */
-enum { CM_STEP_OK = 0, CM_STEP_DEGRADED = 1, CM_STEP_REJECTED = 2 };
+/* Step status (cm_outputs.status).  HELD: the sample was refused and
+ * cm_model_step_hold advanced the model with the last accepted sample
+ * instead (out->ph is that sample). */
+enum {
+    CM_STEP_OK = 0,
+    CM_STEP_DEGRADED = 1,
+    CM_STEP_REJECTED = 2,
+    CM_STEP_HELD = 3
+};
 
-/* Errors of cm_model_init / cm_model_step beyond the generic ones. */
+/* Errors of cm_model_init / cm_model_step beyond the generic ones;
+ * cm_strerror() gives a message for every code. */
 enum {
     CM_ERR_SAMPLE = -4,     /* p_h sample NaN, inf, negative or above (19) */
     CM_ERR_DT = -5,         /* dt beyond the advective limit               */
     CM_ERR_NOT_READY = -6,  /* step before a successful init               */
+    CM_ERR_ABI = -8,        /* client built with another configuration     */
     CM_ERR_PARAM_BASE = -100 /* -100 - id: parameter `id` is bad (below)   */
 };
 
-/* Parameter ids named by an init error CM_ERR_PARAM_BASE - id. */
+/* Parameter ids named by an error CM_ERR_PARAM_BASE - id.  One row per id
+ * in the parameter table (param_table.c, cm_param_get); the ids are
+ * stable: new ones are appended. */
 enum {
     CM_PAR_THETA = 1, CM_PAR_ZETA_S, CM_PAR_ZETA_2, CM_PAR_I0, CM_PAR_KAPPA,
-    CM_PAR_EPS, CM_PAR_ZETA_W_BASE, CM_PAR_ZETA_W_TOP, CM_PAR_TAU_OMEGA,
-    CM_PAR_U_OMEGA, CM_PAR_L, CM_PAR_H_OUT, CM_PAR_ALPHA, CM_PAR_BETA,
+    CM_PAR_EPS, CM_PAR_ZETA_W_BASE, CM_PAR_ZETA_W_TOP,
+    CM_PAR_TAU_OMEGA,       /* base wall ("tau_omega_base")               */
+    CM_PAR_U_OMEGA,         /* base wall ("u_omega_base")                 */
+    CM_PAR_L, CM_PAR_H_OUT, CM_PAR_ALPHA, CM_PAR_BETA,
     CM_PAR_P_STEP, CM_PAR_NX, CM_PAR_NY, CM_PAR_NEWTON_ITERS,
     CM_PAR_CONTINUATION_STEPS, CM_PAR_DELTA, CM_PAR_T_C, CM_PAR_UPSILON,
     CM_PAR_PSI, CM_PAR_X_CRUSH, CM_PAR_C, CM_PAR_E_E, CM_PAR_S_C,
-    CM_PAR_LAMBDA_IN, CM_PAR_DT, CM_PAR_AVG_WINDOW, CM_PAR_PH0,
-    CM_PAR_FLOW, /* the 2D solver refused the set (cm_flow_validate) */
+    CM_PAR_LAMBDA_IN, CM_PAR_DT,
+    CM_PAR_AVG_WINDOW,      /* "avg_to": the end of the M_2 window        */
+    CM_PAR_PH0,             /* the first sample given to cm_model_init    */
+    CM_PAR_FLOW,            /* the 2D solver refused the set (fallback)   */
+    CM_PAR_CFL_MAX, CM_PAR_TOL, CM_PAR_BUBBLES, CM_PAR_CONTINUATION_ITERS,
+    CM_PAR_TAU_OMEGA_TOP, CM_PAR_U_OMEGA_TOP, CM_PAR_AVG_FROM,
+    CM_PAR_REF_POINTS, CM_PAR_CONSISTENCY, CM_PAR_GRADING,
+    CM_PAR_WALL_GRADING, CM_PAR_PREDICTOR, CM_PAR_TICK_TOL,
     CM_PAR_COUNT
 };
+#define CM_PAR_TAU_OMEGA_BASE CM_PAR_TAU_OMEGA
+#define CM_PAR_U_OMEGA_BASE CM_PAR_U_OMEGA
+#define CM_PAR_AVG_TO CM_PAR_AVG_WINDOW
 
 typedef struct {
     cm_flow_params flow; /* geometry, rheology, walls, mesh, Newton     */
@@ -488,7 +535,7 @@ typedef struct {
 
 /* Outputs after each step (non-dimensional; see cm_to_plant). */
 typedef struct {
-    int status;              /* CM_STEP_OK / DEGRADED / REJECTED         */
+    int status;              /* CM_STEP_OK / DEGRADED / REJECTED / HELD  */
     int flow_status;         /* CM_FLOW_CONVERGED / MAX_ITERS / DIVERGED */
     int newton_iters;
     int flow_skipped;        /* 1: same sample, same lambda: no re-solve */
@@ -529,21 +576,32 @@ typedef struct {
     int ready;
     cm_outputs out;                   /* last accepted outputs           */
     real_t m2_sum[6];                 /* window sums of the M_2 fields  */
+    real_t t_origin;                  /* t = t_origin + (ticks -         */
+    unsigned tick_origin;             /*     tick_origin) dt             */
 } cm_model;
 
-/* Reference scene defaults (model-notes, table 3). */
+/* Reference scene defaults (table 3 and docs/model.md). */
 void cm_model_default_params(cm_model_params *prm);
 
-/* Validate every parameter (the error names the first bad one:
- * CM_ERR_PARAM_BASE - id, see cm_param_name), build the mesh and run the
- * continuation to the first steady state at sample ph0.  Work bounded by
- * the continuation and Newton counts.  CM_ERR_DT if dt exceeds the
- * advective limit cfl_max at that state. */
-int cm_model_init(cm_model *m, const cm_model_params *prm, real_t ph0);
+/* Validate every parameter (cm_model_check), build the mesh and run the
+ * continuation to the first steady state at sample ph0 (give it the first
+ * real sample: a ph0 from another stroke phase costs one degraded tick).
+ * Work bounded by the continuation and Newton counts.
+ *   CM_ERR_ARG (NULL), CM_ERR_ABI, CM_ERR_PARAM_BASE - id (cm_param_name
+ *   names it; ph0 outside [0, bound (19)) is CM_PAR_PH0): *m is not
+ *   written, so a running model keeps running.
+ *   CM_ERR_DT (dt beyond cfl_max at the new first state) and
+ *   CM_ERR_NO_CONVERGENCE (the continuation found no steady flow): *m
+ *   now holds the new, refused state and is not ready (steps return
+ *   CM_ERR_NOT_READY until an init succeeds); the previous state is lost.
+ * A successful init resets everything: lambda = h_out everywhere, the
+ * clock (t = 0, ticks = 0), the M_2 sums and the outputs. */
+int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0);
 
 /* Advance one tick with the stroke sample ph.  A bad sample (NaN, inf,
  * negative, at or above the bound (19)) returns CM_ERR_SAMPLE with
- * out->status = CM_STEP_REJECTED and the model state untouched. */
+ * out->status = CM_STEP_REJECTED and the model state untouched (the model
+ * clock does not advance: see cm_model_step_hold). */
 int cm_model_step(cm_model *m, real_t ph, cm_outputs *out);
 
 /* Change the crushing parameters between ticks (a sweep's continuation
@@ -551,36 +609,231 @@ int cm_model_step(cm_model *m, real_t ph, cm_outputs *out);
  * error (CM_ERR_PARAM_BASE - id). */
 int cm_model_set_crush(cm_model *m, const cm_crush *crush);
 
-/* Name of the parameter in an init error code, or NULL. */
+/* ===================================================================== */
+/* Live use: messages, parameter table, getters, updaters (api.c)       */
+/* ===================================================================== */
+
+/* A message for every return code of this API (never NULL): the generic
+ * and model codes, CM_ERR_PARAM_BASE - id ("bad parameter <name> ..."),
+ * and the positive pivot index of cm_gbtrf. */
+const char *cm_strerror(int code);
+
+/* The parameter a code refers to (never NULL): the table name for
+ * CM_ERR_PARAM_BASE - id, "dt" for CM_ERR_DT, "ph" for CM_ERR_SAMPLE,
+ * "" for every code that refers to no parameter. */
 const char *cm_param_name(int code);
 
-/* Plant units. */
+/* One row of the parameter table: every parameter the library checks,
+ * with its closed valid range [lo, hi] in model units.  Values outside
+ * the range (NaN, inf, but also denormals or 1e300) are refused; `rule`
+ * states the condition between parameters checked after the ranges. */
 typedef struct {
-    real_t h;     /* inlet gap [m]                                   */
-    real_t rho_s; /* solid density [kg/m^3]                          */
-    real_t width; /* 2D-to-throughput width [m]                      */
-    real_t g;     /* gravity [m/s^2]                                 */
+    int id;            /* CM_PAR_*                                       */
+    const char *name;  /* as cm_param_name                               */
+    const char *unit;  /* the scale of the value (docs/model.md)         */
+    const char *what;  /* meaning, one line                              */
+    const char *rule;  /* condition beyond the range, "" if none         */
+    int is_int;        /* 1: an int field                                */
+    real_t lo, hi;     /* valid range, inclusive                         */
+} cm_param_info;
+
+/* The row of parameter id (1 <= id < CM_PAR_COUNT), or NULL. */
+const cm_param_info *cm_param_get(int id);
+
+/* 1 if v lies in the range of parameter id, else 0 (NaN: 0). */
+int cm_param_in_range(int id, real_t v);
+
+/* Table-driven checks: CM_OK, CM_ERR_ARG (NULL) or CM_ERR_PARAM_BASE - id
+ * of the first range failure in id order, else of the first rule that
+ * fails.  cm_flow_check covers cm_flow_params; cm_model_check all of
+ * cm_model_params (the sample ph0 and dt's Courant rule need the model:
+ * cm_model_init checks them). */
+int cm_flow_check(const cm_flow_params *prm);
+int cm_model_check(const cm_model_params *prm);
+
+/* The samples cm_model_step accepts: lo <= ph < hi, lo = 0 and hi the
+ * bound (19) of theta, zeta_s (eq. 18, 19).  From parameters (before an
+ * init) or from a model (CM_ERR_NOT_READY before its init). */
+int cm_model_params_sample_bounds(const cm_model_params *prm, real_t *lo,
+                                  real_t *hi);
+int cm_model_sample_bounds(const cm_model *m, real_t *lo, real_t *hi);
+
+/* Getters: a copy of the parameters in use, the last accepted outputs
+ * (the state the next step starts from), and readiness (1 after a
+ * successful init). */
+int cm_model_get_params(const cm_model *m, cm_model_params *prm);
+int cm_model_last_outputs(const cm_model *m, cm_outputs *out);
+int cm_model_ready(const cm_model *m);
+
+/* Validated live updaters, between ticks.  Each returns CM_OK, CM_ERR_ARG
+ * (NULL), CM_ERR_NOT_READY, or CM_ERR_PARAM_BASE - id / CM_ERR_DT with
+ * the model untouched.
+ *   set_dt: a new sample period, checked against cfl_max at the current
+ *     state (the init's rule); the clock continues from t.
+ *   set_lambda_in: the feed size (crush.lambda_in) from the next tick.
+ *   set_window: a new M_2 window; the running means restart (sums and
+ *     count 0), the next ticks inside the window are averaged.
+ *   set_newton_iters: the Newton budget per tick (timing versus
+ *     accuracy, docs/performance.md). */
+int cm_model_set_dt(cm_model *m, real_t dt);
+int cm_model_set_lambda_in(cm_model *m, real_t lambda_in);
+int cm_model_set_window(cm_model *m, real_t avg_from, real_t avg_to);
+int cm_model_set_newton_iters(cm_model *m, int newton_iters);
+
+/* Keep model time with plant time: like cm_model_step, but a refused
+ * sample advances the model one tick with the last accepted sample
+ * (out->ph); it returns CM_OK with out->status = CM_STEP_HELD.  The clock,
+ * lambda and the M_2 means advance as if that sample had come again.
+ * CM_ERR_ARG / CM_ERR_NOT_READY as cm_model_step. */
+int cm_model_step_hold(cm_model *m, real_t ph, cm_outputs *out);
+
+/* ===================================================================== */
+/* Plant units (api.c; docs/integration.md, docs/model.md "Scalings")   */
+/* ===================================================================== */
+/*
+ * Stress and pressure are scaled by rho_bulk g h, with rho_bulk the BULK
+ * density of the granular material in the chamber (kappa times the solid
+ * density: the weight per volume that F = (-sin th, -cos th) carries);
+ * lengths by h, velocities by sqrt(g h), time by sqrt(h/g), the 2D flux
+ * by sqrt(g h^3) per metre of width.  Mass flow is rho_bulk times the
+ * volume flow of the continuum, never the rock's solid density alone.
+ */
+typedef struct {
+    real_t h;        /* inlet gap, the length scale [m]                  */
+    real_t rho_bulk; /* bulk density, kappa * rho_solid [kg/m^3]         */
+    real_t width;    /* width the 2D section stands for [m]: for a whole
+                        annular chamber 2 pi r at the outlet, with the
+                        stroke means (m2_*), see docs/integration.md     */
+    real_t g;        /* gravity [m/s^2]                                  */
 } cm_plant;
+
 typedef struct {
-    real_t throughput_tph;  /* Q_out rho_s sqrt(g h^3) width, in t/h   */
-    real_t size_mm;         /* flux-weighted outlet size, mm           */
-    real_t size_mean_mm;    /* M(lambda_out), mm                       */
-    real_t speed_mps;       /* M(|u|) sqrt(g h), m/s                   */
-    real_t outlet_speed_mps;/* outlet mean speed, m/s                  */
-    real_t t_s;             /* model time, s                           */
+    real_t throughput_tph;  /* Q_out rho_bulk sqrt(g h^3) width, t/h      */
+    real_t size_mm;         /* flux-weighted outlet size, mm              */
+    real_t size_mean_mm;    /* M(lambda_out), mm                          */
+    real_t speed_mps;       /* M(|u|) sqrt(g h), m/s                      */
+    real_t outlet_speed_mps;/* outlet mean speed, m/s                     */
+    real_t t_s;             /* model time, s                              */
+    real_t m2_throughput_tph; /* the M_2 mean of Q_out, t/h (0: empty)    */
+    real_t m2_size_mm;      /* the M_2 flux-weighted size, mm (0: empty)  */
 } cm_plant_outputs;
+
+/* Outputs to plant units.  CM_ERR_ARG for NULL or a plant value that is
+ * not finite and > 0. */
 int cm_to_plant(const cm_plant *pl, const cm_outputs *o, cm_plant_outputs *po);
 
-/* The firmware tick loop (tick_loop.c; needs a HAL port at link time):
- * read a sample, step, publish, until the stream ends or max_ticks. */
+/* Inputs from plant units (CM_ERR_ARG for NULL or a bad plant):
+ *   cm_plant_sample: the normal stress on the material at the inlet,
+ *     pressure_pa [Pa] -> p_h = pressure_pa / (rho_bulk g h).  A
+ *     non-finite reading passes through (the step then refuses it).
+ *   cm_plant_dt: a sample period [s] -> dt = period_s / sqrt(h/g)
+ *     (period_s finite and > 0).
+ *   cm_plant_stroke_rate: a stroke rate [Hz] -> R = rate_hz sqrt(h/g)
+ *     (rate_hz finite and > 0), the R of eq. (25c). */
+int cm_plant_sample(const cm_plant *pl, real_t pressure_pa, real_t *ph);
+int cm_plant_dt(const cm_plant *pl, real_t period_s, real_t *dt);
+int cm_plant_stroke_rate(const cm_plant *pl, real_t rate_hz, real_t *R);
+
+/* ===================================================================== */
+/* The firmware tick loop (tick_loop.c; needs a HAL port at link time)  */
+/* ===================================================================== */
+/* Read a sample, step, publish, until the stream ends or max_ticks.
+ * CM_LOOP_REJECT: a refused sample is published as CM_STEP_REJECTED and
+ * the model clock stands still; a failed read skips the tick.
+ * CM_LOOP_HOLD: a refused sample or a failed read steps with the last
+ * accepted sample (cm_model_step_hold) and is published as CM_STEP_HELD,
+ * so the model clock keeps pace with the sample clock.
+ * Returns CM_OK at the end of the stream or after max_ticks,
+ * CM_ERR_NOT_READY (nothing read) before a successful init, CM_ERR_ARG. */
+enum { CM_LOOP_REJECT = 0, CM_LOOP_HOLD = 1 };
 typedef struct {
-    unsigned ticks;          /* samples stepped (accepted or rejected) */
-    unsigned read_errors;    /* failed reads: those ticks were skipped */
-    unsigned rejected;       /* samples the model refused              */
-    unsigned degraded;       /* ticks with a degraded status           */
+    unsigned ticks;          /* samples stepped (accepted, rejected, held) */
+    unsigned read_errors;    /* failed reads                               */
+    unsigned rejected;       /* samples the model refused (CM_LOOP_REJECT) */
+    unsigned held;           /* ticks stepped with the held sample (HOLD)  */
+    unsigned degraded;       /* ticks with a degraded status               */
     unsigned publish_errors;
-    unsigned worst_cycles;   /* longest step in hal_cycles() units     */
+    unsigned worst_cycles;   /* longest step in hal_cycles() units         */
 } cm_loop_stats;
+int cm_tick_loop_mode(cm_model *m, unsigned max_ticks, int mode,
+                      cm_loop_stats *st);
+/* cm_tick_loop_mode with CM_LOOP_REJECT. */
 int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
+
+/* ===================================================================== */
+/* ABI: a client of another configuration must not link                 */
+/* ===================================================================== */
+/*
+ * The library defines one object, named after its precision and
+ * capacities, e.g. cm_abi_double_128x32_n4097_v1.  The entry points that
+ * take a capacity-sized object (cm_model_init, cm_flow_init, the 1D
+ * solvers) are macros that pass its address and the client's sizeof, so a
+ * client compiled with other CM_USE_FLOAT / CM_MAX_NX / CM_MAX_NY /
+ * CM_1D_MAX_N gets an undefined reference to its own configuration's name
+ * at link time; if it links anyway (a forged symbol, a copied header),
+ * the size check returns CM_ERR_ABI before anything is written.
+ * Capacities given with -D must be plain integer literals.
+ */
+#define CM_ABI_VERSION 1
+#ifdef CM_USE_FLOAT
+#define CM__ABI_PREC float
+#else
+#define CM__ABI_PREC double
+#endif
+#define CM__ABI_CAT(p, nx, ny, n1, v) cm_abi_##p##_##nx##x##ny##_n##n1##_v##v
+#define CM__ABI_NAME(p, nx, ny, n1, v) CM__ABI_CAT(p, nx, ny, n1, v)
+#define CM_ABI_SYMBOL                                                    \
+    CM__ABI_NAME(CM__ABI_PREC, CM_MAX_NX, CM_MAX_NY, CM_1D_MAX_N,         \
+                 CM_ABI_VERSION)
+
+/* What the library was built with (the object behind CM_ABI_SYMBOL). */
+typedef struct {
+    unsigned version;       /* CM_ABI_VERSION                     */
+    unsigned real_size;     /* sizeof(real_t)                     */
+    unsigned max_nx, max_ny, max_1d_n;
+    unsigned long model_size, flow_size, result_1d_size, work_1d_size;
+} cm_abi;
+extern const cm_abi CM_ABI_SYMBOL;
+
+/* The library's configuration, whatever the client was built with. */
+const cm_abi *cm_abi_library(void);
+
+/* CM_OK if this client and the library agree (call it once at start-up
+ * when only the pure functions are used), else CM_ERR_ABI. */
+int cm_abi_check_(const cm_abi *tag, size_t model_size);
+#define cm_abi_check() cm_abi_check_(&CM_ABI_SYMBOL, sizeof(cm_model))
+
+int cm_model_init_abi(cm_model *m, const cm_model_params *prm, real_t ph0,
+                      const cm_abi *tag, size_t model_size);
+int cm_flow_init_abi(cm_flow *f, const cm_flow_params *prm, real_t ph,
+                     const real_t *lambda, cm_flow_info *info,
+                     const cm_abi *tag, size_t flow_size);
+int cm_1d_solve_abi(const cm_1d_params *prm, cm_1d_work *w,
+                    cm_1d_result *out, const cm_abi *tag, size_t work_size,
+                    size_t result_size);
+int cm_1d_solve_unreg_abi(const cm_1d_params *prm, cm_1d_result *out,
+                          const cm_abi *tag, size_t result_size);
+int cm_1d_solve_reg_abi(const cm_1d_params *prm, cm_1d_work *w,
+                        cm_1d_result *out, const cm_abi *tag,
+                        size_t work_size, size_t result_size);
+
+#define cm_model_init(m, prm, ph0)                                        \
+    cm_model_init_abi((m), (prm), (ph0), &CM_ABI_SYMBOL, sizeof(cm_model))
+#define cm_flow_init(f, prm, ph, lambda, info)                            \
+    cm_flow_init_abi((f), (prm), (ph), (lambda), (info), &CM_ABI_SYMBOL,  \
+                     sizeof(cm_flow))
+#define cm_1d_solve(prm, w, out)                                          \
+    cm_1d_solve_abi((prm), (w), (out), &CM_ABI_SYMBOL, sizeof(cm_1d_work), \
+                    sizeof(cm_1d_result))
+#define cm_1d_solve_unreg(prm, out)                                       \
+    cm_1d_solve_unreg_abi((prm), (out), &CM_ABI_SYMBOL,                   \
+                          sizeof(cm_1d_result))
+#define cm_1d_solve_reg(prm, w, out)                                      \
+    cm_1d_solve_reg_abi((prm), (w), (out), &CM_ABI_SYMBOL,                \
+                        sizeof(cm_1d_work), sizeof(cm_1d_result))
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* CM_CRUSHER_H */

@@ -53,25 +53,6 @@ void cm_flow_default_params(cm_flow_params *prm)
     prm->hook = NULL;
 }
 
-static int slip_ok(const cm_slip *s)
-{
-    return is_finite(s->zeta_w) && s->zeta_w >= CM_R(0.0) &&
-           is_finite(s->tau_omega) && s->tau_omega >= CM_R(0.0) &&
-           is_finite(s->u_omega) && s->u_omega > CM_R(0.0);
-}
-
-static int rheo_ok(const cm_flow_params *prm)
-{
-    const cm_rheo *r = &prm->rheo;
-    if (prm->hook != NULL && prm->hook->mu_const > CM_R(0.0)) {
-        return is_finite(prm->hook->mu_const);
-    }
-    return is_finite(r->zeta_s) && r->zeta_s >= CM_R(0.0) &&
-           is_finite(r->zeta_2) && r->zeta_2 >= r->zeta_s &&
-           is_finite(r->I0) && r->I0 > CM_R(0.0) && is_finite(r->kappa) &&
-           r->kappa > CM_R(0.0) && is_finite(r->eps) && r->eps > CM_R(0.0);
-}
-
 /* Continuation state G(t), eq. (33), from the parallel channel G_0
  * (h_out = 1, alpha = beta = 0, p_step = 0, Lambda = 1) at t = 0 to the
  * target at t = 1: tan alpha, tan beta, p_step and Lambda linear in t,
@@ -92,8 +73,8 @@ static real_t stage_t(int s, int S)
 }
 
 /* The graded columns exist (h > 0 on [0, L]) at every continuation
- * stage. */
-static int channel_ok(const cm_flow_params *prm)
+ * stage: the shape rule of the parameter table (param_table.c). */
+int cm__flow_channel_ok(const cm_flow_params *prm)
 {
     const cm_channel *g = &prm->channel;
     if (!is_finite(g->L) || !(g->L > CM_R(0.0)) || !is_finite(g->h_out) ||
@@ -114,39 +95,18 @@ static int channel_ok(const cm_flow_params *prm)
     return 1;
 }
 
+/* The parameter table decides (param_table.c); nx, ny above the
+ * capacity are CM_ERR_CAPACITY, every other refusal CM_ERR_ARG. */
 int cm_flow_validate(const cm_flow_params *prm)
 {
-    if (prm == NULL) {
-        return CM_ERR_ARG;
+    int rc = cm_flow_check(prm);
+    if (rc == CM_OK || rc == CM_ERR_ARG) {
+        return rc;
     }
-    if (prm->nx < 1 || prm->ny < 1) {
-        return CM_ERR_ARG;
-    }
-    if (prm->nx > CM_MAX_NX || prm->ny > CM_MAX_NY) {
-        return CM_ERR_CAPACITY;
-    }
-    if (prm->newton_iters < 1 || prm->newton_iters > CM_FLOW_MAX_NEWTON ||
-        prm->continuation_steps < 0 ||
-        prm->continuation_steps > CM_FLOW_MAX_CONT ||
-        prm->continuation_iters < 1 ||
-        prm->continuation_iters > CM_FLOW_MAX_NEWTON) {
-        return CM_ERR_ARG;
-    }
-    if ((prm->bubbles != 1 && prm->bubbles != 3) ||
-        (prm->predictor != 0 && prm->predictor != 1) ||
-        !(prm->grading >= CM_R(0.0)) || !(prm->grading <= CM_R(1.0))) {
-        return CM_ERR_ARG;
-    }
-    if (!is_finite(prm->theta) || !(prm->theta > CM_R(0.0)) ||
-        !(prm->theta < CM_R(0.5) * CM_PI) || !is_finite(prm->p_step) ||
-        !is_finite(prm->tol) || !(prm->tol > CM_R(0.0))) {
-        return CM_ERR_ARG;
-    }
-    if (!rheo_ok(prm) || !slip_ok(&prm->slip_base) ||
-        !slip_ok(&prm->slip_top) || !channel_ok(prm)) {
-        return CM_ERR_ARG;
-    }
-    return CM_OK;
+    int id = CM_ERR_PARAM_BASE - rc;
+    int big = (id == CM_PAR_NX && prm->nx > CM_MAX_NX) ||
+              (id == CM_PAR_NY && prm->ny > CM_MAX_NY);
+    return big ? CM_ERR_CAPACITY : CM_ERR_ARG;
 }
 
 /* Move the mesh and the boundary data to continuation stage t. */
@@ -366,8 +326,8 @@ static int continuation(cm_flow *f, cm_flow_info *inf)
     return t >= CM_R(1.0);
 }
 
-int cm_flow_init(cm_flow *f, const cm_flow_params *prm, real_t ph,
-                 const real_t *lambda, cm_flow_info *info)
+int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
+                   const real_t *lambda, cm_flow_info *info)
 {
     cm_flow_info local;
     memset(&local, 0, sizeof(local));

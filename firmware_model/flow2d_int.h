@@ -91,4 +91,9 @@ real_t cm__assemble(cm_flow *f, const real_t *q, const real_t *qb,
  * bubble step in f->w.dqb.  CM_OK or CM_ERR_SINGULAR. */
 int cm__solve_step(cm_flow *f);
 
+/* h(x) > 0 at every mesh column of every continuation stage (flow2d.c;
+ * the shape rule of param_table.c).  nx and continuation_steps must
+ * already be within their ranges. */
+int cm__flow_channel_ok(const cm_flow_params *prm);
+
 #endif /* CM_FLOW2D_INT_H */

@@ -5,13 +5,10 @@
  * started (cm_flow_solve: assemble -> factor -> solve) -> lambda update
  * (cm_size_step, eq. 26) -> outputs (section 5 functionals).
  */
-#include "crusher.h"
+#include "lib_int.h"
 
 #include <stddef.h>
 #include <string.h>
-
-static int finite_pos(real_t v) { return isfinite(v) && v > CM_R(0.0); }
-static int finite_nonneg(real_t v) { return isfinite(v) && v >= CM_R(0.0); }
 
 void cm_model_default_params(cm_model_params *prm)
 {
@@ -21,7 +18,7 @@ void cm_model_default_params(cm_model_params *prm)
     prm->crush.T_c = CM_R(7.0);
     prm->crush.upsilon = CM_R(10.0);
     prm->crush.psi = CM_R(0.630957344480193); /* 10^-0.2 */
-    prm->crush.x_crush = CM_R(2.0);           /* model-notes */
+    prm->crush.x_crush = CM_R(2.0);           /* docs/model.md */
     prm->crush.c = CM_R(0.0278);
     prm->crush.E_e = CM_R(1e5);
     prm->crush.s_c = CM_R(1e-4);
@@ -35,105 +32,14 @@ void cm_model_default_params(cm_model_params *prm)
     prm->consistency = 1;
 }
 
-static const char *const par_names[CM_PAR_COUNT] = {
-    "", "theta", "zeta_s", "zeta_2", "I0", "kappa", "eps", "zeta_w_base",
-    "zeta_w_top", "tau_omega", "u_omega", "L", "h_out", "alpha", "beta",
-    "p_step", "nx", "ny", "newton_iters", "continuation_steps", "delta",
-    "T_c", "upsilon", "psi", "x_crush", "c", "E_e", "s_c", "lambda_in", "dt",
-    "avg_window", "ph0", "flow"};
-
-const char *cm_param_name(int code)
-{
-    int id = CM_ERR_PARAM_BASE - code;
-    return (id >= 1 && id < CM_PAR_COUNT) ? par_names[id] : NULL;
-}
-
-/* First failing check, in parameter-id order; 0 when all pass. */
-static int first_bad_flow(const cm_flow_params *f)
-{
-    const int ok[] = {
-        0,
-        finite_pos(f->theta) && f->theta < CM_PI / CM_R(2.0),
-        finite_nonneg(f->rheo.zeta_s),
-        isfinite(f->rheo.zeta_2) && f->rheo.zeta_2 > f->rheo.zeta_s,
-        finite_pos(f->rheo.I0),
-        finite_pos(f->rheo.kappa),
-        finite_pos(f->rheo.eps),
-        finite_nonneg(f->slip_base.zeta_w),
-        finite_nonneg(f->slip_top.zeta_w),
-        finite_nonneg(f->slip_base.tau_omega) &&
-            finite_nonneg(f->slip_top.tau_omega),
-        finite_pos(f->slip_base.u_omega) && finite_pos(f->slip_top.u_omega),
-        finite_pos(f->channel.L),
-        finite_pos(f->channel.h_out) && f->channel.h_out <= CM_R(1.0),
-        isfinite(f->channel.tan_alpha),
-        isfinite(f->channel.tan_beta),
-        finite_nonneg(f->p_step),
-        f->nx >= 1 && f->nx <= CM_MAX_NX,
-        f->ny >= 1 && f->ny <= CM_MAX_NY,
-        f->newton_iters >= 1 && f->newton_iters <= CM_FLOW_MAX_NEWTON,
-        f->continuation_steps >= 0 &&
-            f->continuation_steps <= CM_FLOW_MAX_CONT,
-    };
-    for (int id = 1; id <= CM_PAR_CONTINUATION_STEPS; id++) {
-        if (!ok[id]) {
-            return id;
-        }
-    }
-    return 0;
-}
-
-static int first_bad_model(const cm_model_params *p)
-{
-    const cm_crush *c = &p->crush;
-    const int ok[] = {
-        finite_nonneg(c->delta),
-        finite_pos(c->T_c),
-        finite_nonneg(c->upsilon),
-        finite_nonneg(c->psi),
-        isfinite(c->x_crush),
-        finite_nonneg(c->c),
-        finite_nonneg(c->E_e),
-        finite_nonneg(c->s_c),
-        finite_pos(c->lambda_in),
-        finite_pos(p->dt) && finite_pos(p->cfl_max),
-        isfinite(p->avg_from) && isfinite(p->avg_to) &&
-            p->avg_to >= p->avg_from,
-    };
-    for (int k = 0; k <= CM_PAR_AVG_WINDOW - CM_PAR_DELTA; k++) {
-        if (!ok[k]) {
-            return CM_PAR_DELTA + k;
-        }
-    }
-    return 0;
-}
-
-int cm_model_set_crush(cm_model *m, const cm_crush *crush)
-{
-    if (m == NULL || crush == NULL || !m->ready) {
-        return CM_ERR_ARG;
-    }
-    cm_model_params trial = m->prm;
-    trial.crush = *crush;
-    int id = first_bad_model(&trial);
-    if (id) {
-        return CM_ERR_PARAM_BASE - id;
-    }
-    m->prm.crush = *crush;
-    return CM_OK;
-}
-
+/* Every parameter against the table (param_table.c), then the sample. */
 static int validate(const cm_model_params *prm, real_t ph0, real_t ph_hi)
 {
-    int id = first_bad_flow(&prm->flow);
-    id = id ? id : first_bad_model(prm);
-    if (!id && !(finite_nonneg(ph0) && ph0 < ph_hi)) {
-        id = CM_PAR_PH0;
+    int rc = cm_model_check(prm);
+    if (rc == CM_OK && !(cm_param_in_range(CM_PAR_PH0, ph0) && ph0 < ph_hi)) {
+        rc = CM_ERR_PARAM_BASE - CM_PAR_PH0;
     }
-    if (!id && cm_flow_validate(&prm->flow) != CM_OK) {
-        id = CM_PAR_FLOW;
-    }
-    return id ? CM_ERR_PARAM_BASE - id : CM_OK;
+    return rc;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -270,7 +176,7 @@ static void size_outputs(const cm_model *m, cm_outputs *o)
 
 /* The paper's step criterion (sec. 4): material should not travel more
  * than a mean element diameter in one step. */
-static real_t paper_courant(const cm_flow *f, real_t dt)
+real_t cm__paper_courant(const cm_flow *f, real_t dt)
 {
     real_t umax = 0, hmean = 0;
     for (int k = 0; k < f->mesh.nnode; k++) {
@@ -286,7 +192,7 @@ static real_t paper_courant(const cm_flow *f, real_t dt)
     return umax * dt / hmean;
 }
 
-int cm_model_init(cm_model *m, const cm_model_params *prm, real_t ph0)
+int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
 {
     real_t lo, hi;
     cm_flow_info info;
@@ -307,17 +213,19 @@ int cm_model_init(cm_model *m, const cm_model_params *prm, real_t ph0)
                             &prm->flow.channel, prm->flow.grading,
                             prm->flow.wall_grading);
     m->ready = 0;
-    rc = cm_flow_init(&m->flow, &prm->flow, ph0, NULL, &info); /* h_out */
+    rc = (cm_flow_init)(&m->flow, &prm->flow, ph0, NULL, &info); /* h_out */
     if (rc == CM_ERR_NO_CONVERGENCE) {
         return rc; /* no steady flow reached: not a parameter error */
     }
     if (rc != CM_OK) {
         return CM_ERR_PARAM_BASE - CM_PAR_FLOW;
     }
-    if (paper_courant(&m->flow, prm->dt) > prm->cfl_max) {
+    if (cm__paper_courant(&m->flow, prm->dt) > prm->cfl_max) {
         return CM_ERR_DT;
     }
     m->last_ph = ph0;
+    m->t_origin = CM_R(0.0);
+    m->tick_origin = 0;
     m->lam_changed = 0;
     m->out.ph = ph0;
     m->out.flow_ok = info.status == CM_FLOW_CONVERGED;
@@ -398,7 +306,8 @@ int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)
     cm_outputs o = m->out;
     o.ph = ph;
     o.ticks++;
-    o.t = (real_t)o.ticks * m->prm.dt; /* no drift from repeated sums */
+    /* no drift from repeated sums; cm_model_set_dt moves the origin */
+    o.t = m->t_origin + (real_t)(o.ticks - m->tick_origin) * m->prm.dt;
     o.flow_skipped = (ph == m->last_ph && !m->lam_changed);
     if (!o.flow_skipped) {
         flow_tick(m, ph, &o);
@@ -411,24 +320,5 @@ int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)
     m->last_ph = ph;
     m->out = o;
     *out = o;
-    return CM_OK;
-}
-
-int cm_to_plant(const cm_plant *pl, const cm_outputs *o, cm_plant_outputs *po)
-{
-    if (pl == NULL || o == NULL || po == NULL || !finite_pos(pl->h) ||
-        !finite_pos(pl->rho_s) || !finite_pos(pl->width) ||
-        !finite_pos(pl->g)) {
-        return CM_ERR_ARG;
-    }
-    real_t vel = CM_SQRT(pl->g * pl->h);          /* velocity scale */
-    real_t q2d = pl->h * vel;                       /* flux per width */
-    real_t mass = o->Q_out * q2d * pl->width * pl->rho_s; /* kg/s */
-    po->throughput_tph = mass * CM_R(3.6);          /* t/h */
-    po->size_mm = o->lambda_out_flux * pl->h * CM_R(1000.0);
-    po->size_mean_mm = o->lambda_out * pl->h * CM_R(1000.0);
-    po->speed_mps = o->mean_speed * vel;
-    po->outlet_speed_mps = o->outlet_mean_speed * vel;
-    po->t_s = o->t * CM_SQRT(pl->h / pl->g);
     return CM_OK;
 }

@@ -22,35 +22,12 @@
 /* Shared helpers                                                         */
 /* ---------------------------------------------------------------------- */
 
-static int is_finite_pos(real_t v) { return isfinite(v) && v > CM_R(0.0); }
-
+/* The ranges and rules of the parameter table (param_table.c); a bad
+ * parameter is CM_ERR_ARG here, cm_1d_check names it. */
 int cm_1d_validate(const cm_1d_params *prm)
 {
-    if (prm == NULL) {
-        return CM_ERR_ARG;
-    }
-    if (prm->n < 3 || prm->n > CM_1D_MAX_N) {
-        return CM_ERR_CAPACITY;
-    }
-    const cm_rheo *r = &prm->rheo;
-    int ok = is_finite_pos(prm->theta) && prm->theta < CM_PI / CM_R(2.0) &&
-             isfinite(r->zeta_s) && r->zeta_s >= CM_R(0.0) &&
-             isfinite(r->zeta_2) && r->zeta_2 > r->zeta_s &&
-             is_finite_pos(r->I0) && is_finite_pos(r->kappa) &&
-             isfinite(r->eps) && r->eps >= CM_R(0.0) &&
-             is_finite_pos(prm->lambda) && isfinite(prm->ph) &&
-             prm->ph >= CM_R(0.0);
-    if (prm->top == CM_TOP_SLIP) {
-        const cm_slip *s = &prm->slip;
-        ok = ok && is_finite_pos(s->u_omega) && isfinite(s->tau_omega) &&
-             s->tau_omega >= CM_R(0.0) && isfinite(s->zeta_w) &&
-             s->zeta_w >= CM_R(0.0);
-    } else if (prm->top == CM_TOP_FREE) {
-        ok = ok && prm->ph == CM_R(0.0);
-    } else {
-        ok = 0;
-    }
-    return ok ? CM_OK : CM_ERR_ARG;
+    int rc = cm_1d_check(prm);
+    return rc <= CM_ERR_PARAM_BASE ? CM_ERR_ARG : rc;
 }
 
 /* Grid, pressure (7a) and the linear stress (7b) for a given y0. */
@@ -281,7 +258,7 @@ static void unreg_fill(const cm_1d_params *prm, real_t y0, cm_1d_result *out)
     out->status = CM_1D_FLOWING;
 }
 
-int cm_1d_solve_unreg(const cm_1d_params *prm, cm_1d_result *out)
+int (cm_1d_solve_unreg)(const cm_1d_params *prm, cm_1d_result *out)
 {
     int rc = cm_1d_validate(prm);
     if (rc != CM_OK || out == NULL) {
@@ -447,13 +424,13 @@ static void fd_initial_guess(const cm_1d_params *prm, cm_1d_result *out)
 {
     cm_1d_params p0 = *prm;
     p0.rheo.eps = CM_R(0.0);
-    if (cm_1d_solve_unreg(&p0, out) == CM_OK &&
+    if ((cm_1d_solve_unreg)(&p0, out) == CM_OK &&
         out->status == CM_1D_FLOWING) {
         return;
     }
     p0.top = CM_TOP_FREE;
     p0.ph = CM_R(0.0);
-    (void)cm_1d_solve_unreg(&p0, out);
+    (void)(cm_1d_solve_unreg)(&p0, out);
 }
 
 static void reg_fill(const fd_ctx *c, cm_1d_result *out)
@@ -494,7 +471,7 @@ static real_t accept_level(const fd_ctx *c, const real_t *u)
     return tol > floor_ ? tol : floor_;
 }
 
-int cm_1d_solve_reg(const cm_1d_params *prm, cm_1d_work *w,
+int (cm_1d_solve_reg)(const cm_1d_params *prm, cm_1d_work *w,
                     cm_1d_result *out)
 {
     int rc = cm_1d_validate(prm);
@@ -523,13 +500,13 @@ int cm_1d_solve_reg(const cm_1d_params *prm, cm_1d_work *w,
     return CM_OK;
 }
 
-int cm_1d_solve(const cm_1d_params *prm, cm_1d_work *w, cm_1d_result *out)
+int (cm_1d_solve)(const cm_1d_params *prm, cm_1d_work *w, cm_1d_result *out)
 {
     if (prm == NULL) {
         return CM_ERR_ARG;
     }
     if (prm->rheo.eps > CM_R(0.0)) {
-        return cm_1d_solve_reg(prm, w, out);
+        return (cm_1d_solve_reg)(prm, w, out);
     }
-    return cm_1d_solve_unreg(prm, out);
+    return (cm_1d_solve_unreg)(prm, out);
 }

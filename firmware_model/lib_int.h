@@ -1,0 +1,15 @@
+/*
+ * lib_int.h - functions shared between the library's files (prefix cm__).
+ * Not part of the public API; crusher.h has that.
+ */
+#ifndef CM_LIB_INT_H
+#define CM_LIB_INT_H
+
+#include "crusher.h"
+
+/* The paper's step criterion (sec. 4) at the current flow state: the
+ * largest nodal speed times dt over the mean element diameter
+ * (model.c; cm_model_init and cm_model_set_dt compare it with cfl_max). */
+real_t cm__paper_courant(const cm_flow *f, real_t dt);
+
+#endif /* CM_LIB_INT_H */
