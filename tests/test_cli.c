@@ -46,7 +46,7 @@ static void test_out_of_range(void **state)
 {
     (void)state;
     expect_rejected("ph=-1", "'ph'");
-    assert_non_null(strstr(g_err, "bad value for 'ph': '-1' (must be >= 0)"));
+    assert_non_null(strstr(g_err, "bad value for 'ph': '-1' (must be in [0, 1e+06])"));
     expect_rejected("theta_deg=0", "'theta_deg'");
     expect_rejected("theta_deg=90", "'theta_deg'");
     expect_rejected("phi_s_deg=-0.5", "'phi_s_deg'");
@@ -341,9 +341,9 @@ typedef struct {
 
 static const ct_key k_extra[] = {
     {"alpha", CT_KEY_REAL, 1.5, CT_LIM_EXCL, 0.0, CT_LIM_INCL, 2.0, NULL,
-     offsetof(two_keys, a), "a real"},
+     offsetof(two_keys, a), "a real", 0, CT_CONV_NONE},
     {"beta", CT_KEY_INT, 4.0, CT_LIM_INCL, 1.0, CT_LIM_NONE, 0.0, NULL,
-     offsetof(two_keys, b), "an int"},
+     offsetof(two_keys, b), "an int", 0, CT_CONV_NONE},
 };
 static const ct_key_group k_extra_group = {"Extra", k_extra, 2};
 static const ct_key_group k_dup_group = {"Dup", k_extra, 1};

@@ -140,23 +140,16 @@ static int write_outputs(const ct_io *io, const ct_args *a,
 /* ---- command ----------------------------------------------------------- */
 /* Everything that can be wrong with the input is found here, before any
  * solve or file. */
-static int read_params(const ct_io *io, prof_keys *k, const ct_args *a,
+static int read_params(prof_keys *k, const ct_args *a,
                        cm_1d_params *prm)
 {
     int rc = ct_args_apply(&k->ps, a, NULL);
-    if (rc == 0)
-        rc = ct_keys_check_phys(&k->ps, &k->phys);
     if (rc == 0)
         rc = ct_keys_check_oned(&k->ps, &k->phys, &k->oned);
     if (rc != 0)
         return rc;
     ct_keys_fill_1d(&k->phys, &k->oned, prm);
-    if (cm_1d_validate(prm) != CM_OK) {
-        ct_errorf(io, "parameter set rejected by the 1D solver "
-                      "(cm_1d_validate)");
-        return CT_EXIT_USAGE;
-    }
-    return 0;
+    return ct_keys_check_1d(&k->ps, prm);
 }
 
 int ct_cmd_profile1d(const ct_io *io, int argc, char **argv)
@@ -175,7 +168,7 @@ int ct_cmd_profile1d(const ct_io *io, int argc, char **argv)
         help_text(io->out, &k.ps);
         return CT_EXIT_OK;
     }
-    rc = read_params(io, &k, &a, &prm);
+    rc = read_params(&k, &a, &prm);
     if (rc != 0)
         return rc;
     memset(&res, 0, sizeof res);

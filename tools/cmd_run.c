@@ -143,12 +143,6 @@ static int read_inputs(const ct_io *io, run_job *j, int argc, char **argv)
         return rc;
     ct_keys_note_ignored(&j->k);
     ct_keys_fill_model(&j->k, &j->prm);
-    if (cm_flow_validate(&j->prm.flow) != CM_OK) {
-        ct_errorf(io, "parameter set rejected by the 2D solver "
-                      "(cm_flow_validate): h(x) must stay > 0 along the "
-                      "continuation (check alpha_deg, beta_deg, h_out)");
-        return CT_EXIT_USAGE;
-    }
     j->nticks = ct_keys_ticks(&j->k.run);
     j->gen = (ct_stroke_gen){j->k.run.ph_low, j->k.run.ph_high, j->k.run.R,
                              0.0};

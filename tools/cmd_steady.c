@@ -192,7 +192,7 @@ static int write_outputs(const ct_io *io, const ct_args *a,
 
 /* ---- command ------------------------------------------------------------- */
 /* Every input error is found here, before any solve or file. */
-static int read_params(const ct_io *io, ct_keyset *k, const ct_args *a,
+static int read_params(ct_keyset *k, const ct_args *a,
                        cm_flow_params *prm)
 {
     int rc = ct_args_apply(&k->ps, a, a->npos > 0 ? a->pos[0] : NULL);
@@ -202,12 +202,6 @@ static int read_params(const ct_io *io, ct_keyset *k, const ct_args *a,
         return rc;
     ct_keys_note_ignored(k);
     ct_keys_fill_flow(k, prm);
-    if (cm_flow_validate(prm) != CM_OK) {
-        ct_errorf(io, "parameter set rejected by the 2D solver "
-                      "(cm_flow_validate): h(x) must stay > 0 along the "
-                      "continuation (check alpha_deg, beta_deg, h_out)");
-        return CT_EXIT_USAGE;
-    }
     return 0;
 }
 
@@ -227,7 +221,7 @@ int ct_cmd_steady(const ct_io *io, int argc, char **argv)
         help_text(io->out, &k.ps);
         return CT_EXIT_OK;
     }
-    rc = read_params(io, &k, &a, &prm);
+    rc = read_params(&k, &a, &prm);
     if (rc != 0)
         return rc;
     for (int i = 0; i < CM_FLOW_MAX_NODE; i++)

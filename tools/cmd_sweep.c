@@ -189,11 +189,6 @@ static int read_inputs(const ct_io *io, sweep_job *j, int argc, char **argv)
         return rc;
     ct_keys_note_ignored(&j->k);
     ct_keys_fill_model(&j->k, &j->prm);
-    if (cm_flow_validate(&j->prm.flow) != CM_OK) {
-        ct_errorf(io, "parameter set rejected by the 2D solver "
-                      "(cm_flow_validate)");
-        return CT_EXIT_USAGE;
-    }
     rc = parse_values(io, j, j->a.pos[1]);
     return rc == 0 ? read_switch(io, j) : rc;
 }

@@ -6,37 +6,41 @@
 #include <stdio.h>
 #include <string.h>
 
-#define REAL(field, def, lok, lo, hik, hi, help)                          \
-    {#field, CT_KEY_REAL, def, lok, lo, hik, hi, NULL,                    \
-     offsetof(ct_phys_keys, field), help}
-
 #define INC CT_LIM_INCL
 #define EXC CT_LIM_EXCL
 #define NON CT_LIM_NONE
 
+/* A key with its own range, and one whose range is the library
+ * parameter's (cm_param_get: firmware_model/param_table.c), converted
+ * from the key's units by conv. */
+#define REAL(field, def, lok, lo, hik, hi, help)                          \
+    {#field, CT_KEY_REAL, def, lok, lo, hik, hi, NULL,                    \
+     offsetof(ct_phys_keys, field), help, 0, CT_CONV_NONE}
+#define LREAL(field, def, lib, conv, help)                                \
+    {#field, CT_KEY_REAL, def, NON, 0.0, NON, 0.0, NULL,                  \
+     offsetof(ct_phys_keys, field), help, CM_PAR_##lib, CT_CONV_##conv}
+
 /* Defaults: the paper's figure 9 (theta 55, phi_s 14, phi_w 60, phi_2 75)
- * with model-notes' lambda, kappa and I0, which the paper leaves out. */
+ * with docs/model.md's lambda, kappa and I0, which the paper leaves out. */
 static const ct_key k_phys[] = {
-    REAL(theta_deg, 55.0, EXC, 0.0, EXC, 90.0,
-         "base inclination theta [deg]"),
-    REAL(phi_s_deg, 14.0, INC, 0.0, EXC, 90.0,
-         "static friction angle, zeta_s = tan(phi_s) [deg]"),
-    REAL(phi_w_deg, 60.0, INC, 0.0, EXC, 90.0,
-         "wall friction angle, zeta_w = tan(phi_w) [deg]"),
-    REAL(phi_2_deg, 75.0, INC, 0.0, EXC, 90.0,
-         "limiting friction angle, zeta_2 = tan(phi_2) [deg]"),
-    REAL(ph, 0.25, INC, 0.0, NON, 0.0,
-         "applied pressure p_h (1D: at the top wall y = 1; 2D: eq. 25a/b)"),
-    REAL(lambda, 0.1, EXC, 0.0, NON, 0.0, "particle size lambda"),
-    REAL(kappa, 0.7, EXC, 0.0, NON, 0.0,
-         "packing fraction kappa in I = |gdot| lambda sqrt(kappa/p)"),
-    REAL(I0, 0.279, EXC, 0.0, NON, 0.0, "inertial number constant I_0"),
-    REAL(eps, 0.0, INC, 0.0, NON, 0.0,
-         "regularisation epsilon of eq. (2); 0 = unregularised solver"),
-    REAL(u_omega, 1e-3, EXC, 0.0, NON, 0.0,
-         "slip smoothing speed u_omega"),
-    REAL(tau_omega, 1e-6, INC, 0.0, NON, 0.0,
-         "slip smoothing stress tau_omega"),
+    LREAL(theta_deg, 55.0, THETA, DEG, "base inclination theta [deg]"),
+    LREAL(phi_s_deg, 14.0, ZETA_S, TAN_DEG,
+          "static friction angle, zeta_s = tan(phi_s) [deg]"),
+    LREAL(phi_w_deg, 60.0, ZETA_W_BASE, TAN_DEG,
+          "wall friction angle, zeta_w = tan(phi_w) [deg]"),
+    LREAL(phi_2_deg, 75.0, ZETA_2, TAN_DEG,
+          "limiting friction angle, zeta_2 = tan(phi_2) > zeta_s [deg]"),
+    LREAL(ph, 0.25, PH0, NONE,
+          "applied pressure p_h (1D: at the top wall y = 1; 2D: eq. 25a/b)"),
+    LREAL(lambda, 0.1, LAMBDA_IN, NONE, "particle size lambda"),
+    LREAL(kappa, 0.7, KAPPA, NONE,
+          "packing fraction kappa in I = |gdot| lambda sqrt(kappa/p)"),
+    LREAL(I0, 0.279, I0, NONE, "inertial number constant I_0"),
+    LREAL(eps, 0.0, EPS, ZERO_OR,
+          "regularisation epsilon of eq. (2); 0 = unregularised (1D only)"),
+    LREAL(u_omega, 1e-3, U_OMEGA, NONE, "slip smoothing speed u_omega"),
+    LREAL(tau_omega, 1e-6, TAU_OMEGA, NONE,
+          "slip smoothing stress tau_omega"),
 };
 
 const ct_key_group ct_group_phys = {
@@ -48,9 +52,11 @@ static const char *const k_top_names[] = {"slip", "free", NULL};
 static const ct_key k_oned[] = {
     {"top", CT_KEY_CHOICE, 0.0, NON, 0.0, NON, 0.0, k_top_names,
      offsetof(ct_oned_keys, top),
-     "top boundary: slip (slip law under ph) or free (free surface, ph = 0)"},
+     "top boundary: slip (slip law under ph) or free (free surface, ph = 0)",
+     0, CT_CONV_NONE},
     {"n", CT_KEY_INT, 201.0, INC, 3.0, INC, (double)CM_1D_MAX_N, NULL,
-     offsetof(ct_oned_keys, n), "grid points across the channel"},
+     offsetof(ct_oned_keys, n), "grid points across the channel (capacity "
+     "CM_1D_MAX_N)", 0, CT_CONV_NONE},
 };
 
 const ct_key_group ct_group_oned = {
@@ -98,15 +104,75 @@ void ct_keys_fill_1d(const ct_phys_keys *k, const ct_oned_keys *o,
     prm->n = o->n;
 }
 
-int ct_keys_check_phys(const ct_params *ps, const ct_phys_keys *k)
+/* ---- library checks, reported with the CLI's key names --------------- */
+/* The CLI key behind a library parameter name, per command family. */
+static const char *const map_2d[][2] = {
+    {"theta", "theta_deg"},          {"zeta_s", "phi_s_deg"},
+    {"zeta_2", "phi_2_deg"},         {"zeta_w_base", "phi_w_base_deg"},
+    {"zeta_w_top", "phi_w_top_deg"}, {"tau_omega_base", "tau_omega"},
+    {"tau_omega_top", "tau_omega"},  {"u_omega_base", "u_omega"},
+    {"u_omega_top", "u_omega"},      {"alpha", "alpha_deg"},
+    {"beta", "beta_deg"},            {"ph0", "ph_low"},
+    {NULL, NULL}};
+static const char *const map_1d[][2] = {
+    {"theta", "theta_deg"},       {"zeta_s", "phi_s_deg"},
+    {"zeta_2", "phi_2_deg"},      {"zeta_w_top", "phi_w_deg"},
+    {"tau_omega_base", "tau_omega"}, {"u_omega_base", "u_omega"},
+    {"ph0", "ph"},                {"lambda_in", "lambda"},
+    {NULL, NULL}};
+
+static const char *cli_name(const char *const (*map)[2], const char *fw)
 {
-    char v[40], why[80];
-    if (k->phi_2_deg > k->phi_s_deg)
+    for (size_t i = 0; map[i][0] != NULL; i++)
+        if (strcmp(map[i][0], fw) == 0)
+            return map[i][1];
+    return fw;
+}
+
+/* One line for a library code CM_ERR_PARAM_BASE - id: the CLI key and
+ * value, and the library's range (in key units) or rule.  CT_EXIT_USAGE. */
+static int reject_code(const ct_params *ps, int code, int oned)
+{
+    const cm_param_info *p = cm_param_get(CM_ERR_PARAM_BASE - code);
+    const char *key = NULL;
+    const ct_key *k = NULL;
+    char v[40], why[240];
+    if (p == NULL) {
+        ct_errorf(ps->io, "parameter set refused: %s", cm_strerror(code));
+        return CT_EXIT_USAGE;
+    }
+    key = cli_name(oned ? map_1d : map_2d, p->name);
+    k = ct_params_find(ps, key);
+    if (k == NULL) {
+        ct_errorf(ps->io, "bad parameter '%s' (%s)", p->name, cm_strerror(code));
+        return CT_EXIT_USAGE;
+    }
+    double x = ct_params_value(ps, key);
+    (void)snprintf(v, sizeof v, "%.10g", x);
+    double lib = ct_key_to_lib(k, x);
+    if (!(fabs(lib) <= (double)CM_REAL_MAX) ||
+        !cm_param_in_range(p->id, (real_t)lib)) {
+        ct_key tmp = *k;
+        char range[160];
+        tmp.conv = tmp.conv == CT_CONV_ZERO_OR ? CT_CONV_NONE : tmp.conv;
+        ct_key_describe_range(&tmp, range, sizeof range);
+        (void)snprintf(why, sizeof why, "must be %s here", range);
+    } else {
+        (void)snprintf(why, sizeof why, "rule: %s", p->rule);
+    }
+    return ct_params_reject(ps, key, v, why);
+}
+
+int ct_keys_check_1d(const ct_params *ps, const cm_1d_params *prm)
+{
+    int rc = cm_1d_check(prm);
+    if (rc == CM_OK)
         return 0;
-    (void)snprintf(v, sizeof v, "%.10g", k->phi_2_deg);
-    (void)snprintf(why, sizeof why, "must be > phi_s_deg = %.10g",
-                   k->phi_s_deg);
-    return ct_params_reject(ps, "phi_2_deg", v, why);
+    if (rc <= CM_ERR_PARAM_BASE)
+        return reject_code(ps, rc, 1);
+    ct_errorf(ps->io, "parameter set refused by the 1D solver: %s",
+              cm_strerror(rc));
+    return CT_EXIT_USAGE;
 }
 
 int ct_keys_check_oned(const ct_params *ps, const ct_phys_keys *k,
@@ -123,45 +189,47 @@ int ct_keys_check_oned(const ct_params *ps, const ct_phys_keys *k,
 /* ===================================================================== */
 /* 2D commands                                                            */
 /* ===================================================================== */
-#define FREAL(field, def, lok, lo, hik, hi, help)                         \
-    {#field, CT_KEY_REAL, def, lok, lo, hik, hi, NULL,                    \
-     offsetof(ct_flow_keys, field), help}
-#define FINT(field, def, lo, hi, help)                                    \
-    {#field, CT_KEY_INT, (double)(def), INC, (double)(lo), INC,            \
-     (double)(hi), NULL, offsetof(ct_flow_keys, field), help}
+#define FLIB(field, kind, def, lib, conv, help)                          \
+    {#field, kind, (double)(def), NON, 0.0, NON, 0.0, NULL,                \
+     offsetof(ct_flow_keys, field), help, CM_PAR_##lib, CT_CONV_##conv}
+#define FREAL(field, def, lib, conv, help)                                \
+    FLIB(field, CT_KEY_REAL, def, lib, conv, help)
+#define FINT(field, def, lib, help) FLIB(field, CT_KEY_INT, def, lib, NONE, help)
 #define RREAL(field, def, lok, lo, hik, hi, help)                         \
     {#field, CT_KEY_REAL, def, lok, lo, hik, hi, NULL,                    \
-     offsetof(ct_run_keys, field), help}
+     offsetof(ct_run_keys, field), help, 0, CT_CONV_NONE}
+#define RLIB(field, def, lib, help)                                       \
+    {#field, CT_KEY_REAL, def, NON, 0.0, NON, 0.0, NULL,                  \
+     offsetof(ct_run_keys, field), help, CM_PAR_##lib, CT_CONV_NONE}
 
-/* Defaults: the reference scene (model-notes: table 3 and the values the
- * paper leaves out); mesh and Newton defaults from config.h. */
+/* Defaults: the reference scene (docs/model.md: table 3 and the values
+ * the paper leaves out); mesh and Newton defaults from config.h. */
 static const ct_key k_flow[] = {
-    FREAL(L, 3.0, EXC, 0.0, NON, 0.0,
-          "channel length L: outlet at x = 0, inlet at x = L"),
-    FREAL(h_out, 0.1, EXC, 0.0, INC, 1.0,
+    FREAL(L, 3.0, L, NONE, "channel length L: outlet at x = 0, inlet at x = L"),
+    FREAL(h_out, 0.1, H_OUT, NONE,
           "outlet gap h(0); the inlet gap h(L) = 1 is the length scale"),
-    FREAL(alpha_deg, 0.0, EXC, -90.0, EXC, 90.0,
+    FREAL(alpha_deg, 0.0, ALPHA, TAN_DEG,
           "outlet wall slope, h'(0) = tan(alpha) [deg] (eq. 22)"),
-    FREAL(beta_deg, 0.0, EXC, -90.0, EXC, 90.0,
+    FREAL(beta_deg, 0.0, BETA, TAN_DEG,
           "inlet wall slope, h'(L) = tan(beta) [deg] (eq. 22)"),
-    FREAL(p_step, 0.4, INC, 0.0, NON, 0.0,
+    FREAL(p_step, 0.4, P_STEP, NONE,
           "inlet-outlet pressure drop p_step, eq. (25b)"),
-    FREAL(phi_w_base_deg, 25.0, INC, 0.0, EXC, 90.0,
+    FREAL(phi_w_base_deg, 25.0, ZETA_W_BASE, TAN_DEG,
           "base wall (y = 0) friction angle [deg]; unset: phi_w_deg"),
-    FREAL(phi_w_top_deg, 25.0, INC, 0.0, EXC, 90.0,
+    FREAL(phi_w_top_deg, 25.0, ZETA_W_TOP, TAN_DEG,
           "top wall (y = h(x)) friction angle [deg]; unset: phi_w_deg"),
-    FINT(nx, CM_FLOW_DEFAULT_NX, 1, CM_MAX_NX, "elements along the channel"),
-    FINT(ny, CM_FLOW_DEFAULT_NY, 1, CM_MAX_NY, "elements across the channel"),
-    FREAL(grading, (double)CM_FLOW_DEFAULT_GRADING, INC, 0.0, INC, 1.0,
+    FINT(nx, CM_FLOW_DEFAULT_NX, NX, "elements along the channel"),
+    FINT(ny, CM_FLOW_DEFAULT_NY, NY, "elements across the channel"),
+    FREAL(grading, (double)CM_FLOW_DEFAULT_GRADING, GRADING, NONE,
           "column grading to the gap: dx ~ h(x)^grading (0 = uniform)"),
-    FREAL(wall_grading, (double)CM_FLOW_DEFAULT_WALL_GRADING, INC, 0.0, INC,
-          1.0, "row clustering at the walls (0 = uniform, 1 = cosine)"),
-    FINT(bubbles, 3, 1, 3, "element bubbles per component: 3, or 1 (paper)"),
-    FINT(newton_iters, CM_FLOW_DEFAULT_NEWTON_ITERS, 1, CM_FLOW_MAX_NEWTON,
+    FREAL(wall_grading, (double)CM_FLOW_DEFAULT_WALL_GRADING, WALL_GRADING,
+          NONE, "row clustering at the walls (0 = uniform, 1 = cosine)"),
+    FINT(bubbles, 3, BUBBLES, "element bubbles per component: 3, or 1 (paper)"),
+    FINT(newton_iters, CM_FLOW_DEFAULT_NEWTON_ITERS, NEWTON_ITERS,
          "Newton iterations per solve (fixed count)"),
-    FINT(predictor, CM_FLOW_DEFAULT_PREDICTOR, 0, 1,
+    FINT(predictor, CM_FLOW_DEFAULT_PREDICTOR, PREDICTOR,
          "tick start: 1 = secant in p_h through the last two solutions"),
-    FINT(continuation_steps, CM_FLOW_DEFAULT_CONT_STEPS, 0, CM_FLOW_MAX_CONT,
+    FINT(continuation_steps, CM_FLOW_DEFAULT_CONT_STEPS, CONTINUATION_STEPS,
          "steps of the continuation on G = (alpha,beta,h_out,p_step,Lambda)"),
 };
 
@@ -170,32 +238,31 @@ const ct_key_group ct_group_flow = {
     (int)(sizeof k_flow / sizeof k_flow[0])};
 
 static const ct_key k_run[] = {
-    RREAL(ph_low, 0.7, INC, 0.0, NON, 0.0,
-          "stroke p_low: p_h(t) = p_low + (p_high-p_low)(1+sin(2piRt-pi/2))"),
-    RREAL(ph_high, 1.2, INC, 0.0, NON, 0.0,
-          "stroke p_high (eq. 25c; p_h peaks at 2 p_high - p_low)"),
-    RREAL(R, 1.0, EXC, 0.0, NON, 0.0, "stroke frequency R (eq. 25c)"),
-    RREAL(dt, 0.05, EXC, 0.0, NON, 0.0, "sample period (one tick)"),
+    RLIB(ph_low, 0.7, PH0,
+         "stroke p_low: p_h(t) = p_low + (p_high-p_low)(1+sin(2piRt-pi/2))"),
+    RLIB(ph_high, 1.2, PH0,
+         "stroke p_high (eq. 25c): NOT the maximum, p_h peaks at "
+         "2 p_high - p_low"),
+    RREAL(R, 1.0, EXC, 0.0, INC, 1e3, "stroke frequency R (eq. 25c)"),
+    RLIB(dt, 0.05, DT, "sample period (one tick)"),
     RREAL(t_end, 75.0, EXC, 0.0, NON, 0.0,
           "end time: round(t_end/dt) ticks after the init at t = 0"),
-    RREAL(avg_from, 59.0, NON, 0.0, NON, 0.0, "start of the M_2 window"),
-    RREAL(avg_to, 75.0, NON, 0.0, NON, 0.0, "end of the M_2 window"),
-    RREAL(lambda_in, 0.1, EXC, 0.0, NON, 0.0,
-          "particle size at the inlet; unset: h_out"),
-    RREAL(s_c, 1e-4, INC, 0.0, NON, 0.0, "p_crush constant s_c, eq. (27)"),
-    RREAL(c, 0.0278, INC, 0.0, NON, 0.0, "p_crush constant c, eq. (27)"),
-    RREAL(E_e, 1e5, INC, 0.0, NON, 0.0, "Young's modulus E_e, eq. (27)"),
-    RREAL(delta, 4.5, INC, 0.0, NON, 0.0,
-          "crushing rate delta, eq. (26); 0 = no crushing"),
-    RREAL(T_c, 7.0, EXC, 0.0, NON, 0.0, "travel time T_c, eq. (26)"),
-    RREAL(upsilon, 10.0, INC, 0.0, NON, 0.0,
-          "pressure switch steepness Upsilon, eq. (26)"),
-    RREAL(psi, 0.630957344480193, INC, 0.0, NON, 0.0,
-          "position switch steepness psi = 10^-0.2, eq. (26)"),
-    RREAL(x_crush, 2.0, NON, 0.0, NON, 0.0,
-          "crushing zone x < x_crush, eq. (26)"),
-    RREAL(tick_tol, (double)CM_MODEL_DEFAULT_TICK_TOL, EXC, 0.0, INC, 1.0,
-          "a tick is ok when the flow residual <= tick_tol * r_scale"),
+    RLIB(avg_from, 59.0, AVG_FROM, "start of the M_2 window"),
+    RLIB(avg_to, 75.0, AVG_TO, "end of the M_2 window (>= avg_from)"),
+    RLIB(lambda_in, 0.1, LAMBDA_IN,
+         "particle size at the inlet; unset: h_out"),
+    RLIB(s_c, 1e-4, S_C, "p_crush constant s_c, eq. (27)"),
+    RLIB(c, 0.0278, C, "p_crush constant c, eq. (27)"),
+    RLIB(E_e, 1e5, E_E, "Young's modulus E_e, eq. (27)"),
+    RLIB(delta, 4.5, DELTA, "crushing rate delta, eq. (26); 0 = no crushing"),
+    RLIB(T_c, 7.0, T_C, "travel time T_c, eq. (26)"),
+    RLIB(upsilon, 10.0, UPSILON,
+         "pressure switch steepness Upsilon, eq. (26)"),
+    RLIB(psi, 0.630957344480193, PSI,
+         "position switch steepness psi = 10^-0.2, eq. (26)"),
+    RLIB(x_crush, 2.0, X_CRUSH, "crushing zone x < x_crush, eq. (26)"),
+    RLIB(tick_tol, (double)CM_MODEL_DEFAULT_TICK_TOL, TICK_TOL,
+         "a tick is ok when the flow residual <= tick_tol * r_scale"),
 };
 
 const ct_key_group ct_group_run = {
@@ -279,6 +346,7 @@ static int reject_num(const ct_params *ps, const char *key, double v,
     return ct_params_reject(ps, key, text, why);
 }
 
+/* What only the CLI knows: the stroke generator and the run length. */
 static int check_run(const ct_keyset *k)
 {
     const ct_run_keys *r = &k->run;
@@ -288,11 +356,6 @@ static int check_run(const ct_keyset *k)
         (void)snprintf(why, sizeof why, "must be >= ph_low = %.10g",
                        r->ph_low);
         return reject_num(&k->ps, "ph_high", r->ph_high, why);
-    }
-    if (r->avg_to < r->avg_from) {
-        (void)snprintf(why, sizeof why, "must be >= avg_from = %.10g",
-                       r->avg_from);
-        return reject_num(&k->ps, "avg_to", r->avg_to, why);
     }
     if (n < 1 || n > CT_RUN_MAX_TICKS) {
         (void)snprintf(why, sizeof why,
@@ -305,11 +368,17 @@ static int check_run(const ct_keyset *k)
 
 int ct_keys_check_2d(const ct_keyset *k)
 {
-    int rc = ct_keys_check_phys(&k->ps, &k->phys);
-    if (rc != 0)
-        return rc;
-    if (!(k->phys.eps > 0.0))
-        return reject_num(&k->ps, "eps", k->phys.eps, "must be > 0 in 2D");
+    cm_model_params prm;
+    int rc = 0;
+    if (k->with_run) {
+        ct_keys_fill_model(k, &prm);
+        rc = cm_model_check(&prm);
+    } else {
+        ct_keys_fill_flow(k, &prm.flow);
+        rc = cm_flow_check(&prm.flow);
+    }
+    if (rc != CM_OK)
+        return reject_code(&k->ps, rc, 0);
     return k->with_run ? check_run(k) : 0;
 }
 
@@ -376,17 +445,5 @@ void ct_keys_fill_model(const ct_keyset *k, cm_model_params *prm)
 
 const char *ct_keys_cli_name(const char *fw_name)
 {
-    static const char *const map[][2] = {
-        {"theta", "theta_deg"},        {"zeta_s", "phi_s_deg"},
-        {"zeta_2", "phi_2_deg"},       {"zeta_w_base", "phi_w_base_deg"},
-        {"zeta_w_top", "phi_w_top_deg"}, {"alpha", "alpha_deg"},
-        {"beta", "beta_deg"},          {"avg_window", "avg_from/avg_to"},
-        {"ph0", "ph_low"},
-        {"flow", "the 2D parameter set (cm_flow_validate)"}};
-    if (!fw_name)
-        return "?";
-    for (size_t i = 0; i < sizeof map / sizeof map[0]; i++)
-        if (strcmp(map[i][0], fw_name) == 0)
-            return map[i][1];
-    return fw_name;
+    return fw_name ? cli_name(map_2d, fw_name) : "?";
 }

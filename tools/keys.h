@@ -52,11 +52,13 @@ cm_slip ct_keys_slip(const ct_phys_keys *k, double phi_w_deg);
 void ct_keys_fill_1d(const ct_phys_keys *k, const ct_oned_keys *o,
                      cm_1d_params *prm);
 
-/* Checks across keys: phi_2_deg > phi_s_deg, and with top = free an
- * explicitly set ph must be 0.  0 or CT_EXIT_USAGE (one line printed). */
-int ct_keys_check_phys(const ct_params *ps, const ct_phys_keys *k);
+/* With top = free an explicitly set ph must be 0; then the library's
+ * checks of the 1D set (cm_1d_check: the parameter table's ranges and
+ * phi_2 > phi_s), reported with the key's name.  0 or CT_EXIT_USAGE (one
+ * line printed). */
 int ct_keys_check_oned(const ct_params *ps, const ct_phys_keys *k,
                        const ct_oned_keys *o);
+int ct_keys_check_1d(const ct_params *ps, const cm_1d_params *prm);
 
 /* ===================================================================== */
 /* 2D commands: steady, run, sweep                                        */
@@ -108,12 +110,14 @@ typedef struct {
 } ct_keyset;
 
 /* Bind phys + oned + flow (+ run) and install the reference-scene
- * defaults (model-notes table 3; docs/cli.md). */
+ * defaults (table 3 and docs/model.md; docs/cli.md). */
 void ct_keys_bind_2d(ct_keyset *k, const ct_io *io, int with_run);
 
-/* Checks across keys, after the scene and --set were applied:
- * phi_2 > phi_s, eps > 0, and for run: ph_high >= ph_low,
- * avg_to >= avg_from, 1 <= round(t_end/dt) <= CT_RUN_MAX_TICKS.
+/* Checks across keys, after the scene and --set were applied: the
+ * library's (cm_flow_check for steady, cm_model_check for run and sweep:
+ * the parameter table's ranges and rules, e.g. phi_2 > phi_s, eps > 0,
+ * h(x) > 0, avg_to >= avg_from), reported with the CLI key's name, then
+ * for run: ph_high >= ph_low, 1 <= round(t_end/dt) <= CT_RUN_MAX_TICKS.
  * 0 or CT_EXIT_USAGE (one line printed). */
 int ct_keys_check_2d(const ct_keyset *k);
 
@@ -133,8 +137,9 @@ double ct_keys_lambda_in(const ct_keyset *k);
 void ct_keys_fill_flow(const ct_keyset *k, cm_flow_params *prm);
 void ct_keys_fill_model(const ct_keyset *k, cm_model_params *prm);
 
-/* The CLI key behind a firmware parameter name (cm_param_name), e.g.
- * "zeta_s" -> "phi_s_deg"; the name itself when there is no key. */
+/* The CLI key behind a library parameter name (cm_param_name) in the 2D
+ * commands, e.g. "zeta_s" -> "phi_s_deg"; the name itself when there is
+ * no other key. */
 const char *ct_keys_cli_name(const char *fw_name);
 
 /* Number of steps round(t_end / dt) and of ticks per stroke

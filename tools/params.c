@@ -1,9 +1,13 @@
 /* params.c - key registry: defaults, checked assignment, help listing. */
 #include "params.h"
 
+#include <math.h>
 #include <string.h>
 
+#include "crusher.h"
 #include "ini.h"
+
+#define DEG_PER_RAD (180.0 / 3.14159265358979323846)
 
 void ct_params_init(ct_params *ps, const ct_io *io)
 {
@@ -88,6 +92,25 @@ int ct_params_add(ct_params *ps, const ct_key_group *g, void *base)
 }
 
 /* ---- range checks --------------------------------------------------- */
+double ct_key_to_lib(const ct_key *k, double v)
+{
+    switch (k->conv) {
+    case CT_CONV_DEG: return v / DEG_PER_RAD;
+    case CT_CONV_TAN_DEG: return tan(v / DEG_PER_RAD);
+    default: return v;
+    }
+}
+
+/* A library bound back in key units (angles rounded to 1e-9 degree). */
+static double lib_to_key(const ct_key *k, double v)
+{
+    switch (k->conv) {
+    case CT_CONV_DEG: return round(v * DEG_PER_RAD * 1e9) / 1e9;
+    case CT_CONV_TAN_DEG: return round(atan(v) * DEG_PER_RAD * 1e9) / 1e9;
+    default: return v;
+    }
+}
+
 static int lim_ok(ct_lim kind, double lim, double v, int upper)
 {
     if (kind == CT_LIM_NONE)
@@ -97,16 +120,35 @@ static int lim_ok(ct_lim kind, double lim, double v, int upper)
     return upper ? v < lim : v > lim;
 }
 
-static int in_range(const ct_key *k, double v)
+int ct_key_in_range(const ct_key *k, double v)
 {
+    if (k->lib > 0) {
+        double x = ct_key_to_lib(k, v);
+        if (k->conv == CT_CONV_ZERO_OR && v == 0.0)
+            return 1;
+        /* beyond real_t (float builds) is out of range, and no cast */
+        return fabs(x) <= (double)CM_REAL_MAX &&
+               cm_param_in_range(k->lib, (real_t)x);
+    }
     return lim_ok(k->lo_kind, k->lo, v, 0) && lim_ok(k->hi_kind, k->hi, v, 1);
 }
 
+static void describe_lib(const ct_key *k, char *buf, size_t size)
+{
+    const cm_param_info *p = cm_param_get(k->lib);
+    double lo = p ? lib_to_key(k, (double)p->lo) : 0.0;
+    double hi = p ? lib_to_key(k, (double)p->hi) : 0.0;
+    (void)snprintf(buf, size, "%sin [%.6g, %.6g]",
+                   k->conv == CT_CONV_ZERO_OR ? "0 or " : "", lo, hi);
+}
+
 /* "in (0, 90)", ">= 0", "< 90", "one of: slip, free", "any". */
-static void describe_range(const ct_key *k, char *buf, size_t size)
+void ct_key_describe_range(const ct_key *k, char *buf, size_t size)
 {
     size_t len = 0;
-    if (k->kind == CT_KEY_CHOICE) {
+    if (k->lib > 0) {
+        describe_lib(k, buf, size);
+    } else if (k->kind == CT_KEY_CHOICE) {
         len = (size_t)snprintf(buf, size, "one of:");
         for (int c = 0; k->choices[c] && len < size; c++)
             len += (size_t)snprintf(buf + len, size - len, "%s %s",
@@ -127,6 +169,26 @@ static void describe_range(const ct_key *k, char *buf, size_t size)
     }
 }
 
+double ct_params_value(const ct_params *ps, const char *name)
+{
+    int g = 0;
+    int i = find_index(ps, name, &g);
+    const ct_key *k = NULL;
+    const char *p = NULL;
+    if (i < 0)
+        return 0.0;
+    k = &ps->group[g]->keys[i - ps->first[g]];
+    p = (const char *)ps->base[g] + k->offset;
+    if (k->kind == CT_KEY_REAL) {
+        double v = 0.0;
+        memcpy(&v, p, sizeof v);
+        return v;
+    }
+    int iv = 0;
+    memcpy(&iv, p, sizeof iv);
+    return (double)iv;
+}
+
 int ct_params_set_default(ct_params *ps, const char *name, double v)
 {
     int g = 0;
@@ -135,7 +197,7 @@ int ct_params_set_default(ct_params *ps, const char *name, double v)
     if (i < 0)
         return -1;
     k = &ps->group[g]->keys[i - ps->first[g]];
-    if (!in_range(k, v))
+    if (!ct_key_in_range(k, v))
         return -1;
     ps->def[i] = v;
     store(ps->base[g], k, v);
@@ -215,7 +277,7 @@ int ct_params_assign(ct_params *ps, const char *key, const char *value,
         return CT_EXIT_USAGE;
     }
     k = &ps->group[g]->keys[i - ps->first[g]];
-    describe_range(k, range, sizeof range);
+    ct_key_describe_range(k, range, sizeof range);
     if (parse_value(k, value, &v, &why) != 0) {
         char msg[200];
         (void)snprintf(msg, sizeof msg, "%s%s%s", why ? why : "",
@@ -223,7 +285,7 @@ int ct_params_assign(ct_params *ps, const char *key, const char *value,
         error_at(ps, where, key, value, msg);
         return CT_EXIT_USAGE;
     }
-    if (!in_range(k, v)) {
+    if (!ct_key_in_range(k, v)) {
         char msg[200];
         (void)snprintf(msg, sizeof msg, "must be %s", range);
         error_at(ps, where, key, value, msg);
@@ -276,7 +338,7 @@ static void help_key(const ct_key *k, double def, FILE *f)
 {
     char range[160];
     char dtext[64];
-    describe_range(k, range, sizeof range);
+    ct_key_describe_range(k, range, sizeof range);
     default_text(k, def, dtext, sizeof dtext);
     (void)fprintf(f, "  %-15s %s\n  %-15s   %s %s, default %s\n", k->name,
                   k->help, "",

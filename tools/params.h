@@ -21,6 +21,16 @@
 typedef enum { CT_KEY_REAL, CT_KEY_INT, CT_KEY_CHOICE } ct_key_kind;
 typedef enum { CT_LIM_NONE, CT_LIM_INCL, CT_LIM_EXCL } ct_lim;
 
+/* A key backed by a library parameter takes its range from the library's
+ * table (cm_param_get), in the library's units: the value is converted,
+ * then checked by cm_param_in_range, so no range is written twice. */
+typedef enum {
+    CT_CONV_NONE,    /* same units                                   */
+    CT_CONV_DEG,     /* key in degrees, library in radians           */
+    CT_CONV_TAN_DEG, /* key an angle in degrees, library its tangent */
+    CT_CONV_ZERO_OR  /* same units; 0 is also valid (eps: 1D law)    */
+} ct_conv;
+
 /* Where a value came from (later sources override earlier ones). */
 enum { CT_FROM_DEFAULT = 0, CT_FROM_FILE = 1, CT_FROM_CMDLINE = 2 };
 
@@ -35,6 +45,9 @@ typedef struct {
     const char *const *choices; /* CHOICE: NULL-terminated names        */
     size_t offset;              /* REAL: double, INT/CHOICE: int, here  */
     const char *help;
+    int lib;                    /* CM_PAR_* giving the range (lo/hi and
+                                   their kinds unused), or 0            */
+    ct_conv conv;               /* key units -> library units           */
 } ct_key;
 
 typedef struct {
@@ -86,6 +99,19 @@ const ct_key *ct_params_find(const ct_params *ps, const char *name);
 
 /* Name of choice index i of key k ("?" if out of range). */
 const char *ct_key_choice_name(const ct_key *k, int i);
+
+/* The key value v in the units of its library parameter (k->lib). */
+double ct_key_to_lib(const ct_key *k, double v);
+
+/* 1 if v is a valid value of key k (its own range or the library's). */
+int ct_key_in_range(const ct_key *k, double v);
+
+/* "in [0, 89.9]", "> 0", "0 or in [1e-12, 1000]", "one of: ...": the range
+ * of key k in its own units, for messages and --help. */
+void ct_key_describe_range(const ct_key *k, char *buf, size_t size);
+
+/* The current value of a REAL or INT key (0 if unknown). */
+double ct_params_value(const ct_params *ps, const char *name);
 
 /* List every key: name, kind and range, default, help. */
 void ct_params_help(const ct_params *ps, FILE *f);

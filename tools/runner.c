@@ -117,15 +117,16 @@ int ct_run_init_error(const ct_io *io, int code, const cm_model_params *prm,
                       "limit: Courant number above %.3g at the initial "
                       "state)",
                   (double)prm->dt, (double)prm->cfl_max);
-    } else if (fw && strcmp(fw, "ph0") == 0) {
+    } else if (strcmp(fw, "ph0") == 0) {
         ct_errorf(io, "bad value for '%s': '%.10g' (initial p_h must be in "
                       "[0, bound (19)) for these angles)",
                   ph0_key, ph0);
-    } else if (fw) {
+    } else if (*fw != '\0') {
         ct_errorf(io, "bad parameter '%s' (model init refused it: %s)",
-                  ct_keys_cli_name(fw), fw);
+                  ct_keys_cli_name(fw), cm_strerror(code));
     } else {
-        ct_errorf(io, "model init failed (code %d)", code);
+        ct_errorf(io, "model init failed: %s (code %d)", cm_strerror(code),
+                  code);
     }
     return CT_EXIT_USAGE;
 }
