@@ -99,8 +99,8 @@ static void test_degraded_is_finite(void **state)
     (void)state;
     cm_model_params prm = small_params();
     prm.flow.newton_iters = 1;
-    prm.flow.tol = (real_t)1e-30;
-    prm.tick_tol = (real_t)1e-30; /* no tick can be ok */
+    prm.flow.tol = (real_t)1e-16;  /* the table's smallest tolerances: */
+    prm.tick_tol = (real_t)1e-16;  /* no tick can be ok */
     assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
     cm_outputs o;
     for (int k = 1; k <= 20; k++) {
@@ -216,7 +216,8 @@ static void test_bad_init_names_parameter(void **state)
     assert_int_equal(cm_model_step(&model, (real_t)0.7, &o), CM_ERR_NOT_READY);
 }
 
-/* Plant units: Q_out sqrt(g h^3) width rho_s, in t/h; lambda h in mm. */
+/* Plant units: Q_out sqrt(g h^3) width rho_bulk, in t/h; lambda h in mm
+ * (rho_bulk = kappa rho_solid: 0.7 * 2660; tests/test_api.c has more). */
 static void test_plant_units(void **state)
 {
     (void)state;
@@ -226,11 +227,13 @@ static void test_plant_units(void **state)
     o.lambda_out_flux = (real_t)0.04;
     o.mean_speed = (real_t)0.3;
     o.t = (real_t)10;
-    cm_plant pl = {(real_t)0.25, (real_t)2660, (real_t)0.25, (real_t)9.8};
+    cm_plant pl = {(real_t)0.25, (real_t)(0.7 * 2660), (real_t)0.25,
+                   (real_t)9.8};
     cm_plant_outputs po;
     assert_int_equal(cm_to_plant(&pl, &o, &po), CM_OK);
     double q = 0.2 * sqrt(9.8 * pow(0.25, 5.0)); /* m^3/s, width = h */
-    assert_rel_near(po.throughput_tph, q * 2660 * 3.6, TOL(1e-12, 1e-5), 0.0);
+    assert_rel_near(po.throughput_tph, q * 0.7 * 2660 * 3.6, TOL(1e-12, 1e-5),
+                    0.0);
     assert_rel_near(po.size_mm, 10.0, TOL(1e-12, 1e-5), 0.0);
     assert_rel_near(po.speed_mps, 0.3 * sqrt(9.8 * 0.25), TOL(1e-12, 1e-5), 0.0);
     assert_rel_near(po.t_s, 10 * sqrt(0.25 / 9.8), TOL(1e-12, 1e-5), 0.0);
