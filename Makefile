@@ -9,8 +9,12 @@
 #   make firmware   Cortex-M7 (double) and Cortex-M4F (float) cross builds
 #   make qemu       instructions per tick on those cores under QEMU
 #   make frontier   the tick's time-dependent error-cost frontier (an hour)
+#   make install    headers, libraries, pkg-config and CMake files (PREFIX,
+#                   DESTDIR; docs/integration.md); make uninstall
+#   make install-test  clients built against a staged install (tests/install)
 #
-# Variables: CC (gcc or clang), FLOAT=1 (real_t = float), BUILD (build dir).
+# Variables: CC (gcc or clang), FLOAT=1 (real_t = float), FW=1 (the
+# firmware capacities, CM_FIRMWARE), BUILD (build dir).
 
 CC      ?= cc
 FLOAT   ?= 0
@@ -22,6 +26,9 @@ WARN     := -std=c11 -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wvla -Werro
 CPPFLAGS := -Ifirmware_model -Ihal -Itools -D_POSIX_C_SOURCE=200809L
 ifeq ($(FLOAT),1)
 CPPFLAGS += -DCM_USE_FLOAT
+endif
+ifeq ($(FW),1)
+CPPFLAGS += -DCM_FIRMWARE
 endif
 CFLAGS   := $(OPT) $(WARN) $(SAN) $(EXTRA_CFLAGS)
 LDFLAGS  := $(SAN)
@@ -47,7 +54,8 @@ FLAGLINE := $(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS)
 
 .PHONY: all run test check figures bench frontier clean cmocka run-tests \
         lint tidy cppcheck heapcheck sanitize firmware arm-tools \
-        qemu qemu-images qemu-tools FORCE
+        qemu qemu-images qemu-tools FORCE \
+        fwlib pkgfiles install uninstall install-test
 
 all: $(LIB) $(CLI)
 
@@ -195,9 +203,10 @@ ARM_FLAGS := -std=c11 -O2 -ffunction-sections -fdata-sections \
              -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wvla -Werror \
              -DCM_FIRMWARE -Ifirmware_model -Ihal
 FW_SRC    := $(LIB_SRC) hal/cortex_m/hal_cortex_m.c firmware_model/example/firmware_main.c
-M7_FLAGS  := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard
-M4_FLAGS  := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DCM_USE_FLOAT \
-             -Wdouble-promotion
+M7_CPU    := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard
+M4_CPU    := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
+M7_FLAGS  := $(M7_CPU)
+M4_FLAGS  := $(M4_CPU) -DCM_USE_FLOAT -Wdouble-promotion
 
 # The cross compiler and newlib, installed when missing (root + apt-get).
 arm-tools:
@@ -287,6 +296,112 @@ qemu: qemu-images qemu-tools
 	  tools/qemu/count.sh -v -B -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
 	    $$t $(QEMU_ARGS) || exit 1; \
 	done
+
+# ---- install (GNU conventions: PREFIX or prefix, DESTDIR) ------------------
+# Headers in one folder, $(includedir)/crusher (crusher.h, config.h, hal.h:
+# one -I); libcrusher.a (this build's precision and capacities) and
+# libcrusher-fw.a (the same with CM_FIRMWARE, for controllers on Linux);
+# the Cortex-M archives of `make firmware` if they were built, under
+# $(libdir)/crusher/cortex-m7 and cortex-m4f; one .pc per library whose
+# Cflags carry its defines; the CMake package (crusher::crusher, ...).
+VERSION      := 0.1.0
+PREFIX       ?= /usr/local
+prefix       ?= $(PREFIX)
+exec_prefix  ?= $(prefix)
+includedir   ?= $(prefix)/include
+libdir       ?= $(exec_prefix)/lib
+pkgconfigdir ?= $(libdir)/pkgconfig
+cmakedir     ?= $(libdir)/cmake/crusher
+INSTALL      ?= install
+INSTALL_DATA ?= $(INSTALL) -m 644
+
+FW_BUILD := build/fw
+FW_LIB   := $(FW_BUILD)/libcrusher.a
+PKG_OUT  := $(BUILD)/pkg
+HEADERS  := firmware_model/crusher.h firmware_model/config.h hal/hal.h
+ARM_TARGETS := cortex-m7:m7 cortex-m4f:m4f
+PKG_ENV  = prefix='$(prefix)' libdir='$(libdir)' includedir='$(includedir)' \
+           cmakedir='$(cmakedir)' version='$(VERSION)'
+DEFINES  = sh tools/pkg/defines.sh $(CC) $(CPPFLAGS) $(CFLAGS)
+
+# The firmware-capacity host library (its own build directory).
+fwlib:
+	@$(MAKE) --no-print-directory BUILD=$(FW_BUILD) FW=1 $(FW_LIB)
+
+# The .pc files and the CMake package for this prefix, into $(PKG_OUT).
+pkgfiles: $(LIB) fwlib
+	@rm -rf $(PKG_OUT) && mkdir -p $(PKG_OUT)
+	@$(PKG_ENV) sh tools/pkg/gen.sh config $(PKG_OUT)
+	@$(PKG_ENV) sh tools/pkg/gen.sh variant $(PKG_OUT) crusher '' crusher \
+	  'cone-crusher soft sensor, host library' '' "$$($(DEFINES))"
+	@$(PKG_ENV) sh tools/pkg/gen.sh variant $(PKG_OUT) crusher-fw '' crusher-fw \
+	  'cone-crusher soft sensor, host library with the firmware capacities' \
+	  '' "$$($(DEFINES) -DCM_FIRMWARE)"
+	@for v in $(ARM_TARGETS); do \
+	  t=$${v%%:*}; d=build/firmware/$${v#*:}; \
+	  [ -f $$d/libcrusher.a ] || continue; \
+	  case $$t in *m7) cpu='$(M7_CPU)'; f='-DCM_FIRMWARE';; \
+	              *) cpu='$(M4_CPU)'; f='-DCM_FIRMWARE -DCM_USE_FLOAT';; esac; \
+	  $(PKG_ENV) sh tools/pkg/gen.sh variant $(PKG_OUT) crusher-$$t /crusher/$$t \
+	    crusher "cone-crusher soft sensor, $$t archive" "$$cpu" \
+	    "$$(sh tools/pkg/defines.sh $(CC) $$f)" || exit 1; \
+	done
+
+install: pkgfiles
+	$(INSTALL) -d $(DESTDIR)$(includedir)/crusher $(DESTDIR)$(libdir) \
+	  $(DESTDIR)$(pkgconfigdir) $(DESTDIR)$(cmakedir)
+	$(INSTALL_DATA) $(HEADERS) $(DESTDIR)$(includedir)/crusher/
+	$(INSTALL_DATA) $(LIB) $(DESTDIR)$(libdir)/libcrusher.a
+	$(INSTALL_DATA) $(FW_LIB) $(DESTDIR)$(libdir)/libcrusher-fw.a
+	$(INSTALL_DATA) $(PKG_OUT)/crusher.pc $(PKG_OUT)/crusher-fw.pc \
+	  $(DESTDIR)$(pkgconfigdir)/
+	@for v in $(ARM_TARGETS); do \
+	  t=$${v%%:*}; d=build/firmware/$${v#*:}; \
+	  [ -f $$d/libcrusher.a ] || continue; \
+	  echo "$(INSTALL_DATA) $$d/libcrusher.a $(DESTDIR)$(libdir)/crusher/$$t/"; \
+	  $(INSTALL) -d $(DESTDIR)$(libdir)/crusher/$$t && \
+	  $(INSTALL_DATA) $$d/libcrusher.a $(DESTDIR)$(libdir)/crusher/$$t/ && \
+	  $(INSTALL_DATA) $(PKG_OUT)/crusher-$$t.pc $(DESTDIR)$(pkgconfigdir)/ || exit 1; \
+	done
+	$(INSTALL_DATA) $(PKG_OUT)/crusherConfig.cmake \
+	  $(PKG_OUT)/crusherConfigVersion.cmake $(PKG_OUT)/crusherTargets.cmake \
+	  $(DESTDIR)$(cmakedir)/
+
+# Removes every file install can put, then the folders if they are empty.
+uninstall:
+	rm -f $(addprefix $(DESTDIR)$(includedir)/crusher/,$(notdir $(HEADERS)))
+	rm -f $(DESTDIR)$(libdir)/libcrusher.a $(DESTDIR)$(libdir)/libcrusher-fw.a
+	rm -f $(foreach v,$(ARM_TARGETS),$(DESTDIR)$(libdir)/crusher/$(firstword $(subst :, ,$(v)))/libcrusher.a)
+	rm -f $(addprefix $(DESTDIR)$(pkgconfigdir)/,crusher.pc crusher-fw.pc \
+	  $(foreach v,$(ARM_TARGETS),crusher-$(firstword $(subst :, ,$(v))).pc))
+	rm -f $(addprefix $(DESTDIR)$(cmakedir)/,crusherConfig.cmake \
+	  crusherConfigVersion.cmake crusherTargets.cmake)
+	@for d in $(DESTDIR)$(includedir)/crusher $(DESTDIR)$(cmakedir) \
+	  $(foreach v,$(ARM_TARGETS),$(DESTDIR)$(libdir)/crusher/$(firstword $(subst :, ,$(v)))) \
+	  $(DESTDIR)$(libdir)/crusher; do \
+	  [ -d $$d ] && rmdir $$d 2>/dev/null; true; done
+
+# Install into a staged tree, build the C client (pkg-config), the C++ and
+# C clients (CMake) and the ABI mismatch cases against it only, compare
+# their per-tick CSVs with `crusher run`, then uninstall and check that
+# nothing is left (tests/install/run.sh).
+IT_DIR    := build/install-test
+IT_PREFIX := /opt/crusher
+CXX       ?= c++
+install-test: $(CLI)
+	$(call need_tool,pkg-config,pkg-config)
+	$(call need_tool,cmake,cmake)
+	$(call need_tool,$(CXX),g++)
+	@rm -rf $(IT_DIR)
+	@$(MAKE) --no-print-directory install DESTDIR=$(CURDIR)/$(IT_DIR)/root \
+	  PREFIX=$(IT_PREFIX) > $(IT_DIR).log || { cat $(IT_DIR).log; exit 1; }
+	CC='$(CC)' CXX='$(CXX)' CLI='$(CLI)' ARM_CC='$(ARM_CC)' \
+	  sh tests/install/run.sh $(IT_DIR)/work $(CURDIR)/$(IT_DIR)/root $(IT_PREFIX)
+	@$(MAKE) --no-print-directory uninstall DESTDIR=$(CURDIR)/$(IT_DIR)/root \
+	  PREFIX=$(IT_PREFIX) > /dev/null
+	@left=$$(find $(IT_DIR)/root -type f); if [ -n "$$left" ]; then \
+	  echo "uninstall left files:"; echo "$$left"; exit 1; fi; \
+	echo "install-test: uninstall removed every installed file"
 
 clean:
 	rm -rf build

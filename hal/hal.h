@@ -5,6 +5,8 @@
  * header from hal/.  The build picks one port: hal/host/ (POSIX: tests,
  * tools) or hal/cortex_m/ (DWT cycle counter, I/O stubs the integrator
  * fills in).  Tests substitute tests/mocks/hal_mock.c at link time.
+ * Installed next to crusher.h ($(includedir)/crusher), so one -I serves
+ * both; a port written in C++ gets C linkage from the block below.
  */
 #ifndef CM_HAL_H
 #define CM_HAL_H
@@ -12,6 +14,10 @@
 #include <stdint.h>
 
 #include "crusher.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /* Monotonic time in microseconds since an arbitrary origin. */
 uint64_t hal_time_us(void);
@@ -31,5 +37,9 @@ int hal_publish(const cm_outputs *out);
 /* Log / fault hook.  level: 0 info, 1 warning, 2 fault. */
 enum { HAL_LOG_INFO = 0, HAL_LOG_WARN = 1, HAL_LOG_FAULT = 2 };
 void hal_log(int level, const char *msg);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* CM_HAL_H */
