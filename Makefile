@@ -315,7 +315,7 @@ cmakedir     ?= $(libdir)/cmake/crusher
 INSTALL      ?= install
 INSTALL_DATA ?= $(INSTALL) -m 644
 
-FW_BUILD := build/fw
+FW_BUILD := $(BUILD)/fw
 FW_LIB   := $(FW_BUILD)/libcrusher.a
 PKG_OUT  := $(BUILD)/pkg
 HEADERS  := firmware_model/crusher.h firmware_model/config.h hal/hal.h
@@ -385,7 +385,7 @@ uninstall:
 # C clients (CMake) and the ABI mismatch cases against it only, compare
 # their per-tick CSVs with `crusher run`, then uninstall and check that
 # nothing is left (tests/install/run.sh).
-IT_DIR    := build/install-test
+IT_DIR    := $(BUILD)/install-test
 IT_PREFIX := /opt/crusher
 CXX       ?= c++
 install-test: $(CLI)
