@@ -51,7 +51,7 @@ typedef double real_t;
 
 #define CM_PI CM_R(3.14159265358979323846)
 
-/* Pressure floor inside sqrt(p) (model-notes: p_floor = 1e-9). */
+/* Pressure floor inside sqrt(p) (docs/model.md: p_floor = 1e-9). */
 #ifndef CM_P_FLOOR
 #define CM_P_FLOOR CM_R(1e-9)
 #endif

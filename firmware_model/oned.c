@@ -2,7 +2,7 @@
  * oned.c - unidirectional flow in a parallel-sided channel (paper section 2).
  *
  * Channel y in [0,1], no slip at the base, the slip law (or a free surface)
- * at the top.  With F = (-sin th, -cos th) (model-notes) the momentum
+ * at the top.  With F = (-sin th, -cos th) (docs/model.md) the momentum
  * balance (4a,b) integrates to
  *     p(y)   = p_h + cos th (1 - y)        eq. (7a)
  *     tau(y) = sin th (y - y0)             eq. (7b)

@@ -2,7 +2,7 @@
  * rheology.c - JFP mu(I) rheology, the wall slip law, the crushing
  * threshold and the flow bounds of section 2 (pure functions).
  *
- * Conventions (model-notes.md, which settles the paper's typos):
+ * Conventions (docs/model.md, which settles the paper's typos):
  *   - phi = p ( zeta_s / sqrt(eps^2 + g^2)
  *             + lambda sqrt(kappa) (zeta_2 - zeta_s)
  *               / (I0 sqrt(p) + lambda sqrt(kappa) g) ),   g = |gdot|;
@@ -42,7 +42,7 @@ real_t cm_mu_of_I(const cm_rheo *r, real_t I)
 real_t cm_inertial_number(const cm_rheo *r, real_t gdot, real_t p,
                           real_t lambda)
 {
-    /* eq. (16b) with rho_s -> kappa (model-notes); sqrt(p) floored */
+    /* eq. (16b) with rho_s -> kappa (docs/model.md); sqrt(p) floored */
     return CM_FABS(gdot) * lambda * CM_SQRT(r->kappa) / rh_sqrt_p(p);
 }
 
@@ -137,7 +137,7 @@ int cm_inverse_rate(const cm_rheo *r, real_t tau, real_t p, real_t lambda,
     return CM_OK;
 }
 
-/* ---- wall slip (eq. 5, signs of model-notes) ---------------------------- */
+/* ---- wall slip (eq. 5, signs of docs/model.md) ---------------------------- */
 
 /* sqrt(u_w^2 + u^2), kept away from 0 (u_w = 0 and u = 0 is degenerate). */
 static real_t rh_slip_q(const cm_slip *s, real_t u)

@@ -221,7 +221,7 @@ static void test_json_writer(void **state)
 /* ---- end-to-end physics through the CLI ------------------------------ */
 static double rad(double d) { return d * 3.14159265358979323846 / 180.0; }
 
-/* Free surface: Bagnold closed form of model-notes with the CLI's
+/* Free surface: Bagnold closed form of docs/model.md with the CLI's
  * default angles and constants (theta 55, phi_s 14, phi_2 75, lambda 0.1,
  * kappa 0.7, I0 0.279), and once with every one of them changed. */
 static double bagnold_uh(double th_deg, double phs, double ph2, double lam,
@@ -253,7 +253,7 @@ static void test_bagnold_via_cli(void **state)
                     0.0);
 }
 
-/* Slip top: the reported tau_h must obey the slip law (model-notes sign)
+/* Slip top: the reported tau_h must obey the slip law (docs/model.md sign)
  * for the CLI's phi_w_deg, u_omega, tau_omega and ph, and the linear
  * stress tau(1) = sin(theta) (1 - y0). */
 static void test_slip_law_via_cli(void **state)

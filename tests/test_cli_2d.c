@@ -62,7 +62,7 @@ static cm_flow g_flow; /* ~32 MB at host capacity */
 
 static double rad(double d) { return d * 3.14159265358979323846 / 180.0; }
 
-/* Reference-scene solver parameters written out from model-notes (table 3
+/* Reference-scene solver parameters written out from docs/model.md (table 3
  * and the values the paper leaves out), not from the CLI. */
 static void reference_flow(cm_flow_params *p, int nx, int ny)
 {

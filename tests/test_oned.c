@@ -8,7 +8,7 @@ static cm_1d_work work;
 
 static double deg(double d) { return d * 3.14159265358979323846 / 180.0; }
 
-/* Figures 6-13 parameters with model-notes' lambda, kappa, I0. */
+/* Figures 6-13 parameters with docs/model.md's lambda, kappa, I0. */
 static cm_1d_params fig9_params(double ph, double eps, int n)
 {
     cm_1d_params p;
@@ -36,7 +36,7 @@ static cm_1d_params free_params(double eps, int n)
     return p;
 }
 
-/* Bagnold profile (model-notes): |u| = (2/3) I_th cos^(1/2) / (lambda
+/* Bagnold profile (docs/model.md): |u| = (2/3) I_th cos^(1/2) / (lambda
  * kappa^(1/2)) (1 - (1-y)^(3/2)), computed here in double from scratch. */
 static double bagnold_u(const cm_1d_params *p, double y)
 {

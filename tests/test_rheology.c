@@ -4,13 +4,13 @@
  *
  * Every derivative is checked against central finite differences; values
  * against closed forms computed here from the paper's formulas (with the
- * model-notes conventions), never against numbers taken from our output.
+ * docs/model.md conventions), never against numbers taken from our output.
  */
 #include "test_util.h"
 
 #define DEG (3.14159265358979323846 / 180.0)
 
-/* Figures 6-13 parameters (model-notes fills lambda, kappa, I0). */
+/* Figures 6-13 parameters (docs/model.md fills lambda, kappa, I0). */
 static cm_rheo rheo_fig(real_t eps)
 {
     cm_rheo r;
@@ -444,7 +444,7 @@ static void test_h_endpoints_random(void **state)
     }
 }
 
-/* Default channel (model-notes): alpha = beta = 0, L = 3, h_out = 0.1.
+/* Default channel (docs/model.md): alpha = beta = 0, L = 3, h_out = 0.1.
  * By hand h = 0.1 + 0.3 x^2 - x^3/15, h' = 0.6 x - 0.2 x^2, steepest at
  * x = 1.5 with h' = 0.45, atan(0.45) = 24.2 deg. */
 static void test_h_default_shape(void **state)

@@ -1,7 +1,7 @@
 /* cmd_figures.c - `crusher figures DIR`: the paper's 1D figures as SVG.
  *
  * All with theta 55, phi_s 14, phi_w 60, phi_2 75 deg, lambda 0.1,
- * kappa 0.7, I0 0.279 (model-notes):
+ * kappa 0.7, I0 0.279 (docs/model.md):
  *   fig06_slip_uh.svg, fig07_slip_tauh.svg   u_h, tau_h against p_h for
  *        decreasing (u_omega, tau_omega/u_omega), unregularised solver;
  *   fig09_profiles.svg, fig10_stress_rate.svg  u(y) and tau against du/dy

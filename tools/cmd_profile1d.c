@@ -47,7 +47,7 @@ static void help_text(FILE *f, const ct_params *ps)
     (void)fputs(
         "\nDefaults: the paper's figure 9 (theta 55, phi_s 14, phi_w 60,\n"
         "phi_2 75 deg) with lambda 0.1, kappa 0.7 and I0 0.279 from\n"
-        "model-notes (the paper does not state them); ph 0.25, u_omega 1e-3,\n"
+        "docs/model.md (the paper does not state them); ph 0.25, u_omega 1e-3,\n"
         "tau_omega 1e-6 (the figure-6 pair with tau_omega/u_omega = 1e-3),\n"
         "eps 0 (unregularised closed-form solver), n 201.\n"
         "top=free is a free surface: ph is forced to 0, and setting ph to a\n"

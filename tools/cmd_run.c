@@ -42,7 +42,7 @@ static void help_text(FILE *f, const ct_params *ps)
     ct_params_help(ps, f);
     (void)fputs(
         "\nDefaults: docs/scenes/reference.ini (paper table 3 and\n"
-        "model-notes).  lambda_in follows h_out unless set.  The keys ph and\n"
+        "docs/model.md).  lambda_in follows h_out unless set.  The keys ph and\n"
         "lambda (steady's) and top, n (profile1d's) are accepted and ignored.\n"
         "JSON: {M2_lambda_out, M2_lambda_out_consistency, M2_lambda_out_flux,\n"
         "M2_mean_speed, M2_speed_consistency, M2_Q_out, ticks, rejected,\n"

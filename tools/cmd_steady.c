@@ -44,7 +44,7 @@ static void help_text(FILE *f, const ct_params *ps)
                 f);
     ct_params_help(ps, f);
     (void)fputs(
-        "\nDefaults: the reference scene (paper table 3 and model-notes):\n"
+        "\nDefaults: the reference scene (paper table 3 and docs/model.md):\n"
         "theta 65, phi_s 8, phi_w 25, phi_2 75 deg, eps 1, I0 10, kappa 0.7,\n"
         "tau_omega 1e-4, u_omega 0.1, p_step 0.4, L 3, h_out 0.1,\n"
         "alpha = beta = 0, ph 1.2 (p_high of table 3), lambda = h_out; nx, ny,\n"

@@ -1,7 +1,7 @@
 /*
  * cmd_stress.c - `crusher stress [--cases N] [--seed S] [--t-end T]`:
  * numerical stress test of the soft sensor over the paper's typical
- * parameter ranges (table 2, model-notes): L in [2, 4], h_out in
+ * parameter ranges (table 2, docs/model.md): L in [2, 4], h_out in
  * [0.04, 0.2], R in [0.64, 1.6], lambda_in in [0.02, 1] (capped at 1),
  * T_c in [6.26, 15], E_e in [1e5, 1e6], theta in [50, 70] deg, stroke
  * pressures around table 2's p_h in [0.92, 1.23].  One case in twenty

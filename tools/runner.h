@@ -49,7 +49,7 @@ typedef struct {
     double p_ref[CM_REF_POINTS][CT_SERIES_CAP];
     double lam_ref[CM_REF_POINTS][CT_SERIES_CAP];
     /* p computed at the inlet (L, 1/2) and the outlet (0, h_out/2), and
-     * the imposed normal stress there, eq. (25a) / (25b) (model-notes) */
+     * the imposed normal stress there, eq. (25a) / (25b) (docs/model.md) */
     double p_in[CT_SERIES_CAP], p_out[CT_SERIES_CAP];
     double p_in_bc[CT_SERIES_CAP], p_out_bc[CT_SERIES_CAP];
 } ct_run_series;

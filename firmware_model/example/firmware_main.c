@@ -20,6 +20,9 @@ int main(void)
         return 1;
     }
     /* Bounded: at most 2^32 - 1 samples, then the integrator restarts. */
-    (void)cm_tick_loop(&model, 0xFFFFFFFFu, &st);
+    if (cm_tick_loop(&model, 0xFFFFFFFFu, &st) != CM_OK) {
+        hal_log(HAL_LOG_FAULT, "tick loop stopped on an error");
+        return 3;
+    }
     return st.read_errors == 0u ? 0 : 2;
 }
