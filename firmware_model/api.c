@@ -377,3 +377,14 @@ int cm_1d_solve_reg_abi(const cm_1d_params *prm, cm_1d_work *w,
     }
     return (cm_1d_solve_reg)(prm, w, out);
 }
+
+int cm_size_grid_init_abi(cm_size_grid *g, int nx, int ny,
+                          const cm_channel *chan, real_t grading,
+                          real_t wall_grading, const cm_abi *tag,
+                          size_t grid_size)
+{
+    if (!abi_ok(tag, grid_size, sizeof(cm_size_grid))) {
+        return CM_ERR_ABI;
+    }
+    return (cm_size_grid_init)(g, nx, ny, chan, grading, wall_grading);
+}

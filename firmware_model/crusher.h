@@ -260,10 +260,11 @@ typedef struct {
 } cm_size_grid;
 
 /* Fill g for an nx x ny mesh of channel chan with column grading
- * (cm_mesh_columns); CM_OK or CM_ERR_ARG. */
-int cm_size_grid_init(cm_size_grid *g, int nx, int ny,
-                      const cm_channel *chan, real_t grading,
-                      real_t wall_grading);
+ * (cm_mesh_columns); CM_OK or CM_ERR_ARG.  A checked entry point
+ * (section "ABI"). */
+int (cm_size_grid_init)(cm_size_grid *g, int nx, int ny,
+                        const cm_channel *chan, real_t grading,
+                        real_t wall_grading);
 
 /* Reaction rate r >= 0 of eq. (26), D lambda/Dt = -r lambda. */
 real_t cm_size_rate(const cm_crush *cp, real_t x, real_t p, real_t lambda);
@@ -767,10 +768,10 @@ int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
  * The library defines one object, named after its precision and
  * capacities, e.g. cm_abi_double_128x32_n4097_v1.  The entry points that
  * take a capacity-sized object (cm_model_init, cm_flow_init, the 1D
- * solvers) are macros that pass its address and the client's sizeof, so a
- * client compiled with other CM_USE_FLOAT / CM_MAX_NX / CM_MAX_NY /
- * CM_1D_MAX_N gets an undefined reference to its own configuration's name
- * at link time; if it links anyway (a forged symbol, a copied header),
+ * solvers, cm_size_grid_init) are macros that pass its address and the
+ * client's sizeof, so a client compiled with other CM_USE_FLOAT /
+ * CM_MAX_NX / CM_MAX_NY / CM_1D_MAX_N gets an undefined reference to its
+ * own configuration's name at link time; if it links anyway (a forged symbol, a copied header),
  * the size check returns CM_ERR_ABI before anything is written.
  * Capacities given with -D must be plain integer literals.
  */
@@ -816,6 +817,10 @@ int cm_1d_solve_unreg_abi(const cm_1d_params *prm, cm_1d_result *out,
 int cm_1d_solve_reg_abi(const cm_1d_params *prm, cm_1d_work *w,
                         cm_1d_result *out, const cm_abi *tag,
                         size_t work_size, size_t result_size);
+int cm_size_grid_init_abi(cm_size_grid *g, int nx, int ny,
+                          const cm_channel *chan, real_t grading,
+                          real_t wall_grading, const cm_abi *tag,
+                          size_t grid_size);
 
 #define cm_model_init(m, prm, ph0)                                        \
     cm_model_init_abi((m), (prm), (ph0), &CM_ABI_SYMBOL, sizeof(cm_model))
@@ -831,6 +836,10 @@ int cm_1d_solve_reg_abi(const cm_1d_params *prm, cm_1d_work *w,
 #define cm_1d_solve_reg(prm, w, out)                                      \
     cm_1d_solve_reg_abi((prm), (w), (out), &CM_ABI_SYMBOL,                \
                         sizeof(cm_1d_work), sizeof(cm_1d_result))
+#define cm_size_grid_init(g, nx, ny, chan, grading, wall_grading)        \
+    cm_size_grid_init_abi((g), (nx), (ny), (chan), (grading),            \
+                          (wall_grading), &CM_ABI_SYMBOL,                \
+                          sizeof(cm_size_grid))
 
 #ifdef __cplusplus
 }

@@ -209,9 +209,9 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
     memset(m->m2_sum, 0, sizeof m->m2_sum);
     m->prm = *prm;
     m->ph_hi = hi;
-    (void)cm_size_grid_init(&m->grid, prm->flow.nx, prm->flow.ny,
-                            &prm->flow.channel, prm->flow.grading,
-                            prm->flow.wall_grading);
+    (void)(cm_size_grid_init)(&m->grid, prm->flow.nx, prm->flow.ny,
+                              &prm->flow.channel, prm->flow.grading,
+                              prm->flow.wall_grading);
     m->ready = 0;
     rc = (cm_flow_init)(&m->flow, &prm->flow, ph0, NULL, &info); /* h_out */
     if (rc == CM_ERR_NO_CONVERGENCE) {

@@ -30,9 +30,9 @@ real_t cm_size_rate(const cm_crush *cp, real_t x, real_t p, real_t lambda)
     return cp->delta / (CM_R(4.0) * cp->T_c) * sw_p * sw_x;
 }
 
-int cm_size_grid_init(cm_size_grid *g, int nx, int ny,
-                      const cm_channel *chan, real_t grading,
-                      real_t wall_grading)
+int (cm_size_grid_init)(cm_size_grid *g, int nx, int ny,
+                        const cm_channel *chan, real_t grading,
+                        real_t wall_grading)
 {
     if (g == NULL || chan == NULL || ny < 1 || ny > CM_MAX_NY) {
         return CM_ERR_ARG;

@@ -388,6 +388,14 @@ static void test_abi_runtime_check(void **state)
     assert_int_equal(cm_1d_solve_reg_abi(NULL, NULL, NULL, lib, 1,
                                          sizeof(cm_1d_result)),
                      CM_ERR_ABI);
+    cm_size_grid g;
+    assert_int_equal(cm_size_grid_init_abi(&g, 8, 2, &prm.flow.channel,
+                                           CM_R(0.0), CM_R(0.0), lib,
+                                           sizeof g - 4),
+                     CM_ERR_ABI);
+    assert_int_equal(cm_size_grid_init(&g, 8, 2, &prm.flow.channel, CM_R(0.0),
+                                       CM_R(0.0)),
+                     CM_OK);
     assert_string_equal(cm_param_name(CM_ERR_ABI), "");
     /* matched: the macro passes the right tag and sizes */
     assert_int_equal(cm_model_init(&other, &prm, CM_R(0.7)), CM_OK);
