@@ -139,8 +139,9 @@ static const row rows[CM_PAR_COUNT - 1] = {
        "column grading to the gap, dx ~ h(x)^grading (0 = uniform)", ""),
     FR(WALL_GRADING, "wall_grading", wall_grading, "1", CM_R(0.0), CM_R(1.0),
        "row clustering at the walls (0 = uniform, 1 = cosine)", ""),
-    FI(PREDICTOR, "predictor", predictor, 0, 1,
-       "warm start of a tick: 0 last solution, 1 secant in p_h", ""),
+    ROW(PREDICTOR, "predictor", "switch",
+        "warm start of a tick: 0 last solution, 1 secant in p_h", "", 1,
+        CM_R(0.0), CM_R(1.0), SC_FLOW, offsetof(cm_flow_params, predictor)),
     MR(TICK_TOL, "tick_tol", tick_tol, "1", CM_R(1e-16), CM_R(1.0),
        "a tick is ok at ||r|| <= tick_tol r_scale (else degraded)", ""),
 };
@@ -185,7 +186,8 @@ static int stokes_hook(const cm_flow_params *f)
 
 static int rheo_row(int id) { return id >= CM_PAR_ZETA_S && id <= CM_PAR_EPS; }
 
-/* First row of the scopes in `want` out of range, in id order; 0 if none. */
+/* The first row out of range, in id order, of the flow parameters f and,
+ * when m is not NULL, the model parameters m; 0 if none. */
 static int first_out_of_range(const cm_flow_params *f,
                               const cm_model_params *m)
 {

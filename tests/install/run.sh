@@ -209,7 +209,8 @@ if pkg-config --exists crusher-cortex-m7 crusher-cortex-m4f &&
         "$src/../../hal/cortex_m/hal_cortex_m.c" $m7lib \
         > "$work/arm.log" 2>&1; then
         fail "a float client linked against the double Cortex-M7 archive"
-    elif grep -q cm_abi_float_16x4_n257_v1 "$work/arm.log"; then
+    elif grep -q "$(sym float "$(pkg-config --cflags crusher-cortex-m7)")" \
+        "$work/arm.log"; then
         say "float client against the Cortex-M7 archive: refused at link time"
     else
         cat "$work/arm.log"
