@@ -180,13 +180,13 @@ static int parse_value(const ct_key *k, const char *s, double *v,
     if (k->kind == CT_KEY_CHOICE)
         return parse_choice(k, s, v);
     if (k->kind == CT_KEY_INT) {
-        *why = "not an integer";
+        *why = "not a decimal integer";
         if (ct_parse_int(s, &iv) != 0)
             return -1;
         *v = (double)iv;
         return 0;
     }
-    *why = "not a finite number";
+    *why = "not a finite decimal number";
     return ct_parse_real(s, v);
 }
 
@@ -241,8 +241,13 @@ int ct_params_set_arg(ct_params *ps, const char *kv)
     char key[96];
     const char *eq = strchr(kv, '=');
     size_t len = eq ? (size_t)(eq - kv) : 0;
-    if (!eq || len == 0 || len >= sizeof key) {
+    if (!eq || len == 0) {
         ct_errorf(ps->io, "--set expects key=value, got '%.80s'", kv);
+        return CT_EXIT_USAGE;
+    }
+    if (len >= sizeof key) { /* longer than any key: cannot be one */
+        ct_errorf(ps->io, "unknown key '%.60s...' (%zu characters; see "
+                          "--help for the keys)", kv, len);
         return CT_EXIT_USAGE;
     }
     memcpy(key, kv, len);

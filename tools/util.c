@@ -27,11 +27,18 @@ static int starts_like_number(const char *s)
     return isdigit(c) || c == '.';
 }
 
+/* Only the characters of a decimal constant: no hex (0x41, 0x1p3), no
+ * nan / inf words, no blanks.  strtod must then consume all of them. */
+static int decimal_chars_only(const char *s)
+{
+    return s[strspn(s, "0123456789+-.eE")] == '\0';
+}
+
 int ct_parse_real(const char *s, double *v)
 {
     char *end = NULL;
     double x;
-    if (!s || !starts_like_number(s))
+    if (!s || !starts_like_number(s) || !decimal_chars_only(s))
         return -1;
     errno = 0;
     x = strtod(s, &end);

@@ -37,8 +37,11 @@ typedef struct {
     } while (0)
 void ct_error_line(const ct_io *io, const char *msg);
 
-/* Parse a finite real: the whole string must be a number (no leading or
- * trailing blanks, no "nan"/"inf", no overflow).  0 on success, -1 else. */
+/* Parse a finite real: the whole string must be a decimal number (no
+ * leading or trailing blanks, no hex such as 0x41 or 0x1p3, no "nan" /
+ * "inf", no overflow; underflow to 0 or a denormal is accepted).  The
+ * same rule as ct_parse_int, which takes decimal integers only.  0 on
+ * success, -1 else. */
 int ct_parse_real(const char *s, double *v);
 
 /* Parse a decimal integer in [INT_MIN, INT_MAX], whole string.  0 / -1. */
