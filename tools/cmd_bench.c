@@ -42,14 +42,13 @@ static void stats(double *v, int n, double *med, double *p95, double *mx)
 static int parse_count(const ct_io *io, const char *opt, const char *val,
                        int lo, int hi, int *out)
 {
-    char *end = NULL;
-    long v = val ? strtol(val, &end, 10) : 0;
-    if (val == NULL || *val == '\0' || *end != '\0' || v < lo || v > hi) {
-        ct_errorf(io, "bench: bad value for '%s' (integer in [%d, %d])", opt,
+    int v = 0;
+    if (ct_parse_int(val, &v) != 0 || v < lo || v > hi) {
+        ct_errorf(io, "bad value for '%s' (integer in [%d, %d])", opt,
                   lo, hi);
         return 0;
     }
-    *out = (int)v;
+    *out = v;
     return 1;
 }
 
@@ -87,7 +86,7 @@ static int bench_tick(const ct_io *io, int ticks, int warmup)
     if (cm_model_init(&bench_model, &prm, (real_t)0.7) != CM_OK ||
         !time_ticks(warmup, -1.0, tick_us) ||
         !time_ticks(ticks, -1.0, tick_us)) {
-        ct_errorf(io, "bench: the reference model failed");
+        ct_errorf(io, "the reference model failed");
         return CT_EXIT_FAIL;
     }
     (void)fprintf(io->out,
@@ -101,7 +100,7 @@ static int bench_tick(const ct_io *io, int ticks, int warmup)
     prm.crush.delta = 0; /* no crushing: lambda skipped */
     if (cm_model_init(&bench_model, &prm, (real_t)0.9) != CM_OK ||
         !time_ticks(ticks, 0.9, tick_us)) {
-        ct_errorf(io, "bench: the no-crushing model failed");
+        ct_errorf(io, "the no-crushing model failed");
         return CT_EXIT_FAIL;
     }
     print_row(io, "skipped (same sample, delta = 0)", tick_us, ticks);
@@ -176,7 +175,7 @@ static int bench_tick_args(const ct_io *io, int argc, char **argv)
                    : strcmp(argv[i], "--warmup") == 0 ? &warmup
                                                       : NULL;
         if (dst == NULL || i + 1 >= argc) {
-            ct_errorf(io, "bench tick: unknown option '%.40s'", argv[i]);
+            ct_errorf(io, "tick: unknown option '%.40s'", argv[i]);
             return CT_EXIT_USAGE;
         }
         if (!parse_count(io, argv[i], argv[i + 1], 1, BENCH_MAX_TICKS, dst)) {
@@ -205,7 +204,7 @@ int ct_cmd_bench(const ct_io *io, int argc, char **argv)
         return bench_tick_args(io, argc - 1, argv + 1);
     }
     if (argc > 0) {
-        ct_errorf(io, "bench: unknown sub-command '%.40s' (see --help)", argv[0]);
+        ct_errorf(io, "unknown sub-command '%.40s' (see --help)", argv[0]);
         return CT_EXIT_USAGE;
     }
     int rc = bench_tick(io, 400, 100);

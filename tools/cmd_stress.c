@@ -118,10 +118,9 @@ static int parse_opt(const ct_io *io, int argc, char **argv, int *cases,
 {
     for (int i = 0; i < argc; i += 2) {
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        char *end = NULL;
-        double x = v ? strtod(v, &end) : 0.0;
-        if (v == NULL || end == v || *end != '\0') {
-            ct_errorf(io, "stress: option '%.40s' needs a number", argv[i]);
+        double x = 0.0;
+        if (v == NULL || ct_parse_real(v, &x) != 0) {
+            ct_errorf(io, "option '%.40s' needs a decimal number", argv[i]);
             return 0;
         }
         if (strcmp(argv[i], "--cases") == 0 && x >= 1 && x <= 1000) {
@@ -131,7 +130,7 @@ static int parse_opt(const ct_io *io, int argc, char **argv, int *cases,
         } else if (strcmp(argv[i], "--t-end") == 0 && x > 0 && x <= 1000) {
             *t_end = x;
         } else {
-            ct_errorf(io, "stress: bad option '%.40s %.40s'", argv[i], v);
+            ct_errorf(io, "bad option '%.40s %.40s'", argv[i], v);
             return 0;
         }
     }
