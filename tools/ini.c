@@ -51,40 +51,57 @@ static int parse_line(const ct_io *io, char *line, const char *where,
     return cb(ctx, key, value, where);
 }
 
-/* Skip the rest of an over-long line. */
-static void skip_rest(FILE *f)
+/* Outcome of reading one line. */
+enum { LINE_OK, LINE_EOF, LINE_LONG, LINE_NUL };
+
+/* Read one line into buf (without its '\n'), byte by byte: a NUL byte or
+ * a line that does not fit is reported, never cut short.  The rest of a
+ * bad line is not read (parsing stops at the first error).  *col is the
+ * 1-based column of a NUL byte. */
+static int read_line(FILE *f, char *buf, size_t size, long *col)
 {
-    int c = 0;
-    do {
-        c = fgetc(f);
-    } while (c != EOF && c != '\n');
+    size_t n = 0;
+    int c = getc(f);
+    if (c == EOF)
+        return LINE_EOF;
+    for (; c != EOF && c != '\n'; c = getc(f)) {
+        if (c == '\0') {
+            *col = (long)n + 1;
+            return LINE_NUL;
+        }
+        if (n + 1 >= size)
+            return LINE_LONG;
+        buf[n++] = (char)c;
+    }
+    buf[n] = '\0';
+    return LINE_OK;
 }
 
-static int too_long(const ct_io *io, FILE *f, const char *buf,
-                    const char *where)
+static int line_error(const ct_io *io, int kind, long col, const char *where)
 {
-    size_t n = strlen(buf);
-    if (n == 0 || buf[n - 1] == '\n' || feof(f))
-        return 0;
-    skip_rest(f);
-    ct_errorf(io, "%s: line longer than %d characters", where,
-              CT_INI_MAX_LINE - 2);
+    if (kind == LINE_NUL)
+        ct_errorf(io, "%s: NUL byte at column %ld (a scene file is text)",
+                  where, col);
+    else
+        ct_errorf(io, "%s: line longer than %d characters", where,
+                  CT_INI_MAX_LINE - 2);
     return CT_EXIT_USAGE;
 }
 
 int ct_ini_parse_stream(const ct_io *io, FILE *f, const char *name,
                         ct_ini_cb cb, void *ctx)
 {
-    char buf[CT_INI_MAX_LINE];
+    char buf[CT_INI_MAX_LINE - 1] = ""; /* a line's text and its NUL */
     char where[256];
-    long line = 0;
-    while (fgets(buf, (int)sizeof buf, f)) {
+    long line = 0, col = 0;
+    int kind = LINE_OK;
+    while ((kind = read_line(f, buf, sizeof buf, &col)) != LINE_EOF) {
         char *s = NULL;
         int rc = 0;
         line++;
         (void)snprintf(where, sizeof where, "%.200s:%ld", name, line);
-        if (too_long(io, f, buf, where) != 0)
-            return CT_EXIT_USAGE;
+        if (kind != LINE_OK)
+            return line_error(io, kind, col, where);
         s = strip(buf);
         if (*s == '\0')
             continue;

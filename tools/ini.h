@@ -3,8 +3,11 @@
  *
  * Blank lines and `#` comments (whole-line or trailing) are skipped;
  * whitespace around keys and values is trimmed; CRLF is accepted.  Keys are
- * [A-Za-z0-9_]+.  A value cannot contain '#'.  Errors are reported as
- * "file:line: ..." and make the parser return CT_EXIT_USAGE.
+ * [A-Za-z0-9_]+.  A value cannot contain '#'.  A line holds at most
+ * CT_INI_MAX_LINE - 2 characters besides its '\n'; a longer line and a
+ * NUL byte anywhere are errors (the last line, without '\n', included:
+ * nothing is dropped silently).  Errors are reported as "file:line: ..."
+ * and make the parser return CT_EXIT_USAGE.
  */
 #ifndef CT_INI_H
 #define CT_INI_H
