@@ -78,6 +78,7 @@ static int read_trace(const ct_io *io, const char *path, int nmax,
     FILE *f = use_stdin ? stdin : fopen(path, "r");
     int line = 0, rc = HAL_SAMPLE_OK;
     real_t v = CM_R(0.0);
+    const char *why = "not a decimal number";
     if (!f) {
         ct_errorf(io, "cannot open trace '%s'", path);
         return CT_EXIT_USAGE;
@@ -85,7 +86,7 @@ static int read_trace(const ct_io *io, const char *path, int nmax,
     t->n = 0;
     t->extra = 0;
     while (t->n < nmax &&
-           (rc = hal_host_read_trace(f, &line, &t->ph[t->n])) ==
+           (rc = hal_host_read_trace_why(f, &line, &t->ph[t->n], &why)) ==
                HAL_SAMPLE_OK)
         t->n++;
     if (rc == HAL_SAMPLE_OK && hal_host_read_trace(f, &line, &v) ==
@@ -94,8 +95,8 @@ static int read_trace(const ct_io *io, const char *path, int nmax,
     if (!use_stdin)
         (void)fclose(f);
     if (rc == HAL_SAMPLE_ERROR) {
-        ct_errorf(io, "%s:%d: not a number (trace: one p_h sample per line)",
-                  path, line);
+        ct_errorf(io, "%s:%d: %s (trace: one p_h sample per line)", path,
+                  line, why);
         return CT_EXIT_USAGE;
     }
     if (t->n == 0) {

@@ -2,11 +2,11 @@
 #include "hal_host.h"
 
 #include <ctype.h>
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <time.h>
-
-#define HAL_HOST_MAX_SKIP 1000000L
 
 static FILE *host_in;
 static FILE *host_out;
@@ -48,35 +48,94 @@ void hal_log(int level, const char *msg)
     (void)fprintf(stderr, "crusher: %s: %s\n", name, msg);
 }
 
-/* Trim the line to its first CSV field, without surrounding blanks. */
-static char *first_field(char *s)
+/* ---- trace reader ----------------------------------------------------
+ * One line at a time, byte by byte, to its end: the first CSV field is
+ * kept (at most TRACE_FIELD_MAX characters), the rest of the line (other
+ * fields, a comment) is scanned only for NUL bytes.  No line length or
+ * line count limit: the work is linear in the size of the input. */
+#define TRACE_FIELD_MAX 255
+
+enum { SCAN_LEAD, SCAN_FIELD, SCAN_TRAIL, SCAN_REST };
+enum { BAD_NONE, BAD_NUL, BAD_LONG, BAD_TEXT };
+
+typedef struct {
+    char field[TRACE_FIELD_MAX + 1];
+    size_t n;
+    int state; /* SCAN_* */
+    int bad;   /* BAD_*: the first defect of the line */
+} trace_line;
+
+static int is_separator(int c) { return c == ',' || c == ';' || c == '#'; }
+
+static void mark(trace_line *t, int bad)
 {
-    while (isspace((unsigned char)*s)) {
-        s++;
+    if (t->bad == BAD_NONE) {
+        t->bad = bad;
     }
-    char *end = s + strcspn(s, ",;\r\n#");
-    while (end > s && isspace((unsigned char)end[-1])) {
-        end--;
-    }
-    *end = '\0';
-    return s;
 }
 
-/* Skip to the end of an over-long line (bounded by HAL_HOST_MAX_SKIP). */
-static void discard_rest(FILE *in)
+/* Feed one byte of the line (not its '\n'). */
+static void scan_byte(trace_line *t, int c)
 {
-    for (long n = 0; n < HAL_HOST_MAX_SKIP; n++) {
-        int c = fgetc(in);
-        if (c == '\n' || c == EOF) {
-            return;
-        }
+    const int blank = isspace((unsigned char)c);
+    if (c == '\0') {
+        mark(t, BAD_NUL);
+    } else if (t->state == SCAN_REST) {
+        return;
+    } else if (is_separator(c)) {
+        t->state = SCAN_REST;
+    } else if (blank) {
+        t->state = t->state == SCAN_FIELD ? SCAN_TRAIL : t->state;
+    } else if (t->state == SCAN_TRAIL) {
+        mark(t, BAD_TEXT); /* "0.7   abc": one field, two words */
+    } else if (t->n >= TRACE_FIELD_MAX) {
+        mark(t, BAD_LONG);
+    } else {
+        t->field[t->n++] = (char)c;
+        t->state = SCAN_FIELD;
     }
 }
 
-/* strtod accepts nan and inf spellings: those are samples to reject. */
+/* Read one whole line; 0 at the end of the input (nothing read). */
+static int scan_line(FILE *in, trace_line *t)
+{
+    int c = getc(in);
+    memset(t, 0, sizeof *t);
+    if (c == EOF) {
+        return 0;
+    }
+    for (; c != EOF && c != '\n'; c = getc(in)) {
+        scan_byte(t, c);
+    }
+    t->field[t->n] = '\0';
+    return 1;
+}
+
+/* A sign, then a digit or a '.'. */
+static int starts_like_number(const char *s)
+{
+    unsigned char c = (unsigned char)(*s == '+' || *s == '-' ? s[1] : s[0]);
+    return isdigit(c) || c == '.';
+}
+
+/* nan, inf, infinity in any case, with an optional sign. */
+static int is_nonfinite_word(const char *s)
+{
+    const char *w = (*s == '+' || *s == '-') ? s + 1 : s;
+    return strcasecmp(w, "nan") == 0 || strcasecmp(w, "inf") == 0 ||
+           strcasecmp(w, "infinity") == 0;
+}
+
+/* A decimal number (no hex), or a nan / inf word: those are samples the
+ * model rejects.  A decimal that overflows reads as inf. */
 static int parse_sample(const char *s, real_t *ph)
 {
     char *end = NULL;
+    int decimal = starts_like_number(s) &&
+                  s[strspn(s, "0123456789+-.eE")] == '\0';
+    if (!decimal && !is_nonfinite_word(s)) {
+        return 0;
+    }
     double v = strtod(s, &end);
     if (end == s || *end != '\0') {
         return 0;
@@ -85,32 +144,43 @@ static int parse_sample(const char *s, real_t *ph)
     return 1;
 }
 
-int hal_host_read_trace(FILE *in, int *line, real_t *ph)
+static const char *bad_text(int bad)
 {
-    char buf[256];
-    /* Each pass consumes a line; at most HAL_HOST_MAX_SKIP blank, comment
-     * or header lines in a row are skipped before a sample. */
-    for (long n = 0; n < HAL_HOST_MAX_SKIP; n++) {
-        if (in == NULL || fgets(buf, (int)sizeof buf, in) == NULL) {
-            return HAL_SAMPLE_END;
+    switch (bad) {
+    case BAD_NUL: return "NUL byte in the line (a trace is text)";
+    case BAD_LONG: return "first field longer than 255 characters";
+    case BAD_TEXT: return "text after the number in the first field";
+    default: return "not a decimal number";
+    }
+}
+
+int hal_host_read_trace_why(FILE *in, int *line, real_t *ph,
+                            const char **why)
+{
+    trace_line t;
+    while (in != NULL && scan_line(in, &t)) {
+        *line = *line < INT_MAX ? *line + 1 : INT_MAX;
+        if (t.bad == BAD_NONE && t.n == 0) {
+            continue; /* blank, comment or empty first field */
         }
-        (*line)++;
-        if (strchr(buf, '\n') == NULL) {
-            discard_rest(in); /* a long line: its first field is in buf */
-        }
-        char *f = first_field(buf);
-        if (*f == '\0') {
-            continue; /* blank or comment */
-        }
-        if (parse_sample(f, ph)) {
+        if (t.bad == BAD_NONE && parse_sample(t.field, ph)) {
             return HAL_SAMPLE_OK;
         }
-        if (*line == 1) {
+        if (*line == 1 && t.bad != BAD_NUL &&
+            !starts_like_number(t.field)) {
             continue; /* header */
+        }
+        if (why != NULL) {
+            *why = bad_text(t.bad);
         }
         return HAL_SAMPLE_ERROR;
     }
-    return HAL_SAMPLE_ERROR;
+    return HAL_SAMPLE_END;
+}
+
+int hal_host_read_trace(FILE *in, int *line, real_t *ph)
+{
+    return hal_host_read_trace_why(in, line, ph, NULL);
 }
 
 int hal_read_sample(real_t *ph)

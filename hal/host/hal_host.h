@@ -13,11 +13,21 @@ void hal_host_configure(FILE *in, FILE *out);
 /* Line number of the last line read from the trace (for messages). */
 int hal_host_line(void);
 
-/* Trace parsing: one p_h per line (first CSV field); a first line that is
- * not a number is a header; blank lines and '#' comments are skipped;
- * nan, inf and negative numbers are samples (the model rejects them).
- * Returns HAL_SAMPLE_OK, HAL_SAMPLE_END or HAL_SAMPLE_ERROR (malformed). */
+/* Trace parsing: one p_h per line, the first CSV field (fields end at
+ * ',' or ';', a '#' starts a comment); blank lines, comment lines and
+ * lines with an empty first field are skipped; a first line whose first
+ * field does not start like a number (sign, digit, '.') is a header.  A
+ * sample is a decimal number (no hex) or a nan / inf word: nan, inf and
+ * negative numbers are samples the model rejects.  Every line is read to
+ * its end (no length or count limit; the work is linear in the input):
+ * a NUL byte anywhere, a first field longer than 255 characters or a
+ * second word in it ("0.7  abc") is an error, never cut off.  *line
+ * counts the lines read (saturating at INT_MAX).  Returns HAL_SAMPLE_OK,
+ * HAL_SAMPLE_END or HAL_SAMPLE_ERROR (malformed; *why, if why is not
+ * NULL, then says what is wrong). */
 int hal_host_read_trace(FILE *in, int *line, real_t *ph);
+int hal_host_read_trace_why(FILE *in, int *line, real_t *ph,
+                            const char **why);
 
 /* The output CSV: header and one row per tick. */
 void hal_host_csv_header(FILE *out);
