@@ -8,6 +8,7 @@
 #   make bench      benchmarks (not tests)
 #   make firmware   Cortex-M7 (double) and Cortex-M4F (float) cross builds
 #   make qemu       instructions per tick on those cores under QEMU
+#   make fuzz       libFuzzer harnesses, FUZZ_TIME seconds each (clang)
 #
 # Variables: CC (gcc or clang), FLOAT=1 (real_t = float), BUILD (build dir).
 
@@ -46,7 +47,7 @@ FLAGLINE := $(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS)
 
 .PHONY: all run test check figures bench clean cmocka run-tests \
         lint tidy cppcheck heapcheck sanitize firmware arm-tools \
-        qemu qemu-images qemu-tools FORCE
+        qemu qemu-images qemu-tools fuzz fuzz-build fuzz-runtime FORCE
 
 all: $(LIB) $(CLI)
 
@@ -146,6 +147,68 @@ heapcheck: $(LIB_OBJ)
 sanitize:
 	@$(MAKE) --no-print-directory BUILD=build/asan OPT="-O1 -g -fno-omit-frame-pointer" \
 	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=all" run-tests
+
+# ---- fuzzing (docs/reliability.md) ---------------------------------------
+# libFuzzer harnesses in tests/fuzz/, one per entry point: the scene parser
+# and key registry, the trace reader, the init-and-step API (firmware
+# capacity, -DCM_FIRMWARE).  Each runs FUZZ_TIME seconds from the seeds in
+# tests/fuzz/corpus/<name>/ plus what earlier runs kept in
+# build/fuzz/corpus/<name>/; a finding is written to build/fuzz/ and fails
+# the target.  Needs clang with libFuzzer's runtime (libclang-rt-N-dev on
+# Debian, installed with apt-get when root).
+FUZZ_TIME ?= 60
+FUZZ_CC   ?= clang
+FUZZ      := build/fuzz
+FUZZ_NAMES := scene trace step
+FUZZ_SAN  := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+FUZZ_LINK := -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+# The step harness leaves out UBSan's pointer-overflow, alignment and null
+# checks: they triple the cost of the element kernels, and ASan already
+# catches any access outside an object (docs/reliability.md).
+FUZZ_FAST := -fno-sanitize=pointer-overflow,alignment,null
+FUZZ_SUB   = $(MAKE) --no-print-directory CC=$(FUZZ_CC) OPT="-O2 -g"
+
+fuzz: fuzz-build
+	@fail=0; for h in $(FUZZ_NAMES); do \
+	  mkdir -p $(FUZZ)/corpus/$$h; \
+	  echo "== fuzz_$$h: $(FUZZ_TIME) s"; \
+	  ( cd $(FUZZ) && ./fuzz_$$h -max_total_time=$(FUZZ_TIME) -timeout=10 \
+	      -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1 \
+	      -artifact_prefix=$$h- corpus/$$h $(CURDIR)/tests/fuzz/corpus/$$h \
+	      > fuzz_$$h.log 2>&1 ) || fail=1; \
+	  grep -E '^(Done|stat::number_of_executed_units|stat::average_exec_per_sec)' \
+	    $(FUZZ)/fuzz_$$h.log | tr '\n' ' '; \
+	  echo "corpus $$(ls $(FUZZ)/corpus/$$h | wc -l) files"; \
+	  grep -E 'ERROR|fuzz_[a-z]+: |SUMMARY|Test unit written' $(FUZZ)/fuzz_$$h.log || true; \
+	done; \
+	if [ $$fail -ne 0 ]; then echo "FUZZ FOUND A FAILURE (logs in $(FUZZ)/)"; exit 1; fi; \
+	echo "FUZZ PASSED ($(words $(FUZZ_NAMES)) harnesses, $(FUZZ_TIME) s each)"
+
+fuzz-runtime:
+	$(call need_tool,$(FUZZ_CC),clang)
+	@mkdir -p $(FUZZ)
+	@printf 'int LLVMFuzzerTestOneInput(const unsigned char *d, unsigned long n);\nint LLVMFuzzerTestOneInput(const unsigned char *d, unsigned long n) { (void)d; (void)n; return 0; }\n' > $(FUZZ)/probe.c
+	@$(FUZZ_CC) $(FUZZ_LINK) $(FUZZ)/probe.c -o $(FUZZ)/probe 2>/dev/null || { \
+	  v=$$($(FUZZ_CC) -dumpversion | cut -d. -f1); \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "libFuzzer runtime not found: installing libclang-rt-$$v-dev with apt-get"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+	      libclang-rt-$$v-dev >/dev/null || DEBIAN_FRONTEND=noninteractive \
+	      apt-get install -y -qq libclang-rt-dev >/dev/null || exit 1; \
+	    $(FUZZ_CC) $(FUZZ_LINK) $(FUZZ)/probe.c -o $(FUZZ)/probe || exit 1; \
+	  else echo "libFuzzer runtime not found: sudo apt-get install -y libclang-rt-$$v-dev"; exit 1; fi; }
+
+fuzz-build: fuzz-runtime
+	@$(FUZZ_SUB) SAN="$(FUZZ_SAN)" BUILD=$(FUZZ)/host \
+	  $(FUZZ)/host/libcrusher.a $(FUZZ)/host/libcrushertools.a
+	@$(FUZZ_SUB) SAN="$(FUZZ_SAN) $(FUZZ_FAST)" BUILD=$(FUZZ)/fw \
+	  EXTRA_CFLAGS=-DCM_FIRMWARE $(FUZZ)/fw/libcrusher.a
+	$(FUZZ_CC) $(CPPFLAGS) $(OPT) $(WARN) $(FUZZ_LINK) -o $(FUZZ)/fuzz_scene \
+	  tests/fuzz/fuzz_scene.c $(FUZZ)/host/libcrushertools.a $(FUZZ)/host/libcrusher.a $(LDLIBS)
+	$(FUZZ_CC) $(CPPFLAGS) $(OPT) $(WARN) $(FUZZ_LINK) -o $(FUZZ)/fuzz_trace \
+	  tests/fuzz/fuzz_trace.c $(FUZZ)/host/libcrushertools.a $(FUZZ)/host/libcrusher.a $(LDLIBS)
+	$(FUZZ_CC) $(CPPFLAGS) -DCM_FIRMWARE $(OPT) $(WARN) $(FUZZ_LINK) $(FUZZ_FAST) -o $(FUZZ)/fuzz_step \
+	  tests/fuzz/fuzz_step.c $(FUZZ)/fw/libcrusher.a $(LDLIBS)
 
 # ---- products ------------------------------------------------------------
 run: $(CLI)
