@@ -9,6 +9,7 @@
 #   make firmware   Cortex-M7 (double) and Cortex-M4F (float) cross builds
 #   make qemu       instructions per tick on those cores under QEMU
 #   make fuzz       libFuzzer harnesses, FUZZ_TIME seconds each (clang)
+#   make stress     10^4 random scenes in parallel processes (a benchmark)
 #
 # Variables: CC (gcc or clang), FLOAT=1 (real_t = float), BUILD (build dir).
 
@@ -47,7 +48,8 @@ FLAGLINE := $(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS)
 
 .PHONY: all run test check figures bench clean cmocka run-tests \
         lint tidy cppcheck heapcheck sanitize firmware arm-tools \
-        qemu qemu-images qemu-tools fuzz fuzz-build fuzz-runtime FORCE
+        qemu qemu-images qemu-tools fuzz fuzz-build fuzz-runtime stress \
+        soak memcheck FORCE
 
 all: $(LIB) $(CLI)
 
@@ -235,6 +237,25 @@ bench: $(CLI)
 	$(CLI) bench
 	$(CLI) stress
 	$(CLI) bench flow2d
+
+# Scene-level stress (docs/reliability.md): STRESS_N random scenes (even
+# seeds over issue 8's typical ranges, odd seeds over their edges), each
+# `crusher stress --scene-seed K` in its own process, STRESS_J at a time
+# (xargs -P); a process that dies is recorded as class "crashed".  Then
+# the outcome tables and figure.  Scenes of 3 strokes take ~0.3 s each.
+STRESS_N   ?= 10000
+STRESS_J   ?= 2
+STRESS_DIR ?= build/stress
+stress: $(CLI)
+	@mkdir -p $(STRESS_DIR)
+	@echo "stress: $(STRESS_N) scenes, $(STRESS_J) at a time -> $(STRESS_DIR)/scenes.jsonl"
+	@start=$$(date +%s); \
+	seq 0 $$(($(STRESS_N) - 1)) | xargs -P $(STRESS_J) -n 10 \
+	  sh tools/stress_scene.sh $(CLI) \
+	  | cat > $(STRESS_DIR)/scenes.jsonl; \
+	echo "stress: $$(wc -l < $(STRESS_DIR)/scenes.jsonl) lines in $$(( $$(date +%s) - start )) s wall"
+	$(CLI) stress --summary $(STRESS_DIR)/scenes.jsonl \
+	  --svg $(STRESS_DIR)/stress_outcomes.svg | tee $(STRESS_DIR)/summary.md
 
 # ---- Cortex-M cross build ----------------------------------------------
 # The library and the example firmware (firmware_model/example/) for a

@@ -14,6 +14,7 @@
  */
 #include "cli.h"
 #include "crusher.h"
+#include "stress.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -139,11 +140,46 @@ static int parse_opt(const ct_io *io, int argc, char **argv, int *cases,
 
 void ct_help_stress(FILE *f)
 {
-    (void)fputs("usage: crusher stress [--cases N] [--seed S] [--t-end T]\n"
-                "  Random scenes over the paper's table 2 ranges with 5% bad "
-                "samples;\n  checks the step contract (finite outputs, lambda "
-                "bounds, rejections).\n  Defaults: 12 cases, seed 1, t_end 5.\n",
-                f);
+    (void)fputs(
+        "usage: crusher stress [--cases N] [--seed S] [--t-end T]\n"
+        "       crusher stress --scene-seed K [--strokes N]\n"
+        "       crusher stress --summary FILE [--svg FILE]\n"
+        "  Random scenes over the paper's table 2 ranges with 5% bad "
+        "samples;\n  checks the step contract (finite outputs, lambda "
+        "bounds, rejections).\n  Defaults: 12 cases, seed 1, t_end 5.\n"
+        "  --scene-seed K: one scene drawn from seed K over issue 8's "
+        "typical\n  ranges (even K) or their edges (odd K), run for N "
+        "strokes (default 3)\n  through the key registry; one JSON line "
+        "with its outcome class.\n"
+        "  --summary FILE: outcome tables (markdown) of a file of such "
+        "lines;\n  --svg FILE adds the figure.  `make stress` runs 10^4 "
+        "scenes\n  (docs/reliability.md).\n",
+        f);
+}
+
+/* --scene-seed K [--strokes N] | --summary FILE [--svg FILE] */
+static int scene_modes(const ct_io *io, int argc, char **argv)
+{
+    int seed = 0, strokes = 3;
+    const char *svg = NULL;
+    if (strcmp(argv[0], "--summary") == 0) {
+        if (argc == 2 || (argc == 4 && strcmp(argv[2], "--svg") == 0)) {
+            svg = argc == 4 ? argv[3] : NULL;
+            return ct_stress_summary(io, argv[1], svg);
+        }
+        ct_errorf(io, "usage: crusher stress --summary FILE [--svg FILE]");
+        return CT_EXIT_USAGE;
+    }
+    if ((argc != 2 && argc != 4) || ct_parse_int(argv[1], &seed) != 0 ||
+        seed < 0 ||
+        (argc == 4 && (strcmp(argv[2], "--strokes") != 0 ||
+                       ct_parse_int(argv[3], &strokes) != 0 || strokes < 1 ||
+                       strokes > 100))) {
+        ct_errorf(io, "usage: crusher stress --scene-seed K (integer >= 0) "
+                      "[--strokes N (1 to 100)]");
+        return CT_EXIT_USAGE;
+    }
+    return ct_stress_scene_run(io, seed, strokes);
 }
 
 int ct_cmd_stress(const ct_io *io, int argc, char **argv)
@@ -155,6 +191,10 @@ int ct_cmd_stress(const ct_io *io, int argc, char **argv)
     if (argc > 0 && strcmp(argv[0], "--help") == 0) {
         ct_help_stress(io->out);
         return 0;
+    }
+    if (argc > 0 && (strcmp(argv[0], "--scene-seed") == 0 ||
+                     strcmp(argv[0], "--summary") == 0)) {
+        return scene_modes(io, argc, argv);
     }
     if (!parse_opt(io, argc, argv, &cases, &seed, &t_end)) {
         return CT_EXIT_USAGE;
