@@ -10,6 +10,7 @@
 #   make qemu       instructions per tick on those cores under QEMU
 #   make fuzz       libFuzzer harnesses, FUZZ_TIME seconds each (clang)
 #   make stress     10^4 random scenes in parallel processes (a benchmark)
+#   make soak       10^6 ticks of the reference scene (a benchmark, ~50 min)
 #
 # Variables: CC (gcc or clang), FLOAT=1 (real_t = float), BUILD (build dir).
 
@@ -256,6 +257,16 @@ stress: $(CLI)
 	echo "stress: $$(wc -l < $(STRESS_DIR)/scenes.jsonl) lines in $$(( $$(date +%s) - start )) s wall"
 	$(CLI) stress --summary $(STRESS_DIR)/scenes.jsonl \
 	  --svg $(STRESS_DIR)/stress_outcomes.svg | tee $(STRESS_DIR)/summary.md
+
+# Soak (docs/reliability.md): SOAK_TICKS ticks of the reference scene,
+# checked every tick and every stroke; 10^6 ticks take about 50 min.
+SOAK_TICKS ?= 1000000
+SOAK_DIR   ?= build/soak
+soak: $(CLI)
+	@mkdir -p $(SOAK_DIR)
+	$(CLI) soak docs/scenes/reference.ini --ticks $(SOAK_TICKS) \
+	  --svg $(SOAK_DIR)/soak_drift.svg --json > $(SOAK_DIR)/soak.json
+	@cat $(SOAK_DIR)/soak.json
 
 # ---- Cortex-M cross build ----------------------------------------------
 # The library and the example firmware (firmware_model/example/) for a

@@ -26,6 +26,8 @@ static const ct_command k_commands[] = {
      "benchmarks: tick cost, 1D solvers, 2D error against cost"},
     {"stress", ct_cmd_stress, ct_help_stress,
      "random scenes over table 2's ranges: the step contract under stress"},
+    {"soak", ct_cmd_soak, ct_help_soak,
+     "a long run (10^6 ticks): drift of the stroke means, finite state"},
 };
 
 #define N_COMMANDS ((int)(sizeof k_commands / sizeof k_commands[0]))
