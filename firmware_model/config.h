@@ -160,4 +160,11 @@ typedef double real_t;
  * ok tick is within about 1 %, half the product's 2 % target. */
 #define CM_MODEL_DEFAULT_TICK_TOL CM_R(1e-2)
 
+/* ---- sample guard (guard.h) -------------------------------------------
+ * Longest stroke period, in ticks, that the guard's level detector keeps
+ * (two periods of samples are stored: 2 * 256 reals). */
+#ifndef CM_GUARD_MAX_PERIOD
+#define CM_GUARD_MAX_PERIOD 256
+#endif
+
 #endif /* CM_CONFIG_H */
