@@ -28,6 +28,8 @@ static const ct_command k_commands[] = {
      "random scenes over table 2's ranges: the step contract under stress"},
     {"soak", ct_cmd_soak, ct_help_soak,
      "a long run (10^6 ticks): drift of the stroke means, finite state"},
+    {"faults", ct_cmd_faults, ct_help_faults,
+     "fault injection in the sample stream: detection and recovery"},
 };
 
 #define N_COMMANDS ((int)(sizeof k_commands / sizeof k_commands[0]))

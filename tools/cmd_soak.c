@@ -6,7 +6,7 @@
  * Every tick: the published outputs finite, the sizes within (0, max(h_out,
  * lambda_in)], the flow state finite.  Every stroke: the means of Q_out,
  * M(|u|), M(lambda_out) and the flux-weighted size.  After the crushing
- * transient (S strokes, default 200) the first 20 stroke means are the
+ * transient (S strokes, default 300) the first 20 stroke means are the
  * reference; drift is the largest relative deviation of a later stroke
  * mean from it, and the least-squares trend over the soak.  Pass: no
  * non-finite value, no size out of bounds, no rejected sample, drift and
@@ -28,7 +28,7 @@ enum { OPT_TICKS, OPT_SETTLE, OPT_TOL, OPT_JSON, OPT_SVG, N_OPTS };
 static const ct_opt k_opts[N_OPTS] = {
     {"--ticks", "N", "ticks to run (default 1000000; 1 to 100000000)"},
     {"--settle", "S",
-     "strokes of the crushing transient before the reference (default 200)"},
+     "strokes of the crushing transient before the reference (default 300)"},
     {"--tol", "X", "largest relative drift that passes (default 1e-6)"},
     {"--json", NULL, "print only one JSON line on stdout"},
     {"--svg", "FILE", "stroke-mean deviation from the reference over time"},
@@ -284,7 +284,7 @@ static int parse_options(const ct_io *io, const ct_args *a, soak_state *s,
 {
     int v = 0;
     s->ticks = 1000000;
-    s->settle = 200;
+    s->settle = 300;
     *tol = 1e-6;
     if (a->given[OPT_TICKS] &&
         (ct_parse_int(a->value[OPT_TICKS], &v) != 0 || v < 1 ||

@@ -1,0 +1,158 @@
+/* test_reliability.c - the reliability commands through the CLI: stress
+ * --scene-seed / --summary, soak and faults, on small meshes and short
+ * runs (the real runs are benchmarks: make stress, make soak). */
+#define CLI_HARNESS_NAME "test_reliability"
+#include "cli_harness.h"
+
+#define SMALL "--set", "nx=8", "--set", "ny=2"
+
+static char g_first[OUT_MAX];
+
+static int count_lines_with(const char *text, const char *what)
+{
+    int n = 0;
+    for (const char *p = strstr(text, what); p; p = strstr(p + 1, what))
+        n++;
+    return n;
+}
+
+/* One JSON line, a known class, the same scene for the same seed. */
+static void test_stress_scene_seed(void **state)
+{
+    static const char *const classes[] = {
+        "\"class\":\"ok\"", "\"class\":\"degraded\"",
+        "\"class\":\"unphysical\"", "\"class\":\"non_finite\"",
+        "\"class\":\"refused_init\"", "\"class\":\"refused_cli\""};
+    char set1[2048], set2[2048];
+    int known = 0;
+    (void)state;
+    assert_int_equal(RUN("stress", "--scene-seed", "4", "--strokes", "1"), 0);
+    assert_int_equal(count_char(g_out, '\n'), 1);
+    for (size_t i = 0; i < sizeof classes / sizeof classes[0]; i++)
+        known += strstr(g_out, classes[i]) != NULL;
+    assert_int_equal(known, 1);
+    assert_non_null(strstr(g_out, "\"family\":\"typical\""));
+    assert_int_equal(json_field(g_out, "set", set1, sizeof set1), 0);
+    assert_non_null(strstr(set1, "theta_deg="));
+    assert_non_null(strstr(set1, "t_end="));
+    copy_text(g_first, sizeof g_first, g_out);
+    assert_int_equal(RUN("stress", "--scene-seed", "4", "--strokes", "1"), 0);
+    assert_int_equal(json_field(g_out, "set", set2, sizeof set2), 0);
+    assert_string_equal(set1, set2);
+    assert_int_equal(RUN("stress", "--scene-seed", "5", "--strokes", "1"), 0);
+    assert_non_null(strstr(g_out, "\"family\":\"edges\""));
+    assert_int_equal(RUN("stress", "--scene-seed", "-1"), CT_EXIT_USAGE);
+    assert_int_equal(RUN("stress", "--scene-seed", "0x4"), CT_EXIT_USAGE);
+    assert_int_equal(RUN("stress", "--scene-seed", "4", "--strokes", "0"),
+                     CT_EXIT_USAGE);
+}
+
+static void test_stress_summary(void **state)
+{
+    char path[600], svg[600], text[4096];
+    (void)state;
+    path_in_dir(path, sizeof path, "scenes.jsonl");
+    path_in_dir(svg, sizeof svg, "stress.svg");
+    write_text(path,
+               "{\"seed\":0,\"family\":\"typical\",\"class\":\"ok\",\"ticks\":"
+               "20,\"degraded\":0,\"theta_deg\":60,\"ph_low\":0.5,"
+               "\"ph_high\":0.7}\n"
+               "{\"seed\":2,\"family\":\"typical\",\"class\":\"degraded\","
+               "\"ticks\":20,\"degraded\":3,\"longest_degraded_run\":2}\n"
+               "{\"seed\":1,\"family\":\"edges\",\"class\":\"refused_init\","
+               "\"reason\":\"dt\"}\n"
+               "{\"seed\":3,\"family\":\"edges\",\"class\":\"crashed\","
+               "\"exit\":139}\n");
+    assert_int_equal(RUN("stress", "--summary", path, "--svg", svg), 0);
+    assert_non_null(strstr(g_out, "| ok | "));
+    assert_non_null(strstr(g_out, "| 1 (50.0 %) | 0 (0.0 %) | 1 (25.0 %) |"));
+    assert_non_null(strstr(g_out, "| dt | 0 | 1 |"));
+    assert_non_null(strstr(g_out, "| crashed |"));
+    assert_non_null(strstr(g_out, "degraded 3 (7.50 %)"));
+    slurp(svg, text, sizeof text);
+    assert_true(strncmp(text, "<?xml", 5) == 0);
+    write_text(path, "not json\n");
+    assert_int_equal(RUN("stress", "--summary", path), CT_EXIT_USAGE);
+}
+
+static void test_soak_short(void **state)
+{
+    char svg[600], text[4096];
+    int rc = 0;
+    (void)state;
+    path_in_dir(svg, sizeof svg, "soak.svg");
+    rc = RUN("soak", SMALL, "--ticks", "400", "--settle", "2", "--json",
+             "--svg", svg);
+    assert_true(rc == 0 || rc == CT_EXIT_FAIL);
+    assert_int_equal(count_char(g_out, '\n'), 1);
+    assert_double_near(json_number(g_out, "ticks"), 400.0, 0.0);
+    assert_double_near(json_number(g_out, "strokes"), 20.0, 0.0);
+    assert_double_near(json_number(g_out, "non_finite"), 0.0, 0.0);
+    assert_double_near(json_number(g_out, "out_of_bounds"), 0.0, 0.0);
+    assert_double_near(json_number(g_out, "rejected"), 0.0, 0.0);
+    assert_true(json_number(g_out, "drift_Q_out") >= 0.0);
+    assert_non_null(strstr(g_out, rc == 0 ? "\"result\":\"pass\""
+                                          : "\"result\":\"fail\""));
+    assert_non_null(strstr(g_err, "soak: 400 ticks (20 strokes of 20 ticks)"));
+    slurp(svg, text, sizeof text);
+    assert_true(strncmp(text, "<?xml", 5) == 0);
+    /* a loose tolerance passes the same run */
+    assert_int_equal(RUN("soak", SMALL, "--ticks", "800", "--settle", "2",
+                         "--tol", "1"),
+                     0);
+    assert_int_equal(RUN("soak", "--ticks", "0"), CT_EXIT_USAGE);
+    assert_int_equal(RUN("soak", "--tol", "-1"), CT_EXIT_USAGE);
+}
+
+/* Each fault is flagged by the guard, no guarded tick is corrupt, the raw
+ * runs refuse the NaNs and skip the dropout. */
+static void test_faults_short(void **state)
+{
+    static const char *const faults[] = {"dropout", "repeat", "stuck",
+                                         "spike",   "nan",    "step"};
+    char line[512], svg[600];
+    (void)state;
+    path_in_dir(svg, sizeof svg, "faults.svg");
+    assert_int_equal(RUN("faults", SMALL, "--settle", "2", "--after", "3",
+                         "--json", "--svg", svg),
+                     0);
+    assert_int_equal(count_char(g_out, '\n'), 12);
+    assert_int_equal(count_lines_with(g_out, "\"mode\":\"guarded\""), 6);
+    assert_non_null(strstr(g_err, "clean stroke through the guard: flags "
+                                  "none"));
+    for (size_t i = 0; i < sizeof faults / sizeof faults[0]; i++) {
+        char pat[64];
+        const char *p = NULL;
+        (void)snprintf(pat, sizeof pat, "{\"fault\":\"%s\",\"mode\":"
+                                        "\"guarded\"", faults[i]);
+        p = strstr(g_out, pat);
+        assert_non_null(p);
+        (void)snprintf(line, sizeof line, "%.*s", (int)strcspn(p, "\n"), p);
+        assert_true(json_number(line, "flags") > 0.0);
+        assert_true(json_number(line, "first_flag") >= 0.0);
+        assert_double_near(json_number(line, "corrupt"), 0.0, 0.0);
+        assert_double_near(json_number(line, "refused"), 0.0, 0.0);
+    }
+    assert_non_null(strstr(g_out, "{\"fault\":\"nan\",\"mode\":\"raw\","));
+    {
+        const char *p = strstr(g_out, "{\"fault\":\"nan\",\"mode\":\"raw\"");
+        (void)snprintf(line, sizeof line, "%.*s", (int)strcspn(p, "\n"), p);
+        assert_double_near(json_number(line, "refused"), 10.0, 0.0);
+        p = strstr(g_out, "{\"fault\":\"dropout\",\"mode\":\"raw\"");
+        (void)snprintf(line, sizeof line, "%.*s", (int)strcspn(p, "\n"), p);
+        assert_double_near(json_number(line, "skipped"), 10.0, 0.0);
+    }
+    assert_true(file_exists(svg));
+    assert_int_equal(RUN("faults", "--after", "0"), CT_EXIT_USAGE);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_stress_scene_seed),
+        cmocka_unit_test(test_stress_summary),
+        cmocka_unit_test(test_soak_short),
+        cmocka_unit_test(test_faults_short),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
