@@ -11,6 +11,7 @@
 #   make fuzz       libFuzzer harnesses, FUZZ_TIME seconds each (clang)
 #   make stress     10^4 random scenes in parallel processes (a benchmark)
 #   make soak       10^6 ticks of the reference scene (a benchmark, ~50 min)
+#   make memcheck   valgrind memcheck over the test suite (slow)
 #
 # Variables: CC (gcc or clang), FLOAT=1 (real_t = float), BUILD (build dir).
 
@@ -212,6 +213,22 @@ fuzz-build: fuzz-runtime
 	  tests/fuzz/fuzz_trace.c $(FUZZ)/host/libcrushertools.a $(FUZZ)/host/libcrusher.a $(LDLIBS)
 	$(FUZZ_CC) $(CPPFLAGS) -DCM_FIRMWARE $(OPT) $(WARN) $(FUZZ_LINK) $(FUZZ_FAST) -o $(FUZZ)/fuzz_step \
 	  tests/fuzz/fuzz_step.c $(FUZZ)/fw/libcrusher.a $(LDLIBS)
+
+# valgrind memcheck over the test suite (docs/reliability.md): the tests
+# built without sanitizers into build/memcheck, each program run under
+# memcheck; any error or leak fails.  Slow (tens of minutes).
+VALGRIND := valgrind --tool=memcheck --error-exitcode=99 --leak-check=full \
+            --errors-for-leak-kinds=definite,indirect --quiet
+memcheck: cmocka
+	$(call need_tool,valgrind,valgrind)
+	@$(MAKE) --no-print-directory BUILD=build/memcheck OPT="-O1 -g" \
+	  build/memcheck/crusher $(TESTS:$(BUILD)/%=build/memcheck/%)
+	@fail=0; for t in $(TESTS:$(BUILD)/%=build/memcheck/%); do \
+	  echo "== memcheck $$t"; \
+	  ( cd build/memcheck && CM_BUILD=. $(VALGRIND) $(CURDIR)/$$t > /dev/null ) || fail=1; \
+	done; \
+	if [ $$fail -ne 0 ]; then echo "MEMCHECK FAILED"; exit 1; fi; \
+	echo "MEMCHECK PASSED ($(words $(TESTS)) programs)"
 
 # ---- products ------------------------------------------------------------
 run: $(CLI)

@@ -6,7 +6,7 @@
  * The scene runs S strokes of its stroke (default 60, past the crushing
  * transient's steep part) with the sample guard (guard.h) fed; that state
  * is saved.  From it, the truth (the clean stroke) and, for each fault,
- * two runs of 2 + N strokes (default N = 30): "guarded" (every reading
+ * two runs of 2 + N strokes (default N = 40): "guarded" (every reading
  * through the guard, the model stepped with the sample it hands back) and
  * "raw" (readings straight to cm_model_step; a missing reading skips the
  * tick).  The faults start 7 ticks into the second stroke:
@@ -21,9 +21,10 @@
  * Every tick of every run checks the state (outputs and flow state
  * finite, sizes in bounds).  A stroke is recovered when each of its means
  * (Q_out, M(|u|), M(lambda_out), flux-weighted size) is within X (default
- * 1e-3) relative of the truth's; "strokes to recover" counts the strokes
- * from the one the fault ended in to the first from which every stroke
- * stays recovered (1: the next stroke is already back).
+ * 1e-3) relative of the truth's (and, in a second column, 1e-4);
+ * "strokes to recover" counts the strokes from the one the fault ended in
+ * to the first from which every stroke stays recovered (1: the next
+ * stroke is already back).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -40,7 +41,7 @@ enum { OPT_SETTLE, OPT_AFTER, OPT_TOL, OPT_JSON, OPT_SVG, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--settle", "S", "strokes run before the faults (default 60)"},
-    {"--after", "N", "strokes run after the fault's stroke (default 30)"},
+    {"--after", "N", "strokes run after the fault's stroke (default 40)"},
     {"--tol", "X", "relative tolerance of a recovered stroke (default 1e-3)"},
     {"--json", NULL, "one JSON line per fault and mode on stdout"},
     {"--svg", "FILE", "deviation of the flux-weighted size, per fault"},
@@ -65,7 +66,7 @@ static const char *const k_mode_names[N_MODES] = {"guarded", "raw"};
 #define FAULT_OFFSET 7
 #define SPIKE_SIZE 0.8
 #define STEP_SIZE 0.3
-#define FINE_TOL 1e-6 /* the second recovery column */
+#define FINE_TOL 1e-4 /* the second recovery column */
 
 /* ---- the runs ----------------------------------------------------------- */
 typedef struct {
@@ -306,7 +307,7 @@ static void report(FILE *out, const faults_job *j)
                   "[ticks after start] | corrupt ticks guarded / raw | raw: "
                   "refused / skipped | largest stroke-mean deviation "
                   "guarded / raw | strokes to recover (tol) guarded / raw | "
-                  "strokes to recover (1e-6) guarded / raw |\n"
+                  "strokes to recover (1e-4) guarded / raw |\n"
                   "|---|---|---|---|---|---|---|---|---|\n");
     for (int f = 0; f < N_FAULTS; f++)
         table_row(out, j, f);
@@ -338,7 +339,7 @@ static void json_rows(FILE *out, const faults_job *j)
                         max_deviation(r, truth_of(f)));
             ct_json_int(&js, "recovery_strokes",
                         recovery(j, r, truth_of(f), f, j->tol));
-            ct_json_int(&js, "recovery_strokes_1e-6",
+            ct_json_int(&js, "recovery_strokes_1e-4",
                         recovery(j, r, truth_of(f), f, FINE_TOL));
             ct_json_end(&js);
         }
@@ -376,7 +377,8 @@ static int figure(const ct_io *io, const faults_job *j, const char *path)
         p.font = 11.0;
         p.grid = 1;
         /* drawn now: the next panel refills x and dev */
-        ct_plot_draw(&p, &sv, (f % 3) * pw, (double)(f / 3) * ph, pw, ph);
+        int row = f / 3;
+        ct_plot_draw(&p, &sv, (f % 3) * pw, row * ph, pw, ph);
     }
     ct_svg_end(&sv);
     return ct_out_close(io, fp, path, 0) == 0 ? 0 : CT_EXIT_FAIL;
@@ -416,7 +418,7 @@ static int int_opt(const ct_io *io, const ct_args *a, int o, int lo, int hi,
 static int parse_options(const ct_io *io, const ct_args *a, faults_job *j)
 {
     j->settle = 60;
-    j->after = 30;
+    j->after = 40;
     j->tol = 1e-3;
     if (int_opt(io, a, OPT_SETTLE, 0, 100000, &j->settle) != 0 ||
         int_opt(io, a, OPT_AFTER, 1, MAX_STROKES - 2, &j->after) != 0)

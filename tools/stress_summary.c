@@ -281,9 +281,10 @@ static int figure(const ct_io *io, const summary *s, const char *path)
                    "key's range",
                    s->n[0], s->n[0] - s->cls[0][0]);
     ct_svg_text(&sv, w / 2.0, 24.0, title, &ts);
-    for (int k = 0; k < CT_STRESS_NKEYS; k++)
-        panel(&sv, s, k, (k % PANEL_COLS) * PANEL_W,
-              40.0 + (double)(k / PANEL_COLS) * PANEL_H);
+    for (int k = 0; k < CT_STRESS_NKEYS; k++) {
+        int row = k / PANEL_COLS;
+        panel(&sv, s, k, (k % PANEL_COLS) * PANEL_W, 40.0 + row * PANEL_H);
+    }
     ct_svg_end(&sv);
     return ct_out_close(io, f, path, 0) == 0 ? 0 : CT_EXIT_FAIL;
 }
