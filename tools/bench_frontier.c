@@ -40,10 +40,10 @@ typedef struct {
     char target[8];
     fr_run run[FR_MAX_SCENE];
     double init, median, worst, bytes; /* instructions, bytes */
-    int have_count;
     double err[4];                     /* worst over scenes, % */
     double err_max;                    /* of Q, U, Lf           */
     long not_ok;                       /* worst over scenes     */
+    int have_count;
     int pareto;
 } fr_cand;
 
@@ -109,13 +109,13 @@ static int read_runs(const ct_io *io, const char *path)
             continue;
         }
         fr_run *r = &g_cand[c].run[s];
-        r->q = atof(f[2]);
-        r->u = atof(f[3]);
-        r->lf = atof(f[4]);
-        r->sl = atof(f[5]);
-        r->degraded = atol(f[6]);
-        r->not_ok = atol(f[7]);
-        r->ms = atof(f[8]);
+        r->q = strtod(f[2], NULL);
+        r->u = strtod(f[3], NULL);
+        r->lf = strtod(f[4], NULL);
+        r->sl = strtod(f[5], NULL);
+        r->degraded = strtol(f[6], NULL, 10);
+        r->not_ok = strtol(f[7], NULL, 10);
+        r->ms = strtod(f[8], NULL);
         r->have = isfinite(r->q) && r->q > 0.0;
     }
     (void)fclose(fp);
@@ -140,10 +140,10 @@ static int read_counts(const ct_io *io, const char *path)
         }
         fr_cand *k = &g_cand[c];
         (void)snprintf(k->target, sizeof k->target, "%s", f[1]);
-        k->init = atof(f[2]);
-        k->median = atof(f[3]);
-        k->worst = atof(f[4]);
-        k->bytes = atof(f[5]);
+        k->init = strtod(f[2], NULL);
+        k->median = strtod(f[3], NULL);
+        k->worst = strtod(f[4], NULL);
+        k->bytes = strtod(f[5], NULL);
         k->have_count = k->worst > 0.0;
     }
     (void)fclose(fp);
