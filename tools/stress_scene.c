@@ -219,6 +219,8 @@ static void init_reason(int code, char *buf, size_t size)
     const char *name = cm_param_name(code);
     if (code == CM_ERR_DT)
         (void)snprintf(buf, size, "dt");
+    else if (code == CM_ERR_NO_CONVERGENCE)
+        (void)snprintf(buf, size, "no steady flow reached");
     else if (name != NULL)
         (void)snprintf(buf, size, "%s", ct_keys_cli_name(name));
     else
