@@ -1,6 +1,7 @@
 /*
  * guard.c - the sample guard (guard.h): dropouts, invalid readings,
- * spikes, step changes, repeated and stuck readings, stroke level changes.
+ * spikes, step changes, repeated and stuck readings, stroke level changes;
+ * an unusable reading is replaced by the sample one stroke period earlier.
  * Fixed storage, O(period) work per tick, no allocation, no recursion.
  */
 #include "guard.h"
@@ -8,7 +9,8 @@
 #include <string.h>
 
 static const char *const flag_names[CM_GUARD_NFLAGS] = {
-    "missing", "invalid", "spike", "step", "repeat", "stuck", "level", "held"};
+    "missing", "invalid", "spike", "step", "repeat", "stuck", "level",
+    "substituted"};
 
 const char *cm_guard_flag_name(int i)
 {
@@ -77,6 +79,18 @@ static unsigned level(const cm_guard *g)
                : 0u;
 }
 
+/* The stand-in for a reading that cannot be used: the sample handed back
+ * one stroke period ago (the stroke is periodic), or the last good one
+ * while less than a period is known. */
+static real_t stand_in(const cm_guard *g)
+{
+    const int p = g->prm.period_ticks, cap = 2 * p;
+    if (p == 0 || g->ring_n < p) {
+        return g->last_good;
+    }
+    return g->ring[(g->ring_pos - p + cap) % cap];
+}
+
 /* ---- per reading ------------------------------------------------------------ */
 static unsigned repeat_flags(cm_guard *g, real_t ph)
 {
@@ -91,7 +105,7 @@ static unsigned repeat_flags(cm_guard *g, real_t ph)
            (g->repeat_run >= g->prm.stuck_ticks ? CM_GUARD_STUCK : 0u);
 }
 
-/* A reading that continues a jump: within max_jump of the last held
+/* A reading that continues a jump: within max_jump of the last replaced
  * one and closer to it than to the last good sample. */
 static int continues_jump(const cm_guard *g, real_t ph)
 {
@@ -100,7 +114,7 @@ static int continues_jump(const cm_guard *g, real_t ph)
            to_suspect < CM_FABS(ph - g->last_good);
 }
 
-/* A reading too far from the last good sample: a spike (held) until
+/* A reading too far from the last good sample: a spike (replaced) until
  * confirm_ticks agreeing ones make it a step (accepted). */
 static unsigned jump(cm_guard *g, real_t ph, unsigned f)
 {
@@ -175,8 +189,8 @@ unsigned cm_guard_sample(cm_guard *g, int have, real_t ph, real_t *ph_out)
         g->gap++;
     }
     if (f & (CM_GUARD_MISSING | CM_GUARD_INVALID | CM_GUARD_SPIKE)) {
-        f |= CM_GUARD_HELD;
-        *ph_out = g->last_good;
+        f |= CM_GUARD_SUBST;
+        *ph_out = stand_in(g);
     } else {
         *ph_out = ph;
     }

@@ -7,18 +7,22 @@
  * sample is wrong, and a refused or missing sample makes its clock lag the
  * plant.  The guard sits between the sensor and the model: each tick it is
  * given the reading (or told there is none), raises flags, and hands back
- * the sample to step with, which is the reading or, when the reading is
- * missing, invalid or a spike, the last good sample held (flag
- * CM_GUARD_HELD).  After a good ph0 every tick therefore steps the model
- * with a valid sample: the model's clock stays the plant's.
+ * the sample to step with.  That is the reading or, when the reading is
+ * missing, invalid or a spike, a stand-in (flag CM_GUARD_SUBST): the
+ * sample handed back one stroke period earlier (the stroke is periodic),
+ * or the last good sample while less than a period is known or no period
+ * is set.  After a good ph0 every tick therefore steps the model with a
+ * valid sample: the model's clock stays the plant's.  A caller that would
+ * rather not step on a stand-in skips cm_model_step when CM_GUARD_SUBST is
+ * set (the model then lags, as after a refused sample).
  *
  * Detectors (each tick, O(period) work, no allocation):
  *  - missing: no reading this tick (a dropout);
  *  - invalid: not finite, negative, or at or above ph_max (the model's
  *    bound (19), cm_model.ph_hi);
  *  - spike / step: the reading is more than max_jump per tick away from
- *    the last good sample (the stroke cannot move faster): it is held as
- *    a spike, unless confirm_ticks readings in a row agree with each other
+ *    the last good sample (the stroke cannot move faster): it is replaced
+ *    as a spike, unless confirm_ticks readings in a row agree with each other
  *    (within max_jump, and closer to each other than to the last good
  *    sample; not all equal), which makes it a step change, accepted;
  *  - repeat / stuck: the reading equals the previous one (repeat), for
@@ -44,7 +48,7 @@ enum {
     CM_GUARD_REPEAT = 1u << 4,
     CM_GUARD_STUCK = 1u << 5,
     CM_GUARD_LEVEL = 1u << 6,
-    CM_GUARD_HELD = 1u << 7, /* the sample handed back is the held one */
+    CM_GUARD_SUBST = 1u << 7, /* the sample handed back is a stand-in   */
     CM_GUARD_NFLAGS = 8
 };
 
@@ -64,7 +68,7 @@ typedef struct {
     real_t prev_raw;   /* the previous valid reading                    */
     int have_prev;
     int repeat_run;    /* equal valid readings in a row                 */
-    real_t suspect;    /* the last reading held as a jump               */
+    real_t suspect;    /* the last reading replaced as a jump           */
     int suspect_run;   /* agreeing jumps in a row                       */
     real_t ring[2 * CM_GUARD_MAX_PERIOD]; /* samples passed on          */
     int ring_n, ring_pos;
@@ -92,7 +96,7 @@ int cm_guard_init(cm_guard *g, const cm_guard_params *p, real_t ph0);
 unsigned cm_guard_sample(cm_guard *g, int have, real_t ph, real_t *ph_out);
 
 /* "missing", "invalid", "spike", "step", "repeat", "stuck", "level",
- * "held" for flag bit i (0..CM_GUARD_NFLAGS-1); "?" otherwise. */
+ * "substituted" for flag bit i (0..CM_GUARD_NFLAGS-1); "?" otherwise. */
 const char *cm_guard_flag_name(int i);
 
 #endif /* CM_GUARD_H */

@@ -1,7 +1,7 @@
 /*
  * cmd_faults.c - `crusher faults [scene.ini] [--set key=value]...
- * [--settle S] [--after N] [--tol X] [--json] [--svg FILE]`: fault
- * injection in the sample stream (docs/reliability.md).
+ * [--settle S] [--after N] [--tol X] [--no-period] [--json] [--svg FILE]`:
+ * fault injection in the sample stream (docs/reliability.md).
  *
  * The scene runs S strokes of its stroke (default 60, past the crushing
  * transient's steep part) with the sample guard (guard.h) fed; that state
@@ -37,12 +37,16 @@
 #include "runner.h"
 #include "svg.h"
 
-enum { OPT_SETTLE, OPT_AFTER, OPT_TOL, OPT_JSON, OPT_SVG, N_OPTS };
+enum { OPT_SETTLE, OPT_AFTER, OPT_TOL, OPT_NO_PERIOD, OPT_JSON, OPT_SVG,
+       N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--settle", "S", "strokes run before the faults (default 60)"},
     {"--after", "N", "strokes run after the fault's stroke (default 40)"},
     {"--tol", "X", "relative tolerance of a recovered stroke (default 1e-3)"},
+    {"--no-period", NULL,
+     "guard without the stroke period: the stand-in is the last good sample, "
+     "no level detector"},
     {"--json", NULL, "one JSON line per fault and mode on stdout"},
     {"--svg", "FILE", "deviation of the flux-weighted size, per fault"},
 };
@@ -76,7 +80,7 @@ typedef struct {
     unsigned flags_seen;                 /* guarded: union of flags    */
     unsigned flag_count[CM_GUARD_NFLAGS];
     int first_flag;                      /* tick offset of the first   */
-    int rejected, skipped, corrupt;
+    int rejected, skipped, corrupt, degraded;
 } run_log;
 
 typedef struct {
@@ -87,6 +91,7 @@ typedef struct {
     double tol;
     long k0;          /* plant tick of the saved state   */
     int f0;           /* first fault tick, from k0       */
+    int no_period;    /* --no-period                      */
     cm_guard_params gp;
 } faults_job;
 
@@ -164,6 +169,7 @@ static void tick(const faults_job *j, run_log *r, int f, int mode, int i,
     }
     (void)cm_model_step(&g_model, (real_t)ph, &o);
     r->rejected += o.status == CM_STEP_REJECTED;
+    r->degraded += o.status == CM_STEP_DEGRADED;
     r->corrupt += !ct_rel_outputs_finite(&o) ||
                   !ct_rel_sizes_ok(&g_model, &o) ||
                   !ct_rel_state_finite(&g_model);
@@ -284,10 +290,11 @@ static void table_row(FILE *out, const faults_job *j, int f)
     recovery_text(recovery(j, g, t, f, FINE_TOL), fg, sizeof fg);
     recovery_text(recovery(j, r, t, f, FINE_TOL), fr, sizeof fr);
     (void)fprintf(out,
-                  "| %s | %s | %s | %d | %d / %d | %d / %d | %.2g / %.2g | "
-                  "%s / %s | %s / %s |\n",
+                  "| %s | %s | %s | %d | %d / %d | %d / %d | %d / %d | %.2g / "
+                  "%.2g | %s / %s | %s / %s |\n",
                   k_fault_names[f], k_fault_help[f], flags, g->first_flag,
-                  g->corrupt, r->corrupt, r->rejected, r->skipped,
+                  g->corrupt, r->corrupt, g->degraded, r->degraded,
+                  r->rejected, r->skipped,
                   max_deviation(g, t), max_deviation(r, t), rg, rr, fg, fr);
 }
 
@@ -304,11 +311,12 @@ static void report(FILE *out, const faults_job *j)
                   clean, max_deviation(&g_clean, &g_truth[0]));
     (void)fprintf(out,
                   "| fault | injected | guard flags (ticks) | first flag "
-                  "[ticks after start] | corrupt ticks guarded / raw | raw: "
-                  "refused / skipped | largest stroke-mean deviation "
+                  "[ticks after start] | corrupt ticks guarded / raw | "
+                  "degraded ticks guarded / raw | raw: refused / skipped | "
+                  "largest stroke-mean deviation "
                   "guarded / raw | strokes to recover (tol) guarded / raw | "
                   "strokes to recover (1e-4) guarded / raw |\n"
-                  "|---|---|---|---|---|---|---|---|---|\n");
+                  "|---|---|---|---|---|---|---|---|---|---|\n");
     for (int f = 0; f < N_FAULTS; f++)
         table_row(out, j, f);
     {
@@ -333,6 +341,7 @@ static void json_rows(FILE *out, const faults_job *j)
             ct_json_int(&js, "flags", (long)r->flags_seen);
             ct_json_int(&js, "first_flag", r->first_flag);
             ct_json_int(&js, "corrupt", r->corrupt);
+            ct_json_int(&js, "degraded", r->degraded);
             ct_json_int(&js, "refused", r->rejected);
             ct_json_int(&js, "skipped", r->skipped);
             ct_json_num(&js, "max_deviation",
@@ -389,7 +398,7 @@ static void help_text(FILE *f)
 {
     (void)fputs(
         "usage: crusher faults [scene.ini] [--set key=value]... [--settle S] "
-        "[--after N] [--tol X] [--json] [--svg FILE]\n\n"
+        "[--after N] [--tol X] [--no-period] [--json] [--svg FILE]\n\n"
         "Fault injection in the sample stream: dropout, repeated and stuck\n"
         "readings, spikes, a NaN burst and a step change of the stroke, each\n"
         "run through the sample guard (guard.h) and straight into the model.\n"
@@ -420,6 +429,7 @@ static int parse_options(const ct_io *io, const ct_args *a, faults_job *j)
     j->settle = 60;
     j->after = 40;
     j->tol = 1e-3;
+    j->no_period = a->given[OPT_NO_PERIOD];
     if (int_opt(io, a, OPT_SETTLE, 0, 100000, &j->settle) != 0 ||
         int_opt(io, a, OPT_AFTER, 1, MAX_STROKES - 2, &j->after) != 0)
         return CT_EXIT_USAGE;
@@ -448,6 +458,8 @@ static int prepare(const ct_io *io, faults_job *j)
     cm_guard_params_for_stroke(&j->gp, (real_t)j->k.run.ph_low,
                                (real_t)j->k.run.ph_high, (real_t)j->k.run.R,
                                (real_t)j->k.run.dt, g_model.ph_hi);
+    if (j->no_period)
+        j->gp.period_ticks = 0;
     if (cm_guard_init(&g_guard, &j->gp, ph0) != CM_OK) {
         ct_errorf(io, "the sample guard refused its parameters");
         return CT_EXIT_USAGE;
