@@ -85,7 +85,9 @@ static void plot_point(soak_state *s, long k, const double *dev)
 static void later_stroke(soak_state *s, long k, const double *mean)
 {
     double dev[CT_REL_NQ];
-    double x = (double)k;
+    /* the sums on centred data: strokes from the first one here, means
+     * as differences from the reference (no cancellation) */
+    double x = (double)(k - s->settle - REF_STROKES - 1);
     s->ntrend++;
     s->sx += x;
     s->sxx += x * x;
@@ -95,8 +97,8 @@ static void later_stroke(soak_state *s, long k, const double *mean)
             s->max_dev[q] = dev[q];
             s->max_dev_stroke[q] = k;
         }
-        s->sy[q] += mean[q];
-        s->sxy[q] += x * mean[q];
+        s->sy[q] += mean[q] - s->ref[q];
+        s->sxy[q] += x * (mean[q] - s->ref[q]);
     }
     plot_point(s, k, dev);
 }
