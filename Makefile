@@ -14,7 +14,7 @@
 #   make install-test  clients built against a staged install (tests/install)
 #   make fuzz       libFuzzer harnesses, FUZZ_TIME seconds each (clang)
 #   make stress     10^4 random scenes in parallel processes (a benchmark)
-#   make soak       10^6 ticks of the reference scene (a benchmark, ~50 min)
+#   make soak       10^6 ticks of the reference scene (a benchmark, ~45 min)
 #   make memcheck   valgrind memcheck over the test suite (slow)
 #
 # Variables: CC (gcc or clang), FLOAT=1 (real_t = float), FW=1 (the
@@ -277,7 +277,7 @@ frontier: $(CLI)
 # seeds over issue 8's typical ranges, odd seeds over their edges), each
 # `crusher stress --scene-seed K` in its own process, STRESS_J at a time
 # (xargs -P); a process that dies is recorded as class "crashed".  Then
-# the outcome tables and figure.  Scenes of 3 strokes take ~0.3 s each.
+# the outcome tables and figure.  Scenes of 3 strokes take ~0.2 s each.
 STRESS_N   ?= 10000
 STRESS_J   ?= 2
 STRESS_DIR ?= build/stress
@@ -293,7 +293,8 @@ stress: $(CLI)
 	  --svg $(STRESS_DIR)/stress_outcomes.svg | tee $(STRESS_DIR)/summary.md
 
 # Soak (docs/reliability.md): SOAK_TICKS ticks of the reference scene,
-# checked every tick and every stroke; 10^6 ticks take about 50 min.
+# checked every tick and every stroke; 10^6 ticks take about 45 min of
+# CPU (2.7 ms per tick at the 12 x 8 default mesh).
 SOAK_TICKS ?= 1000000
 SOAK_DIR   ?= build/soak
 soak: $(CLI)

@@ -1,8 +1,8 @@
 /*
  * fuzz_step.c - libFuzzer harness: cm_model_init then cm_model_step, the
  * step contract of crusher.h, `make fuzz`.  Built with -DCM_FIRMWARE (the
- * firmware capacity, 16 x 4 at most), the mesh and the continuation taken
- * small from the input so that an execution takes milliseconds.
+ * firmware capacity CM_MAX_NX x CM_MAX_NY), the mesh and the continuation
+ * taken small from the input so that an execution takes milliseconds.
  *
  * Input: one byte per parameter (decode_params: most values fall in a
  * range around the reference scene, the top byte values give the edges:
