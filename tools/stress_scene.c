@@ -21,6 +21,7 @@
 #include "hal.h"
 #include "json.h"
 #include "keys.h"
+#include "reliability.h"
 #include "runner.h"
 
 static cm_model g_model;
@@ -110,22 +111,6 @@ typedef struct {
     double tick_us_max, tick_us_sum;
 } tally;
 
-static int finite_outputs(const cm_outputs *o)
-{
-    const real_t v[] = {o->residual, o->Q_out, o->Q_in, o->Q_wall,
-                        o->mean_speed, o->speed_consistency,
-                        o->outlet_mean_speed, o->lambda_out,
-                        o->lambda_out_consistency, o->lambda_out_flux,
-                        o->slip_base, o->slip_top};
-    for (size_t k = 0; k < sizeof v / sizeof v[0]; k++)
-        if (!isfinite(v[k]))
-            return 0;
-    for (int i = 0; i < CM_REF_POINTS; i++)
-        if (!isfinite(o->p_ref[i]) || !isfinite(o->lambda_ref[i]))
-            return 0;
-    return 1;
-}
-
 static void widen(tally *t, double v)
 {
     t->lam_lo = v < t->lam_lo ? v : t->lam_lo;
@@ -155,7 +140,7 @@ static int sizes_in_bounds(const cm_model *m, const cm_outputs *o, tally *t)
 
 static void check_outputs(const cm_model *m, const cm_outputs *o, tally *t)
 {
-    if (!finite_outputs(o)) {
+    if (!ct_rel_outputs_finite(o)) {
         t->non_finite++;
         return;
     }
