@@ -409,8 +409,8 @@ int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
          * failure); the status says so */
         copy_state(f, &f->w.saved, &f->st);
         inf->status = CM_FLOW_DIVERGED;
-    } else {
-        copy_state(f, &f->w.saved, &f->prev);
+    } else if (f->prm.predictor == 1) {
+        copy_state(f, &f->w.saved, &f->prev); /* only the secant needs it */
         f->have_prev = 1;
     }
     cm_flow_diagnostics(f, inf);
