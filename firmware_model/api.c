@@ -24,10 +24,12 @@ static const char *const generic_msg[] = {
     "state unchanged",                                        /* -4 */
     "dt too long: the Courant number exceeds cfl_max",        /* -5 */
     "model not initialised: call cm_model_init first",        /* -6 */
-    "no steady flow found: the continuation from the parallel channel "
-    "did not converge within its bounded budget",             /* -7 */
+    "the solver found no steady flow: the continuation from the parallel "
+    "channel did not converge within its bounded budget",     /* -7 */
     "ABI mismatch: the client was compiled with another precision or "
     "other capacities than the library",                      /* -8 */
+    "no steady flow at this p_h: followed down in p_h, the flow speeds up "
+    "without bound (the pressure cannot hold the material)",  /* -9 */
 };
 #define N_GENERIC ((int)(sizeof generic_msg / sizeof generic_msg[0]))
 

@@ -118,6 +118,12 @@ typedef double real_t;
 #else
 #define CM_FLOW_STAGE_TOL CM_R(1e-5)
 #endif
+/* Lifts of p_h at the start of the continuation paths that init tries in
+ * turn (flow2d.c reach_target; measured in docs/flow2d.md). */
+#define CM_FLOW_PH_LIFTS {CM_R(0.0), CM_R(1.0), CM_R(4.0)}
+/* A p_h continuation that stalls after the mean speed grew this much is
+ * a runaway flow (CM_ERR_NO_STEADY_FLOW), else a solver failure. */
+#define CM_FLOW_RUNAWAY CM_R(2.0)
 #define CM_FLOW_LS_TRIALS 8    /* step halvings per Newton iteration, at most   */
 #define CM_FLOW_BLOWUP CM_R(1e6) /* ||r|| > this * r_scale: status diverged  */
 /* A warm solve that ends diverged or above this * r_scale keeps the state

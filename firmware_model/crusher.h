@@ -38,7 +38,11 @@ enum {
     CM_ERR_SINGULAR = -3, /* exactly zero pivot in a factorisation     */
     /* the 2D init found no steady flow: the continuation from the parallel
      * channel failed within its bounded budget (cm_flow_init) */
-    CM_ERR_NO_CONVERGENCE = -7
+    CM_ERR_NO_CONVERGENCE = -7,
+    /* no steady flow at this p_h: followed down in p_h from a steady
+     * flow, the flow sped up without bound before p_h was reached (the
+     * pressure cannot hold the material; cm_flow.ph_reached) */
+    CM_ERR_NO_STEADY_FLOW = -9
 };
 
 /* ===================================================================== */
@@ -417,9 +421,13 @@ typedef struct {
     cm_flow_state prev;              /* the solution before st (predictor) */
     int have_prev;                   /* prev holds a solution            */
     int held;                        /* the last solve was held          */
+    cm_flow_state resume;            /* a held solve's last iterate      */
+    int have_resume;                 /* the next solve starts from it    */
     cm_flow_work w;
     int ready;                       /* 1 after a successful init       */
     int cont_stages;                 /* stage solves of the last init    */
+    real_t ph_reached;               /* lowest p_h its continuation reached */
+    real_t cont_lift;                /* p_h lift of the path that reached it */
 } cm_flow;
 
 /* The reference scene (table 3, docs/model.md) and the firmware defaults. */

@@ -109,13 +109,24 @@ int cm_flow_validate(const cm_flow_params *prm)
     return big ? CM_ERR_CAPACITY : CM_ERR_ARG;
 }
 
-/* Move the mesh and the boundary data to continuation stage t. */
-static void set_continuation(cm_flow *f, real_t t)
+/* A continuation path, t in [0, 1].  shape = 1: the shape of
+ * stage_channel at p_h = ph + lift (sec. 4).  shape = 0: the target shape,
+ * p_h coming down from ph + lift to ph. */
+typedef struct {
+    real_t ph, lift;
+    int shape;
+} cont_path;
+
+/* Move the mesh and the boundary data to stage t of path c (the state's
+ * p_h enters the assembly through eq. 25a-b). */
+static void set_stage(cm_flow *f, const cont_path *c, real_t t)
 {
+    const real_t ts = c->shape ? t : CM_R(1.0);
     cm_channel g;
-    stage_channel(&f->prm, t, &g);
-    f->mesh.p_step = t * f->prm.p_step;
-    f->mesh.Lambda = CM_R(1.0) - t;
+    stage_channel(&f->prm, ts, &g);
+    f->st.ph = c->ph + (c->shape ? CM_R(1.0) : CM_R(1.0) - t) * c->lift;
+    f->mesh.p_step = ts * f->prm.p_step;
+    f->mesh.Lambda = CM_R(1.0) - ts;
     (void)cm__mesh_build(&f->mesh, &g, &f->prm, f->w.res);
     /* cannot fail: cm_flow_validate built these columns (channel_ok) */
 }
@@ -278,37 +289,41 @@ static int stage_ok(const cm_flow *f, const cm_flow_info *inf)
            inf->residual <= CM_FLOW_STAGE_TOL * f->mesh.r_scale;
 }
 
-/* Adaptive continuation of sec. 4 from t = 0 to t = 1: the step starts
- * at 1/S, halves when a stage is rejected (state and mesh go back to the
- * last accepted stage) and doubles, up to 1/S, after two accepted stages
- * in a row.  At most CM_FLOW_CONT_ATTEMPTS (S + 1) stage solves: bounded.
- * 1 when t = 1 was reached with an accepted stage, else 0. */
-static int continuation(cm_flow *f, cm_flow_info *inf)
+/* The first stage of a shape path, from rest: the parallel channel may
+ * slide fast, so up to CM_FLOW_CONT_ATTEMPTS runs of Newton settle it. */
+static int settle_start(cm_flow *f, const cont_path *c, cm_flow_info *inf)
 {
-    const int S = f->prm.continuation_steps;
-    const real_t dmax = S > 0 ? CM_R(1.0) / (real_t)S : CM_R(1.0);
-    const int budget = CM_FLOW_CONT_ATTEMPTS * (S + 1);
-    real_t t = CM_R(0.0), d = dmax;
-    int streak = 0;
-    set_continuation(f, S > 0 ? CM_R(0.0) : CM_R(1.0));
-    /* the parallel channel from rest may slide fast: up to
-     * CM_FLOW_CONT_ATTEMPTS runs of Newton to settle it */
+    set_stage(f, c, f->prm.continuation_steps > 0 ? CM_R(0.0) : CM_R(1.0));
+    initial_state(f, f->st.ph);
     newton(f, f->prm.continuation_iters, inf);
     for (int r = 1; r < CM_FLOW_CONT_ATTEMPTS && !stage_ok(f, inf) &&
                     inf->status != CM_FLOW_DIVERGED;
          r++) {
         newton(f, f->prm.continuation_iters, inf);
     }
-    if (!stage_ok(f, inf)) {
-        return 0;
-    }
-    t = S > 0 ? CM_R(0.0) : CM_R(1.0);
-    int a = 1;
-    for (; a < budget && t < CM_R(1.0); a++) {
+    f->cont_stages++;
+    return stage_ok(f, inf);
+}
+
+/* Adaptive continuation along path c from an accepted state at t = 0 to
+ * t = 1: the step starts at 1/S, halves when a stage is rejected (state
+ * and mesh go back to the last accepted stage) and doubles, up to 1/S,
+ * after two accepted stages in a row.  At most CM_FLOW_CONT_ATTEMPTS
+ * (S + 1) stage solves: bounded.  t: the start; returns the t reached. */
+static real_t follow(cm_flow *f, const cont_path *c, real_t t,
+                     cm_flow_info *inf)
+{
+    const int S = f->prm.continuation_steps;
+    const real_t dmax = S > 0 ? CM_R(1.0) / (real_t)S : CM_R(1.0);
+    const int budget = CM_FLOW_CONT_ATTEMPTS * (S + 1);
+    real_t d = dmax;
+    int streak = 0;
+    for (int a = 1; a < budget && t < CM_R(1.0); a++) {
         real_t tn = t + d > CM_R(1.0) - CM_R(1e-6) * dmax ? CM_R(1.0) : t + d;
         copy_state(f, &f->st, &f->w.saved);
-        set_continuation(f, tn);
+        set_stage(f, c, tn);
         newton(f, f->prm.continuation_iters, inf);
+        f->cont_stages++;
         if (stage_ok(f, inf)) {
             t = tn;
             streak++;
@@ -317,13 +332,55 @@ static int continuation(cm_flow *f, cm_flow_info *inf)
             streak = streak >= 2 ? 0 : streak;
         } else {
             copy_state(f, &f->w.saved, &f->st);
-            set_continuation(f, t);
+            set_stage(f, c, t);
             d *= CM_R(0.5);
             streak = 0;
         }
     }
-    f->cont_stages = a;
-    return t >= CM_R(1.0);
+    return t;
+}
+
+/* Down in p_h from ph + lift to ph on the target shape.  A path that
+ * stalls while the mean speed grows CM_FLOW_RUNAWAY-fold or more is a
+ * flow that speeds up without bound as p_h falls: no steady flow at ph
+ * (CM_ERR_NO_STEADY_FLOW, the p_h reached in f->ph_reached). */
+static int lower_ph(cm_flow *f, real_t ph, real_t lift, cm_flow_info *inf)
+{
+    const cont_path down = {ph, lift, 0};
+    cm_flow_diagnostics(f, inf);
+    const real_t u0 = inf->mean_speed;
+    real_t t = follow(f, &down, CM_R(0.0), inf);
+    f->ph_reached = f->st.ph;
+    if (t >= CM_R(1.0)) {
+        return CM_OK;
+    }
+    cm_flow_diagnostics(f, inf);
+    return inf->mean_speed >= CM_FLOW_RUNAWAY * u0 ? CM_ERR_NO_STEADY_FLOW
+                                                    : CM_ERR_NO_CONVERGENCE;
+}
+
+/* Reach the target shape at p_h = ph.  The paths are tried in turn, each
+ * from rest, with p_h held CM_FLOW_PH_LIFTS[k] above ph while the shape
+ * forms and then lowered to ph: at a low p_h the parallel start can slide
+ * without bound (the wall friction zeta_w p, eq. 5, cannot hold it) where
+ * the tapered target has a steady flow (docs/flow2d.md). */
+static int reach_target(cm_flow *f, real_t ph, cm_flow_info *inf)
+{
+    static const real_t lifts[] = CM_FLOW_PH_LIFTS;
+    const int n = (int)(sizeof(lifts) / sizeof(lifts[0]));
+    f->cont_stages = 0;
+    f->ph_reached = ph;
+    for (int k = 0; k < n; k++) {
+        const cont_path up = {ph, lifts[k], 1};
+        f->cont_lift = lifts[k];
+        const real_t t0 = f->prm.continuation_steps > 0 ? CM_R(0.0)
+                                                        : CM_R(1.0);
+        if (settle_start(f, &up, inf) && follow(f, &up, t0, inf) >= CM_R(1.0)) {
+            return lifts[k] > CM_R(0.0) ? lower_ph(f, ph, lifts[k], inf)
+                                        : CM_OK;
+        }
+    }
+    return CM_ERR_NO_CONVERGENCE;
 }
 
 int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
@@ -347,11 +404,10 @@ int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
     cm_flow_info *inf = info != NULL ? info : &local;
     /* sec. 4: adaptive stages from the parallel channel, each
      * continuation_iters iterations, then newton_iters at the target */
-    set_continuation(f, CM_R(0.0));
-    initial_state(f, ph);
-    if (!continuation(f, inf)) {
+    rc = reach_target(f, ph, inf);
+    if (rc != CM_OK) {
         inf->status = CM_FLOW_DIVERGED;
-        return CM_ERR_NO_CONVERGENCE;
+        return rc;
     }
     newton(f, prm->newton_iters, inf);
     cm_flow_diagnostics(f, inf);
@@ -360,6 +416,7 @@ int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
         return CM_ERR_NO_CONVERGENCE;
     }
     f->have_prev = 0;
+    f->have_resume = 0;
     f->held = 0;
     f->ready = 1;
     return CM_OK;
@@ -389,6 +446,30 @@ static void predict(cm_flow *f, real_t ph)
     }
 }
 
+/* Where a warm solve starts: the iterate a held solve left (its Newton
+ * run goes on from there), else the last solution with the predictor. */
+static void solve_start(cm_flow *f, real_t ph)
+{
+    if (f->have_resume) {
+        copy_state(f, &f->resume, &f->st);
+    } else {
+        predict(f, ph);
+    }
+    f->st.ph = ph;
+}
+
+/* After a held solve: keep its last iterate to resume from when it is
+ * finite and the run made progress (an accepted step that lowered the
+ * residual), else start over from the last good state next time. */
+static void keep_resume(cm_flow *f, const cm_flow_info *inf)
+{
+    f->have_resume = inf->status != CM_FLOW_DIVERGED && inf->iters > 0 &&
+                     inf->residual < inf->residual0;
+    if (f->have_resume) {
+        copy_state(f, &f->st, &f->resume);
+    }
+}
+
 int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
 {
     cm_flow_info local;
@@ -398,20 +479,24 @@ int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
     }
     cm_flow_info *inf = info != NULL ? info : &local;
     copy_state(f, &f->st, &f->w.saved);
-    predict(f, ph);
-    f->st.ph = ph;
+    solve_start(f, ph);
     newton(f, f->prm.newton_iters, inf);
     inf->held = inf->status == CM_FLOW_DIVERGED ||
                 !(inf->residual <= CM_FLOW_HOLD_TOL * f->mesh.r_scale);
     f->held = inf->held; /* the next start is then the plain last state */
     if (inf->held) {
         /* no defensible state: keep the last good one (issue: honest
-         * failure); the status says so */
+         * failure); the status says so.  The next tick resumes the
+         * iteration, so that a run of held ticks still converges. */
+        keep_resume(f, inf);
         copy_state(f, &f->w.saved, &f->st);
         inf->status = CM_FLOW_DIVERGED;
-    } else if (f->prm.predictor == 1) {
-        copy_state(f, &f->w.saved, &f->prev); /* only the secant needs it */
-        f->have_prev = 1;
+    } else {
+        f->have_resume = 0;
+        if (f->prm.predictor == 1) {
+            copy_state(f, &f->w.saved, &f->prev); /* only the secant */
+            f->have_prev = 1;
+        }
     }
     cm_flow_diagnostics(f, inf);
     return CM_OK;

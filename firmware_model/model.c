@@ -214,7 +214,7 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
                               prm->flow.wall_grading);
     m->ready = 0;
     rc = (cm_flow_init)(&m->flow, &prm->flow, ph0, NULL, &info); /* h_out */
-    if (rc == CM_ERR_NO_CONVERGENCE) {
+    if (rc == CM_ERR_NO_CONVERGENCE || rc == CM_ERR_NO_STEADY_FLOW) {
         return rc; /* no steady flow reached: not a parameter error */
     }
     if (rc != CM_OK) {
@@ -308,7 +308,8 @@ int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)
     o.ticks++;
     /* no drift from repeated sums; cm_model_set_dt moves the origin */
     o.t = m->t_origin + (real_t)(o.ticks - m->tick_origin) * m->prm.dt;
-    o.flow_skipped = (ph == m->last_ph && !m->lam_changed);
+    /* an unchanged input re-solves only while the last tick was not ok */
+    o.flow_skipped = (ph == m->last_ph && !m->lam_changed && m->out.flow_ok);
     if (!o.flow_skipped) {
         flow_tick(m, ph, &o);
     }

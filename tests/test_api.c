@@ -25,7 +25,7 @@ static void test_every_code_has_a_message(void **state)
     const int codes[] = {CM_OK,           CM_ERR_ARG,       CM_ERR_CAPACITY,
                          CM_ERR_SINGULAR, CM_ERR_SAMPLE,    CM_ERR_DT,
                          CM_ERR_NOT_READY, CM_ERR_NO_CONVERGENCE, CM_ERR_ABI,
-                         3};
+                         CM_ERR_NO_STEADY_FLOW, 3};
     for (size_t k = 0; k < sizeof codes / sizeof codes[0]; k++) {
         const char *s = cm_strerror(codes[k]);
         assert_non_null(s);

@@ -780,6 +780,53 @@ static void test_warm_start(void **state)
     assert_int_equal(a.clamp_active, 0);
 }
 
+/* A low p_h on a slippery channel (phi_w = 16 deg, beta = 10 deg,
+ * eps = 2): the direct path from the parallel channel slides away, so
+ * the init lifts p_h while the shape forms and lowers it after.  Its
+ * answer is the one a different route gives: warm solves walking down in
+ * p_h from a direct init at 1.2.  On the reference channel below its
+ * runaway (Q_out grows without bound as p_h falls toward ~0.41), the init
+ * says CM_ERR_NO_STEADY_FLOW whatever the target, and is not ready. */
+static void test_low_ph_paths(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info a, b;
+    reference_params(&p, 12, 8);
+    p.newton_iters = 12;
+    p.slip_base.zeta_w = p.slip_top.zeta_w = (real_t)tan(16.0 * CM_PI / 180.0);
+    p.channel.tan_beta = (real_t)tan(10.0 * CM_PI / 180.0);
+    p.rheo.eps = CM_R(2.0);
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(0.7), NULL, &a), CM_OK);
+    assert_true(flow.cont_lift > CM_R(0.0)); /* the direct path failed */
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &b), CM_OK);
+    assert_true(flow.cont_lift == CM_R(0.0));
+    for (int k = 1; k <= 10; k++) {
+        real_t ph = CM_R(1.2) - CM_R(0.05) * (real_t)k;
+        assert_int_equal(cm_flow_solve(&flow, ph, &b), CM_OK);
+        assert_int_equal(b.held, 0);
+    }
+    assert_int_equal(b.status, CM_FLOW_CONVERGED);
+    print_message("p_h 0.7: Q_out %.9f (lifted init), %.9f (walked down)\n",
+                  (double)a.Q_out, (double)b.Q_out);
+    assert_rel_near(a.Q_out, b.Q_out, TOL(1e-8, 2e-3), 0);
+    reference_params(&p, 12, 8);
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &b), CM_OK);
+    const real_t targets[] = {CM_R(0.4), CM_R(0.2), CM_R(0.0)};
+    for (int k = 0; k < 3; k++) {
+        int rc = cm_flow_init(&flow, &p, targets[k], NULL, &a);
+        print_message("p_h %.2f: code %d, p_h reached %.5f\n",
+                      (double)targets[k], rc, (double)flow.ph_reached);
+        assert_int_equal(rc, CM_ERR_NO_STEADY_FLOW);
+        assert_true(flow.ph_reached > CM_R(0.4) &&
+                    flow.ph_reached < CM_R(0.45));
+        assert_int_equal(cm_flow_solve(&flow, CM_R(1.0), &b), CM_ERR_ARG);
+    }
+    /* just above it the flow is steady and far faster than at 1.2 */
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(0.45), NULL, &a), CM_OK);
+    assert_true(a.Q_out > 4.0 * b.Q_out);
+}
+
 /* ===================================================================== */
 /* Curved free-slip walls: Q_out at second order with exact normals       */
 /* ===================================================================== */
@@ -1034,6 +1081,7 @@ int main(void)
         cmocka_unit_test(test_mass_balance),
         cmocka_unit_test(test_newton_quadratic),
         cmocka_unit_test(test_warm_start),
+        cmocka_unit_test(test_low_ph_paths),
         cmocka_unit_test(test_curved_free_slip),
         cmocka_unit_test(test_mesh_convergence),
         cmocka_unit_test(test_validation),

@@ -154,6 +154,35 @@ static void test_diverged_tick_holds_last_good_state(void **state)
     assert_int_equal(model.out.fail_total, 3);
 }
 
+/* A run of held ticks resumes its Newton iteration: one iteration per
+ * tick cannot reach p_h = 1.7 from 0.7 in one tick, and every held tick
+ * that restarted from the last good state would fail the same way at
+ * the same sample; resumed, the ticks converge to a cold init there. */
+static void test_held_ticks_resume(void **state)
+{
+    (void)state;
+    cm_model_params prm = small_params();
+    prm.flow.newton_iters = 1;
+    prm.crush.delta = (real_t)0.0; /* lambda stays h_out: one flow state */
+    prm.tick_tol = TOL(1e-9, 1e-4); /* ok = converged, not just close */
+    assert_int_equal(cm_model_init(&other, &prm, (real_t)1.7), CM_OK);
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
+    cm_outputs o;
+    int held = 0;
+    int k = 0;
+    do {
+        assert_int_equal(cm_model_step(&model, (real_t)1.7, &o), CM_OK);
+        assert_true(outputs_finite(&o));
+        held += o.flow_held;
+        k++;
+    } while (o.status != CM_STEP_OK && k < 20);
+    print_message("0.7 -> 1.7 at one iteration a tick: %d held, ok at tick "
+                  "%d\n", held, k);
+    assert_true(held >= 1);
+    assert_int_equal(o.status, CM_STEP_OK);
+    assert_rel_near(o.Q_out, other.out.Q_out, TOL(1e-6, 1e-3), 0);
+}
+
 /* Skips: delta = 0 skips lambda (exactly: the update would return the
  * inflow value everywhere); a repeated sample with lambda unchanged skips
  * the flow solve, and re-solving gives the same result. */
@@ -311,6 +340,7 @@ int main(void)
         cmocka_unit_test(test_degraded_is_finite),
         cmocka_unit_test(test_skips_leave_results_unchanged),
         cmocka_unit_test(test_diverged_tick_holds_last_good_state),
+        cmocka_unit_test(test_held_ticks_resume),
         cmocka_unit_test(test_bad_init_names_parameter),
         cmocka_unit_test(test_plant_units),
         cmocka_unit_test(test_reference_run_and_ph_high_trend),

@@ -448,7 +448,8 @@ static int prepare(const ct_io *io, faults_job *j)
     real_t ph0 = (real_t)ct_rel_stroke(&j->k.run, 0);
     int rc = cm_model_init(&g_model, &j->prm, ph0);
     if (rc != CM_OK)
-        return ct_run_init_error(io, rc, &j->prm, "ph_low", (double)ph0);
+        return ct_run_init_error(io, rc, &j->prm, "ph_low", (double)ph0,
+                                 (double)g_model.flow.ph_reached);
     j->period = ct_keys_stroke_ticks(&j->k.run);
     if ((2 + j->after) * j->period >= MAX_TICKS) {
         ct_errorf(io, "runs of %d ticks exceed %d: fewer --after strokes",

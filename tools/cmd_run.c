@@ -295,7 +295,8 @@ int ct_cmd_run(const ct_io *io, int argc, char **argv)
     rc = ct_run_init(&r, io, &j.prm, j.ph0);
     if (rc != CM_OK)
         return ct_run_init_error(io, rc, &j.prm,
-                                 j.use_trace ? "--trace" : "ph_low", j.ph0);
+                                 j.use_trace ? "--trace" : "ph_low", j.ph0,
+                                 (double)r.m->flow.ph_reached);
     if (j.use_trace && j.trace.extra)
         ct_errorf(io, "note: trace longer than t_end = %g: the first %d "
                       "samples are used",

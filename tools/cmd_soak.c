@@ -335,7 +335,8 @@ int ct_cmd_soak(const ct_io *io, int argc, char **argv)
         return rc;
     rc = cm_model_init(&g_model, &prm, (real_t)ct_rel_stroke(&k.run, 0));
     if (rc != CM_OK)
-        return ct_run_init_error(io, rc, &prm, "ph_low", k.run.ph_low);
+        return ct_run_init_error(io, rc, &prm, "ph_low", k.run.ph_low,
+                                 (double)g_model.flow.ph_reached);
     s->stroke_ticks = ct_keys_stroke_ticks(&k.run);
     s->bucket = s->ticks / s->stroke_ticks / NPLOT + 1;
     check_tick(s, &g_model.out); /* the init state is published too */

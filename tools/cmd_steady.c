@@ -14,7 +14,7 @@ enum { OPT_JSON, OPT_SVG, OPT_VTK, N_OPTS };
 static const ct_opt k_opts[N_OPTS] = {
     {"--json", NULL,
      "print one JSON line {Q_in,Q_out,Q_wall,mean_speed,outlet_mean_speed,"
-     "p_min,p_mean,newton_iters,residual,status}"},
+     "p_min,p_mean,newton_iters,residual,cont_lift,cont_stages,status}"},
     {"--svg", "FILE",
      "draw the channel: speed colour, velocity arrows, pressure contours"},
     {"--vtk", "FILE",
@@ -83,6 +83,8 @@ static void write_json(FILE *f, const cm_flow_info *in)
     ct_json_num(&j, "p_mean", (double)in->p_mean);
     ct_json_int(&j, "newton_iters", in->iters);
     ct_json_num(&j, "residual", (double)in->residual);
+    ct_json_num(&j, "cont_lift", (double)g_flow.cont_lift);
+    ct_json_int(&j, "cont_stages", g_flow.cont_stages);
     ct_json_str(&j, "status", ct_flow_status_name(in->status));
     ct_json_end(&j);
 }
@@ -228,10 +230,8 @@ int ct_cmd_steady(const ct_io *io, int argc, char **argv)
         lam[i] = (real_t)ct_keys_lambda(&k);
     memset(&info, 0, sizeof info);
     rc = cm_flow_init(&g_flow, &prm, (real_t)k.phys.ph, lam, &info);
-    if (rc == CM_ERR_NO_CONVERGENCE) {
-        ct_errorf(io, "no steady flow found: the continuation from the "
-                      "parallel channel did not converge (%d stage solves)",
-                  g_flow.cont_stages);
+    if (rc == CM_ERR_NO_CONVERGENCE || rc == CM_ERR_NO_STEADY_FLOW) {
+        ct_run_flow_error(io, rc, k.phys.ph, (double)g_flow.ph_reached);
         return CT_EXIT_FAIL;
     }
     if (rc != CM_OK) {

@@ -297,7 +297,8 @@ static int sweep(const ct_io *io, sweep_job *j)
     const ct_stroke_gen base = {rk->ph_low, rk->ph_high, rk->R, 0.0};
     int rc = ct_run_init(&r, io, &j->prm, ct_stroke_at(&base, 0.0));
     if (rc != CM_OK)
-        return ct_run_init_error(io, rc, &j->prm, "ph_low", rk->ph_low);
+        return ct_run_init_error(io, rc, &j->prm, "ph_low", rk->ph_low,
+                                 (double)r.m->flow.ph_reached);
     (void)fprintf(j->info,
                   "sweep: %s over %d values; t = 0..%g with the scene, "
                   "then each value to t = %g; M_2 over [%g, %g]\n",

@@ -101,15 +101,29 @@ static void init_sample(ct_runner *r)
         series_add(r->ser, r->m, 0.0, (double)r->m->out.ph, &r->m->out);
 }
 
+void ct_run_flow_error(const ct_io *io, int code, double ph,
+                       double ph_reached)
+{
+    if (code == CM_ERR_NO_STEADY_FLOW) {
+        ct_errorf(io, "no steady flow at p_h %.10g: followed down in p_h, "
+                      "the flow speeds up without bound (p_h %.6g reached); "
+                      "the pressure is too low to hold the material "
+                      "(raise p_h or lower p_step)",
+                  ph, ph_reached);
+    } else {
+        ct_errorf(io, "no steady flow found at p_h %.10g: the solver's "
+                      "continuation did not converge within its bounded "
+                      "budget",
+                  ph);
+    }
+}
+
 int ct_run_init_error(const ct_io *io, int code, const cm_model_params *prm,
-                      const char *ph0_key, double ph0)
+                      const char *ph0_key, double ph0, double ph_reached)
 {
     const char *fw = cm_param_name(code);
-    if (code == CM_ERR_NO_CONVERGENCE) {
-        ct_errorf(io, "no steady flow found at the initial p_h %.10g: the "
-                      "continuation from the parallel channel did not "
-                      "converge",
-                  ph0);
+    if (code == CM_ERR_NO_CONVERGENCE || code == CM_ERR_NO_STEADY_FLOW) {
+        ct_run_flow_error(io, code, ph0, ph_reached);
         return CT_EXIT_FAIL;
     }
     if (code == CM_ERR_DT) {

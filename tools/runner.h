@@ -88,7 +88,13 @@ int ct_run_init(ct_runner *r, const ct_io *io, const cm_model_params *prm,
 /* Print the init error as "bad value for '<cli key>' ..." and return
  * CT_EXIT_USAGE.  ph0_key names the key behind ph0 in the message. */
 int ct_run_init_error(const ct_io *io, int code, const cm_model_params *prm,
-                      const char *ph0_key, double ph0);
+                      const char *ph0_key, double ph0, double ph_reached);
+
+/* The two "no steady flow" init codes as one error line: the solver's
+ * (CM_ERR_NO_CONVERGENCE) or the physics' (CM_ERR_NO_STEADY_FLOW, with the
+ * lowest p_h its continuation reached). */
+void ct_run_flow_error(const ct_io *io, int code, double ph,
+                       double ph_reached);
 
 /* Tick k (1-based) with sample ph. */
 void ct_run_tick(ct_runner *r, int k, double ph);

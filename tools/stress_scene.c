@@ -206,6 +206,8 @@ static void init_reason(int code, char *buf, size_t size)
         (void)snprintf(buf, size, "dt");
     else if (code == CM_ERR_NO_CONVERGENCE)
         (void)snprintf(buf, size, "no steady flow reached");
+    else if (code == CM_ERR_NO_STEADY_FLOW)
+        (void)snprintf(buf, size, "runaway flow: p_h too low");
     else if (name != NULL)
         (void)snprintf(buf, size, "%s", ct_keys_cli_name(name));
     else
