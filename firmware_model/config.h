@@ -124,7 +124,7 @@ typedef double real_t;
 /* A p_h continuation that stalls after the mean speed grew this much is
  * a runaway flow (CM_ERR_NO_STEADY_FLOW), else a solver failure. */
 #define CM_FLOW_RUNAWAY CM_R(2.0)
-#define CM_FLOW_LS_TRIALS 8    /* step halvings per Newton iteration, at most   */
+#define CM_FLOW_LS_TRIALS 12   /* step halvings per Newton iteration, at most   */
 #define CM_FLOW_BLOWUP CM_R(1e6) /* ||r|| > this * r_scale: status diverged  */
 /* A warm solve that ends diverged or above this * r_scale keeps the state
  * it started from (cm_flow_solve: info.held). */

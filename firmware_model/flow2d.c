@@ -155,7 +155,10 @@ static void take_step(cm_flow *f, real_t alpha)
 }
 
 /* Line search on the Newton step: the accepted residual, or -1 when no
- * trial was accepted (the base state is then restored). */
+ * trial was accepted (the base state is then restored).  The full step
+ * assembles the next Jacobian with its residual (it is accepted almost
+ * always); halved trials assemble the residual only, and the accepted one
+ * then its Jacobian, so a long search costs residuals, not Jacobians. */
 static real_t line_search(cm_flow *f, real_t rn, real_t tolabs, int last,
                           cm_flow_info *info, int *nonfinite)
 {
@@ -164,10 +167,13 @@ static real_t line_search(cm_flow *f, real_t rn, real_t tolabs, int last,
     copy_state(f, &f->st, &f->w.base);
     for (int t = 0; t < CM_FLOW_LS_TRIALS; t++) {
         take_step(f, alpha);
-        real_t rt = cm__assemble(f, f->st.q, f->st.qb, !last);
+        real_t rt = cm__assemble(f, f->st.q, f->st.qb, !last && t == 0);
         if (is_finite(rt)) {
             *nonfinite = 0;
             if (rt <= (CM_R(1.0) - ARMIJO * alpha) * rn || rt <= tolabs) {
+                if (t > 0 && !last) {
+                    (void)cm__assemble(f, f->st.q, f->st.qb, 1);
+                }
                 return rt;
             }
         }

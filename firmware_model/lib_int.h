@@ -12,4 +12,8 @@
  * (model.c; cm_model_init and cm_model_set_dt compare it with cfl_max). */
 real_t cm__paper_courant(const cm_flow *f, real_t dt);
 
+/* Outlet functionals of the current state into o (model.c, sec. 5):
+ * lambda_out, its consistency (when want_sd) and the flux-weighted size. */
+void cm__outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd);
+
 #endif /* CM_LIB_INT_H */

@@ -45,10 +45,14 @@ static int validate(const cm_model_params *prm, real_t ph0, real_t ph_hi)
 /* ---------------------------------------------------------------------- */
 /* Section 5 functionals                                                  */
 /* ---------------------------------------------------------------------- */
+/* u.n = -u at the outlet x = 0 (n = (-1, 0)), clipped at 0. */
+static real_t outflow(real_t u) { return u < CM_R(0.0) ? -u : CM_R(0.0); }
+
 /* Outlet line x = 0: M(lambda), varsigma(lambda) and the flux-weighted
- * size int lambda u.n / int u.n (n = (-1, 0)); exact for the piecewise
- * linear traces. */
-static void outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd)
+ * size int lambda w / int w with w = max(u.n, 0), the outflow (docs/
+ * model.md): w >= 0 makes it a convex combination of the outlet sizes, so
+ * it stays within their bounds.  Exact for the piecewise linear traces. */
+void cm__outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd)
 {
     const int ny = f->mesh.ny;
     const real_t hout = f->mesh.y[CM_FLOW_NODE(ny, 0, ny)];
@@ -57,8 +61,10 @@ static void outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd)
         int k0 = CM_FLOW_NODE(ny, 0, j), k1 = k0 + 1;
         real_t dy = f->mesh.y[k1] - f->mesh.y[k0];
         real_t a = f->lambda[k0], b = f->lambda[k1];
-        real_t c = -f->st.q[(size_t)3 * (size_t)k0];
-        real_t d = -f->st.q[(size_t)3 * (size_t)k1];
+        /* the outflow u.n > 0 only: material that leaves (a backflow
+         * would make the weights signed and the mean unbounded) */
+        real_t c = outflow(f->st.q[(size_t)3 * (size_t)k0]);
+        real_t d = outflow(f->st.q[(size_t)3 * (size_t)k1]);
         il += dy * (a + b) / CM_R(2.0);
         iw += dy * (c + d) / CM_R(2.0);
         ilw += dy * (CM_R(2.0) * a * c + a * d + b * c + CM_R(2.0) * b * d) /
@@ -164,7 +170,7 @@ static void sanitize(const cm_outputs *prev, cm_outputs *o)
 
 static void size_outputs(const cm_model *m, cm_outputs *o)
 {
-    outlet_stats(&m->flow, o, m->prm.consistency);
+    cm__outlet_stats(&m->flow, o, m->prm.consistency);
     if (m->prm.ref_points) {
         ref_points(m, o);
     }

@@ -1,6 +1,8 @@
 /* test_model.c - the step-per-tick soft-sensor API (issue 4). */
 #include "test_util.h"
 
+#include "lib_int.h"
+
 #include <string.h>
 
 static cm_model model, copy, other;
@@ -183,6 +185,52 @@ static void test_held_ticks_resume(void **state)
     assert_rel_near(o.Q_out, other.out.Q_out, TOL(1e-6, 1e-3), 0);
 }
 
+/* The flux-weighted outlet size weights by the outflow max(u.n, 0), so it
+ * is a convex combination of the outlet sizes even where part of the
+ * outlet flows back in (a state a stalled solve can leave: it published
+ * -0.016 in `make stress` seed 269 before).  Here the reference run's
+ * state gets a backflow on the upper half of the outlet; the signed
+ * weight u.n, recomputed on the same state, leaves the bounds. */
+static cm_flow g_flow_copy;
+
+static void test_flux_weighted_size_bounded(void **state)
+{
+    (void)state;
+    cm_model_params prm = small_params();
+    prm.flow.ny = 4;
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
+    run_ticks(&model, 40, (real_t)1.2); /* crushing: lambda varies */
+    g_flow_copy = model.flow;
+    cm_flow *f = &g_flow_copy;
+    const int ny = f->mesh.ny;
+    double lo = 1e300, hi = -1e300, il = 0.0, iw = 0.0;
+    for (int j = 0; j <= ny; j++) {
+        const int k = CM_FLOW_NODE(ny, 0, j);
+        if (2 * j > ny) {
+            f->st.q[3 * k] *= (real_t)-0.9; /* u.n = -u: flowing back in */
+        }
+        const double l = (double)f->lambda[k];
+        lo = l < lo ? l : lo;
+        hi = l > hi ? l : hi;
+    }
+    for (int j = 0; j < ny; j++) { /* signed weights, trapezoid rule */
+        const int k = CM_FLOW_NODE(ny, 0, j);
+        const double dy = (double)(f->mesh.y[k + 1] - f->mesh.y[k]);
+        const double w0 = -(double)f->st.q[3 * k];
+        const double w1 = -(double)f->st.q[3 * (k + 1)];
+        il += dy * ((double)f->lambda[k] * w0 + (double)f->lambda[k + 1] * w1) / 2;
+        iw += dy * (w0 + w1) / 2;
+    }
+    cm_outputs o;
+    cm__outlet_stats(f, &o, 1);
+    const double fl = (double)o.lambda_out_flux, sm = il / iw;
+    print_message("outlet sizes [%.9f, %.9f]: flux-weighted %.9f, signed "
+                  "weights %.9f\n", lo, hi, fl, sm);
+    assert_true(lo < hi);
+    assert_true(fl >= lo * (1 - 1e-12) && fl <= hi * (1 + 1e-12));
+    assert_true(sm < lo || sm > hi); /* the control leaves the bounds */
+}
+
 /* Skips: delta = 0 skips lambda (exactly: the update would return the
  * inflow value everywhere); a repeated sample with lambda unchanged skips
  * the flow solve, and re-solving gives the same result. */
@@ -341,6 +389,7 @@ int main(void)
         cmocka_unit_test(test_skips_leave_results_unchanged),
         cmocka_unit_test(test_diverged_tick_holds_last_good_state),
         cmocka_unit_test(test_held_ticks_resume),
+        cmocka_unit_test(test_flux_weighted_size_bounded),
         cmocka_unit_test(test_bad_init_names_parameter),
         cmocka_unit_test(test_plant_units),
         cmocka_unit_test(test_reference_run_and_ph_high_trend),

@@ -25,6 +25,7 @@
 #include "runner.h"
 
 static cm_model g_model;
+static cm_flow g_probe;
 static ct_keyset g_keys;
 
 /* ---- the ranges ---------------------------------------------------------- */
@@ -219,6 +220,7 @@ typedef struct {
     int stage;        /* 0 ran, 1 refused by the CLI, 2 refused at init */
     int init_code, init_status, init_iters, nticks;
     double init_res, init_us, t_end;
+    double ph_runaway; /* where the flow runs away (NAN: not probed) */
     char reason[160];
 } scene_result;
 
@@ -242,6 +244,7 @@ static void json_line(FILE *f, const scene_result *r, const tally *t)
     ct_json_int(&j, "init_iters", r->init_iters);
     ct_json_num(&j, "init_residual", r->init_res);
     ct_json_num(&j, "init_ms", r->init_us * 1e-3);
+    ct_json_num(&j, "ph_runaway", r->ph_runaway);
     ct_json_int(&j, "ticks", t->ticks);
     ct_json_int(&j, "ok", t->ok);
     ct_json_int(&j, "degraded", t->degraded);
@@ -300,6 +303,15 @@ static int apply_scene(const ct_stress_scene *sc, int strokes,
     return rc;
 }
 
+/* The p_h below which the scene's flow (lambda = h_out) runs away: the
+ * p_h its init's descent reached when aimed at p_h = 0, NAN if that init
+ * ended otherwise.  Probed for degraded scenes only (it costs inits). */
+static double runaway_ph(const cm_model_params *prm)
+{
+    int rc = cm_flow_init(&g_probe, &prm->flow, (real_t)0.0, NULL, NULL);
+    return rc == CM_ERR_NO_STEADY_FLOW ? (double)g_probe.ph_reached : NAN;
+}
+
 int ct_stress_scene_run(const ct_io *io, long seed, int strokes)
 {
     static ct_stress_scene sc;
@@ -307,6 +319,7 @@ int ct_stress_scene_run(const ct_io *io, long seed, int strokes)
     tally t = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0.0, 0.0, 1e300, -1e300, 0.0, 0.0};
     cm_model_params prm;
     memset(&r, 0, sizeof r);
+    r.ph_runaway = NAN;
     ct_stress_draw(seed, &sc);
     r.sc = &sc;
     r.init_status = CM_FLOW_CONVERGED;
@@ -330,12 +343,16 @@ int ct_stress_scene_run(const ct_io *io, long seed, int strokes)
     if (r.stage == 0 && r.init_code != CM_OK) {
         r.stage = 2;
         init_reason(r.init_code, r.reason, sizeof r.reason);
+        if (r.init_code == CM_ERR_NO_STEADY_FLOW)
+            r.ph_runaway = (double)g_model.flow.ph_reached;
     } else if (r.stage == 0) {
         r.init_status = g_model.out.flow_status;
         r.init_iters = g_model.out.newton_iters;
         r.init_res = (double)g_model.out.residual;
         check_outputs(&g_model, &g_model.out, &t);
         run_ticks(&g_keys.run, r.nticks, &t);
+        if (strcmp(class_of(0, &t, r.init_status), "degraded") == 0)
+            r.ph_runaway = runaway_ph(&prm);
     }
     json_line(io->out, &r, &t);
     return 0;
