@@ -16,6 +16,8 @@
 #define NREASON 32
 #define NBIN 5
 #define LINE_MAX_LEN 8192
+#define NMARGIN 5       /* bins of 0.05 in p_low - p_runaway, last open */
+#define MARGIN_BIN 0.05
 
 static const char *const k_classes[NCLASS] = {
     "ok",           "degraded",    "unphysical", "non_finite",
@@ -47,6 +49,8 @@ typedef struct {
     double tick_ms_max;
     int bin_n[CT_STRESS_NKEYS][NBIN], bin_bad[CT_STRESS_NKEYS][NBIN];
     int bin_init[CT_STRESS_NKEYS][NBIN];
+    int runaway[2];               /* refused: CM_ERR_NO_STEADY_FLOW    */
+    int margin[NMARGIN + 1][2];   /* degraded, by p_low - p_runaway    */
 } summary;
 
 static summary g_sum;
@@ -126,6 +130,18 @@ static void add_bins(summary *s, const char *line, int bad, int init)
     }
 }
 
+/* A degraded scene by its distance to the runaway p_h (bin NMARGIN:
+ * not probed, or no runaway found). */
+static void add_margin(summary *s, const char *line, int fam)
+{
+    double m = num(line, "ph_low") - num(line, "ph_runaway");
+    int b = NMARGIN;
+    if (isfinite(m) && m >= 0.0)
+        b = m >= NMARGIN * MARGIN_BIN - MARGIN_BIN ? NMARGIN - 1
+                                                   : (int)(m / MARGIN_BIN);
+    s->margin[b][fam]++;
+}
+
 static void add_line(summary *s, const char *line)
 {
     char fam_text[16], cls_text[32], reason[160];
@@ -140,7 +156,10 @@ static void add_line(summary *s, const char *line)
     if (c == 4 || c == 5) {
         str(line, "reason", reason, sizeof reason);
         add_reason(s, reason, fam);
+        s->runaway[fam] += c == 4 && strncmp(reason, "runaway", 7) == 0;
     }
+    if (c == 1)
+        add_margin(s, line, fam);
     if (isfinite(ticks) && ticks > 0) {
         double run = num(line, "longest_degraded_run");
         double tmax = num(line, "tick_ms_max");
@@ -289,6 +308,41 @@ static int figure(const ct_io *io, const summary *s, const char *path)
     return ct_out_close(io, f, path, 0) == 0 ? 0 : CT_EXIT_FAIL;
 }
 
+/* The share that matters: ok among the scenes that have a steady flow at
+ * p_low (not refused by the CLI, nor by the physics: the runaway). */
+static void flow_table(FILE *f, const summary *s)
+{
+    (void)fprintf(f, "\n| family | scenes | refused by the CLI | no steady "
+                     "flow (runaway, -9) | with a steady flow | ok of those "
+                     "|\n|---|---|---|---|---|---|\n");
+    for (int fam = 0; fam < 2; fam++) {
+        int flow = s->n[fam] - s->cls[5][fam] - s->runaway[fam];
+        (void)fprintf(f, "| %s | %d | %d | %d | %d | %d (%.1f %%) |\n",
+                      fam ? "edges" : "typical", s->n[fam], s->cls[5][fam],
+                      s->runaway[fam], flow, s->cls[0][fam],
+                      pct(s->cls[0][fam], flow));
+    }
+    (void)fprintf(f, "\nDegraded scenes by p_low - p_runaway (the p_h below "
+                     "which the flow runs away, probed per degraded scene):"
+                     "\n\n| family |");
+    for (int b = 0; b < NMARGIN; b++) {
+        if (b < NMARGIN - 1)
+            (void)fprintf(f, " %.2f-%.2f |", b * MARGIN_BIN,
+                          (b + 1) * MARGIN_BIN);
+        else
+            (void)fprintf(f, " >= %.2f |", b * MARGIN_BIN);
+    }
+    (void)fprintf(f, " no runaway |\n|---|");
+    for (int b = 0; b <= NMARGIN; b++)
+        (void)fprintf(f, "---|");
+    for (int fam = 0; fam < 2; fam++) {
+        (void)fprintf(f, "\n| %s |", fam ? "edges" : "typical");
+        for (int b = 0; b <= NMARGIN; b++)
+            (void)fprintf(f, " %d |", s->margin[b][fam]);
+    }
+    (void)fprintf(f, "\n");
+}
+
 int ct_stress_summary(const ct_io *io, const char *path, const char *svg)
 {
     summary *s = &g_sum;
@@ -297,6 +351,7 @@ int ct_stress_summary(const ct_io *io, const char *path, const char *svg)
         return rc;
     class_table(io->out, s);
     reason_table(io->out, s);
+    flow_table(io->out, s);
     (void)fprintf(io->out,
                   "\nTicks run: %ld, degraded %ld (%.2f %%), longest run of "
                   "degraded ticks %d; slowest tick %.1f ms; CPU time of the "
