@@ -452,11 +452,14 @@ static void predict(cm_flow *f, real_t ph)
     }
 }
 
-/* Where a warm solve starts: the iterate a held solve left (its Newton
- * run goes on from there), else the last solution with the predictor. */
+/* Where a warm solve starts: the iterate a held solve left, when it was
+ * aimed at a p_h nearer this one than the last good state's (its Newton
+ * run goes on from there; a one-tick spike is not followed), else the
+ * last solution with the predictor. */
 static void solve_start(cm_flow *f, real_t ph)
 {
-    if (f->have_resume) {
+    const real_t dr = CM_FABS(ph - f->resume.ph), dg = CM_FABS(ph - f->st.ph);
+    if (f->have_resume && dr <= dg) {
         copy_state(f, &f->resume, &f->st);
     } else {
         predict(f, ph);

@@ -159,7 +159,8 @@ static void test_diverged_tick_holds_last_good_state(void **state)
 /* A run of held ticks resumes its Newton iteration: one iteration per
  * tick cannot reach p_h = 1.7 from 0.7 in one tick, and every held tick
  * that restarted from the last good state would fail the same way at
- * the same sample; resumed, the ticks converge to a cold init there. */
+ * the same sample; resumed, the ticks converge to a cold init there.  A
+ * single spike is not followed. */
 static void test_held_ticks_resume(void **state)
 {
     (void)state;
@@ -170,6 +171,14 @@ static void test_held_ticks_resume(void **state)
     assert_int_equal(cm_model_init(&other, &prm, (real_t)1.7), CM_OK);
     assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
     cm_outputs o;
+    /* a one-tick spike is not followed: back at 0.7, the next tick starts
+     * from the last good state (nearer in p_h than the held iterate) */
+    const real_t q0 = model.out.Q_out;
+    assert_int_equal(cm_model_step(&model, (real_t)1.7, &o), CM_OK);
+    assert_int_equal(o.flow_held, 1);
+    assert_int_equal(cm_model_step(&model, (real_t)0.7, &o), CM_OK);
+    assert_int_equal(o.status, CM_STEP_OK);
+    assert_rel_near(o.Q_out, q0, TOL(1e-9, 1e-4), 0);
     int held = 0;
     int k = 0;
     do {
