@@ -581,6 +581,14 @@ static void test_run_bad_parameters(void **state)
     assert_int_equal(RUN("run", SMALL, "--set", "T_c=0", "--csv", csv),
                      CT_EXIT_USAGE);
     assert_non_null(strstr(g_err, "'T_c'"));
+    /* below the runaway (about 0.41 here): no steady flow, exit 1, the
+     * physics named, never a parameter or dt */
+    assert_int_equal(RUN("run", "--set", "ph_low=0.3", "--set", "t_end=0.1",
+                         "--csv", csv),
+                     CT_EXIT_FAIL);
+    assert_non_null(strstr(g_err, "no steady flow at p_h 0.3"));
+    assert_non_null(strstr(g_err, "speeds up without bound"));
+    assert_null(strstr(g_err, "'dt'"));
     assert_false(file_exists(csv));
 }
 
