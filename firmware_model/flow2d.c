@@ -361,8 +361,9 @@ static int lower_ph(cm_flow *f, real_t ph, real_t lift, cm_flow_info *inf)
         return CM_OK;
     }
     cm_flow_diagnostics(f, inf);
-    return inf->mean_speed >= CM_FLOW_RUNAWAY * u0 ? CM_ERR_NO_STEADY_FLOW
-                                                    : CM_ERR_NO_CONVERGENCE;
+    const int runaway =
+        u0 > CM_R(0.0) && inf->mean_speed >= CM_FLOW_RUNAWAY * u0;
+    return runaway ? CM_ERR_NO_STEADY_FLOW : CM_ERR_NO_CONVERGENCE;
 }
 
 /* Reach the target shape at p_h = ph.  The paths are tried in turn, each
@@ -376,15 +377,16 @@ static int reach_target(cm_flow *f, real_t ph, cm_flow_info *inf)
     const int n = (int)(sizeof(lifts) / sizeof(lifts[0]));
     f->cont_stages = 0;
     f->ph_reached = ph;
+    /* S = 0: the settled start is already the target stage */
+    const real_t t0 = f->prm.continuation_steps > 0 ? CM_R(0.0) : CM_R(1.0);
     for (int k = 0; k < n; k++) {
         const cont_path up = {ph, lifts[k], 1};
         f->cont_lift = lifts[k];
-        const real_t t0 = f->prm.continuation_steps > 0 ? CM_R(0.0)
-                                                        : CM_R(1.0);
-        if (settle_start(f, &up, inf) && follow(f, &up, t0, inf) >= CM_R(1.0)) {
-            return lifts[k] > CM_R(0.0) ? lower_ph(f, ph, lifts[k], inf)
-                                        : CM_OK;
+        if (!settle_start(f, &up, inf) ||
+            follow(f, &up, t0, inf) < CM_R(1.0)) {
+            continue;
         }
+        return lifts[k] > CM_R(0.0) ? lower_ph(f, ph, lifts[k], inf) : CM_OK;
     }
     return CM_ERR_NO_CONVERGENCE;
 }
