@@ -26,6 +26,8 @@
 
 static cm_model g_model;
 static cm_flow g_probe;
+static real_t g_lam_tick[CM_FLOW_MAX_NODE];  /* lambda the tick solves with */
+static real_t g_lam_first[CM_FLOW_MAX_NODE]; /* that of the 1st degraded   */
 static ct_keyset g_keys;
 
 /* ---- the ranges ---------------------------------------------------------- */
@@ -110,6 +112,7 @@ typedef struct {
     int non_finite, out_of_bounds;
     double max_speed, max_abs_q, lam_lo, lam_hi;
     double tick_us_max, tick_us_sum;
+    double ph_first; /* p_h of the first degraded tick */
 } tally;
 
 static void widen(tally *t, double v)
@@ -174,11 +177,17 @@ static void run_ticks(const ct_run_keys *rk, int n, tally *t)
         cm_outputs o;
         real_t ph = cm_stroke_ph((real_t)rk->ph_low, (real_t)rk->ph_high,
                                  (real_t)rk->R, (real_t)((double)k * rk->dt));
+        const size_t nn = (size_t)g_model.flow.mesh.nnode;
+        memcpy(g_lam_tick, g_model.flow.lambda, nn * sizeof(real_t));
         uint64_t t0 = hal_time_us();
         (void)cm_model_step(&g_model, ph, &o);
         double us = (double)(hal_time_us() - t0);
         t->tick_us_sum += us;
         t->tick_us_max = us > t->tick_us_max ? us : t->tick_us_max;
+        if (o.status == CM_STEP_DEGRADED && t->first_degraded == 0) {
+            t->ph_first = (double)ph;
+            memcpy(g_lam_first, g_lam_tick, sizeof g_lam_first);
+        }
         count_status(t, o.status, k);
         check_outputs(&g_model, &o, t);
     }
@@ -221,6 +230,8 @@ typedef struct {
     int init_code, init_status, init_iters, nticks;
     double init_res, init_us, t_end;
     double ph_runaway; /* where the flow runs away (NAN: not probed) */
+    double ph_runaway_first; /* the same with the first degraded tick's
+                              * lambda field (crushed: it runs away sooner) */
     char reason[160];
 } scene_result;
 
@@ -245,6 +256,8 @@ static void json_line(FILE *f, const scene_result *r, const tally *t)
     ct_json_num(&j, "init_residual", r->init_res);
     ct_json_num(&j, "init_ms", r->init_us * 1e-3);
     ct_json_num(&j, "ph_runaway", r->ph_runaway);
+    ct_json_num(&j, "ph_runaway_first", r->ph_runaway_first);
+    ct_json_num(&j, "ph_first_degraded", t->ph_first);
     ct_json_int(&j, "ticks", t->ticks);
     ct_json_int(&j, "ok", t->ok);
     ct_json_int(&j, "degraded", t->degraded);
@@ -306,9 +319,9 @@ static int apply_scene(const ct_stress_scene *sc, int strokes,
 /* The p_h below which the scene's flow (lambda = h_out) runs away: the
  * p_h its init's descent reached when aimed at p_h = 0, NAN if that init
  * ended otherwise.  Probed for degraded scenes only (it costs inits). */
-static double runaway_ph(const cm_model_params *prm)
+static double runaway_ph(const cm_model_params *prm, const real_t *lambda)
 {
-    int rc = cm_flow_init(&g_probe, &prm->flow, (real_t)0.0, NULL, NULL);
+    int rc = cm_flow_init(&g_probe, &prm->flow, (real_t)0.0, lambda, NULL);
     return rc == CM_ERR_NO_STEADY_FLOW ? (double)g_probe.ph_reached : NAN;
 }
 
@@ -316,10 +329,12 @@ int ct_stress_scene_run(const ct_io *io, long seed, int strokes)
 {
     static ct_stress_scene sc;
     static scene_result r;
-    tally t = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0.0, 0.0, 1e300, -1e300, 0.0, 0.0};
+    tally t = {0,   0,   0,      0,       0,   0,  0,
+               0,   0,   0.0,    0.0,     1e300, -1e300, 0.0,
+               0.0, NAN};
     cm_model_params prm;
     memset(&r, 0, sizeof r);
-    r.ph_runaway = NAN;
+    r.ph_runaway = r.ph_runaway_first = NAN;
     ct_stress_draw(seed, &sc);
     r.sc = &sc;
     r.init_status = CM_FLOW_CONVERGED;
@@ -351,8 +366,11 @@ int ct_stress_scene_run(const ct_io *io, long seed, int strokes)
         r.init_res = (double)g_model.out.residual;
         check_outputs(&g_model, &g_model.out, &t);
         run_ticks(&g_keys.run, r.nticks, &t);
-        if (strcmp(class_of(0, &t, r.init_status), "degraded") == 0)
-            r.ph_runaway = runaway_ph(&prm);
+        if (strcmp(class_of(0, &t, r.init_status), "degraded") == 0) {
+            r.ph_runaway = runaway_ph(&prm, NULL);
+            if (t.first_degraded > 0)
+                r.ph_runaway_first = runaway_ph(&prm, g_lam_first);
+        }
     }
     json_line(io->out, &r, &t);
     return 0;
