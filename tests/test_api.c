@@ -7,15 +7,6 @@
 
 static cm_model model, copy, other;
 
-static cm_model_params small_params(void)
-{
-    cm_model_params prm;
-    cm_model_default_params(&prm);
-    prm.flow.nx = 8; /* contract tests: a small mesh is enough */
-    prm.flow.ny = 2;
-    return prm;
-}
-
 static int param_id(int code) { return CM_ERR_PARAM_BASE - code; }
 
 /* ---- messages ------------------------------------------------------------ */

@@ -7,15 +7,6 @@
 
 static cm_model model, copy, other;
 
-static cm_model_params small_params(void)
-{
-    cm_model_params prm;
-    cm_model_default_params(&prm);
-    prm.flow.nx = 8; /* contract tests: a small mesh is enough */
-    prm.flow.ny = 2;
-    return prm;
-}
-
 static real_t stroke(real_t p_high, double t)
 {
     return cm_stroke_ph((real_t)0.7, p_high, (real_t)1.0, (real_t)t);

@@ -28,6 +28,17 @@
         }                                                                    \
     } while (0)
 
+/* The model's defaults on an 8 x 2 mesh: contract tests of the step API
+ * need no finer one (test_model.c, test_api.c). */
+static inline cm_model_params small_params(void)
+{
+    cm_model_params prm;
+    cm_model_default_params(&prm);
+    prm.flow.nx = 8;
+    prm.flow.ny = 2;
+    return prm;
+}
+
 /* Relative closeness |a-b| <= tol * max(|b|, floor). */
 #define assert_rel_near(a, b, tol, floor_)                                   \
     do {                                                                     \
