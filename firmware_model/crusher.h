@@ -551,7 +551,10 @@ typedef struct {
     int size_skipped;        /* 1: delta = 0: no lambda update           */
     int flow_ok;             /* flow residual within tick_tol            */
     int flow_held;           /* 1: the solve failed, last good flow kept */
-    unsigned fail_run;       /* consecutive ticks whose flow was not ok  */
+    int tension;             /* 1: p < CM_P_FLOOR somewhere in the state:
+                              * outside the model, which needs p >= 0
+                              * (paper sec. 6); the tick is not ok       */
+    unsigned fail_run;       /* consecutive ticks that were not ok       */
     unsigned fail_total;     /* such ticks since init                    */
     unsigned ticks;          /* steps accepted since init                */
     real_t t;                /* model time of this output                */
@@ -774,7 +777,7 @@ int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
 /* ===================================================================== */
 /*
  * The library defines one object, named after its precision and
- * capacities, e.g. cm_abi_double_128x32_n4097_v1.  The entry points that
+ * capacities, e.g. cm_abi_double_128x32_n4097_v2.  The entry points that
  * take a capacity-sized object (cm_model_init, cm_flow_init, the 1D
  * solvers, cm_size_grid_init) are macros that pass its address and the
  * client's sizeof, so a client compiled with other CM_USE_FLOAT /
@@ -783,7 +786,7 @@ int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
  * the size check returns CM_ERR_ABI before anything is written.
  * Capacities given with -D must be plain integer literals.
  */
-#define CM_ABI_VERSION 1
+#define CM_ABI_VERSION 2
 #ifdef CM_USE_FLOAT
 #define CM__ABI_PREC float
 #else

@@ -198,6 +198,17 @@ real_t cm__paper_courant(const cm_flow *f, real_t dt)
     return umax * dt / hmean;
 }
 
+/* A tick is ok when its flow solve is (flow_ok) and its state lies
+ * inside the model: p >= 0 throughout (paper sec. 6: the model requires
+ * non-negative pressure).  A state with p < CM_P_FLOOR somewhere, where
+ * sqrt(p) had to be clamped (model-notes), is a solution of the discrete
+ * equations outside the model; its outputs are published, flagged
+ * (docs/model.md "Tension"). */
+static int tick_status(const cm_outputs *o)
+{
+    return o->flow_ok && !o->tension ? CM_STEP_OK : CM_STEP_DEGRADED;
+}
+
 int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
 {
     real_t lo, hi;
@@ -235,7 +246,8 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
     m->lam_changed = 0;
     m->out.ph = ph0;
     m->out.flow_ok = info.status == CM_FLOW_CONVERGED;
-    m->out.status = m->out.flow_ok ? CM_STEP_OK : CM_STEP_DEGRADED;
+    m->out.tension = info.clamp_active;
+    m->out.status = tick_status(&m->out);
     flow_outputs(m, &info, &m->out);
     size_outputs(m, &m->out);
     m->ready = 1;
@@ -278,9 +290,9 @@ static void size_update(cm_model *m, cm_outputs *o)
 }
 
 /* The flow part of a tick.  A held solve (cm_flow_solve kept the last
- * good state) keeps the last good flow outputs, which o already holds.
- * The tick is ok when the residual is within tick_tol r_scale; every
- * other tick counts into the failure run a controller can act on. */
+ * good state) keeps the last good flow outputs, and their tension flag,
+ * which o already holds.  The flow is ok when the residual is within
+ * tick_tol r_scale. */
 static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
 {
     cm_flow_info info;
@@ -291,11 +303,10 @@ static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
         o->newton_iters = info.iters;
     } else {
         flow_outputs(m, &info, o);
+        o->tension = info.clamp_active;
     }
     o->flow_ok = !info.held &&
                  info.residual <= m->prm.tick_tol * info.r_scale;
-    o->fail_run = o->flow_ok ? 0u : o->fail_run + 1u;
-    o->fail_total += o->flow_ok ? 0u : 1u;
 }
 
 int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)
@@ -319,10 +330,13 @@ int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)
     if (!o.flow_skipped) {
         flow_tick(m, ph, &o);
     }
-    o.status = o.flow_ok ? CM_STEP_OK : CM_STEP_DEGRADED;
+    o.status = tick_status(&o);
     size_update(m, &o);
     size_outputs(m, &o);
     sanitize(&m->out, &o);
+    /* every tick that is not ok counts into the run a controller acts on */
+    o.fail_run = o.status == CM_STEP_OK ? 0u : o.fail_run + 1u;
+    o.fail_total += o.status == CM_STEP_OK ? 0u : 1u;
     m2_update(m, &o);
     m->last_ph = ph;
     m->out = o;

@@ -54,7 +54,8 @@ static const char *const k_run_fields[] = {
     "M2_lambda_out",        "M2_lambda_out_consistency", "M2_lambda_out_flux",
     "M2_mean_speed",        "M2_speed_consistency",      "M2_Q_out",
     "ticks",                "rejected",                  "degraded",
-    "not_ok_flow",          "status"};
+    "tension",              "not_ok_flow",               "status"};
+#define N_RUN_FIELDS ((int)(sizeof k_run_fields / sizeof k_run_fields[0]))
 static const char *const k_run_words[] = {"\"ok\"", "\"degraded\"",
                                           "\"rejected\"", NULL};
 
@@ -393,7 +394,7 @@ static void test_run_json_short(void **state)
 {
     (void)state;
     assert_int_equal(RUN("run", SMALL, "--json"), 0);
-    check_json_line(g_out, k_run_fields, 11, k_run_words);
+    check_json_line(g_out, k_run_fields, N_RUN_FIELDS, k_run_words);
     assert_double_near(json_number(g_out, "ticks"), 20.0, 0.0); /* 1/0.05 */
     assert_double_near(json_number(g_out, "rejected"), 0.0, 0.0);
     assert_non_null(strstr(g_out, "\"status\":\"ok\""));
@@ -516,7 +517,7 @@ static void test_run_trace(void **state)
     assert_int_equal(RUN("run", SMALL, "--trace", trace, "--csv", csv,
                          "--json"),
                      0);
-    check_json_line(g_out, k_run_fields, 11, k_run_words);
+    check_json_line(g_out, k_run_fields, N_RUN_FIELDS, k_run_words);
     assert_double_near(json_number(g_out, "ticks"), 6.0, 0.0);
     assert_double_near(json_number(g_out, "rejected"), 2.0, 0.0);
     assert_double_near(json_number(g_out, "degraded"), 0.0, 0.0);

@@ -185,6 +185,67 @@ static void test_held_ticks_resume(void **state)
     assert_rel_near(o.Q_out, other.out.Q_out, TOL(1e-6, 1e-3), 0);
 }
 
+/* Smallest nodal pressure of the model's flow state (read directly). */
+static real_t state_p_min(const cm_model *m)
+{
+    real_t pm = (real_t)1e30;
+    for (int k = 0; k < m->flow.mesh.nnode; k++) {
+        real_t p = m->flow.st.q[3 * k + 2];
+        pm = p < pm ? p : pm;
+    }
+    return pm;
+}
+
+/* A state with p < 0 somewhere lies outside the model (paper sec. 6; the
+ * floor of sqrt(p) was active): the tick is flagged `tension`, is not ok
+ * although its solve converged, and counts into the failure run.  The
+ * reference channel at p_h = 0.44 (just above its runaway near 0.42) has
+ * p < 0 near the outlet on the firmware mesh; at 0.7 it has none. */
+static void test_tension_flagged(void **state)
+{
+    (void)state;
+    cm_model_params prm;
+    cm_model_default_params(&prm);
+    prm.crush.delta = (real_t)0.0; /* one flow state per p_h */
+    cm_outputs o;
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.44), CM_OK);
+    print_message("p_h 0.44: nodal p_min %.4g, tension %d\n",
+                  (double)state_p_min(&model), model.out.tension);
+    assert_true(state_p_min(&model) < (real_t)0.0);
+    assert_int_equal(model.out.tension, 1);
+    assert_int_equal(model.out.flow_ok, 1);
+    assert_int_equal(model.out.status, CM_STEP_DEGRADED);
+    for (int k = 0; k < 6; k++) { /* up to 0.7 in steps the solve follows */
+        real_t ph = (real_t)(0.44 + 0.05 * (k + 1));
+        assert_int_equal(cm_model_step(&model, ph > 0.7 ? (real_t)0.7 : ph, &o),
+                         CM_OK);
+    }
+    print_message("p_h 0.7: nodal p_min %.4g, tension %d\n",
+                  (double)state_p_min(&model), o.tension);
+    assert_true(state_p_min(&model) > (real_t)0.0);
+    assert_int_equal(o.tension, 0);
+    assert_int_equal(o.status, CM_STEP_OK);
+    assert_int_equal(o.fail_run, 0);
+    const unsigned before = o.fail_total;
+    for (int k = 0; k < 6; k++) { /* and back down to 0.44 */
+        real_t ph = (real_t)(0.7 - 0.05 * (k + 1));
+        assert_int_equal(cm_model_step(&model, ph < 0.44 ? (real_t)0.44 : ph, &o),
+                         CM_OK);
+    }
+    for (int k = 0; k < 10 && !o.flow_ok; k++) { /* the sample repeats */
+        assert_int_equal(cm_model_step(&model, (real_t)0.44, &o), CM_OK);
+    }
+    print_message("back at p_h %.3g: p_min %.4g, tension %d, flow_ok %d, "
+                  "held %d, residual %.3g\n", (double)o.ph,
+                  (double)state_p_min(&model), o.tension, o.flow_ok,
+                  o.flow_held, (double)o.residual);
+    assert_int_equal(o.tension, 1);
+    assert_int_equal(o.flow_ok, 1);
+    assert_int_equal(o.status, CM_STEP_DEGRADED);
+    assert_true(o.fail_run >= 1 && o.fail_total > before);
+    assert_true(outputs_finite(&o));
+}
+
 /* The flux-weighted outlet size weights by the outflow max(u.n, 0), so it
  * is a convex combination of the outlet sizes even where part of the
  * outlet flows back in (a state a stalled solve can leave: it published
@@ -390,6 +451,7 @@ int main(void)
         cmocka_unit_test(test_diverged_tick_holds_last_good_state),
         cmocka_unit_test(test_held_ticks_resume),
         cmocka_unit_test(test_flux_weighted_size_bounded),
+        cmocka_unit_test(test_tension_flagged),
         cmocka_unit_test(test_bad_init_names_parameter),
         cmocka_unit_test(test_plant_units),
         cmocka_unit_test(test_reference_run_and_ph_high_trend),

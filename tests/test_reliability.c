@@ -22,7 +22,8 @@ static void test_stress_scene_seed(void **state)
     static const char *const classes[] = {
         "\"class\":\"ok\"", "\"class\":\"degraded\"",
         "\"class\":\"unphysical\"", "\"class\":\"non_finite\"",
-        "\"class\":\"refused_init\"", "\"class\":\"refused_cli\""};
+        "\"class\":\"refused_init\"", "\"class\":\"refused_cli\"",
+        "\"class\":\"tension\""};
     char set1[2048], set2[2048];
     int known = 0;
     (void)state;

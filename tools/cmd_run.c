@@ -46,10 +46,12 @@ static void help_text(FILE *f, const ct_params *ps)
         "lambda (steady's) and top, n (profile1d's) are accepted and ignored.\n"
         "JSON: {M2_lambda_out, M2_lambda_out_consistency, M2_lambda_out_flux,\n"
         "M2_mean_speed, M2_speed_consistency, M2_Q_out, ticks, rejected,\n"
-        "degraded, status}; M2_* are time means over [avg_from, avg_to]\n"
+        "degraded, tension, not_ok_flow, status}; M2_* are time means over\n"
+        "[avg_from, avg_to]\n"
         "(null when no tick fell in the window); status is \"rejected\" if a\n"
         "sample was rejected, else \"degraded\" if a tick was degraded, else\n"
-        "\"ok\".\n"
+        "\"ok\".  tension counts the degraded ticks whose state has p < 0\n"
+        "somewhere (outside the model, docs/model.md \"Tension\").\n"
         "Exit status: 0 ok (whatever the status), 1 I/O failure, 2 bad\n"
         "option, key, value, scene or trace file, or a parameter refused at\n"
         "init (nothing is written then).\n",
@@ -188,10 +190,11 @@ static void summary_lines(const run_job *j, const ct_runner *r)
     const cm_outputs *o = &r->m->out;
     double sec = (double)(hal_time_us() - r->t0_us) * 1e-6;
     (void)fprintf(j->lines,
-                  "end: %u ticks: %u ok, %u degraded, %u rejected -> status "
-                  "%s (%.1f s, %.2f ms per tick)\n",
+                  "end: %u ticks: %u ok, %u degraded (%u in tension), %u "
+                  "rejected -> status %s (%.1f s, %.2f ms per tick)\n",
                   r->st.ticks, r->st.ticks - r->st.degraded - r->st.rejected,
-                  r->st.degraded, r->st.rejected, ct_run_status(&r->st), sec,
+                  r->st.degraded, r->st.tension, r->st.rejected,
+                  ct_run_status(&r->st), sec,
                   1e3 * sec / (double)(r->st.ticks > 0 ? r->st.ticks : 1));
     if (o->m2_count <= 0) {
         (void)fprintf(j->lines, "M_2: no tick in the window [%g, %g]\n",

@@ -216,6 +216,7 @@ void ct_run_tick(ct_runner *r, int k, double ph)
     r->st.ticks++;
     r->st.rejected += o.status == CM_STEP_REJECTED;
     r->st.degraded += o.status == CM_STEP_DEGRADED;
+    r->st.tension += o.status == CM_STEP_DEGRADED && o.tension;
     stroke_add(&r->st, &o);
     if (r->csv)
         hal_host_csv_row(r->csv, &o);
@@ -261,6 +262,7 @@ void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
     ct_json_int(&j, "ticks", (long)r->st.ticks);
     ct_json_int(&j, "rejected", (long)r->st.rejected);
     ct_json_int(&j, "degraded", (long)r->st.degraded);
+    ct_json_int(&j, "tension", (long)r->st.tension);
     ct_json_int(&j, "not_ok_flow", (long)o->fail_total);
     ct_json_str(&j, "status", ct_run_status(&r->st));
     ct_json_end(&j);

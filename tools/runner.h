@@ -57,6 +57,7 @@ typedef struct {
 /* ---- the loop ---------------------------------------------------------- */
 typedef struct {
     unsigned ticks, rejected, degraded; /* over the stepped ticks        */
+    unsigned tension;                   /* degraded ones with p < 0       */
     int stroke;                         /* strokes reported so far       */
     int s_ticks, s_acc;                 /* ticks / accepted in the stroke */
     unsigned s_rej, s_deg;

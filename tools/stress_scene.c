@@ -113,6 +113,8 @@ typedef struct {
     double max_speed, max_abs_q, lam_lo, lam_hi;
     double tick_us_max, tick_us_sum;
     double ph_first; /* p_h of the first degraded tick */
+    int tension;     /* degraded ticks whose state has p < 0 (outside
+                      * the model, docs/model.md "Tension")             */
 } tally;
 
 static void widen(tally *t, double v)
@@ -155,9 +157,11 @@ static void check_outputs(const cm_model *m, const cm_outputs *o, tally *t)
         t->max_abs_q = fabs((double)o->Q_out);
 }
 
-static void count_status(tally *t, int status, int k)
+static void count_status(tally *t, const cm_outputs *o, int k)
 {
+    const int status = o->status;
     t->ticks++;
+    t->tension += status == CM_STEP_DEGRADED && o->tension;
     t->ok += status == CM_STEP_OK;
     t->rejected += status == CM_STEP_REJECTED;
     if (status != CM_STEP_DEGRADED) {
@@ -188,7 +192,7 @@ static void run_ticks(const ct_run_keys *rk, int n, tally *t)
             t->ph_first = (double)ph;
             memcpy(g_lam_first, g_lam_tick, sizeof g_lam_first);
         }
-        count_status(t, o.status, k);
+        count_status(t, &o, k);
         check_outputs(&g_model, &o, t);
     }
 }
@@ -204,9 +208,9 @@ static const char *class_of(int stage, const tally *t, int init_status)
         return "non_finite";
     if (t->out_of_bounds > 0)
         return "unphysical";
-    if (t->degraded > 0 || init_status != CM_FLOW_CONVERGED)
-        return "degraded";
-    return "ok";
+    if (init_status != CM_FLOW_CONVERGED || t->degraded > t->tension)
+        return "degraded"; /* a solver shortfall at some tick */
+    return t->degraded > 0 ? "tension" : "ok";
 }
 
 static void init_reason(int code, char *buf, size_t size)
@@ -261,6 +265,7 @@ static void json_line(FILE *f, const scene_result *r, const tally *t)
     ct_json_int(&j, "ticks", t->ticks);
     ct_json_int(&j, "ok", t->ok);
     ct_json_int(&j, "degraded", t->degraded);
+    ct_json_int(&j, "tension", t->tension);
     ct_json_int(&j, "rejected", t->rejected);
     ct_json_int(&j, "longest_degraded_run", t->longest_run);
     ct_json_int(&j, "first_degraded_tick", t->first_degraded);
@@ -331,7 +336,7 @@ int ct_stress_scene_run(const ct_io *io, long seed, int strokes)
     static scene_result r;
     tally t = {0,   0,   0,      0,       0,   0,  0,
                0,   0,   0.0,    0.0,     1e300, -1e300, 0.0,
-               0.0, NAN};
+               0.0, NAN, 0};
     cm_model_params prm;
     memset(&r, 0, sizeof r);
     r.ph_runaway = r.ph_runaway_first = NAN;

@@ -12,7 +12,8 @@
 
 #include "svg.h"
 
-#define NCLASS 8
+#define NCLASS 9
+#define CLASS_TENSION 7
 #define NREASON 32
 #define NBIN 5
 #define LINE_MAX_LEN 8192
@@ -21,7 +22,8 @@
 
 static const char *const k_classes[NCLASS] = {
     "ok",           "degraded",    "unphysical", "non_finite",
-    "refused_init", "refused_cli", "crashed",    "other"};
+    "refused_init", "refused_cli", "crashed",    "tension",
+    "other"};
 
 static const char *const k_class_help[NCLASS] = {
     "init converged, every tick ok",
@@ -31,6 +33,8 @@ static const char *const k_class_help[NCLASS] = {
     "cm_model_init refused the scene (reason: its code)",
     "the CLI's checks refused the scene",
     "the process died (signal or unexpected exit status)",
+    "every tick that was not ok had p < 0 in its state: outside the model "
+    "(docs/model.md \"Tension\"); the solver converged at all others",
     "a line the summary could not read"};
 
 typedef struct {
@@ -309,18 +313,23 @@ static int figure(const ct_io *io, const summary *s, const char *path)
 }
 
 /* The share that matters: ok among the scenes that have a steady flow at
- * p_low (not refused by the CLI, nor by the physics: the runaway). */
+ * p_low (not refused by the CLI, nor by the physics: the runaway), and
+ * among those that also stay inside the model (p >= 0, no tension). */
 static void flow_table(FILE *f, const summary *s)
 {
     (void)fprintf(f, "\n| family | scenes | refused by the CLI | no steady "
                      "flow (runaway, -9) | with a steady flow | ok of those "
-                     "|\n|---|---|---|---|---|---|\n");
+                     "| in tension at some tick | ok of the rest |\n"
+                     "|---|---|---|---|---|---|---|---|\n");
     for (int fam = 0; fam < 2; fam++) {
         int flow = s->n[fam] - s->cls[5][fam] - s->runaway[fam];
-        (void)fprintf(f, "| %s | %d | %d | %d | %d | %d (%.1f %%) |\n",
+        int ten = s->cls[CLASS_TENSION][fam];
+        (void)fprintf(f, "| %s | %d | %d | %d | %d | %d (%.1f %%) | %d | "
+                         "%d (%.1f %%) |\n",
                       fam ? "edges" : "typical", s->n[fam], s->cls[5][fam],
                       s->runaway[fam], flow, s->cls[0][fam],
-                      pct(s->cls[0][fam], flow));
+                      pct(s->cls[0][fam], flow), ten, s->cls[0][fam],
+                      pct(s->cls[0][fam], flow - ten));
     }
     (void)fprintf(f, "\nDegraded scenes by p_low - p_runaway (the p_h below "
                      "which the flow runs away, probed per degraded scene):"

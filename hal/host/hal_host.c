@@ -203,7 +203,7 @@ void hal_host_csv_header(FILE *out)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",lambda_ref%d", i);
     }
-    (void)fputc('\n', out);
+    (void)fputs(",tension\n", out);
 }
 
 void hal_host_csv_row(FILE *out, const cm_outputs *o)
@@ -225,7 +225,7 @@ void hal_host_csv_row(FILE *out, const cm_outputs *o)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",%.10g", (double)o->lambda_ref[i]);
     }
-    (void)fputc('\n', out);
+    (void)fprintf(out, ",%d\n", o->tension);
 }
 
 int hal_publish(const cm_outputs *out)

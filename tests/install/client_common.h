@@ -93,7 +93,7 @@ static inline void cc_csv_header(FILE *out)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",lambda_ref%d", i);
     }
-    (void)fputc('\n', out);
+    (void)fputs(",tension\n", out);
 }
 
 static inline void cc_csv_row(FILE *out, const cm_outputs *o)
@@ -115,7 +115,7 @@ static inline void cc_csv_row(FILE *out, const cm_outputs *o)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",%.10g", (double)o->lambda_ref[i]);
     }
-    (void)fputc('\n', out);
+    (void)fprintf(out, ",%d\n", o->tension);
 }
 
 /* FNV-1a over an object: "untouched" without a second copy of it. */

@@ -144,9 +144,12 @@ fw_cf=$(pkg-config --cflags crusher-fw)
 def() { # name cflags: the value of -Dname=...
     printf '%s\n' "$2" | tr ' ' '\n' | sed -n "s/^-D$1=//p"
 }
+# the ABI version of the installed header
+abi_v=$(sed -n 's/^#define CM_ABI_VERSION \([0-9]*\).*/\1/p' \
+    "$root$prefix/include/crusher/crusher.h" "$root$prefix/include/crusher.h" 2>/dev/null | head -n 1)
 sym() { # prec cflags: the configuration symbol of those flags
-    printf 'cm_abi_%s_%sx%s_n%s_v1' "$1" "$(def CM_MAX_NX "$2")" \
-        "$(def CM_MAX_NY "$2")" "$(def CM_1D_MAX_N "$2")"
+    printf 'cm_abi_%s_%sx%s_n%s_v%s' "$1" "$(def CM_MAX_NX "$2")" \
+        "$(def CM_MAX_NY "$2")" "$(def CM_1D_MAX_N "$2")" "$abi_v"
 }
 case $host_cf in
 *-DCM_USE_FLOAT*) prec=float other=double
