@@ -33,8 +33,7 @@ static const char *const k_class_help[NCLASS] = {
     "cm_model_init refused the scene (reason: its code)",
     "the CLI's checks refused the scene",
     "the process died (signal or unexpected exit status)",
-    "every tick that was not ok had p < 0 in its state: outside the model "
-    "(docs/model.md \"Tension\"); the solver converged at all others",
+    "every tick that was not ok had p < 0 in its state (outside the model)",
     "a line the summary could not read"};
 
 typedef struct {
