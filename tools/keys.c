@@ -263,6 +263,8 @@ static const ct_key k_run[] = {
     RLIB(x_crush, 2.0, X_CRUSH, "crushing zone x < x_crush, eq. (26)"),
     RLIB(tick_tol, (double)CM_MODEL_DEFAULT_TICK_TOL, TICK_TOL,
          "a tick is ok when the flow residual <= tick_tol * r_scale"),
+    RLIB(cfl_max, 1.0, CFL_MAX,
+         "the init refuses dt when the Courant number is above this"),
 };
 
 const ct_key_group ct_group_run = {
@@ -439,6 +441,7 @@ void ct_keys_fill_model(const ct_keyset *k, cm_model_params *prm)
     prm->crush.lambda_in = (real_t)ct_keys_lambda_in(k);
     prm->dt = (real_t)r->dt;
     prm->tick_tol = (real_t)r->tick_tol;
+    prm->cfl_max = (real_t)r->cfl_max;
     prm->avg_from = (real_t)r->avg_from;
     prm->avg_to = (real_t)r->avg_to;
 }

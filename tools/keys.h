@@ -90,6 +90,7 @@ typedef struct {
     double s_c, c, E_e;          /* p_crush, eq. (27)                  */
     double delta, T_c, upsilon, psi, x_crush; /* eq. (26)              */
     double tick_tol;             /* tick ok at ||r|| <= tick_tol r_scale */
+    double cfl_max;              /* Courant limit of the init's dt check */
 } ct_run_keys;
 
 extern const ct_key_group ct_group_flow;

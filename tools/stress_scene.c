@@ -208,9 +208,11 @@ static const char *class_of(int stage, const tally *t, int init_status)
         return "non_finite";
     if (t->out_of_bounds > 0)
         return "unphysical";
-    if (init_status != CM_FLOW_CONVERGED || t->degraded > t->tension)
-        return "degraded"; /* a solver shortfall at some tick */
-    return t->degraded > 0 ? "tension" : "ok";
+    if (t->tension > 0)
+        return "tension"; /* the scene leaves the model at some tick */
+    if (init_status != CM_FLOW_CONVERGED || t->degraded > 0)
+        return "degraded"; /* a solver shortfall inside the model */
+    return "ok";
 }
 
 static void init_reason(int code, char *buf, size_t size)

@@ -33,7 +33,7 @@ static const char *const k_class_help[NCLASS] = {
     "cm_model_init refused the scene (reason: its code)",
     "the CLI's checks refused the scene",
     "the process died (signal or unexpected exit status)",
-    "every tick that was not ok had p < 0 in its state (outside the model)",
+    "some tick's state had p < 0 somewhere: the scene leaves the model",
     "a line the summary could not read"};
 
 typedef struct {
@@ -47,6 +47,9 @@ typedef struct {
     int nreason;
     reason_count reason[NREASON];
     long ticks, degraded_ticks;   /* over the scenes that ran          */
+    long tension_ticks;           /* degraded ticks in tension         */
+    long solver_ticks[2];         /* the others, in scenes without /
+                                   * with tension ticks                */
     int worst_run;                /* longest run of degraded ticks     */
     double cpu_ms;                /* init + ticks, all scenes          */
     double tick_ms_max;
@@ -167,7 +170,11 @@ static void add_line(summary *s, const char *line)
         double run = num(line, "longest_degraded_run");
         double tmax = num(line, "tick_ms_max");
         s->ticks += (long)ticks;
-        s->degraded_ticks += (long)num(line, "degraded");
+        double deg = num(line, "degraded"), ten = num(line, "tension");
+        ten = isfinite(ten) ? ten : 0.0;
+        s->degraded_ticks += (long)deg;
+        s->tension_ticks += (long)ten;
+        s->solver_ticks[ten > 0.0] += (long)(deg - ten);
         s->worst_run = run > s->worst_run ? (int)run : s->worst_run;
         s->tick_ms_max = tmax > s->tick_ms_max ? tmax : s->tick_ms_max;
         s->cpu_ms += ticks * num(line, "tick_ms_mean");
@@ -318,7 +325,8 @@ static void flow_table(FILE *f, const summary *s)
 {
     (void)fprintf(f, "\n| family | scenes | refused by the CLI | no steady "
                      "flow (runaway, -9) | with a steady flow | ok of those "
-                     "| in tension at some tick | ok of the rest |\n"
+                     "| in tension at some tick | ok of the rest (inside the "
+                     "model) |\n"
                      "|---|---|---|---|---|---|---|---|\n");
     for (int fam = 0; fam < 2; fam++) {
         int flow = s->n[fam] - s->cls[5][fam] - s->runaway[fam];
@@ -366,6 +374,11 @@ int ct_stress_summary(const ct_io *io, const char *path, const char *svg)
                   "scenes %.0f s.\n",
                   s->ticks, s->degraded_ticks, pct(s->degraded_ticks, s->ticks),
                   s->worst_run, s->tick_ms_max, s->cpu_ms * 1e-3);
+    (void)fprintf(io->out,
+                  "Of the degraded ticks: %ld in tension; %ld solver "
+                  "shortfalls in scenes that never reach tension, %ld in "
+                  "scenes that do.\n",
+                  s->tension_ticks, s->solver_ticks[0], s->solver_ticks[1]);
     bin_table(io->out, s);
     return svg ? figure(io, s, svg) : 0;
 }
