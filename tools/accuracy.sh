@@ -2,11 +2,12 @@
 # accuracy.sh - the shipped mesh against a fine one over random typical
 # scenes (docs/reliability.md section 3, "Accuracy over the typical ranges").
 #
-#   tools/accuracy.sh [-n N] [-f NXxNY] [-i ITERS] CLI
+#   tools/accuracy.sh [-n N] [-f NXxNY] [-i ITERS] [-s "KEY=V ..."] [-d DIR] CLI
 #
 # For the first N typical stress scenes (even seeds 0, 2, ...; `crusher
 # stress --scene-seed K` draws them) runs `crusher run` with the scene's
-# --set words twice: at the shipped defaults, and on the fine mesh NXxNY
+# --set words twice: at the shipped defaults (or with the candidate
+# settings of -s added, e.g. -s "nx=16 ny=6"), and on the fine mesh NXxNY
 # (default 48x16) with ITERS Newton iterations a tick (default 6) and the
 # same dt (its Courant check lifted: cfl_max = 1000).  The
 # M_2 window is the whole run, so M2_* are the time means of the tick
@@ -15,15 +16,19 @@
 # (relative errors of M2_Q_out, M2_mean_speed, M2_lambda_out_flux in %, or
 # "refused" when either run was refused), then the median, 90th percentile
 # and largest error over the scenes without tension ticks and over those
-# with them.  Exit 0; 2 on bad usage.
+# with them.  -d DIR keeps the fine runs' JSON lines there (DIR/SEED.json)
+# and reuses them, so that candidates can be compared at the cost of their
+# own runs.  Exit 0; 2 on bad usage.
 set -u
-n=100 fine=48x16 iters=6
-usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
-while getopts n:f:i: o; do
+n=100 fine=48x16 iters=6 cand="" cache=""
+usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+while getopts n:f:i:s:d: o; do
     case $o in
     n) n=$OPTARG ;;
     f) fine=$OPTARG ;;
     i) iters=$OPTARG ;;
+    s) cand=$OPTARG ;;
+    d) cache=$OPTARG ;;
     *) usage ;;
     esac
 done
@@ -65,9 +70,18 @@ while [ "$k" -lt "$n" ]; do
         echo "$seed $class - refused"
         continue
     fi
-    a=$(run "$words")
-    b=$(run "$words" --set "nx=$fnx" --set "ny=$fny" --set "newton_iters=$iters" \
-        --set cfl_max=1000)
+    cset=""
+    for w in $cand; do cset="$cset --set $w"; done
+    # shellcheck disable=SC2086
+    a=$(run "$words" $cset)
+    f=${cache:+$cache/$seed.json}
+    if [ -n "$f" ] && [ -s "$f" ]; then
+        b=$(cat "$f")
+    else
+        b=$(run "$words" --set "nx=$fnx" --set "ny=$fny" \
+            --set "newton_iters=$iters" --set cfl_max=1000)
+        [ -n "$f" ] && [ -n "$b" ] && mkdir -p "$cache" && printf '%s\n' "$b" >"$f"
+    fi
     if [ -z "$a" ] || [ -z "$b" ]; then
         echo "$seed $class $ten refused"
         continue
@@ -77,7 +91,7 @@ while [ "$k" -lt "$n" ]; do
     ef=$(rel "$(field M2_lambda_out_flux "$a")" "$(field M2_lambda_out_flux "$b")")
     echo "$seed $class $ten $eq $eu $ef"
 done | awk -v fine="$fine" '
-    { print }
+    { print; fflush() }
     $4 != "refused" && $3 != "-" {
         g = ($3 > 0) ? 1 : 0; c[g]++
         q[g, c[g]] = $4; u[g, c[g]] = $5; f[g, c[g]] = $6

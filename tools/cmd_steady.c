@@ -109,7 +109,9 @@ static void summary(FILE *f, const ct_keyset *k, const cm_flow_params *prm,
                   "%.3g), pressure floor clamp %s\n",
                   ct_flow_status_name(in->status), in->iters,
                   (double)in->residual, (double)in->reduction,
-                  in->clamp_active ? "ACTIVE" : "inactive");
+                  in->clamp_active ? "ACTIVE (p < 0 somewhere: outside the "
+                                     "model, docs/model.md \"Tension\")"
+                                   : "inactive");
     (void)fprintf(f,
                   "Q_in %.8g  Q_out %.8g  Q_wall %.3g  mean_speed %.6g  "
                   "outlet_mean_speed %.6g  p_min %.6g  p_mean %.6g\n",
