@@ -72,23 +72,70 @@ static void gb_swap_rows(real_t *ab, int kv, int ldab, int r1, int r2, int j,
     }
 }
 
-/* Multipliers of column j, then the rank-1 update of rows j+1..j+km,
- * columns j+1..ju. */
-static void gb_eliminate(real_t *ab, int kv, int ldab, int j, int km, int ju)
+/* Rows i0..i0+GB_RB-1 of the rank-1 update, columns j+1..ju: the GB_RB
+ * multipliers l[i0..] stay in registers while the columns are swept.
+ * ucol points to U(j, j+1), ccol to A(j+1, j+1); both advance by ldab - 1
+ * (next column, same row).  Each entry still gets exactly one
+ * a -= l * u, as in the column-by-column order. */
+#define GB_RB 8
+static void gb_update_block(const real_t *l, const real_t *ucol,
+                            real_t *ccol, size_t step, int ncol)
 {
-    real_t piv = ab[gb_idx(kv, ldab, j, j)];
-    for (int i = 1; i <= km; i++) {
-        ab[gb_idx(kv, ldab, j + i, j)] /= piv;
-    }
-    for (int c = j + 1; c <= ju; c++) {
-        real_t ujc = ab[gb_idx(kv, ldab, j, c)];
-        if (ujc == CM_R(0.0)) {
+    const real_t l0 = l[0], l1 = l[1], l2 = l[2], l3 = l[3];
+    const real_t l4 = l[4], l5 = l[5], l6 = l[6], l7 = l[7];
+    for (int c = 0; c < ncol; c++, ucol += step, ccol += step) {
+        const real_t u = *ucol;
+        if (u == CM_R(0.0)) {
             continue;
         }
-        for (int i = 1; i <= km; i++) {
-            ab[gb_idx(kv, ldab, j + i, c)] -=
-                ab[gb_idx(kv, ldab, j + i, j)] * ujc;
+        ccol[0] -= l0 * u;
+        ccol[1] -= l1 * u;
+        ccol[2] -= l2 * u;
+        ccol[3] -= l3 * u;
+        ccol[4] -= l4 * u;
+        ccol[5] -= l5 * u;
+        ccol[6] -= l6 * u;
+        ccol[7] -= l7 * u;
+    }
+}
+
+/* Rows i0..km-1 (fewer than GB_RB) of the rank-1 update. */
+static void gb_update_rest(const real_t *l, const real_t *ucol,
+                           real_t *ccol, size_t step, int ncol, int nr)
+{
+    for (int c = 0; c < ncol; c++, ucol += step, ccol += step) {
+        const real_t u = *ucol;
+        if (u == CM_R(0.0)) {
+            continue;
         }
+        for (int i = 0; i < nr; i++) {
+            ccol[i] -= l[i] * u;
+        }
+    }
+}
+
+/* Multipliers of column j, then the rank-1 update of rows j+1..j+km,
+ * columns j+1..ju (ujc == 0 columns skipped), in blocks of GB_RB rows. */
+static void gb_eliminate(real_t *ab, int kv, int ldab, int j, int km, int ju)
+{
+    real_t *l = ab + gb_idx(kv, ldab, j + 1, j);
+    const real_t piv = l[-1];
+    for (int i = 0; i < km; i++) {
+        l[i] /= piv;
+    }
+    const int ncol = ju - j;
+    if (ncol <= 0) {
+        return;
+    }
+    const size_t step = (size_t)ldab - 1u;
+    const real_t *ucol = ab + gb_idx(kv, ldab, j, j + 1);
+    real_t *ccol = ab + gb_idx(kv, ldab, j + 1, j + 1);
+    int i0 = 0;
+    for (; i0 + GB_RB <= km; i0 += GB_RB) {
+        gb_update_block(l + i0, ucol, ccol + i0, step, ncol);
+    }
+    if (i0 < km) {
+        gb_update_rest(l + i0, ucol, ccol + i0, step, ncol, km - i0);
     }
 }
 
