@@ -78,55 +78,65 @@ typedef struct {
 
 int cm__elem_ne(const cm__ctx *c) { return CM__NN + 2 * c->nbub; }
 
-void cm__shape(real_t xi, real_t eta, real_t N[4], real_t Nxi[4],
-               real_t Neta[4], real_t B[3], real_t Bxi[3], real_t Beta[3])
+/* All 7 shape functions at (xi, eta): the bilinear N_a in [0..3], the
+ * bubbles in [4..6], with their reference derivatives. */
+static void shape_all(real_t xi, real_t eta, real_t val[NV_MAX],
+                      real_t dxi[NV_MAX], real_t deta[NV_MAX])
 {
     for (int a = 0; a < 4; a++) {
         real_t sx = CM_R(1.0) + node_xi[a] * xi;
         real_t sy = CM_R(1.0) + node_eta[a] * eta;
-        N[a] = CM_R(0.25) * sx * sy;
-        Nxi[a] = CM_R(0.25) * node_xi[a] * sy;
-        Neta[a] = CM_R(0.25) * node_eta[a] * sx;
+        val[a] = CM_R(0.25) * sx * sy;
+        dxi[a] = CM_R(0.25) * node_xi[a] * sy;
+        deta[a] = CM_R(0.25) * node_eta[a] * sx;
     }
     /* bubbles b = (1 - xi^2)(1 - eta^2) times 1, xi, eta (docs/flow2d.md) */
     real_t ax = CM_R(1.0) - xi * xi, ay = CM_R(1.0) - eta * eta;
     real_t b = ax * ay, bxi = CM_R(-2.0) * xi * ay,
            beta = CM_R(-2.0) * eta * ax;
-    B[0] = b;
-    Bxi[0] = bxi;
-    Beta[0] = beta;
-    B[1] = xi * b;
-    Bxi[1] = b + xi * bxi;
-    Beta[1] = xi * beta;
-    B[2] = eta * b;
-    Bxi[2] = eta * bxi;
-    Beta[2] = b + eta * beta;
+    val[4] = b;
+    dxi[4] = bxi;
+    deta[4] = beta;
+    val[5] = xi * b;
+    dxi[5] = b + xi * bxi;
+    deta[5] = xi * beta;
+    val[6] = eta * b;
+    dxi[6] = eta * bxi;
+    deta[6] = b + eta * beta;
+}
+
+void cm__shape(real_t xi, real_t eta, real_t N[4], real_t Nxi[4],
+               real_t Neta[4], real_t B[3], real_t Bxi[3], real_t Beta[3])
+{
+    real_t v[NV_MAX], dxi[NV_MAX], deta[NV_MAX];
+    shape_all(xi, eta, v, dxi, deta);
+    for (int a = 0; a < 4; a++) {
+        N[a] = v[a];
+        Nxi[a] = dxi[a];
+        Neta[a] = deta[a];
+    }
+    for (int m = 0; m < 3; m++) {
+        B[m] = v[4 + m];
+        Bxi[m] = dxi[4 + m];
+        Beta[m] = deta[4 + m];
+    }
 }
 
 /* Isoparametric map and physical derivatives of all shape functions. */
 static void basis_at(const cm__ctx *c, const cm__elem *e, real_t xi,
                      real_t eta, pt_basis *b)
 {
-    real_t N[4], Nxi[4], Neta[4], B[3], Bxi[3], Beta[3];
     real_t dxi[NV_MAX], deta[NV_MAX];
-    cm__shape(xi, eta, N, Nxi, Neta, B, Bxi, Beta);
+    shape_all(xi, eta, b->val, dxi, deta);
     b->nv = 4 + c->nbub;
     b->xq = b->yq = b->x_xi = b->x_eta = b->y_xi = b->y_eta = CM_R(0.0);
     for (int a = 0; a < 4; a++) {
-        b->xq += N[a] * e->x[a];
-        b->yq += N[a] * e->y[a];
-        b->x_xi += Nxi[a] * e->x[a];
-        b->x_eta += Neta[a] * e->x[a];
-        b->y_xi += Nxi[a] * e->y[a];
-        b->y_eta += Neta[a] * e->y[a];
-        b->val[a] = N[a];
-        dxi[a] = Nxi[a];
-        deta[a] = Neta[a];
-    }
-    for (int m = 0; m < c->nbub; m++) {
-        b->val[4 + m] = B[m];
-        dxi[4 + m] = Bxi[m];
-        deta[4 + m] = Beta[m];
+        b->xq += b->val[a] * e->x[a];
+        b->yq += b->val[a] * e->y[a];
+        b->x_xi += dxi[a] * e->x[a];
+        b->x_eta += deta[a] * e->x[a];
+        b->y_xi += dxi[a] * e->y[a];
+        b->y_eta += deta[a] * e->y[a];
     }
     b->det = b->x_xi * b->y_eta - b->x_eta * b->y_xi;
     real_t id = CM_R(1.0) / b->det;
@@ -136,28 +146,38 @@ static void basis_at(const cm__ctx *c, const cm__elem *e, real_t xi,
     }
 }
 
-/* Local index of velocity component comp of shape function m. */
-static int vel_index(int m, int comp)
-{
-    return m < 4 ? 3 * m + comp : CM__NN + 2 * (m - 4) + comp;
-}
+/* Local index of the u unknown of shape function m (v is the next one):
+ * 3m for a node, 12 + 2(m - 4) for a bubble. */
+static const int vel_u[NV_MAX] = {0, 3, 6, 9, CM__NN, CM__NN + 2, CM__NN + 4};
+
+static int vel_index(int m, int comp) { return vel_u[m] + comp; }
 
 static void kin_at(const pt_basis *b, const cm__elem *e, pt_kin *k)
 {
-    k->u = k->v = k->ux = k->uy = k->vx = k->vy = k->p = k->lam = CM_R(0.0);
-    for (int m = 0; m < b->nv; m++) {
-        real_t um = e->q[vel_index(m, 0)], vm = e->q[vel_index(m, 1)];
-        k->u += b->val[m] * um;
-        k->v += b->val[m] * vm;
-        k->ux += b->dx[m] * um;
-        k->uy += b->dy[m] * um;
-        k->vx += b->dx[m] * vm;
-        k->vy += b->dy[m] * vm;
+    real_t u = CM_R(0.0), v = CM_R(0.0), ux = CM_R(0.0), uy = CM_R(0.0);
+    real_t vx = CM_R(0.0), vy = CM_R(0.0), p = CM_R(0.0), lam = CM_R(0.0);
+    for (int m = 0; m < b->nv && m < NV_MAX; m++) {
+        const real_t *qm = e->q + vel_u[m];
+        const real_t um = qm[0], vm = qm[1];
+        u += b->val[m] * um;
+        v += b->val[m] * vm;
+        ux += b->dx[m] * um;
+        uy += b->dy[m] * um;
+        vx += b->dx[m] * vm;
+        vy += b->dy[m] * vm;
     }
     for (int a = 0; a < 4; a++) {
-        k->p += b->val[a] * e->q[3 * a + 2];
-        k->lam += b->val[a] * e->lam[a];
+        p += b->val[a] * e->q[3 * a + 2];
+        lam += b->val[a] * e->lam[a];
     }
+    k->u = u;
+    k->v = v;
+    k->ux = ux;
+    k->uy = uy;
+    k->vx = vx;
+    k->vy = vy;
+    k->p = p;
+    k->lam = lam;
 }
 
 /* Flatten the velocity unknowns; S = gdot(u):grad w, D = div w. */
@@ -213,71 +233,100 @@ static void scaled_S(const pt_vel *pv, real_t g, real_t *sg)
     }
 }
 
-/* Add the 2x2 block k[c][d] at rows i + c, columns j + d of K. */
-static void add_block(real_t *K, int ne, int i, int j, const real_t k[2][2])
+/* gdot(u) : grad w for w = (N_m, 0) (Su) and w = (0, N_m) (Sv). */
+static void strain_terms(const pt_basis *b, const pt_kin *k, real_t *Su,
+                         real_t *Sv)
 {
-    real_t *ru = K + (size_t)i * (size_t)ne + (size_t)j;
-    real_t *rv = ru + ne;
-    ru[0] += k[0][0];
-    ru[1] += k[0][1];
-    rv[0] += k[1][0];
-    rv[1] += k[1][1];
+    const real_t e11 = CM_R(2.0) * k->ux, e22 = CM_R(2.0) * k->vy;
+    const real_t e12 = k->uy + k->vx;
+    for (int m = 0; m < b->nv && m < NV_MAX; m++) {
+        Su[m] = e11 * b->dx[m] + e12 * b->dy[m];
+        Sv[m] = e12 * b->dx[m] + e22 * b->dy[m];
+    }
 }
 
 /* Velocity-velocity volume tangent, weight w (sec. 3.1, docs/flow2d.md):
- *   phi (1/2) gdot(du):gdot(w) + G (S(du)/|gdot|) (S(w)/|gdot|).
- * pv lists the u and v unknowns of each shape function next to each other
- * (a, a+1), so the loops run over 2x2 component blocks of shape-function
- * pairs.  The form is symmetric: the blocks with b >= a are computed and
- * block (b, a) is the transpose of block (a, b). */
-static void vol_tangent_vv(const pt_vel *pv, const pt_visc *vs,
-                           const real_t *sg, real_t w, int ne, real_t *K)
+ *   phi (1/2) gdot(du):gdot(w) + G (S(du)/|gdot|) (S(w)/|gdot|),
+ * sgu, sgv = S / |gdot| of the u and v test functions.  The loops run
+ * over 2x2 component blocks of shape-function pairs (a, bb).  The form is
+ * symmetric: only the blocks with bb >= a are accumulated here; the
+ * element's volume loop ends with mirror_vv, which copies them to the
+ * blocks (bb, a).  Nothing else adds to those entries in the volume loop,
+ * so the mirrored sums equal the ones accumulated block by block. */
+static void vol_tangent_vv(const pt_basis *b, const real_t *sgu,
+                           const real_t *sgv, const pt_visc *vs, real_t w,
+                           int ne, real_t *K)
 {
     const real_t wphi = w * vs->phi, wG = w * vs->G;
-    for (int a = 0; a + 1 < pv->n && a + 1 < VD_MAX; a += 2) {
-        const real_t dxa = pv->dx[a], dya = pv->dy[a];
-        const real_t gu = wG * sg[a], gv = wG * sg[a + 1];
-        for (int bb = a; bb + 1 < pv->n && bb + 1 < VD_MAX; bb += 2) {
-            const real_t dxb = pv->dx[bb], dyb = pv->dy[bb];
+    const int nv = b->nv < NV_MAX ? b->nv : NV_MAX;
+    for (int a = 0; a < nv; a++) {
+        const real_t dxa = b->dx[a], dya = b->dy[a];
+        const real_t gu = wG * sgu[a], gv = wG * sgv[a];
+        real_t *ru = K + (size_t)vel_u[a] * (size_t)ne;
+        real_t *rv = ru + ne;
+        for (int bb = a; bb < nv; bb++) {
+            const real_t dxb = b->dx[bb], dyb = b->dy[bb];
             const real_t xx = dxa * dxb, yy = dya * dyb;
-            const real_t su = sg[bb], sv = sg[bb + 1];
-            const real_t k[2][2] = {
-                {wphi * (CM_R(2.0) * xx + yy) + gu * su,
-                 wphi * (dya * dxb) + gu * sv},
-                {wphi * (dxa * dyb) + gv * su,
-                 wphi * (xx + CM_R(2.0) * yy) + gv * sv}};
-            add_block(K, ne, pv->idx[a], pv->idx[bb], k);
-            if (bb != a) {
-                const real_t kt[2][2] = {{k[0][0], k[1][0]},
-                                         {k[0][1], k[1][1]}};
-                add_block(K, ne, pv->idx[bb], pv->idx[a], kt);
-            }
+            const real_t su = sgu[bb], sv = sgv[bb];
+            const int jb = vel_u[bb];
+            ru[jb] += wphi * (CM_R(2.0) * xx + yy) + gu * su;
+            ru[jb + 1] += wphi * (dya * dxb) + gu * sv;
+            rv[jb] += wphi * (dxa * dyb) + gv * su;
+            rv[jb + 1] += wphi * (xx + CM_R(2.0) * yy) + gv * sv;
+        }
+    }
+}
+
+/* Blocks (bb, a), bb > a, of the velocity-velocity tangent: the
+ * transposes of the blocks (a, bb) of vol_tangent_vv. */
+static void mirror_vv(int nv, int ne, real_t *K)
+{
+    const size_t n = (size_t)ne;
+    for (int a = 0; a < nv && a < NV_MAX; a++) {
+        const real_t *ru = K + (size_t)vel_u[a] * n;
+        const real_t *rv = ru + n;
+        for (int bb = a + 1; bb < nv && bb < NV_MAX; bb++) {
+            const int ia = vel_u[a], jb = vel_u[bb];
+            real_t *su = K + (size_t)jb * n;
+            real_t *sv = su + n;
+            su[ia] = ru[jb];
+            su[ia + 1] = rv[jb];
+            sv[ia] = ru[jb + 1];
+            sv[ia + 1] = rv[jb + 1];
         }
     }
 }
 
 /* Velocity-pressure volume tangent, weight w: d/dp of tau:grad w - p div w
  * (rows of w, columns of p) and of -q div u (rows of q). */
-static void vol_tangent_p(const pt_basis *b, const pt_vel *pv,
-                          const pt_visc *vs, real_t w, int ne, real_t *K)
+static void vol_tangent_p(const pt_basis *b, const real_t *Su,
+                          const real_t *Sv, const pt_visc *vs, real_t w,
+                          int ne, real_t *K)
 {
-    real_t wN[4];
-    for (int n = 0; n < 4; n++) {
-        wN[n] = w * b->val[n];
+    const real_t wN0 = w * b->val[0], wN1 = w * b->val[1];
+    const real_t wN2 = w * b->val[2], wN3 = w * b->val[3];
+    const int nv = b->nv < NV_MAX ? b->nv : NV_MAX;
+    for (int m = 0; m < nv; m++) {
+        real_t *ru = K + (size_t)vel_u[m] * (size_t)ne;
+        real_t *rv = ru + ne;
+        const real_t tu = vs->phip * Su[m] - b->dx[m]; /* div w = dx */
+        const real_t tv = vs->phip * Sv[m] - b->dy[m]; /* div w = dy */
+        ru[2] += wN0 * tu;
+        ru[5] += wN1 * tu;
+        ru[8] += wN2 * tu;
+        ru[11] += wN3 * tu;
+        rv[2] += wN0 * tv;
+        rv[5] += wN1 * tv;
+        rv[8] += wN2 * tv;
+        rv[11] += wN3 * tv;
     }
-    for (int a = 0; a < pv->n; a++) {
-        real_t *row = K + (size_t)pv->idx[a] * (size_t)ne;
-        const real_t t = vs->phip * pv->S[a] - pv->D[a];
-        for (int n = 0; n < 4; n++) {
-            row[3 * n + 2] += wN[n] * t;
-        }
-    }
+    const real_t wN[4] = {wN0, wN1, wN2, wN3};
     for (int n = 0; n < 4; n++) {
         real_t *row = K + (size_t)(3 * n + 2) * (size_t)ne;
-        for (int bb = 0; bb + 1 < pv->n && bb + 1 < VD_MAX; bb += 2) {
-            real_t *rb = row + pv->idx[bb]; /* u, then v: div = dx, dy */
-            rb[0] -= wN[n] * pv->dx[bb];
-            rb[1] -= wN[n] * pv->dy[bb];
+        for (int m = 0; m < nv; m++) {
+            real_t *rb = row + vel_u[m]; /* u, then v: div = dx, dy */
+            rb[0] -= wN[n] * b->dx[m];
+            rb[1] -= wN[n] * b->dy[m];
         }
     }
 }
@@ -286,21 +335,23 @@ static void vol_tangent_p(const pt_basis *b, const pt_vel *pv,
 static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
                       real_t w, int ne, real_t *r, real_t *K, int *clamp)
 {
-    pt_vel pv;
     pt_visc vs;
+    real_t Su[NV_MAX], Sv[NV_MAX];
     real_t f[2] = {CM_R(0.0), CM_R(0.0)};
     const cm_flow_hook *h = c->prm->hook;
     if (h != NULL && h->body != NULL) {
         h->body(h->ctx, b->xq, b->yq, f);
     }
-    vel_at(b, k, &pv);
+    strain_terms(b, k, Su, Sv);
     visc_at(c, k, &vs, clamp);
-    real_t force[2] = {c->Fx + f[0], c->Fy + f[1]};
-    real_t divu = k->ux + k->vy;
-    for (int a = 0; a < pv.n; a++) {
+    const real_t fu = c->Fx + f[0], fv = c->Fy + f[1];
+    const real_t divu = k->ux + k->vy;
+    const int nv = b->nv < NV_MAX ? b->nv : NV_MAX;
+    for (int m = 0; m < nv; m++) {
+        real_t *rm = r + vel_u[m];
         /* [V]: tau:grad w - p div w - F.w, tau = phi gdot (sec. 3.1) */
-        r[pv.idx[a]] += w * (vs.phi * pv.S[a] - k->p * pv.D[a] -
-                             force[pv.comp[a]] * pv.val[a]);
+        rm[0] += w * (vs.phi * Su[m] - k->p * b->dx[m] - fu * b->val[m]);
+        rm[1] += w * (vs.phi * Sv[m] - k->p * b->dy[m] - fv * b->val[m]);
     }
     for (int a = 0; a < 4; a++) {
         r[3 * a + 2] -= w * b->val[a] * divu; /* -q div u, (28a) */
@@ -308,10 +359,14 @@ static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     if (K == NULL) {
         return;
     }
-    real_t sg[VD_MAX];
-    scaled_S(&pv, vs.g, sg);
-    vol_tangent_vv(&pv, &vs, sg, w, ne, K);
-    vol_tangent_p(b, &pv, &vs, w, ne, K);
+    real_t sgu[NV_MAX], sgv[NV_MAX];
+    const real_t ig = vs.g > CM_R(0.0) ? CM_R(1.0) / vs.g : CM_R(0.0);
+    for (int m = 0; m < nv; m++) {
+        sgu[m] = Su[m] * ig;
+        sgv[m] = Sv[m] * ig;
+    }
+    vol_tangent_vv(b, sgu, sgv, &vs, w, ne, K);
+    vol_tangent_p(b, Su, Sv, &vs, w, ne, K);
 }
 
 /* gdot n (2-vector) and n.gdot n. */
@@ -587,6 +642,9 @@ void cm__elem_eval(const cm__ctx *c, const cm__elem *e, real_t *r,
             vol_point(c, &b, &k, gauss_w[gi] * gauss_w[gj] * b.det, ne, r, K,
                       clamp);
         }
+    }
+    if (K != NULL) {
+        mirror_vv(4 + c->nbub, ne, K);
     }
     const int on[4] = {e->base, e->top, e->outlet, e->inlet};
     for (int part = 0; part < 4; part++) {
