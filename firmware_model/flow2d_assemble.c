@@ -192,6 +192,31 @@ static int bubble_solve(int nb, real_t *A)
     return 0;
 }
 
+/* Six entries j = 0..5 of a row of Knn - Knb X: t_j = knn[j], then
+ * t_j -= knb[m] x_m[j] for the bubbles m in order (x_m = row m of X,
+ * stride NCOL), kept in registers. */
+static void schur6(const real_t *knn, const real_t *knb, const real_t *x,
+                   int nb, real_t *out)
+{
+    real_t t0 = knn[0], t1 = knn[1], t2 = knn[2];
+    real_t t3 = knn[3], t4 = knn[4], t5 = knn[5];
+    for (int m = 0; m < nb && m < NB_MAX; m++, x += NCOL) {
+        const real_t kb = knb[m];
+        t0 -= kb * x[0];
+        t1 -= kb * x[1];
+        t2 -= kb * x[2];
+        t3 -= kb * x[3];
+        t4 -= kb * x[4];
+        t5 -= kb * x[5];
+    }
+    out[0] = t0;
+    out[1] = t1;
+    out[2] = t2;
+    out[3] = t3;
+    out[4] = t4;
+    out[5] = t5;
+}
+
 /* Condense element matrix K (ne x ne) and residual r: X -> cond (nb x 13),
  * Kc (12 x 12) and rc (12).  0 or -1 (singular bubble block). */
 static int condense(int nb, const real_t *K, const real_t *r, real_t *cond,
@@ -225,20 +250,8 @@ static int condense(int nb, const real_t *K, const real_t *r, real_t *cond,
         }
         rc[i] = s;
         /* row i of Knn - Knb X, one bubble at a time (same order per entry) */
-        real_t t[CM__NN];
-        for (int j = 0; j < CM__NN; j++) {
-            t[j] = row[j];
-        }
-        for (int m = 0; m < nb; m++) {
-            const real_t kb = row[CM__NN + m];
-            const real_t *x = cond + (size_t)m * NCOL;
-            for (int j = 0; j < CM__NN; j++) {
-                t[j] -= kb * x[j];
-            }
-        }
-        for (int j = 0; j < CM__NN; j++) {
-            Kc[i * CM__NN + j] = t[j];
-        }
+        schur6(row, row + CM__NN, cond, nb, Kc + i * CM__NN);
+        schur6(row + 6, row + CM__NN, cond + 6, nb, Kc + i * CM__NN + 6);
     }
     return 0;
 }
@@ -254,14 +267,17 @@ static void scatter(cm_flow *f, int i, int j, const real_t *Kc,
 {
     const cm_flow_mesh *m = &f->mesh;
     int g[CM__NN];
+    size_t col[CM__NN]; /* CM_GB_AT(g[a], g[b]) = row_a[col[b]] */
     for (int l = 0; l < CM__NN; l++) {
         g[l] = global_dof(m, i, j, l);
+        col[l] = (size_t)g[l] * (size_t)(m->ldab - 1);
     }
     for (int a = 0; a < CM__NN; a++) {
+        real_t *row_a = f->w.ab + (size_t)(m->kl + m->ku + g[a]);
+        const real_t *ka = Kc + a * CM__NN;
         f->w.rhs[g[a]] -= rc[a];
         for (int b = 0; b < CM__NN; b++) {
-            CM_GB_AT(f->w.ab, m->ldab, m->kl, m->ku, g[a], g[b]) +=
-                Kc[a * CM__NN + b];
+            row_a[col[b]] += ka[b];
         }
     }
 }
