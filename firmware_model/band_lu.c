@@ -99,6 +99,34 @@ static void gb_update_block(const real_t *l, const real_t *ucol,
     }
 }
 
+/* The same for a block of 12 rows (GB_RB12 = 12 multipliers held). */
+#define GB_RB12 12
+static void gb_update_block12(const real_t *l, const real_t *ucol,
+                              real_t *ccol, size_t step, int ncol)
+{
+    const real_t l0 = l[0], l1 = l[1], l2 = l[2], l3 = l[3];
+    const real_t l4 = l[4], l5 = l[5], l6 = l[6], l7 = l[7];
+    const real_t l8 = l[8], l9 = l[9], l10 = l[10], l11 = l[11];
+    for (int c = 0; c < ncol; c++, ucol += step, ccol += step) {
+        const real_t u = *ucol;
+        if (u == CM_R(0.0)) {
+            continue;
+        }
+        ccol[0] -= l0 * u;
+        ccol[1] -= l1 * u;
+        ccol[2] -= l2 * u;
+        ccol[3] -= l3 * u;
+        ccol[4] -= l4 * u;
+        ccol[5] -= l5 * u;
+        ccol[6] -= l6 * u;
+        ccol[7] -= l7 * u;
+        ccol[8] -= l8 * u;
+        ccol[9] -= l9 * u;
+        ccol[10] -= l10 * u;
+        ccol[11] -= l11 * u;
+    }
+}
+
 /* Rows i0..km-1 (fewer than GB_RB) of the rank-1 update. */
 static void gb_update_rest(const real_t *l, const real_t *ucol,
                            real_t *ccol, size_t step, int ncol, int nr)
@@ -131,6 +159,9 @@ static void gb_eliminate(real_t *ab, int kv, int ldab, int j, int km, int ju)
     const real_t *ucol = ab + gb_idx(kv, ldab, j, j + 1);
     real_t *ccol = ab + gb_idx(kv, ldab, j + 1, j + 1);
     int i0 = 0;
+    for (; i0 + GB_RB12 <= km; i0 += GB_RB12) {
+        gb_update_block12(l + i0, ucol, ccol + i0, step, ncol);
+    }
     for (; i0 + GB_RB <= km; i0 += GB_RB) {
         gb_update_block(l + i0, ucol, ccol + i0, step, ncol);
     }
