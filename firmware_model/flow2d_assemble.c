@@ -250,8 +250,9 @@ static int condense(int nb, const real_t *K, const real_t *r, real_t *cond,
         }
         rc[i] = s;
         /* row i of Knn - Knb X, one bubble at a time (same order per entry) */
-        schur6(row, row + CM__NN, cond, nb, Kc + i * CM__NN);
-        schur6(row + 6, row + CM__NN, cond + 6, nb, Kc + i * CM__NN + 6);
+        real_t *kci = Kc + (size_t)i * CM__NN;
+        schur6(row, row + CM__NN, cond, nb, kci);
+        schur6(row + 6, row + CM__NN, cond + 6, nb, kci + 6);
     }
     return 0;
 }
@@ -274,7 +275,7 @@ static void scatter(cm_flow *f, int i, int j, const real_t *Kc,
     }
     for (int a = 0; a < CM__NN; a++) {
         real_t *row_a = f->w.ab + (size_t)(m->kl + m->ku + g[a]);
-        const real_t *ka = Kc + a * CM__NN;
+        const real_t *ka = Kc + (size_t)a * CM__NN;
         f->w.rhs[g[a]] -= rc[a];
         for (int b = 0; b < CM__NN; b++) {
             row_a[col[b]] += ka[b];
