@@ -158,7 +158,7 @@ static void test_held_ticks_resume(void **state)
     cm_model_params prm = small_params();
     prm.flow.newton_iters = 1;
     prm.crush.delta = (real_t)0.0; /* lambda stays h_out: one flow state */
-    prm.tick_tol = TOL(1e-9, 1e-4); /* ok = converged, not just close */
+    prm.tick_tol = (real_t)TOL(1e-9, 1e-4); /* ok = converged, not just close */
     assert_int_equal(cm_model_init(&other, &prm, (real_t)1.7), CM_OK);
     assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
     cm_outputs o;
