@@ -141,7 +141,9 @@ real_t cm_dh(const cm_channel *g, real_t x);
  * 0 = xc[0] < xc[1] < ... < xc[nx] = L with dx/ds proportional to
  * h(x)^grading for a uniform s, so grading = 0 is uniform and grading = 1
  * keeps the element aspect ratio dx/(h/ny) nearly constant along the
- * channel.  The density is integrated on CM_GRADE_SAMPLES sub-intervals
+ * channel.  With grading > 0 and a sloped outlet (tan_alpha != 0) the
+ * density is multiplied by 1 + A |tan alpha| exp(-x/h_out), A =
+ * CM_MESH_OUTLET_CLUSTER (config.h).  The density is integrated on CM_GRADE_SAMPLES sub-intervals
  * (midpoint rule) and the cumulative is inverted piecewise linearly.
  * CM_OK, or CM_ERR_ARG when nx is out of 1..CM_MAX_NX, grading is outside
  * [0, 1] or h <= 0 somewhere on [0, L]. */

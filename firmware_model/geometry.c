@@ -54,16 +54,33 @@ real_t cm_stroke_ph(real_t p_low, real_t p_high, real_t R, real_t t)
     return p_low + (p_high - p_low) * (CM_R(1.0) + CM_SIN(arg));
 }
 
+/* 1 + A |tan alpha| exp(-x / h_out): the columns cluster within about
+ * h_out of a sloped outlet (config.h CM_MESH_OUTLET_CLUSTER); exactly 1
+ * for alpha = 0. */
+static real_t outlet_cluster(const cm_channel *g, real_t x)
+{
+    const real_t a = CM_MESH_OUTLET_CLUSTER * CM_FABS(g->tan_alpha);
+    if (a == CM_R(0.0) || !(g->h_out > CM_R(0.0))) {
+        return CM_R(1.0);
+    }
+    return CM_R(1.0) + a * CM_EXP(-x / g->h_out);
+}
+
 /* Density h(x)^-grading of the column parameter s at the midpoint of
- * sub-interval k of [0, L]; 0 when h <= 0 there (refused by the caller). */
+ * sub-interval k of [0, L], times the outlet clustering when graded; 0
+ * when h <= 0 there (refused by the caller). */
 static real_t grade_density(const cm_channel *g, real_t grading, int k)
 {
     real_t w = g->L / (real_t)CM_GRADE_SAMPLES;
-    real_t h = cm_h(g, ((real_t)k + CM_R(0.5)) * w);
+    real_t x = ((real_t)k + CM_R(0.5)) * w;
+    real_t h = cm_h(g, x);
     if (!(h > CM_R(0.0))) {
         return CM_R(0.0);
     }
-    return grading == CM_R(0.0) ? CM_R(1.0) : CM_POW(h, -grading);
+    if (grading == CM_R(0.0)) {
+        return CM_R(1.0);
+    }
+    return CM_POW(h, -grading) * outlet_cluster(g, x);
 }
 
 int cm_mesh_columns(const cm_channel *g, int nx, real_t grading, real_t *xc)

@@ -1006,9 +1006,10 @@ static void test_mesh_refinement(void **state)
     }
 }
 
-/* int_0^x h(s)^-g ds by composite Simpson (3000 panels), with h from the
- * cubic's end conditions, not from cm_h. */
-static double int_h_pow(const cm_channel *c, double x, double g)
+/* int_0^x h(s)^-g (1 + a exp(-s/h_out)) ds by composite Simpson (3000
+ * panels), with h from the cubic's end conditions, not from cm_h; a = A
+ * |tan alpha| is the outlet clustering of cm_mesh_columns (0: none). */
+static double int_h_pow_cl(const cm_channel *c, double x, double g, double a)
 {
     const double L = (double)c->L, h0 = (double)c->h_out;
     const double ta = (double)c->tan_alpha, tb = (double)c->tan_beta;
@@ -1018,10 +1019,48 @@ static double int_h_pow(const cm_channel *c, double x, double g)
     double s = 0.0, w = x / n;
     for (int k = 0; k <= n; k++) {
         double z = k * w, h = h0 + z * (ta + z * (c2 + z * c3));
-        double f = pow(h, -g);
+        double f = pow(h, -g) * (1.0 + a * exp(-z / h0));
         s += (k == 0 || k == n) ? f : (k % 2 ? 4.0 * f : 2.0 * f);
     }
     return s * w / 3.0;
+}
+
+static double int_h_pow(const cm_channel *c, double x, double g)
+{
+    return int_h_pow_cl(c, x, g, 0.0);
+}
+
+/* A sloped outlet (alpha = 8 deg on the reference channel): the columns
+ * follow the clustered density (independent quadrature of it), and the
+ * firmware's 12 x 8 is within 3 % of 48 x 16 in Q_out.  Without the
+ * clustering 12 x 8 is 9 % below its own 48 x 16 and 12 % below the
+ * clustered one (docs/performance.md). */
+static void test_outlet_cluster(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info coarse, fine;
+    reference_params(&p, 48, 16);
+    p.wall_grading = (real_t)0.5;
+    p.channel.tan_alpha = (real_t)tan(8.0 * DEG);
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(0.8), NULL, &fine), CM_OK);
+    assert_int_equal(fine.status, CM_FLOW_CONVERGED);
+    const double a = (double)CM_MESH_OUTLET_CLUSTER * (double)p.channel.tan_alpha;
+    const double total = int_h_pow_cl(&p.channel, 3.0, 1.0, a);
+    for (int i = 0; i <= p.nx; i++) {
+        real_t x, y, u, v, pp;
+        cm_flow_node(&flow, CM_FLOW_NODE(p.ny, i, 0), &x, &y, &u, &v, &pp);
+        assert_double_near(int_h_pow_cl(&p.channel, (double)x, 1.0, a) / total,
+                           (double)i / p.nx, TOL(1e-3, 2e-3));
+    }
+    p.nx = 12;
+    p.ny = 8;
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(0.8), NULL, &coarse), CM_OK);
+    assert_int_equal(coarse.status, CM_FLOW_CONVERGED);
+    double e = fabs((double)(coarse.Q_out - fine.Q_out)) / (double)fine.Q_out;
+    print_message("alpha 8 deg, p_h 0.8: Q_out 12x8 %.6f, 48x16 %.6f (%.2f %%)\n",
+                  (double)coarse.Q_out, (double)fine.Q_out, 100.0 * e);
+    assert_true(e < 0.03);
 }
 
 /* Larger grains are more viscous in the mu(I) term: less flow.  The mesh
@@ -1087,6 +1126,7 @@ int main(void)
         cmocka_unit_test(test_validation),
         cmocka_unit_test(test_lambda_and_accessors),
         cmocka_unit_test(test_mesh_refinement),
+        cmocka_unit_test(test_outlet_cluster),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
