@@ -151,42 +151,85 @@ void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,
     e->inlet = i == m->nx - 1;
 }
 
-/* Solve Kbb X = [Kbn | rb] in place (Gaussian elimination with partial
- * pivoting on the nb x (nb + 13) augmented matrix).  0 or -1 (singular). */
+/* Rows r of rw (with multipliers f) minus f times the pivot row pc, in
+ * the columns [l0, w): the pivot entry is loaded once for five rows. */
+static void elim5(const real_t *pc, real_t *const *rw, const real_t *f,
+                  int l0, int w)
+{
+    real_t *r0 = rw[0], *r1 = rw[1], *r2 = rw[2], *r3 = rw[3], *r4 = rw[4];
+    const real_t f0 = f[0], f1 = f[1], f2 = f[2], f3 = f[3], f4 = f[4];
+    for (int l = l0; l < w; l++) {
+        const real_t x = pc[l];
+        r0[l] -= f0 * x;
+        r1[l] -= f1 * x;
+        r2[l] -= f2 * x;
+        r3[l] -= f3 * x;
+        r4[l] -= f4 * x;
+    }
+}
+
+/* Pivot search in column c (rows c..nb-1) and the row swap.  Columns
+ * left of c are no longer read, so only l >= c is swapped.  The pivot
+ * row, or NULL if the column is zero (singular). */
+static real_t *bubble_pivot(int nb, int w, int c, real_t *A)
+{
+    int piv = c;
+    for (int r = c + 1; r < nb; r++) {
+        if (CM_FABS(A[r * w + c]) > CM_FABS(A[piv * w + c])) {
+            piv = r;
+        }
+    }
+    real_t *pc = A + c * w, *pp = A + piv * w;
+    if (pp[c] == CM_R(0.0)) {
+        return NULL;
+    }
+    if (piv != c) {
+        for (int l = c; l < w; l++) {
+            real_t t = pc[l];
+            pc[l] = pp[l];
+            pp[l] = t;
+        }
+    }
+    return pc;
+}
+
+/* Solve Kbb X = [Kbn | rb] in place (Gauss-Jordan elimination with
+ * partial pivoting on the nb x (nb + 13) augmented matrix).  Column c of
+ * the other rows is not updated at step c: it is never read again (the
+ * later steps work right of it, the end reads the diagonal and the
+ * columns >= nb).  0 or -1 (singular). */
 static int bubble_solve(int nb, real_t *A)
 {
     const int w = nb + NCOL;
-    for (int c = 0; c < nb; c++) {
-        int piv = c;
-        for (int r = c + 1; r < nb; r++) {
-            if (CM_FABS(A[r * w + c]) > CM_FABS(A[piv * w + c])) {
-                piv = r;
-            }
-        }
-        if (A[piv * w + c] == CM_R(0.0)) {
+    for (int c = 0; c < nb && c < NB_MAX; c++) {
+        const real_t *pc = bubble_pivot(nb, w, c, A);
+        if (pc == NULL) {
             return -1;
         }
-        if (piv != c) {
-            for (int l = 0; l < w; l++) {
-                real_t t = A[c * w + l];
-                A[c * w + l] = A[piv * w + l];
-                A[piv * w + l] = t;
+        real_t *rw[NB_MAX], f[NB_MAX];
+        int n = 0;
+        for (int r = 0; r < nb && r < NB_MAX; r++) {
+            if (r != c) {
+                rw[n] = A + r * w;
+                f[n] = rw[n][c] / pc[c];
+                n++;
             }
         }
-        for (int r = 0; r < nb; r++) {
-            if (r == c) {
-                continue;
-            }
-            real_t fct = A[r * w + c] / A[c * w + c];
-            for (int l = c; l < w; l++) {
-                A[r * w + l] -= fct * A[c * w + l];
+        if (n == 5) {
+            elim5(pc, rw, f, c + 1, w);
+            continue;
+        }
+        for (int k = 0; k < n; k++) {
+            for (int l = c + 1; l < w; l++) {
+                rw[k][l] -= f[k] * pc[l];
             }
         }
     }
     for (int r = 0; r < nb; r++) {
-        real_t d = A[r * w + r];
+        real_t *ar = A + r * w;
+        const real_t d = ar[r];
         for (int l = nb; l < w; l++) {
-            A[r * w + l] /= d;
+            ar[l] /= d;
         }
     }
     return 0;
