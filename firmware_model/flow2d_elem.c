@@ -388,6 +388,63 @@ typedef struct {
     real_t ds;                /* quadrature weight times |dx/ds| */
 } wall_pt;
 
+/* Column factors of the wall tangent for the trial unknowns bb:
+ * dtnn = d tau_nn, dt = t.dw, xdn = xi (n.dw). */
+static void wall_cols(const pt_vel *pv, const pt_visc *vs, const wall_pt *wp,
+                      real_t gnn, real_t *dtnn, real_t *dt, real_t *xdn)
+{
+    real_t sg[VD_MAX];
+    scaled_S(pv, vs->g, sg);
+    real_t ig = vs->g > CM_R(0.0) ? CM_R(1.0) / vs->g : CM_R(0.0);
+    for (int bb = 0; bb < pv->n && bb < VD_MAX; bb++) {
+        int d = pv->comp[bb];
+        real_t dn = pv->val[bb] * wp->n[d];
+        dt[bb] = pv->val[bb] * wp->t[d];
+        real_t dgnn = CM_R(2.0) * wp->n[d] *
+                      (pv->dx[bb] * wp->n[0] + pv->dy[bb] * wp->n[1]);
+        /* d tau_nn = phi d(n.gdot n) + (d phi/d|gdot|) d|gdot| n.gdot n */
+        dtnn[bb] = vs->phi * dgnn + vs->G * sg[bb] * gnn * ig;
+        xdn[bb] = wp->xi_pen * dn;
+    }
+}
+
+/* Tangent of the wall terms: rows of the velocity tests (the bubbles
+ * vanish on the edge), then the rows of q (n.u). */
+static void wall_tangent(const pt_basis *b, const pt_vel *pv,
+                         const pt_visc *vs, const wall_pt *wp, real_t gnn,
+                         real_t kt, real_t ut, real_t kp, int ne, real_t *K)
+{
+    real_t dtnn[VD_MAX], dt[VD_MAX], xdn[VD_MAX], dsN[4];
+    wall_cols(pv, vs, wp, gnn, dtnn, dt, xdn);
+    const real_t ds = wp->ds, q1 = CM_R(1.0) - vs->phip * gnn;
+    for (int n = 0; n < 4; n++) {
+        dsN[n] = ds * b->val[n];
+    }
+    for (int a = 0; a < pv->n && a < VD_MAX; a++) {
+        const real_t wn = pv->val[a] * wp->n[pv->comp[a]];
+        const real_t wt = pv->val[a] * wp->t[pv->comp[a]];
+        if (wn == CM_R(0.0) && wt == CM_R(0.0)) {
+            continue; /* bubbles vanish on the edge */
+        }
+        real_t *row = K + (size_t)pv->idx[a] * (size_t)ne;
+        const real_t nwn = -wn, wtk = wt * kt;
+        for (int bb = 0; bb < pv->n && bb < VD_MAX; bb++) {
+            row[pv->idx[bb]] += ds * (nwn * dtnn[bb] + wtk * dt[bb] +
+                                      xdn[bb] * wn);
+        }
+        const real_t cp = wn * q1 + wt * ut * kp;
+        for (int n = 0; n < 4; n++) {
+            row[3 * n + 2] += dsN[n] * cp;
+        }
+    }
+    for (int n = 0; n < 4; n++) {
+        real_t *row = K + (size_t)(3 * n + 2) * (size_t)ne;
+        for (int bb = 0; bb < pv->n && bb < VD_MAX; bb++) {
+            row[pv->idx[bb]] += dsN[n] * pv->val[bb] * wp->n[pv->comp[bb]];
+        }
+    }
+}
+
 /* Wall terms of [V] at one point: consistency (n.w)(p - tau_nn),
  * slip (t.w) k u_t, penalty xi (u.n)(w.n), continuity q (u.n). */
 static void wall_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
@@ -418,40 +475,8 @@ static void wall_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     if (K == NULL) {
         return;
     }
-    real_t sg[VD_MAX];
-    scaled_S(&pv, vs.g, sg);
     real_t kt = kk + kut * CM_FABS(ut); /* d(k u_t)/d u_t */
-    real_t ig = vs.g > CM_R(0.0) ? CM_R(1.0) / vs.g : CM_R(0.0);
-    for (int a = 0; a < pv.n; a++) {
-        real_t wn = pv.val[a] * wp->n[pv.comp[a]];
-        real_t wt = pv.val[a] * wp->t[pv.comp[a]];
-        if (wn == CM_R(0.0) && wt == CM_R(0.0)) {
-            continue; /* bubbles vanish on the edge */
-        }
-        real_t *row = K + (size_t)pv.idx[a] * (size_t)ne;
-        for (int bb = 0; bb < pv.n; bb++) {
-            int d = pv.comp[bb];
-            real_t dn = pv.val[bb] * wp->n[d], dt = pv.val[bb] * wp->t[d];
-            real_t dgnn = CM_R(2.0) * wp->n[d] *
-                          (pv.dx[bb] * wp->n[0] + pv.dy[bb] * wp->n[1]);
-            /* d tau_nn = phi d(n.gdot n) + (d phi/d|gdot|) d|gdot| n.gdot n */
-            real_t dtnn = vs.phi * dgnn + vs.G * sg[bb] * gnn * ig;
-            row[pv.idx[bb]] += ds * (-wn * dtnn + wt * kt * dt +
-                                     wp->xi_pen * dn * wn);
-        }
-        for (int n = 0; n < 4; n++) {
-            real_t Nn = b->val[n];
-            row[3 * n + 2] += ds * Nn * (wn * (CM_R(1.0) - vs.phip * gnn) +
-                                         wt * ut * kp);
-        }
-    }
-    for (int n = 0; n < 4; n++) {
-        real_t *row = K + (size_t)(3 * n + 2) * (size_t)ne;
-        for (int bb = 0; bb < pv.n; bb++) {
-            row[pv.idx[bb]] +=
-                ds * b->val[n] * pv.val[bb] * wp->n[pv.comp[bb]];
-        }
-    }
+    wall_tangent(b, &pv, &vs, wp, gnn, kt, ut, kp, ne, K);
 }
 
 /* Inlet/outlet terms of [V]: (n.w) p_bc - Lambda (tau n).w. */
