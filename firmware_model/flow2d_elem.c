@@ -479,6 +479,51 @@ static void wall_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     wall_tangent(b, &pv, &vs, wp, gnn, kt, ut, kp, ne, K);
 }
 
+/* Column factors of the end tangent for test component cc and trial
+ * unknown bb: phi d(gdot n)_cc + (d phi/d|gdot|) d|gdot| (gdot n)_cc. */
+static void end_cols(const pt_vel *pv, const pt_visc *vs, const real_t n[2],
+                     const real_t gn[2], real_t col[2][VD_MAX])
+{
+    real_t sg[VD_MAX];
+    scaled_S(pv, vs->g, sg);
+    real_t ig = vs->g > CM_R(0.0) ? CM_R(1.0) / vs->g : CM_R(0.0);
+    for (int cc = 0; cc < 2; cc++) {
+        for (int bb = 0; bb < pv->n && bb < VD_MAX; bb++) {
+            int d = pv->comp[bb];
+            real_t dnchi = pv->dx[bb] * n[0] + pv->dy[bb] * n[1];
+            real_t dchic = cc == 0 ? pv->dx[bb] : pv->dy[bb];
+            /* d(gdot n)_c = delta_cd dchi/dn + dchi/dx_c n_d */
+            real_t dgn = (cc == d ? dnchi : CM_R(0.0)) + dchic * n[d];
+            col[cc][bb] = vs->phi * dgn + vs->G * sg[bb] * gn[cc] * ig;
+        }
+    }
+}
+
+/* Tangent of -Lambda (tau n).w, dsl = ds Lambda; the bubble rows vanish
+ * on the edge. */
+static void end_tangent(const pt_basis *b, const pt_vel *pv,
+                        const pt_visc *vs, const real_t n[2],
+                        const real_t gn[2], real_t dsl, int ne, real_t *K)
+{
+    real_t col[2][VD_MAX];
+    end_cols(pv, vs, n, gn, col);
+    for (int a = 0; a < pv->n && a < VD_MAX; a++) {
+        int cc = pv->comp[a];
+        if (pv->val[a] == CM_R(0.0)) {
+            continue;
+        }
+        real_t *row = K + (size_t)pv->idx[a] * (size_t)ne;
+        const real_t dv = dsl * pv->val[a], dvp = dv * vs->phip;
+        const real_t *cl = col[cc];
+        for (int bb = 0; bb < pv->n && bb < VD_MAX; bb++) {
+            row[pv->idx[bb]] -= dv * cl[bb];
+        }
+        for (int m = 0; m < 4; m++) {
+            row[3 * m + 2] -= dvp * b->val[m] * gn[cc];
+        }
+    }
+}
+
 /* Inlet/outlet terms of [V]: (n.w) p_bc - Lambda (tau n).w. */
 static void end_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
                       const real_t n[2], real_t pbc, real_t ds, int ne,
@@ -499,29 +544,7 @@ static void end_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     if (K == NULL || L == CM_R(0.0)) {
         return;
     }
-    real_t sg[VD_MAX];
-    scaled_S(&pv, vs.g, sg);
-    real_t ig = vs.g > CM_R(0.0) ? CM_R(1.0) / vs.g : CM_R(0.0);
-    for (int a = 0; a < pv.n; a++) {
-        int cc = pv.comp[a];
-        if (pv.val[a] == CM_R(0.0)) {
-            continue;
-        }
-        real_t *row = K + (size_t)pv.idx[a] * (size_t)ne;
-        for (int bb = 0; bb < pv.n; bb++) {
-            int d = pv.comp[bb];
-            real_t dnchi = pv.dx[bb] * n[0] + pv.dy[bb] * n[1];
-            real_t dchic = cc == 0 ? pv.dx[bb] : pv.dy[bb];
-            /* d(gdot n)_c = delta_cd dchi/dn + dchi/dx_c n_d */
-            real_t dgn = (cc == d ? dnchi : CM_R(0.0)) + dchic * n[d];
-            row[pv.idx[bb]] -= ds * L * pv.val[a] *
-                               (vs.phi * dgn + vs.G * sg[bb] * gn[cc] * ig);
-        }
-        for (int m = 0; m < 4; m++) {
-            row[3 * m + 2] -=
-                ds * L * pv.val[a] * vs.phip * b->val[m] * gn[cc];
-        }
-    }
+    end_tangent(b, &pv, &vs, n, gn, ds * L, ne, K);
 }
 
 /* Test-only traction g on boundary part `part`: R_w -= int g.w ds. */
