@@ -364,6 +364,28 @@ static void dirichlet(cm_flow *f, const real_t *q, int with_jac)
     }
 }
 
+void cm__zero(real_t *p, size_t n)
+{
+    /* read from a volatile: the compiler cannot turn the loop into a
+     * memset call, and keeps the 8-byte stores of double */
+    static const volatile real_t zero = CM_R(0.0);
+    const real_t z = zero;
+    size_t i = 0;
+    for (; i + 8u <= n; i += 8u) {
+        p[i] = z;
+        p[i + 1u] = z;
+        p[i + 2u] = z;
+        p[i + 3u] = z;
+        p[i + 4u] = z;
+        p[i + 5u] = z;
+        p[i + 6u] = z;
+        p[i + 7u] = z;
+    }
+    for (; i < n; i++) {
+        p[i] = z;
+    }
+}
+
 static void assemble_clear(cm_flow *f, int with_jac)
 {
     const cm_flow_mesh *m = &f->mesh;
@@ -375,8 +397,7 @@ static void assemble_clear(cm_flow *f, int with_jac)
         /* Only the rows of A: cm_gbtrf zeroes its kl fill-in rows itself. */
         const size_t ld = (size_t)m->ldab, top = (size_t)m->kl;
         for (int d = 0; d < m->ndof; d++) {
-            memset(f->w.ab + (size_t)d * ld + top, 0,
-                   sizeof(real_t) * (ld - top));
+            cm__zero(f->w.ab + (size_t)d * ld + top, ld - top);
         }
     }
     f->w.bub_res2 = CM_R(0.0);

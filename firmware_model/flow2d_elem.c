@@ -677,9 +677,7 @@ void cm__elem_eval(const cm__ctx *c, const cm__elem *e, real_t *r,
         r[i] = CM_R(0.0);
     }
     if (K != NULL) {
-        for (int i = 0; i < ne * ne; i++) {
-            K[i] = CM_R(0.0);
-        }
+        cm__zero(K, (size_t)ne * (size_t)ne);
     }
     for (int gi = 0; gi < GAUSS_N; gi++) {
         for (int gj = 0; gj < GAUSS_N; gj++) {
