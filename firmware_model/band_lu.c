@@ -18,6 +18,7 @@
 #include <stddef.h>
 
 #include "crusher.h"
+#include "lib_int.h"
 
 /* Address of A(i,j) in band storage (kv = kl + ku). */
 static size_t gb_idx(int kv, int ldab, int i, int j)
@@ -33,13 +34,34 @@ static int gb_args_ok(int n, int kl, int ku, int ldab)
     return n >= 0 && kl >= 0 && ku >= 0 && ldab >= 2 * kl + ku + 1;
 }
 
+/* lib_int.h */
+void cm__zero(real_t *p, size_t n)
+{
+    /* read from a volatile: the compiler cannot turn the loop into a
+     * memset call, and keeps the 8-byte stores of double */
+    static const volatile real_t zero = CM_R(0.0);
+    const real_t z = zero;
+    size_t i = 0;
+    for (; i + 8u <= n; i += 8u) {
+        p[i] = z;
+        p[i + 1u] = z;
+        p[i + 2u] = z;
+        p[i + 3u] = z;
+        p[i + 4u] = z;
+        p[i + 5u] = z;
+        p[i + 6u] = z;
+        p[i + 7u] = z;
+    }
+    for (; i < n; i++) {
+        p[i] = z;
+    }
+}
+
 /* The top kl rows hold no element of A on entry; they take fill-in. */
 static void gb_zero_fill_rows(int n, int kl, real_t *ab, int ldab)
 {
     for (int j = 0; j < n; j++) {
-        for (int i = 0; i < kl; i++) {
-            ab[(size_t)i + (size_t)j * (size_t)ldab] = CM_R(0.0);
-        }
+        cm__zero(ab + (size_t)j * (size_t)ldab, (size_t)kl);
     }
 }
 

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "flow2d_int.h"
+#include "lib_int.h"
 
 #define NB_MAX CM_FLOW_MAX_BUB
 #define NCOL (CM__NN + 1) /* columns of X = Kbb^-1 [Kbn | rb] */
@@ -361,28 +362,6 @@ static void dirichlet(cm_flow *f, const real_t *q, int with_jac)
                 fix_unknown(f, d, -q[d]);
             }
         }
-    }
-}
-
-void cm__zero(real_t *p, size_t n)
-{
-    /* read from a volatile: the compiler cannot turn the loop into a
-     * memset call, and keeps the 8-byte stores of double */
-    static const volatile real_t zero = CM_R(0.0);
-    const real_t z = zero;
-    size_t i = 0;
-    for (; i + 8u <= n; i += 8u) {
-        p[i] = z;
-        p[i + 1u] = z;
-        p[i + 2u] = z;
-        p[i + 3u] = z;
-        p[i + 4u] = z;
-        p[i + 5u] = z;
-        p[i + 6u] = z;
-        p[i + 7u] = z;
-    }
-    for (; i < n; i++) {
-        p[i] = z;
     }
 }
 

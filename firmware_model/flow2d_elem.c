@@ -26,6 +26,7 @@
 #include <stddef.h>
 
 #include "flow2d_int.h"
+#include "lib_int.h"
 
 #define NV_MAX 7              /* velocity shape functions: 4 + 3 bubbles */
 #define VD_MAX (2 * NV_MAX)   /* velocity unknowns of an element          */

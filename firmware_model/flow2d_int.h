@@ -82,10 +82,6 @@ int cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo,
 void cm__shape(real_t xi, real_t eta, real_t N[4], real_t Nxi[4],
                real_t Neta[4], real_t B[3], real_t Bxi[3], real_t Beta[3]);
 
-/* p[0..n) = 0 with real_t-wide stores (a memset call of the newlib
- * targets stores 4 bytes at a time). */
-void cm__zero(real_t *p, size_t n);
-
 /* Assembly of the condensed Newton system (with_jac) or the residual only
  * at state (q, qb) into f->w; returns ||r||_2 (NaN/inf when non-finite). */
 real_t cm__assemble(cm_flow *f, const real_t *q, const real_t *qb,

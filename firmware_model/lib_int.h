@@ -16,4 +16,8 @@ real_t cm__paper_courant(const cm_flow *f, real_t dt);
  * lambda_out, its consistency (when want_sd) and the flux-weighted size. */
 void cm__outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd);
 
+/* p[0..n) = 0 with real_t-wide stores (a memset call of the newlib
+ * targets stores 4 bytes at a time). */
+void cm__zero(real_t *p, size_t n);
+
 #endif /* CM_LIB_INT_H */
