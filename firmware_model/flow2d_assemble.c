@@ -236,22 +236,31 @@ static int bubble_solve(int nb, real_t *A)
     return 0;
 }
 
-/* Six entries j = 0..5 of a row of Knn - Knb X: t_j = knn[j], then
- * t_j -= knb[m] x_m[j] for the bubbles m in order (x_m = row m of X,
- * stride NCOL), kept in registers. */
-static void schur6(const real_t *knn, const real_t *knb, const real_t *x,
-                   int nb, real_t *out)
+/* A row of Knn - Knb X (12 entries) and of rn - Knb y: t_j = knn[j],
+ * then t_j -= knb[m] x_m[j] for the bubbles m in order (x_m = row m of
+ * X, stride NCOL, y = its column 12), kept in registers. */
+static void schur_row(const real_t *knn, const real_t *knb, const real_t *x,
+                      int nb, real_t rn, real_t *out, real_t *rc)
 {
-    real_t t0 = knn[0], t1 = knn[1], t2 = knn[2];
-    real_t t3 = knn[3], t4 = knn[4], t5 = knn[5];
+    real_t t0 = knn[0], t1 = knn[1], t2 = knn[2], t3 = knn[3];
+    real_t t4 = knn[4], t5 = knn[5], t6 = knn[6], t7 = knn[7];
+    real_t t8 = knn[8], t9 = knn[9], t10 = knn[10], t11 = knn[11];
+    real_t s = rn;
     for (int m = 0; m < nb && m < NB_MAX; m++, x += NCOL) {
         const real_t kb = knb[m];
+        s -= kb * x[CM__NN];
         t0 -= kb * x[0];
         t1 -= kb * x[1];
         t2 -= kb * x[2];
         t3 -= kb * x[3];
         t4 -= kb * x[4];
         t5 -= kb * x[5];
+        t6 -= kb * x[6];
+        t7 -= kb * x[7];
+        t8 -= kb * x[8];
+        t9 -= kb * x[9];
+        t10 -= kb * x[10];
+        t11 -= kb * x[11];
     }
     out[0] = t0;
     out[1] = t1;
@@ -259,6 +268,13 @@ static void schur6(const real_t *knn, const real_t *knb, const real_t *x,
     out[3] = t3;
     out[4] = t4;
     out[5] = t5;
+    out[6] = t6;
+    out[7] = t7;
+    out[8] = t8;
+    out[9] = t9;
+    out[10] = t10;
+    out[11] = t11;
+    *rc = s;
 }
 
 /* Condense element matrix K (ne x ne) and residual r: X -> cond (nb x 13),
@@ -288,15 +304,10 @@ static int condense(int nb, const real_t *K, const real_t *r, real_t *cond,
     }
     for (int i = 0; i < CM__NN; i++) {
         const real_t *row = K + (size_t)i * (size_t)ne;
-        real_t s = r[i];
-        for (int m = 0; m < nb; m++) {
-            s -= row[CM__NN + m] * cond[m * NCOL + CM__NN];
-        }
-        rc[i] = s;
-        /* row i of Knn - Knb X, one bubble at a time (same order per entry) */
-        real_t *kci = Kc + (size_t)i * CM__NN;
-        schur6(row, row + CM__NN, cond, nb, kci);
-        schur6(row + 6, row + CM__NN, cond + 6, nb, kci + 6);
+        /* row i of Knn - Knb X and rc_i, one bubble at a time (the same
+         * order per entry) */
+        schur_row(row, row + CM__NN, cond, nb, r[i],
+                  Kc + (size_t)i * CM__NN, &rc[i]);
     }
     return 0;
 }
