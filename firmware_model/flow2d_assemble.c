@@ -194,12 +194,13 @@ static real_t *bubble_pivot(int nb, int w, int c, real_t *A)
     return pc;
 }
 
-/* Solve Kbb X = [Kbn | rb] in place (Gauss-Jordan elimination with
- * partial pivoting on the nb x (nb + 13) augmented matrix).  Column c of
- * the other rows is not updated at step c: it is never read again (the
- * later steps work right of it, the end reads the diagonal and the
- * columns >= nb).  0 or -1 (singular). */
-static int bubble_solve(int nb, real_t *A)
+/* Solve Kbb X = [Kbn | rb] (Gauss-Jordan elimination with partial
+ * pivoting on the nb x (nb + 13) augmented matrix A, in place; X, nb x 13
+ * with stride NCOL, from the last division).  Column c of the other rows
+ * is not updated at step c: it is never read again (the later steps work
+ * right of it, the end reads the diagonal and the columns >= nb).  0 or
+ * -1 (singular). */
+static int bubble_solve(int nb, real_t *A, real_t *X)
 {
     const int w = nb + NCOL;
     for (int c = 0; c < nb && c < NB_MAX; c++) {
@@ -227,10 +228,10 @@ static int bubble_solve(int nb, real_t *A)
         }
     }
     for (int r = 0; r < nb; r++) {
-        real_t *ar = A + r * w;
+        const real_t *ar = A + r * w;
         const real_t d = ar[r];
-        for (int l = nb; l < w; l++) {
-            ar[l] /= d;
+        for (int l = 0; l < NCOL; l++) {
+            X[r * NCOL + l] = ar[nb + l] / d;
         }
     }
     return 0;
@@ -294,13 +295,8 @@ static int condense(int nb, const real_t *K, const real_t *r, real_t *cond,
         }
         A[m * w + nb + CM__NN] = r[CM__NN + m];
     }
-    if (bubble_solve(nb, A) != 0) {
+    if (bubble_solve(nb, A, cond) != 0) {
         return -1;
-    }
-    for (int m = 0; m < nb; m++) {
-        for (int l = 0; l < NCOL; l++) {
-            cond[m * NCOL + l] = A[m * w + nb + l];
-        }
     }
     for (int i = 0; i < CM__NN; i++) {
         const real_t *row = K + (size_t)i * (size_t)ne;
