@@ -123,6 +123,26 @@ void cm__shape(real_t xi, real_t eta, real_t N[4], real_t Nxi[4],
     }
 }
 
+/* Shape values and the isoparametric map at (xi, eta) as basis_at
+ * computes them, without the physical derivatives (the diagnostics). */
+static void basis_geo(const cm__ctx *c, const cm__elem *e, real_t xi,
+                      real_t eta, pt_basis *b, real_t dxi[NV_MAX],
+                      real_t deta[NV_MAX])
+{
+    shape_all(xi, eta, b->val, dxi, deta);
+    b->nv = 4 + c->nbub;
+    b->xq = b->yq = b->x_xi = b->x_eta = b->y_xi = b->y_eta = CM_R(0.0);
+    for (int a = 0; a < 4; a++) {
+        b->xq += b->val[a] * e->x[a];
+        b->yq += b->val[a] * e->y[a];
+        b->x_xi += dxi[a] * e->x[a];
+        b->x_eta += deta[a] * e->x[a];
+        b->y_xi += dxi[a] * e->y[a];
+        b->y_eta += deta[a] * e->y[a];
+    }
+    b->det = b->x_xi * b->y_eta - b->x_eta * b->y_xi;
+}
+
 /* Isoparametric map and physical derivatives of all shape functions. */
 static void basis_at(const cm__ctx *c, const cm__elem *e, real_t xi,
                      real_t eta, pt_basis *b)
@@ -715,6 +735,24 @@ void cm__elem_point(const cm__ctx *c, const cm__elem *e, real_t xi,
     out[4] = k.p;
 }
 
+/* u, v and p at a point, as kin_at sums them (no derivatives). */
+static void kin_values(const pt_basis *b, const cm__elem *e, real_t *uo,
+                       real_t *vo, real_t *po)
+{
+    real_t u = CM_R(0.0), v = CM_R(0.0), p = CM_R(0.0);
+    for (int m = 0; m < b->nv && m < NV_MAX; m++) {
+        const real_t *qm = e->q + vel_u[m];
+        u += b->val[m] * qm[0];
+        v += b->val[m] * qm[1];
+    }
+    for (int a = 0; a < 4; a++) {
+        p += b->val[a] * e->q[3 * a + 2];
+    }
+    *uo = u;
+    *vo = v;
+    *po = p;
+}
+
 /* Boundary fluxes of one edge with the normals of the assembly. */
 static void edge_diag(const cm__ctx *c, const cm__elem *e, int part,
                       real_t *acc)
@@ -756,15 +794,15 @@ void cm__elem_diag(const cm__ctx *c, const cm__elem *e, real_t *acc)
     for (int gi = 0; gi < GAUSS_N; gi++) {
         for (int gj = 0; gj < GAUSS_N; gj++) {
             pt_basis b;
-            pt_kin k;
-            basis_at(c, e, gauss_x[gi], gauss_x[gj], &b);
-            kin_at(&b, e, &k);
+            real_t dxi[NV_MAX], deta[NV_MAX], u, v, p;
+            basis_geo(c, e, gauss_x[gi], gauss_x[gj], &b, dxi, deta);
+            kin_values(&b, e, &u, &v, &p);
             real_t w = gauss_w[gi] * gauss_w[gj] * b.det;
             acc[CM__D_AREA] += w;
-            real_t s2 = k.u * k.u + k.v * k.v;
+            real_t s2 = u * u + v * v;
             acc[CM__D_SPEED] += w * CM_SQRT(s2);
             acc[CM__D_SPEED2] += w * s2;
-            acc[CM__D_P] += w * k.p;
+            acc[CM__D_P] += w * p;
         }
     }
     const int on[4] = {e->base, e->top, e->outlet, e->inlet};
