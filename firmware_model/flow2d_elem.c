@@ -327,11 +327,15 @@ static void vol_tangent_p(const pt_basis *b, const real_t *Su,
     const real_t wN0 = w * b->val[0], wN1 = w * b->val[1];
     const real_t wN2 = w * b->val[2], wN3 = w * b->val[3];
     const int nv = b->nv < NV_MAX ? b->nv : NV_MAX;
+    real_t *q0 = K + (size_t)2 * (size_t)ne, *q1 = q0 + 3 * ne;
+    real_t *q2 = q1 + 3 * ne, *q3 = q2 + 3 * ne; /* rows of q */
     for (int m = 0; m < nv; m++) {
-        real_t *ru = K + (size_t)vel_u[m] * (size_t)ne;
+        const int jm = vel_u[m];
+        real_t *ru = K + (size_t)jm * (size_t)ne;
         real_t *rv = ru + ne;
-        const real_t tu = vs->phip * Su[m] - b->dx[m]; /* div w = dx */
-        const real_t tv = vs->phip * Sv[m] - b->dy[m]; /* div w = dy */
+        const real_t dx = b->dx[m], dy = b->dy[m];
+        const real_t tu = vs->phip * Su[m] - dx; /* div w = dx */
+        const real_t tv = vs->phip * Sv[m] - dy; /* div w = dy */
         ru[2] += wN0 * tu;
         ru[5] += wN1 * tu;
         ru[8] += wN2 * tu;
@@ -340,15 +344,15 @@ static void vol_tangent_p(const pt_basis *b, const real_t *Su,
         rv[5] += wN1 * tv;
         rv[8] += wN2 * tv;
         rv[11] += wN3 * tv;
-    }
-    const real_t wN[4] = {wN0, wN1, wN2, wN3};
-    for (int n = 0; n < 4; n++) {
-        real_t *row = K + (size_t)(3 * n + 2) * (size_t)ne;
-        for (int m = 0; m < nv; m++) {
-            real_t *rb = row + vel_u[m]; /* u, then v: div = dx, dy */
-            rb[0] -= wN[n] * b->dx[m];
-            rb[1] -= wN[n] * b->dy[m];
-        }
+        /* -q div u: columns u, then v of shape m (div = dx, dy) */
+        q0[jm] -= wN0 * dx;
+        q0[jm + 1] -= wN0 * dy;
+        q1[jm] -= wN1 * dx;
+        q1[jm + 1] -= wN1 * dy;
+        q2[jm] -= wN2 * dx;
+        q2[jm + 1] -= wN2 * dy;
+        q3[jm] -= wN3 * dx;
+        q3[jm + 1] -= wN3 * dy;
     }
 }
 
