@@ -180,7 +180,8 @@ static real_t *bubble_pivot(int nb, int w, int c, real_t *A)
             piv = r;
         }
     }
-    real_t *pc = A + c * w, *pp = A + piv * w;
+    real_t *pc = A + (size_t)c * (size_t)w;
+    real_t *pp = A + (size_t)piv * (size_t)w;
     if (pp[c] == CM_R(0.0)) {
         return NULL;
     }
@@ -212,7 +213,7 @@ static int bubble_solve(int nb, real_t *A, real_t *X)
         int n = 0;
         for (int r = 0; r < nb && r < NB_MAX; r++) {
             if (r != c) {
-                rw[n] = A + r * w;
+                rw[n] = A + (size_t)r * (size_t)w;
                 f[n] = rw[n][c] / pc[c];
                 n++;
             }
@@ -228,7 +229,7 @@ static int bubble_solve(int nb, real_t *A, real_t *X)
         }
     }
     for (int r = 0; r < nb; r++) {
-        const real_t *ar = A + r * w;
+        const real_t *ar = A + (size_t)r * (size_t)w;
         const real_t d = ar[r];
         for (int l = 0; l < NCOL; l++) {
             X[r * NCOL + l] = ar[nb + l] / d;

@@ -327,8 +327,9 @@ static void vol_tangent_p(const pt_basis *b, const real_t *Su,
     const real_t wN0 = w * b->val[0], wN1 = w * b->val[1];
     const real_t wN2 = w * b->val[2], wN3 = w * b->val[3];
     const int nv = b->nv < NV_MAX ? b->nv : NV_MAX;
-    real_t *q0 = K + (size_t)2 * (size_t)ne, *q1 = q0 + 3 * ne;
-    real_t *q2 = q1 + 3 * ne, *q3 = q2 + 3 * ne; /* rows of q */
+    const size_t q3ne = (size_t)3 * (size_t)ne; /* rows of q: 3n + 2 */
+    real_t *q0 = K + (size_t)2 * (size_t)ne, *q1 = q0 + q3ne;
+    real_t *q2 = q1 + q3ne, *q3 = q2 + q3ne;
     for (int m = 0; m < nv; m++) {
         const int jm = vel_u[m];
         real_t *ru = K + (size_t)jm * (size_t)ne;
