@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "flow2d_int.h"
+#include "lib_int.h"
 
 #define NB_MAX CM_FLOW_MAX_BUB
 #define NCOL (CM__NN + 1) /* columns of X = Kbb^-1 [Kbn | rb] */
@@ -151,63 +152,117 @@ void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,
     e->inlet = i == m->nx - 1;
 }
 
-/* Solve Kbb X = [Kbn | rb] in place (Gaussian elimination with partial
- * pivoting on the nb x (nb + 13) augmented matrix).  0 or -1 (singular). */
-static int bubble_solve(int nb, real_t *A)
+/* Rows r of rw (with multipliers f) minus f times the pivot row pc, in
+ * the columns [l0, w): the pivot entry is loaded once for five rows. */
+static void elim5(const real_t *pc, real_t *const *rw, const real_t *f,
+                  int l0, int w)
+{
+    real_t *r0 = rw[0], *r1 = rw[1], *r2 = rw[2], *r3 = rw[3], *r4 = rw[4];
+    const real_t f0 = f[0], f1 = f[1], f2 = f[2], f3 = f[3], f4 = f[4];
+    for (int l = l0; l < w; l++) {
+        const real_t x = pc[l];
+        r0[l] -= f0 * x;
+        r1[l] -= f1 * x;
+        r2[l] -= f2 * x;
+        r3[l] -= f3 * x;
+        r4[l] -= f4 * x;
+    }
+}
+
+/* Pivot search in column c (rows c..nb-1) and the row swap.  Columns
+ * left of c are no longer read, so only l >= c is swapped.  The pivot
+ * row, or NULL if the column is zero (singular). */
+static real_t *bubble_pivot(int nb, int w, int c, real_t *A)
+{
+    int piv = c;
+    for (int r = c + 1; r < nb; r++) {
+        if (CM_FABS(A[r * w + c]) > CM_FABS(A[piv * w + c])) {
+            piv = r;
+        }
+    }
+    real_t *pc = A + (size_t)c * (size_t)w;
+    real_t *pp = A + (size_t)piv * (size_t)w;
+    if (pp[c] == CM_R(0.0)) {
+        return NULL;
+    }
+    if (piv != c) {
+        for (int l = c; l < w; l++) {
+            real_t t = pc[l];
+            pc[l] = pp[l];
+            pp[l] = t;
+        }
+    }
+    return pc;
+}
+
+/* Solve Kbb X = [Kbn | rb] (Gauss-Jordan elimination with partial
+ * pivoting on the nb x (nb + 13) augmented matrix A, in place; X, nb x 13
+ * with stride NCOL, from the last division).  Column c of the other rows
+ * is not updated at step c: it is never read again (the later steps work
+ * right of it, the end reads the diagonal and the columns >= nb).  0 or
+ * -1 (singular). */
+static int bubble_solve(int nb, real_t *A, real_t *X)
 {
     const int w = nb + NCOL;
-    for (int c = 0; c < nb; c++) {
-        int piv = c;
-        for (int r = c + 1; r < nb; r++) {
-            if (CM_FABS(A[r * w + c]) > CM_FABS(A[piv * w + c])) {
-                piv = r;
-            }
-        }
-        if (A[piv * w + c] == CM_R(0.0)) {
+    for (int c = 0; c < nb && c < NB_MAX; c++) {
+        const real_t *pc = bubble_pivot(nb, w, c, A);
+        if (pc == NULL) {
             return -1;
         }
-        if (piv != c) {
-            for (int l = 0; l < w; l++) {
-                real_t t = A[c * w + l];
-                A[c * w + l] = A[piv * w + l];
-                A[piv * w + l] = t;
+        real_t *rw[NB_MAX], f[NB_MAX];
+        int n = 0;
+        for (int r = 0; r < nb && r < NB_MAX; r++) {
+            if (r != c) {
+                rw[n] = A + (size_t)r * (size_t)w;
+                f[n] = rw[n][c] / pc[c];
+                n++;
             }
         }
-        for (int r = 0; r < nb; r++) {
-            if (r == c) {
-                continue;
-            }
-            real_t fct = A[r * w + c] / A[c * w + c];
-            for (int l = c; l < w; l++) {
-                A[r * w + l] -= fct * A[c * w + l];
+        if (n == 5) {
+            elim5(pc, rw, f, c + 1, w);
+            continue;
+        }
+        for (int k = 0; k < n; k++) {
+            for (int l = c + 1; l < w; l++) {
+                rw[k][l] -= f[k] * pc[l];
             }
         }
     }
     for (int r = 0; r < nb; r++) {
-        real_t d = A[r * w + r];
-        for (int l = nb; l < w; l++) {
-            A[r * w + l] /= d;
+        const real_t *ar = A + (size_t)r * (size_t)w;
+        const real_t d = ar[r];
+        for (int l = 0; l < NCOL; l++) {
+            X[r * NCOL + l] = ar[nb + l] / d;
         }
     }
     return 0;
 }
 
-/* Six entries j = 0..5 of a row of Knn - Knb X: t_j = knn[j], then
- * t_j -= knb[m] x_m[j] for the bubbles m in order (x_m = row m of X,
- * stride NCOL), kept in registers. */
-static void schur6(const real_t *knn, const real_t *knb, const real_t *x,
-                   int nb, real_t *out)
+/* A row of Knn - Knb X (12 entries) and of rn - Knb y: t_j = knn[j],
+ * then t_j -= knb[m] x_m[j] for the bubbles m in order (x_m = row m of
+ * X, stride NCOL, y = its column 12), kept in registers. */
+static void schur_row(const real_t *knn, const real_t *knb, const real_t *x,
+                      int nb, real_t rn, real_t *out, real_t *rc)
 {
-    real_t t0 = knn[0], t1 = knn[1], t2 = knn[2];
-    real_t t3 = knn[3], t4 = knn[4], t5 = knn[5];
+    real_t t0 = knn[0], t1 = knn[1], t2 = knn[2], t3 = knn[3];
+    real_t t4 = knn[4], t5 = knn[5], t6 = knn[6], t7 = knn[7];
+    real_t t8 = knn[8], t9 = knn[9], t10 = knn[10], t11 = knn[11];
+    real_t s = rn;
     for (int m = 0; m < nb && m < NB_MAX; m++, x += NCOL) {
         const real_t kb = knb[m];
+        s -= kb * x[CM__NN];
         t0 -= kb * x[0];
         t1 -= kb * x[1];
         t2 -= kb * x[2];
         t3 -= kb * x[3];
         t4 -= kb * x[4];
         t5 -= kb * x[5];
+        t6 -= kb * x[6];
+        t7 -= kb * x[7];
+        t8 -= kb * x[8];
+        t9 -= kb * x[9];
+        t10 -= kb * x[10];
+        t11 -= kb * x[11];
     }
     out[0] = t0;
     out[1] = t1;
@@ -215,6 +270,13 @@ static void schur6(const real_t *knn, const real_t *knb, const real_t *x,
     out[3] = t3;
     out[4] = t4;
     out[5] = t5;
+    out[6] = t6;
+    out[7] = t7;
+    out[8] = t8;
+    out[9] = t9;
+    out[10] = t10;
+    out[11] = t11;
+    *rc = s;
 }
 
 /* Condense element matrix K (ne x ne) and residual r: X -> cond (nb x 13),
@@ -234,25 +296,15 @@ static int condense(int nb, const real_t *K, const real_t *r, real_t *cond,
         }
         A[m * w + nb + CM__NN] = r[CM__NN + m];
     }
-    if (bubble_solve(nb, A) != 0) {
+    if (bubble_solve(nb, A, cond) != 0) {
         return -1;
-    }
-    for (int m = 0; m < nb; m++) {
-        for (int l = 0; l < NCOL; l++) {
-            cond[m * NCOL + l] = A[m * w + nb + l];
-        }
     }
     for (int i = 0; i < CM__NN; i++) {
         const real_t *row = K + (size_t)i * (size_t)ne;
-        real_t s = r[i];
-        for (int m = 0; m < nb; m++) {
-            s -= row[CM__NN + m] * cond[m * NCOL + CM__NN];
-        }
-        rc[i] = s;
-        /* row i of Knn - Knb X, one bubble at a time (same order per entry) */
-        real_t *kci = Kc + (size_t)i * CM__NN;
-        schur6(row, row + CM__NN, cond, nb, kci);
-        schur6(row + 6, row + CM__NN, cond + 6, nb, kci + 6);
+        /* row i of Knn - Knb X and rc_i, one bubble at a time (the same
+         * order per entry) */
+        schur_row(row, row + CM__NN, cond, nb, r[i],
+                  Kc + (size_t)i * CM__NN, &rc[i]);
     }
     return 0;
 }
@@ -332,8 +384,7 @@ static void assemble_clear(cm_flow *f, int with_jac)
         /* Only the rows of A: cm_gbtrf zeroes its kl fill-in rows itself. */
         const size_t ld = (size_t)m->ldab, top = (size_t)m->kl;
         for (int d = 0; d < m->ndof; d++) {
-            memset(f->w.ab + (size_t)d * ld + top, 0,
-                   sizeof(real_t) * (ld - top));
+            cm__zero(f->w.ab + (size_t)d * ld + top, ld - top);
         }
     }
     f->w.bub_res2 = CM_R(0.0);

@@ -26,6 +26,7 @@
 #include <stddef.h>
 
 #include "flow2d_int.h"
+#include "lib_int.h"
 
 #define NV_MAX 7              /* velocity shape functions: 4 + 3 bubbles */
 #define VD_MAX (2 * NV_MAX)   /* velocity unknowns of an element          */
@@ -120,6 +121,26 @@ void cm__shape(real_t xi, real_t eta, real_t N[4], real_t Nxi[4],
         Bxi[m] = dxi[4 + m];
         Beta[m] = deta[4 + m];
     }
+}
+
+/* Shape values and the isoparametric map at (xi, eta) as basis_at
+ * computes them, without the physical derivatives (the diagnostics). */
+static void basis_geo(const cm__ctx *c, const cm__elem *e, real_t xi,
+                      real_t eta, pt_basis *b, real_t dxi[NV_MAX],
+                      real_t deta[NV_MAX])
+{
+    shape_all(xi, eta, b->val, dxi, deta);
+    b->nv = 4 + c->nbub;
+    b->xq = b->yq = b->x_xi = b->x_eta = b->y_xi = b->y_eta = CM_R(0.0);
+    for (int a = 0; a < 4; a++) {
+        b->xq += b->val[a] * e->x[a];
+        b->yq += b->val[a] * e->y[a];
+        b->x_xi += dxi[a] * e->x[a];
+        b->x_eta += deta[a] * e->x[a];
+        b->y_xi += dxi[a] * e->y[a];
+        b->y_eta += deta[a] * e->y[a];
+    }
+    b->det = b->x_xi * b->y_eta - b->x_eta * b->y_xi;
 }
 
 /* Isoparametric map and physical derivatives of all shape functions. */
@@ -306,11 +327,16 @@ static void vol_tangent_p(const pt_basis *b, const real_t *Su,
     const real_t wN0 = w * b->val[0], wN1 = w * b->val[1];
     const real_t wN2 = w * b->val[2], wN3 = w * b->val[3];
     const int nv = b->nv < NV_MAX ? b->nv : NV_MAX;
+    const size_t q3ne = (size_t)3 * (size_t)ne; /* rows of q: 3n + 2 */
+    real_t *q0 = K + (size_t)2 * (size_t)ne, *q1 = q0 + q3ne;
+    real_t *q2 = q1 + q3ne, *q3 = q2 + q3ne;
     for (int m = 0; m < nv; m++) {
-        real_t *ru = K + (size_t)vel_u[m] * (size_t)ne;
+        const int jm = vel_u[m];
+        real_t *ru = K + (size_t)jm * (size_t)ne;
         real_t *rv = ru + ne;
-        const real_t tu = vs->phip * Su[m] - b->dx[m]; /* div w = dx */
-        const real_t tv = vs->phip * Sv[m] - b->dy[m]; /* div w = dy */
+        const real_t dx = b->dx[m], dy = b->dy[m];
+        const real_t tu = vs->phip * Su[m] - dx; /* div w = dx */
+        const real_t tv = vs->phip * Sv[m] - dy; /* div w = dy */
         ru[2] += wN0 * tu;
         ru[5] += wN1 * tu;
         ru[8] += wN2 * tu;
@@ -319,15 +345,15 @@ static void vol_tangent_p(const pt_basis *b, const real_t *Su,
         rv[5] += wN1 * tv;
         rv[8] += wN2 * tv;
         rv[11] += wN3 * tv;
-    }
-    const real_t wN[4] = {wN0, wN1, wN2, wN3};
-    for (int n = 0; n < 4; n++) {
-        real_t *row = K + (size_t)(3 * n + 2) * (size_t)ne;
-        for (int m = 0; m < nv; m++) {
-            real_t *rb = row + vel_u[m]; /* u, then v: div = dx, dy */
-            rb[0] -= wN[n] * b->dx[m];
-            rb[1] -= wN[n] * b->dy[m];
-        }
+        /* -q div u: columns u, then v of shape m (div = dx, dy) */
+        q0[jm] -= wN0 * dx;
+        q0[jm + 1] -= wN0 * dy;
+        q1[jm] -= wN1 * dx;
+        q1[jm + 1] -= wN1 * dy;
+        q2[jm] -= wN2 * dx;
+        q2[jm + 1] -= wN2 * dy;
+        q3[jm] -= wN3 * dx;
+        q3[jm + 1] -= wN3 * dy;
     }
 }
 
@@ -388,6 +414,63 @@ typedef struct {
     real_t ds;                /* quadrature weight times |dx/ds| */
 } wall_pt;
 
+/* Column factors of the wall tangent for the trial unknowns bb:
+ * dtnn = d tau_nn, dt = t.dw, xdn = xi (n.dw). */
+static void wall_cols(const pt_vel *pv, const pt_visc *vs, const wall_pt *wp,
+                      real_t gnn, real_t *dtnn, real_t *dt, real_t *xdn)
+{
+    real_t sg[VD_MAX];
+    scaled_S(pv, vs->g, sg);
+    real_t ig = vs->g > CM_R(0.0) ? CM_R(1.0) / vs->g : CM_R(0.0);
+    for (int bb = 0; bb < pv->n && bb < VD_MAX; bb++) {
+        int d = pv->comp[bb];
+        real_t dn = pv->val[bb] * wp->n[d];
+        dt[bb] = pv->val[bb] * wp->t[d];
+        real_t dgnn = CM_R(2.0) * wp->n[d] *
+                      (pv->dx[bb] * wp->n[0] + pv->dy[bb] * wp->n[1]);
+        /* d tau_nn = phi d(n.gdot n) + (d phi/d|gdot|) d|gdot| n.gdot n */
+        dtnn[bb] = vs->phi * dgnn + vs->G * sg[bb] * gnn * ig;
+        xdn[bb] = wp->xi_pen * dn;
+    }
+}
+
+/* Tangent of the wall terms: rows of the velocity tests (the bubbles
+ * vanish on the edge), then the rows of q (n.u). */
+static void wall_tangent(const pt_basis *b, const pt_vel *pv,
+                         const pt_visc *vs, const wall_pt *wp, real_t gnn,
+                         real_t kt, real_t ut, real_t kp, int ne, real_t *K)
+{
+    real_t dtnn[VD_MAX], dt[VD_MAX], xdn[VD_MAX], dsN[4];
+    wall_cols(pv, vs, wp, gnn, dtnn, dt, xdn);
+    const real_t ds = wp->ds, q1 = CM_R(1.0) - vs->phip * gnn;
+    for (int n = 0; n < 4; n++) {
+        dsN[n] = ds * b->val[n];
+    }
+    for (int a = 0; a < pv->n && a < VD_MAX; a++) {
+        const real_t wn = pv->val[a] * wp->n[pv->comp[a]];
+        const real_t wt = pv->val[a] * wp->t[pv->comp[a]];
+        if (wn == CM_R(0.0) && wt == CM_R(0.0)) {
+            continue; /* bubbles vanish on the edge */
+        }
+        real_t *row = K + (size_t)pv->idx[a] * (size_t)ne;
+        const real_t nwn = -wn, wtk = wt * kt;
+        for (int bb = 0; bb < pv->n && bb < VD_MAX; bb++) {
+            row[pv->idx[bb]] += ds * (nwn * dtnn[bb] + wtk * dt[bb] +
+                                      xdn[bb] * wn);
+        }
+        const real_t cp = wn * q1 + wt * ut * kp;
+        for (int n = 0; n < 4; n++) {
+            row[3 * n + 2] += dsN[n] * cp;
+        }
+    }
+    for (int n = 0; n < 4; n++) {
+        real_t *row = K + (size_t)(3 * n + 2) * (size_t)ne;
+        for (int bb = 0; bb < pv->n && bb < VD_MAX; bb++) {
+            row[pv->idx[bb]] += dsN[n] * pv->val[bb] * wp->n[pv->comp[bb]];
+        }
+    }
+}
+
 /* Wall terms of [V] at one point: consistency (n.w)(p - tau_nn),
  * slip (t.w) k u_t, penalty xi (u.n)(w.n), continuity q (u.n). */
 static void wall_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
@@ -418,38 +501,51 @@ static void wall_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     if (K == NULL) {
         return;
     }
-    real_t sg[VD_MAX];
-    scaled_S(&pv, vs.g, sg);
     real_t kt = kk + kut * CM_FABS(ut); /* d(k u_t)/d u_t */
-    real_t ig = vs.g > CM_R(0.0) ? CM_R(1.0) / vs.g : CM_R(0.0);
-    for (int a = 0; a < pv.n; a++) {
-        real_t wn = pv.val[a] * wp->n[pv.comp[a]];
-        real_t wt = pv.val[a] * wp->t[pv.comp[a]];
-        if (wn == CM_R(0.0) && wt == CM_R(0.0)) {
-            continue; /* bubbles vanish on the edge */
-        }
-        real_t *row = K + (size_t)pv.idx[a] * (size_t)ne;
-        for (int bb = 0; bb < pv.n; bb++) {
-            int d = pv.comp[bb];
-            real_t dn = pv.val[bb] * wp->n[d], dt = pv.val[bb] * wp->t[d];
-            real_t dgnn = CM_R(2.0) * wp->n[d] *
-                          (pv.dx[bb] * wp->n[0] + pv.dy[bb] * wp->n[1]);
-            /* d tau_nn = phi d(n.gdot n) + (d phi/d|gdot|) d|gdot| n.gdot n */
-            real_t dtnn = vs.phi * dgnn + vs.G * sg[bb] * gnn * ig;
-            row[pv.idx[bb]] += ds * (-wn * dtnn + wt * kt * dt +
-                                     wp->xi_pen * dn * wn);
-        }
-        for (int n = 0; n < 4; n++) {
-            real_t Nn = b->val[n];
-            row[3 * n + 2] += ds * Nn * (wn * (CM_R(1.0) - vs.phip * gnn) +
-                                         wt * ut * kp);
+    wall_tangent(b, &pv, &vs, wp, gnn, kt, ut, kp, ne, K);
+}
+
+/* Column factors of the end tangent for test component cc and trial
+ * unknown bb: phi d(gdot n)_cc + (d phi/d|gdot|) d|gdot| (gdot n)_cc. */
+static void end_cols(const pt_vel *pv, const pt_visc *vs, const real_t n[2],
+                     const real_t gn[2], real_t col[2][VD_MAX])
+{
+    real_t sg[VD_MAX];
+    scaled_S(pv, vs->g, sg);
+    real_t ig = vs->g > CM_R(0.0) ? CM_R(1.0) / vs->g : CM_R(0.0);
+    for (int cc = 0; cc < 2; cc++) {
+        for (int bb = 0; bb < pv->n && bb < VD_MAX; bb++) {
+            int d = pv->comp[bb];
+            real_t dnchi = pv->dx[bb] * n[0] + pv->dy[bb] * n[1];
+            real_t dchic = cc == 0 ? pv->dx[bb] : pv->dy[bb];
+            /* d(gdot n)_c = delta_cd dchi/dn + dchi/dx_c n_d */
+            real_t dgn = (cc == d ? dnchi : CM_R(0.0)) + dchic * n[d];
+            col[cc][bb] = vs->phi * dgn + vs->G * sg[bb] * gn[cc] * ig;
         }
     }
-    for (int n = 0; n < 4; n++) {
-        real_t *row = K + (size_t)(3 * n + 2) * (size_t)ne;
-        for (int bb = 0; bb < pv.n; bb++) {
-            row[pv.idx[bb]] +=
-                ds * b->val[n] * pv.val[bb] * wp->n[pv.comp[bb]];
+}
+
+/* Tangent of -Lambda (tau n).w, dsl = ds Lambda; the bubble rows vanish
+ * on the edge. */
+static void end_tangent(const pt_basis *b, const pt_vel *pv,
+                        const pt_visc *vs, const real_t n[2],
+                        const real_t gn[2], real_t dsl, int ne, real_t *K)
+{
+    real_t col[2][VD_MAX];
+    end_cols(pv, vs, n, gn, col);
+    for (int a = 0; a < pv->n && a < VD_MAX; a++) {
+        int cc = pv->comp[a];
+        if (pv->val[a] == CM_R(0.0)) {
+            continue;
+        }
+        real_t *row = K + (size_t)pv->idx[a] * (size_t)ne;
+        const real_t dv = dsl * pv->val[a], dvp = dv * vs->phip;
+        const real_t *cl = col[cc];
+        for (int bb = 0; bb < pv->n && bb < VD_MAX; bb++) {
+            row[pv->idx[bb]] -= dv * cl[bb];
+        }
+        for (int m = 0; m < 4; m++) {
+            row[3 * m + 2] -= dvp * b->val[m] * gn[cc];
         }
     }
 }
@@ -474,29 +570,7 @@ static void end_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     if (K == NULL || L == CM_R(0.0)) {
         return;
     }
-    real_t sg[VD_MAX];
-    scaled_S(&pv, vs.g, sg);
-    real_t ig = vs.g > CM_R(0.0) ? CM_R(1.0) / vs.g : CM_R(0.0);
-    for (int a = 0; a < pv.n; a++) {
-        int cc = pv.comp[a];
-        if (pv.val[a] == CM_R(0.0)) {
-            continue;
-        }
-        real_t *row = K + (size_t)pv.idx[a] * (size_t)ne;
-        for (int bb = 0; bb < pv.n; bb++) {
-            int d = pv.comp[bb];
-            real_t dnchi = pv.dx[bb] * n[0] + pv.dy[bb] * n[1];
-            real_t dchic = cc == 0 ? pv.dx[bb] : pv.dy[bb];
-            /* d(gdot n)_c = delta_cd dchi/dn + dchi/dx_c n_d */
-            real_t dgn = (cc == d ? dnchi : CM_R(0.0)) + dchic * n[d];
-            row[pv.idx[bb]] -= ds * L * pv.val[a] *
-                               (vs.phi * dgn + vs.G * sg[bb] * gn[cc] * ig);
-        }
-        for (int m = 0; m < 4; m++) {
-            row[3 * m + 2] -=
-                ds * L * pv.val[a] * vs.phip * b->val[m] * gn[cc];
-        }
-    }
+    end_tangent(b, &pv, &vs, n, gn, ds * L, ne, K);
 }
 
 /* Test-only traction g on boundary part `part`: R_w -= int g.w ds. */
@@ -629,9 +703,7 @@ void cm__elem_eval(const cm__ctx *c, const cm__elem *e, real_t *r,
         r[i] = CM_R(0.0);
     }
     if (K != NULL) {
-        for (int i = 0; i < ne * ne; i++) {
-            K[i] = CM_R(0.0);
-        }
+        cm__zero(K, (size_t)ne * (size_t)ne);
     }
     for (int gi = 0; gi < GAUSS_N; gi++) {
         for (int gj = 0; gj < GAUSS_N; gj++) {
@@ -666,6 +738,24 @@ void cm__elem_point(const cm__ctx *c, const cm__elem *e, real_t xi,
     out[2] = k.u;
     out[3] = k.v;
     out[4] = k.p;
+}
+
+/* u, v and p at a point, as kin_at sums them (no derivatives). */
+static void kin_values(const pt_basis *b, const cm__elem *e, real_t *uo,
+                       real_t *vo, real_t *po)
+{
+    real_t u = CM_R(0.0), v = CM_R(0.0), p = CM_R(0.0);
+    for (int m = 0; m < b->nv && m < NV_MAX; m++) {
+        const real_t *qm = e->q + vel_u[m];
+        u += b->val[m] * qm[0];
+        v += b->val[m] * qm[1];
+    }
+    for (int a = 0; a < 4; a++) {
+        p += b->val[a] * e->q[3 * a + 2];
+    }
+    *uo = u;
+    *vo = v;
+    *po = p;
 }
 
 /* Boundary fluxes of one edge with the normals of the assembly. */
@@ -709,15 +799,15 @@ void cm__elem_diag(const cm__ctx *c, const cm__elem *e, real_t *acc)
     for (int gi = 0; gi < GAUSS_N; gi++) {
         for (int gj = 0; gj < GAUSS_N; gj++) {
             pt_basis b;
-            pt_kin k;
-            basis_at(c, e, gauss_x[gi], gauss_x[gj], &b);
-            kin_at(&b, e, &k);
+            real_t dxi[NV_MAX], deta[NV_MAX], u, v, p;
+            basis_geo(c, e, gauss_x[gi], gauss_x[gj], &b, dxi, deta);
+            kin_values(&b, e, &u, &v, &p);
             real_t w = gauss_w[gi] * gauss_w[gj] * b.det;
             acc[CM__D_AREA] += w;
-            real_t s2 = k.u * k.u + k.v * k.v;
+            real_t s2 = u * u + v * v;
             acc[CM__D_SPEED] += w * CM_SQRT(s2);
             acc[CM__D_SPEED2] += w * s2;
-            acc[CM__D_P] += w * k.p;
+            acc[CM__D_P] += w * p;
         }
     }
     const int on[4] = {e->base, e->top, e->outlet, e->inlet};
