@@ -146,9 +146,9 @@ typedef double real_t;
  * by 1 + A |tan(alpha)| exp(-x / h_out), A = this.  Where the outlet wall
  * slopes (alpha != 0), v = 0 at the outlet (eq. 25) and u.n = 0 on the
  * wall pin the velocity at the top corner and the flow turns within about
- * h_out of the outlet; 12 columns graded to the gap alone left Q_out up to
- * 15 % low there (docs/performance.md).  alpha = 0 leaves the mesh
- * unchanged to the bit. */
+ * h_out of the outlet; 12 columns graded to the gap alone left Q_out 9-21 %
+ * low on typical sloped scenes (docs/performance.md).  alpha = 0 leaves the
+ * mesh unchanged to the bit. */
 #define CM_MESH_OUTLET_CLUSTER CM_R(80.0)
 /* Row clustering at the walls, 0 (uniform) .. 1 (cm_mesh_rows). */
 #define CM_FLOW_DEFAULT_WALL_GRADING CM_R(0.5)
