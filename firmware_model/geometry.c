@@ -56,11 +56,11 @@ real_t cm_stroke_ph(real_t p_low, real_t p_high, real_t R, real_t t)
 
 /* 1 + A |tan alpha| exp(-x / h_out): the columns cluster within about
  * h_out of a sloped outlet (config.h CM_MESH_OUTLET_CLUSTER); exactly 1
- * for alpha = 0. */
+ * for alpha = 0.  h_out > 0: cm_mesh_columns checked h(0). */
 static real_t outlet_cluster(const cm_channel *g, real_t x)
 {
     const real_t a = CM_MESH_OUTLET_CLUSTER * CM_FABS(g->tan_alpha);
-    if (a == CM_R(0.0) || !(g->h_out > CM_R(0.0))) {
+    if (a == CM_R(0.0)) {
         return CM_R(1.0);
     }
     return CM_R(1.0) + a * CM_EXP(-x / g->h_out);
