@@ -12,13 +12,15 @@
 # same dt (its Courant check lifted: cfl_max = 1000).  The
 # M_2 window is the whole run, so M2_* are the time means of the tick
 # outputs.  One line per scene:
-#   seed class tension_ticks err_Q err_u err_flux
+#   seed class tension_ticks err_Q err_u err_flux ref_tension_ticks
 # (relative errors of M2_Q_out, M2_mean_speed, M2_lambda_out_flux in %, or
 # "refused" when either run was refused), then the median, 90th percentile
-# and largest error over the scenes without tension ticks and over those
-# with them.  -d DIR keeps the fine runs' JSON lines there (DIR/SEED.json)
-# and reuses them, so that candidates can be compared at the cost of their
-# own runs.  Exit 0; 2 on bad usage.
+# and largest error over three groups: neither run in tension, the shipped
+# run in tension, and only the fine reference in tension (p < 0 in its
+# state: outside the model, so not a reference; docs/performance.md).
+# -d DIR keeps the fine runs' JSON lines there (DIR/SEED.json) and reuses
+# them, so that candidates can be compared at the cost of their own runs.
+# Exit 0; 2 on bad usage.
 set -u
 n=100 fine=48x16 iters=6 cand="" cache=""
 usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
@@ -89,11 +91,11 @@ while [ "$k" -lt "$n" ]; do
     eq=$(rel "$(field M2_Q_out "$a")" "$(field M2_Q_out "$b")")
     eu=$(rel "$(field M2_mean_speed "$a")" "$(field M2_mean_speed "$b")")
     ef=$(rel "$(field M2_lambda_out_flux "$a")" "$(field M2_lambda_out_flux "$b")")
-    echo "$seed $class $ten $eq $eu $ef"
+    echo "$seed $class $ten $eq $eu $ef $(field tension "$b")"
 done | awk -v fine="$fine" '
     { print; fflush() }
     $4 != "refused" && $3 != "-" {
-        g = ($3 > 0) ? 1 : 0; c[g]++
+        g = ($3 > 0) ? 1 : (($7 > 0) ? 2 : 0); c[g]++
         q[g, c[g]] = $4; u[g, c[g]] = $5; f[g, c[g]] = $6
     }
     function sort(a, g, m,    i, j, t) {
@@ -108,10 +110,12 @@ done | awk -v fine="$fine" '
                        a[g, int((m + 1) / 2)], a[g, int(0.9 * m + 0.999)], a[g, m])
     }
     END {
-        for (g = 0; g <= 1; g++) {
+        name[0] = "without tension"; name[1] = "with tension ticks"
+        name[2] = "only the reference in tension"
+        for (g = 0; g <= 2; g++) {
             if (c[g] == 0) continue
             printf "%s (%d scenes) against %s: Q_out %s; M|u| %s; lambda_flux %s\n",
-                   g ? "with tension ticks" : "without tension", c[g], fine,
+                   name[g], c[g], fine,
                    stats(q, g, c[g]), stats(u, g, c[g]), stats(f, g, c[g])
         }
     }'
