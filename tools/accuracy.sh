@@ -17,13 +17,14 @@
 # "refused" when either run was refused), then the median, 90th percentile
 # and largest error over three groups: neither run in tension, the shipped
 # run in tension, and only the fine reference in tension (p < 0 in its
-# state: outside the model, so not a reference; docs/performance.md).
+# state, at a sloped outlet its top corner: outside the model, where the
+# shipped mesh does not see it; docs/performance.md).
 # -d DIR keeps the fine runs' JSON lines there (DIR/SEED.json) and reuses
 # them, so that candidates can be compared at the cost of their own runs.
 # Exit 0; 2 on bad usage.
 set -u
 n=100 fine=48x16 iters=6 cand="" cache=""
-usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while getopts n:f:i:s:d: o; do
     case $o in
     n) n=$OPTARG ;;
@@ -110,7 +111,7 @@ done | awk -v fine="$fine" '
                        a[g, int((m + 1) / 2)], a[g, int(0.9 * m + 0.999)], a[g, m])
     }
     END {
-        name[0] = "without tension"; name[1] = "with tension ticks"
+        name[0] = "neither run in tension"; name[1] = "with tension ticks"
         name[2] = "only the reference in tension"
         for (g = 0; g <= 2; g++) {
             if (c[g] == 0) continue
