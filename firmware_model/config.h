@@ -126,6 +126,13 @@ typedef double real_t;
 #define CM_FLOW_RUNAWAY CM_R(2.0)
 #define CM_FLOW_LS_TRIALS 12   /* step halvings per Newton iteration, at most   */
 #define CM_FLOW_BLOWUP CM_R(1e6) /* ||r|| > this * r_scale: status diverged  */
+/* A state whose bubble amplitudes exceed this times its largest nodal
+ * speed |u| + |v| has elements whose interiors came loose from their nodes
+ * (the bubble block loses its viscosity where phi -> 0, in tension): status
+ * diverged, whatever its residual.  Over 2,000 stress scenes the largest
+ * ratio of an ok tick was 10 and of a tension tick 177; the state that
+ * published a mean speed of 9.4e9 had 6e14 (docs/flow2d.md "Status"). */
+#define CM_FLOW_BUBBLE_MAX CM_R(1e3)
 /* A warm solve that ends diverged or above this * r_scale keeps the state
  * it started from (cm_flow_solve: info.held). */
 #define CM_FLOW_HOLD_TOL CM_R(1e-1)

@@ -197,6 +197,24 @@ static void newton_begin(cm_flow_info *info, real_t rn, real_t r_scale)
     info->history[0] = rn;
 }
 
+/* The bubble amplitudes beyond CM_FLOW_BUBBLE_MAX times the largest nodal
+ * speed (config.h): element interiors loose from their nodes. */
+static int bubbles_loose(const cm_flow *f)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    real_t un = CM_R(0.0), ub = CM_R(0.0);
+    for (int k = 0; k < m->nnode; k++) {
+        const real_t *q = f->st.q + (size_t)k * 3u;
+        const real_t s = CM_FABS(q[0]) + CM_FABS(q[1]);
+        un = s > un ? s : un;
+    }
+    for (int d = 0; d < m->nelem * m->nb; d++) {
+        const real_t b = CM_FABS(f->st.qb[d]);
+        ub = b > ub ? b : ub;
+    }
+    return ub > CM_FLOW_BUBBLE_MAX * un;
+}
+
 static void newton_end(cm_flow *f, cm_flow_info *info, real_t rn,
                        int diverged)
 {
@@ -204,7 +222,8 @@ static void newton_end(cm_flow *f, cm_flow_info *info, real_t rn,
     info->residual = rn;
     info->reduction = info->residual0 > CM_R(0.0) ? rn / info->residual0
                                                   : CM_R(0.0);
-    if (diverged || !is_finite(rn) || rn > CM_FLOW_BLOWUP * f->mesh.r_scale) {
+    if (diverged || !is_finite(rn) || rn > CM_FLOW_BLOWUP * f->mesh.r_scale ||
+        bubbles_loose(f)) {
         info->status = CM_FLOW_DIVERGED;
     } else {
         info->status = rn <= tolabs ? CM_FLOW_CONVERGED : CM_FLOW_MAX_ITERS;

@@ -48,6 +48,29 @@ static void test_stress_scene_seed(void **state)
                      CT_EXIT_USAGE);
 }
 
+/* Edge scene 7475 (h_out 0.05, beta 10 deg, eps 0.3, I0 3) reaches tension,
+ * where phi -> 0 and the bubble blocks lose their viscosity: one of its
+ * ticks ended with a residual inside CM_FLOW_HOLD_TOL and bubble amplitudes
+ * 6e14 times its nodal speeds, and the run published a mean speed of
+ * 9.4e9 (flagged, but absurd).  Such a state is a diverged solve now
+ * (CM_FLOW_BUBBLE_MAX): the tick is held and the published speeds stay
+ * those of a defensible state.  The largest mean speed of any other scene
+ * of the 5,000 edge scenes and the first 1,000 typical ones is 11.3, so
+ * 1e3 is far above every physical one. */
+static void test_stress_no_absurd_speed(void **state)
+{
+    (void)state;
+    assert_int_equal(RUN("stress", "--scene-seed", "7475"), 0);
+    const double umax = json_number(g_out, "max_mean_speed");
+    const double qmax = json_number(g_out, "max_abs_Q_out");
+    print_message("seed 7475: max mean speed %.4g, max |Q_out| %.4g\n", umax,
+                  qmax);
+    assert_true(umax > 0.0 && umax < 1e3);
+    assert_true(qmax > 0.0 && qmax < 1e3);
+    assert_true(json_number(g_out, "non_finite") == 0.0);
+    assert_null(strstr(g_out, "\"class\":\"ok\""));
+}
+
 static void test_stress_summary(void **state)
 {
     char path[600], svg[600], text[4096];
@@ -151,6 +174,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stress_scene_seed),
+        cmocka_unit_test(test_stress_no_absurd_speed),
         cmocka_unit_test(test_stress_summary),
         cmocka_unit_test(test_soak_short),
         cmocka_unit_test(test_faults_short),

@@ -53,6 +53,8 @@ typedef struct {
     int worst_run;                /* longest run of degraded ticks     */
     double cpu_ms;                /* init + ticks, all scenes          */
     double tick_ms_max;
+    double speed_max;             /* largest published mean speed ...  */
+    long speed_seed;              /* ... and its scene                 */
     int bin_n[CT_STRESS_NKEYS][NBIN], bin_bad[CT_STRESS_NKEYS][NBIN];
     int bin_init[CT_STRESS_NKEYS][NBIN];
     int runaway[2];               /* refused: CM_ERR_NO_STEADY_FLOW    */
@@ -178,6 +180,11 @@ static void add_line(summary *s, const char *line)
         s->worst_run = run > s->worst_run ? (int)run : s->worst_run;
         s->tick_ms_max = tmax > s->tick_ms_max ? tmax : s->tick_ms_max;
         s->cpu_ms += ticks * num(line, "tick_ms_mean");
+        double umax = num(line, "max_mean_speed");
+        if (isfinite(umax) && umax > s->speed_max) {
+            s->speed_max = umax;
+            s->speed_seed = (long)num(line, "seed");
+        }
     }
     if (isfinite(num(line, "init_ms")))
         s->cpu_ms += num(line, "init_ms");
@@ -374,6 +381,9 @@ int ct_stress_summary(const ct_io *io, const char *path, const char *svg)
                   "scenes %.0f s.\n",
                   s->ticks, s->degraded_ticks, pct(s->degraded_ticks, s->ticks),
                   s->worst_run, s->tick_ms_max, s->cpu_ms * 1e-3);
+    (void)fprintf(io->out,
+                  "Largest published mean speed: %.4g (seed %ld).\n",
+                  s->speed_max, s->speed_seed);
     (void)fprintf(io->out,
                   "Of the degraded ticks: %ld in tension; %ld solver "
                   "shortfalls in scenes that never reach tension, %ld in "
