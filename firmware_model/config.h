@@ -130,7 +130,7 @@ typedef double real_t;
  * speed |u| + |v| has elements whose interiors came loose from their nodes
  * (the bubble block loses its viscosity where phi -> 0, in tension): status
  * diverged, whatever its residual.  Over 2,000 stress scenes the largest
- * ratio of an ok tick was 10 and of a tension tick 177; the state that
+ * ratio of an ok tick was 10 and of any other tick 177; the state that
  * published a mean speed of 9.4e9 had 6e14 (docs/flow2d.md "Status"). */
 #define CM_FLOW_BUBBLE_MAX CM_R(1e3)
 /* A warm solve that ends diverged or above this * r_scale keeps the state
