@@ -49,10 +49,10 @@ static void test_stress_scene_seed(void **state)
 }
 
 /* Edge scene 7475 (h_out 0.05, beta 10 deg, eps 0.3, I0 3) reaches tension,
- * where phi -> 0 and the bubble blocks lose their viscosity: one of its
- * ticks ended with a residual inside CM_FLOW_HOLD_TOL and bubble amplitudes
- * 6e14 times its nodal speeds, and the run published a mean speed of
- * 9.4e9 (flagged, but absurd).  Such a state is a diverged solve now
+ * where phi -> 0 and the bubble blocks lose their viscosity: its ticks
+ * ended with residuals inside CM_FLOW_HOLD_TOL while the bubble amplitudes
+ * grew to 6e14 times the nodal speeds, and the run published a mean speed
+ * of 9.4e9 (flagged, but absurd).  Such a state is a diverged solve now
  * (CM_FLOW_BUBBLE_MAX): the tick is held and the published speeds stay
  * those of a defensible state.  The largest mean speed of any other scene
  * of the 5,000 edge scenes and the first 1,000 typical ones is 11.3, so
