@@ -159,10 +159,13 @@ typedef double real_t;
 #define CM_MESH_OUTLET_CLUSTER CM_R(80.0)
 /* Row clustering at the walls, 0 (uniform) .. 1 (cm_mesh_rows). */
 #define CM_FLOW_DEFAULT_WALL_GRADING CM_R(0.5)
-/* Warm-start predictor of cm_flow_solve: 1 = secant in p_h, 0 = the last
- * solution.  0: on the frontier the secant did not pay, and at R = 2
- * (10 samples per stroke) it overshoots on the up-stroke (flow2d.md). */
-#define CM_FLOW_DEFAULT_PREDICTOR 0
+/* Warm-start predictor of cm_flow_solve: 0 = the last solution, 1 = the
+ * secant in p_h, 2 = the throughput trend (the last solution scaled by
+ * the last step's Q_out ratio, pressures shifted by the change in p_h).
+ * 2: it turned most of the stress scenes whose ticks fell short into ok
+ * ones and changed no M_2 mean of the frontier scenes by more than
+ * 0.06 %; the secant overshoots on the up-stroke at R = 2 (flow2d.md). */
+#define CM_FLOW_DEFAULT_PREDICTOR 2
 #define CM_FLOW_DEFAULT_CONT_STEPS 16
 #define CM_FLOW_DEFAULT_CONT_ITERS 4
 /* Newton iterations per tick: 3 (2 miss the 2 % target on the frontier,

@@ -339,7 +339,9 @@ typedef struct {
     int bubbles;           /* bubbles per velocity component: 1 or 3     */
     int newton_iters;      /* per cm_flow_solve, 1..CM_FLOW_MAX_NEWTON    */
     int predictor;         /* cm_flow_solve start: 0 last solution,
-                            * 1 secant in p_h through the last two       */
+                            * 1 secant in p_h through the last two,
+                            * 2 last solution scaled by the throughput
+                            * trend, pressures shifted (flow2d.md)      */
     int continuation_steps;/* steps of G, 0..CM_FLOW_MAX_CONT (sec. 4)    */
     int continuation_iters;/* Newton iterations per step, 1..MAX_NEWTON  */
     real_t tol;            /* converged when ||r||_2 <= tol * r_scale     */
@@ -423,6 +425,10 @@ typedef struct {
     cm_flow_state prev;              /* the solution before st (predictor) */
     int have_prev;                   /* prev holds a solution            */
     int held;                        /* the last solve was held          */
+    real_t trend_ph[2], trend_Q[2];  /* p_h and Q_out of the last two good
+                                      * solutions, [1] the latest
+                                      * (predictor 2)                    */
+    int trend_n;                     /* how many of them are set (0..2)  */
     cm_flow_state resume;            /* a held solve's last iterate      */
     int have_resume;                 /* the next solve starts from it    */
     cm_flow_work w;
@@ -779,7 +785,7 @@ int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
 /* ===================================================================== */
 /*
  * The library defines one object, named after its precision and
- * capacities, e.g. cm_abi_double_128x32_n4097_v2.  The entry points that
+ * capacities, e.g. cm_abi_double_128x32_n4097_v3.  The entry points that
  * take a capacity-sized object (cm_model_init, cm_flow_init, the 1D
  * solvers, cm_size_grid_init) are macros that pass its address and the
  * client's sizeof, so a client compiled with other CM_USE_FLOAT /
@@ -788,7 +794,7 @@ int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
  * the size check returns CM_ERR_ABI before anything is written.
  * Capacities given with -D must be plain integer literals.
  */
-#define CM_ABI_VERSION 2
+#define CM_ABI_VERSION 3
 #ifdef CM_USE_FLOAT
 #define CM__ABI_PREC float
 #else

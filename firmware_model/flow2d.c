@@ -410,6 +410,16 @@ static int reach_target(cm_flow *f, real_t ph, cm_flow_info *inf)
     return CM_ERR_NO_CONVERGENCE;
 }
 
+/* A good solution at ph with throughput Q joins the trend (predictor 2). */
+static void trend_push(cm_flow *f, real_t ph, real_t Q)
+{
+    f->trend_ph[0] = f->trend_ph[1];
+    f->trend_Q[0] = f->trend_Q[1];
+    f->trend_ph[1] = ph;
+    f->trend_Q[1] = Q;
+    f->trend_n = f->trend_n < 2 ? f->trend_n + 1 : 2;
+}
+
 int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
                    const real_t *lambda, cm_flow_info *info)
 {
@@ -445,6 +455,8 @@ int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
     f->have_prev = 0;
     f->have_resume = 0;
     f->held = 0;
+    f->trend_n = 0;
+    trend_push(f, ph, inf->Q_out);
     f->ready = 1;
     return CM_OK;
 }
@@ -473,6 +485,36 @@ static void predict(cm_flow *f, real_t ph)
     }
 }
 
+/* Predictor 2, the throughput trend: the last solution with its
+ * velocities and bubbles scaled by c = (Q_k / Q_k-1)^s and every nodal
+ * pressure raised by ph - p_k, s = (ph - p_k)/(p_k - p_k-1) clipped to
+ * [-1, 1] as in the secant.  Near a barely compressed outlet Q_out
+ * changes by a factor per sample rather than by a step, and the shape of
+ * the flow much less than its size; the pressure shift is the zeroth-order
+ * response of eq. 25a, b.  Skipped without two good solutions with
+ * Q_out > 0 at different p_h, and after a held tick. */
+static void predict_trend(cm_flow *f, real_t ph)
+{
+    const real_t *P = f->trend_ph, *Q = f->trend_Q;
+    if (f->trend_n < 2 || f->held || P[1] == P[0] || !(Q[0] > CM_R(0.0)) ||
+        !(Q[1] > CM_R(0.0))) {
+        return;
+    }
+    real_t s = (ph - P[1]) / (P[1] - P[0]);
+    s = s > CM_R(1.0) ? CM_R(1.0) : (s < CM_R(-1.0) ? CM_R(-1.0) : s);
+    const real_t c = CM_EXP(s * CM_LOG(Q[1] / Q[0]));
+    const real_t dp = ph - f->st.ph;
+    for (int k = 0; k < f->mesh.nnode; k++) {
+        real_t *q = f->st.q + (size_t)k * 3u;
+        q[0] *= c;
+        q[1] *= c;
+        q[2] += dp;
+    }
+    for (int d = 0; d < f->mesh.nelem * f->mesh.nb; d++) {
+        f->st.qb[d] *= c;
+    }
+}
+
 /* Where a warm solve starts: the iterate a held solve left, when it was
  * aimed at a p_h nearer this one than the last good state's (its Newton
  * run goes on from there; a one-tick spike is not followed), else the
@@ -482,6 +524,8 @@ static void solve_start(cm_flow *f, real_t ph)
     const real_t dr = CM_FABS(ph - f->resume.ph), dg = CM_FABS(ph - f->st.ph);
     if (f->have_resume && dr <= dg) {
         copy_state(f, &f->resume, &f->st);
+    } else if (f->prm.predictor == 2) {
+        predict_trend(f, ph);
     } else {
         predict(f, ph);
     }
@@ -529,6 +573,9 @@ int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
         }
     }
     cm_flow_diagnostics(f, inf);
+    if (!inf->held) {
+        trend_push(f, ph, inf->Q_out);
+    }
     return CM_OK;
 }
 

@@ -140,8 +140,9 @@ static const row rows[CM_PAR_COUNT - 1] = {
     FR(WALL_GRADING, "wall_grading", wall_grading, "1", CM_R(0.0), CM_R(1.0),
        "row clustering at the walls (0 = uniform, 1 = cosine)", ""),
     ROW(PREDICTOR, "predictor", "switch",
-        "warm start of a tick: 0 last solution, 1 secant in p_h", "", 1,
-        CM_R(0.0), CM_R(1.0), SC_FLOW, offsetof(cm_flow_params, predictor)),
+        "warm start of a tick: 0 last solution, 1 secant in p_h, "
+        "2 throughput trend", "", 1,
+        CM_R(0.0), CM_R(2.0), SC_FLOW, offsetof(cm_flow_params, predictor)),
     MR(TICK_TOL, "tick_tol", tick_tol, "1", CM_R(1e-16), CM_R(1.0),
        "a tick is ok at ||r|| <= tick_tol r_scale (else degraded)", ""),
 };

@@ -780,6 +780,46 @@ static void test_warm_start(void **state)
     assert_int_equal(a.clamp_active, 0);
 }
 
+/* Predictor 2, the throughput trend (docs/flow2d.md "Warm solves"): on a
+ * down-stroke of the reference channel, p_h 1.2, 1.0, 0.85, 0.7, where
+ * Q_out grows by a factor per sample, it starts the last solve nearer the
+ * solution than the last state does, and it changes where Newton starts,
+ * not where it ends: both runs converge to the same state. */
+static void trend_run(cm_flow_params *p, int predictor, cm_flow_info *last)
+{
+    static const double ph[3] = {1.0, 0.85, 0.7};
+    cm_flow_info a;
+    p->predictor = predictor;
+    assert_int_equal(cm_flow_init(&flow, p, CM_R(1.2), NULL, &a), CM_OK);
+    for (int k = 0; k < 3; k++) {
+        assert_int_equal(cm_flow_solve(&flow, (real_t)ph[k], last), CM_OK);
+        assert_int_equal(last->status, CM_FLOW_CONVERGED);
+    }
+}
+
+static void test_trend_predictor(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info last0, last2;
+    reference_params(&p, 12, 8);
+    p.newton_iters = 8;
+    trend_run(&p, 0, &last0);
+    memcpy(q_save, flow.st.q, sizeof(real_t) * (size_t)flow.mesh.ndof);
+    trend_run(&p, 2, &last2);
+    print_message("  start residual at p_h 0.7: last state %.3e, trend %.3e "
+                  "(r_scale %.3e)\n",
+                  (double)last0.residual0, (double)last2.residual0,
+                  (double)last2.r_scale);
+    assert_true(last2.residual0 < CM_R(0.5) * last0.residual0);
+    assert_rel_near(last2.Q_out, last0.Q_out, TOL(1e-9, 1e-3), 0);
+    double dmax = 0.0;
+    for (int d = 0; d < flow.mesh.ndof; d++) {
+        dmax = fmax(dmax, fabs((double)flow.st.q[d] - (double)q_save[d]));
+    }
+    assert_true(dmax < TOL(1e-9, 1e-3));
+}
+
 /* A low p_h on a slippery channel (phi_w = 16 deg, beta = 10 deg,
  * eps = 2): the direct path from the parallel channel slides away, so
  * the init lifts p_h while the shape forms and lowers it after.  Its
@@ -1120,6 +1160,7 @@ int main(void)
         cmocka_unit_test(test_mass_balance),
         cmocka_unit_test(test_newton_quadratic),
         cmocka_unit_test(test_warm_start),
+        cmocka_unit_test(test_trend_predictor),
         cmocka_unit_test(test_low_ph_paths),
         cmocka_unit_test(test_curved_free_slip),
         cmocka_unit_test(test_mesh_convergence),

@@ -71,6 +71,40 @@ static void test_stress_no_absurd_speed(void **state)
     assert_null(strstr(g_out, "\"class\":\"ok\""));
 }
 
+/* Typical scene 206 (h_out 0.16, p_low - p_step = 0.054): its outlet is
+ * barely compressed, and Q_out grows by up to 1.8 times between samples
+ * of the down-stroke.  From the last state (predictor 0) three iterations
+ * fall short in some ticks; the throughput trend (predictor 2, the
+ * default; docs/flow2d.md "Warm solves") starts near enough that every
+ * tick is ok.  The same words run through `crusher run`. */
+static void test_stress_trend_predictor(void **state)
+{
+    static char words[2048];
+    const char *args[MAX_ARGS];
+    int n = 0;
+    (void)state;
+    assert_int_equal(RUN("stress", "--scene-seed", "206"), 0);
+    assert_non_null(strstr(g_out, "\"class\":\"ok\""));
+    assert_int_equal(json_field(g_out, "set", words, sizeof words), 0);
+    size_t len = strlen(words);
+    assert_true(len >= 2 && words[0] == '"' && words[len - 1] == '"');
+    words[len - 1] = '\0'; /* the JSON string's quotes */
+    args[n++] = "run";
+    args[n++] = "--json";
+    for (char *w = strtok(words + 1, " "); w != NULL && n < MAX_ARGS - 2;
+         w = strtok(NULL, " ")) {
+        args[n++] = "--set";
+        args[n++] = w;
+    }
+    args[n++] = "--set";
+    args[n++] = "predictor=0";
+    assert_true(n <= MAX_ARGS);
+    assert_int_equal(run(n, args), 0);
+    const double deg = json_number(g_out, "degraded");
+    print_message("seed 206 from the last state: %g degraded ticks\n", deg);
+    assert_true(deg > 0.0);
+}
+
 static void test_stress_summary(void **state)
 {
     char path[600], svg[600], text[4096];
@@ -80,7 +114,7 @@ static void test_stress_summary(void **state)
     write_text(path,
                "{\"seed\":0,\"family\":\"typical\",\"class\":\"ok\",\"ticks\":"
                "20,\"degraded\":0,\"theta_deg\":60,\"ph_low\":0.5,"
-               "\"ph_high\":0.7}\n"
+               "\"ph_high\":0.7,\"max_mean_speed\":0.25}\n"
                "{\"seed\":2,\"family\":\"typical\",\"class\":\"degraded\","
                "\"ticks\":20,\"degraded\":3,\"longest_degraded_run\":2}\n"
                "{\"seed\":1,\"family\":\"edges\",\"class\":\"refused_init\","
@@ -93,6 +127,7 @@ static void test_stress_summary(void **state)
     assert_non_null(strstr(g_out, "| dt | 0 | 1 |"));
     assert_non_null(strstr(g_out, "| crashed |"));
     assert_non_null(strstr(g_out, "degraded 3 (7.50 %)"));
+    assert_non_null(strstr(g_out, "Largest published mean speed: 0.25 (seed 0)."));
     slurp(svg, text, sizeof text);
     assert_true(strncmp(text, "<?xml", 5) == 0);
     write_text(path, "not json\n");
@@ -175,6 +210,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stress_scene_seed),
         cmocka_unit_test(test_stress_no_absurd_speed),
+        cmocka_unit_test(test_stress_trend_predictor),
         cmocka_unit_test(test_stress_summary),
         cmocka_unit_test(test_soak_short),
         cmocka_unit_test(test_faults_short),

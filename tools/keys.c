@@ -228,7 +228,7 @@ static const ct_key k_flow[] = {
     FINT(newton_iters, CM_FLOW_DEFAULT_NEWTON_ITERS, NEWTON_ITERS,
          "Newton iterations per solve (fixed count)"),
     FINT(predictor, CM_FLOW_DEFAULT_PREDICTOR, PREDICTOR,
-         "tick start: 1 = secant in p_h through the last two solutions"),
+         "tick start: 0 last solution, 1 secant in p_h, 2 throughput trend"),
     FINT(continuation_steps, CM_FLOW_DEFAULT_CONT_STEPS, CONTINUATION_STEPS,
          "steps of the continuation on G = (alpha,beta,h_out,p_step,Lambda)"),
 };
