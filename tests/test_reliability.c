@@ -72,7 +72,7 @@ static void test_stress_no_absurd_speed(void **state)
 }
 
 /* Typical scene 206 (h_out 0.16, p_low - p_step = 0.054): its outlet is
- * barely compressed, and Q_out grows by up to 1.8 times between samples
+ * barely compressed, and Q_out grows by up to 1.9 times between samples
  * of the down-stroke.  From the last state (predictor 0) three iterations
  * fall short in some ticks; the throughput trend (predictor 2, the
  * default; docs/flow2d.md "Warm solves") starts near enough that every
