@@ -485,14 +485,32 @@ static void predict(cm_flow *f, real_t ph)
     }
 }
 
+/* The pressure shift of the trend: ph - p_k, the zeroth-order response
+ * of eq. 25a, b, but lowering the smallest nodal pressure by at most half
+ * of it, so that the start never leaves the model (p >= 0) by the shift
+ * alone; none when some nodal pressure is already <= 0. */
+static real_t trend_shift(const cm_flow *f, real_t ph)
+{
+    const real_t dp = ph - f->st.ph;
+    if (dp >= CM_R(0.0)) {
+        return dp;
+    }
+    real_t pmin = f->st.q[2];
+    for (int k = 1; k < f->mesh.nnode; k++) {
+        const real_t p = f->st.q[(size_t)k * 3u + 2u];
+        pmin = p < pmin ? p : pmin;
+    }
+    const real_t lim = CM_R(-0.5) * pmin;
+    return pmin <= CM_R(0.0) ? CM_R(0.0) : (dp > lim ? dp : lim);
+}
+
 /* Predictor 2, the throughput trend: the last solution with its
- * velocities and bubbles scaled by c = (Q_k / Q_k-1)^s and every nodal
- * pressure raised by ph - p_k, s = (ph - p_k)/(p_k - p_k-1) clipped to
- * [-1, 1] as in the secant.  Near a barely compressed outlet Q_out
+ * velocities and bubbles scaled by c = (Q_k / Q_k-1)^s and its nodal
+ * pressures shifted by trend_shift, s = (ph - p_k)/(p_k - p_k-1) clipped
+ * to [-1, 1] as in the secant.  Near a barely compressed outlet Q_out
  * changes by a factor per sample rather than by a step, and the shape of
- * the flow much less than its size; the pressure shift is the zeroth-order
- * response of eq. 25a, b.  Skipped without two good solutions with
- * Q_out > 0 at different p_h, and after a held tick. */
+ * the flow much less than its size.  Skipped without two good solutions
+ * with Q_out > 0 at different p_h, and after a held tick. */
 static void predict_trend(cm_flow *f, real_t ph)
 {
     const real_t *P = f->trend_ph, *Q = f->trend_Q;
@@ -503,7 +521,7 @@ static void predict_trend(cm_flow *f, real_t ph)
     real_t s = (ph - P[1]) / (P[1] - P[0]);
     s = s > CM_R(1.0) ? CM_R(1.0) : (s < CM_R(-1.0) ? CM_R(-1.0) : s);
     const real_t c = CM_EXP(s * CM_LOG(Q[1] / Q[0]));
-    const real_t dp = ph - f->st.ph;
+    const real_t dp = trend_shift(f, ph);
     for (int k = 0; k < f->mesh.nnode; k++) {
         real_t *q = f->st.q + (size_t)k * 3u;
         q[0] *= c;
