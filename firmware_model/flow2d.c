@@ -461,6 +461,18 @@ int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
     return CM_OK;
 }
 
+static real_t clip(real_t v, real_t lo, real_t hi)
+{
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+/* The predictors' step ratio s = (ph - p_k)/(p_k - p_k-1), clipped to
+ * [-1, 1]: never beyond one step of the last two solutions. */
+static real_t step_ratio(real_t ph, real_t pk, real_t pk1)
+{
+    return clip((ph - pk) / (pk - pk1), CM_R(-1.0), CM_R(1.0));
+}
+
 /* Start of a warm solve at p_h = ph: the last solution, or with the
  * predictor the secant through the last two solutions in p_h,
  * q = q_k + s (q_k - q_k-1), s = (ph - p_k)/(p_k - p_k-1) clipped to
@@ -474,8 +486,7 @@ static void predict(cm_flow *f, real_t ph)
         dp == CM_R(0.0)) {
         return;
     }
-    real_t s = (ph - b->ph) / dp;
-    s = s > CM_R(1.0) ? CM_R(1.0) : (s < CM_R(-1.0) ? CM_R(-1.0) : s);
+    const real_t s = step_ratio(ph, b->ph, a->ph);
     const int nq = f->mesh.ndof, nb = f->mesh.nelem * f->mesh.nb;
     for (int d = 0; d < nq; d++) {
         f->st.q[d] += s * (b->q[d] - a->q[d]);
@@ -518,8 +529,7 @@ static void predict_trend(cm_flow *f, real_t ph)
         !(Q[1] > CM_R(0.0))) {
         return;
     }
-    real_t s = (ph - P[1]) / (P[1] - P[0]);
-    s = s > CM_R(1.0) ? CM_R(1.0) : (s < CM_R(-1.0) ? CM_R(-1.0) : s);
+    const real_t s = step_ratio(ph, P[1], P[0]);
     const real_t c = CM_EXP(s * CM_LOG(Q[1] / Q[0]));
     const real_t dp = trend_shift(f, ph);
     for (int k = 0; k < f->mesh.nnode; k++) {
@@ -684,11 +694,6 @@ int cm_flow_eval_ref(const cm_flow *f, int i, int j, real_t xi, real_t eta,
     cm__elem_gather(f, f->st.q, f->st.qb, i, j, &e);
     cm__elem_point(&c, &e, xi, eta, out);
     return CM_OK;
-}
-
-static real_t clip(real_t v, real_t lo, real_t hi)
-{
-    return v < lo ? lo : (v > hi ? hi : v);
 }
 
 int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5])
