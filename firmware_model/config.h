@@ -161,8 +161,8 @@ typedef double real_t;
 #define CM_FLOW_DEFAULT_WALL_GRADING CM_R(0.5)
 /* Warm-start predictor of cm_flow_solve: 0 = the last solution, 1 = the
  * secant in p_h, 2 = the throughput trend (the last solution scaled by
- * the last step's Q_out ratio, pressures shifted by the change in p_h
- * but never below half the smallest nodal pressure).
+ * the last step's Q_out ratio, pressures shifted by the change in p_h;
+ * a lowering takes the smallest nodal pressure down by half at most).
  * 2: it turned most of the stress scenes whose ticks fell short into ok
  * ones and changed no M_2 mean of the frontier scenes by more than
  * 0.06 %; the secant overshoots on the up-stroke at R = 2 (flow2d.md). */
