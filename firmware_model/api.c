@@ -47,7 +47,7 @@ static const char *const param_msg[CM_PAR_COUNT] = {
     PM("cfl_max"), PM("tol"), PM("bubbles"), PM("continuation_iters"),
     PM("tau_omega_top"), PM("u_omega_top"), PM("avg_from"),
     PM("ref_points"), PM("consistency"), PM("grading"), PM("wall_grading"),
-    PM("predictor"), PM("tick_tol")};
+    PM("predictor"), PM("tick_tol"), PM("rescue_iters")};
 
 const char *cm_strerror(int code)
 {
@@ -209,20 +209,34 @@ int cm_model_set_window(cm_model *m, real_t avg_from, real_t avg_to)
     return CM_OK;
 }
 
-int cm_model_set_newton_iters(cm_model *m, int newton_iters)
+/* A count of the flow parameters (its offset in cm_flow_params) set live:
+ * checked on a copy, then written to the model's and the solver's. */
+static int set_flow_count(cm_model *m, size_t off, int v)
 {
     int rc = usable(m);
     if (rc != CM_OK) {
         return rc;
     }
     cm_model_params trial = m->prm;
-    trial.flow.newton_iters = newton_iters;
+    memcpy((char *)&trial.flow + off, &v, sizeof v);
     rc = cm_model_check(&trial);
     if (rc == CM_OK) {
-        m->prm.flow.newton_iters = newton_iters;
-        m->flow.prm.newton_iters = newton_iters; /* the solver's copy */
+        memcpy((char *)&m->prm.flow + off, &v, sizeof v);
+        memcpy((char *)&m->flow.prm + off, &v, sizeof v); /* solver's copy */
     }
     return rc;
+}
+
+int cm_model_set_newton_iters(cm_model *m, int newton_iters)
+{
+    return set_flow_count(m, offsetof(cm_flow_params, newton_iters),
+                          newton_iters);
+}
+
+int cm_model_set_rescue_iters(cm_model *m, int rescue_iters)
+{
+    return set_flow_count(m, offsetof(cm_flow_params, rescue_iters),
+                          rescue_iters);
 }
 
 /* ===================================================================== */

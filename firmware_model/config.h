@@ -110,6 +110,7 @@ typedef double real_t;
 #define CM_FLOW_MAX_LDAB (3 * CM_FLOW_MAX_KL + 1)
 #define CM_FLOW_MAX_BUB 6      /* bubble unknowns per element (3 per component) */
 #define CM_FLOW_MAX_NEWTON 64  /* upper bound of newton_iters (history size)    */
+#define CM_FLOW_MAX_RESCUE 8   /* upper bound of rescue_iters                   */
 #define CM_FLOW_MAX_CONT 256   /* upper bound of continuation_steps             */
 #define CM_FLOW_CONT_ATTEMPTS 4 /* stage solves per planned stage, at most      */
 /* A continuation stage is accepted at ||r|| <= this * r_scale. */
@@ -172,6 +173,13 @@ typedef double real_t;
 /* Newton iterations per tick: 3 (2 miss the 2 % target on the frontier,
  * 4 give the same M_2 means to 0.02 % for 31 % more work). */
 #define CM_FLOW_DEFAULT_NEWTON_ITERS 3
+/* Rescue iterations: a warm solve (a tick) still above tick_tol r_scale
+ * after its newton_iters gets up to this many more.  1: over the first
+ * 1,000 typical stress seeds it makes nearly every scene inside the model
+ * run ok, as 4 fixed iterations do, while a tick that converged in 3 does
+ * no more work (docs/flow2d.md "Rescue"); the worst tick is then that of
+ * 4 iterations plus one Jacobian assembly (docs/firmware.md). */
+#define CM_FLOW_DEFAULT_RESCUE_ITERS 1
 /* Convergence of init and steady solves: ||r||_2 <= tol * r_scale; float
  * stops at its round-off floor (measured up to ~1e-4 r_scale). */
 #ifdef CM_USE_FLOAT

@@ -338,6 +338,10 @@ typedef struct {
     real_t wall_grading;   /* row clustering at the walls, 0..1          */
     int bubbles;           /* bubbles per velocity component: 1 or 3     */
     int newton_iters;      /* per cm_flow_solve, 1..CM_FLOW_MAX_NEWTON    */
+    int rescue_iters;      /* more, 0..CM_FLOW_MAX_RESCUE, while a warm
+                            * solve ends above tick_tol r_scale         */
+    real_t tick_tol;       /* a warm solve is ok at ||r|| <= tick_tol
+                            * r_scale (cm_model: the tick is ok)        */
     int predictor;         /* cm_flow_solve start: 0 last solution,
                             * 1 secant in p_h through the last two,
                             * 2 last solution scaled by the throughput
@@ -357,7 +361,8 @@ typedef struct {
     real_t residual0;      /* ||r||_2 at the start of the solve          */
     real_t reduction;      /* residual / residual0                       */
     real_t r_scale;        /* ||gravity load||_2, scale of tol           */
-    real_t history[CM_FLOW_MAX_NEWTON + 1]; /* [0]: start, [k]: after it. k */
+    real_t history[CM_FLOW_MAX_NEWTON + CM_FLOW_MAX_RESCUE + 1]; /* [0]: start,
+                                     [k]: after iteration k */
     int clamp_active;      /* p < CM_P_FLOOR at a quadrature point       */
     int held;              /* solve failed: the state before it was kept */
     real_t Q_in;           /* inflow at x = L, -int u.n ds (> 0)           */
@@ -531,7 +536,7 @@ enum {
     CM_PAR_CFL_MAX, CM_PAR_TOL, CM_PAR_BUBBLES, CM_PAR_CONTINUATION_ITERS,
     CM_PAR_TAU_OMEGA_TOP, CM_PAR_U_OMEGA_TOP, CM_PAR_AVG_FROM,
     CM_PAR_REF_POINTS, CM_PAR_CONSISTENCY, CM_PAR_GRADING,
-    CM_PAR_WALL_GRADING, CM_PAR_PREDICTOR, CM_PAR_TICK_TOL,
+    CM_PAR_WALL_GRADING, CM_PAR_PREDICTOR, CM_PAR_TICK_TOL, CM_PAR_RESCUE_ITERS,
     CM_PAR_COUNT
 };
 #define CM_PAR_TAU_OMEGA_BASE CM_PAR_TAU_OMEGA
@@ -545,7 +550,6 @@ typedef struct {
     real_t avg_from;     /* running means M_2 over t in [avg_from,      */
     real_t avg_to;       /*                            avg_to]           */
     real_t cfl_max;      /* reject dt with Courant number above this    */
-    real_t tick_tol;     /* a tick is ok at ||r|| <= tick_tol r_scale   */
     int ref_points;      /* 1: p and lambda at the 7 reference points   */
     int consistency;     /* 1: the consistencies (standard deviations)  */
 } cm_model_params;
@@ -557,7 +561,7 @@ typedef struct {
     int newton_iters;
     int flow_skipped;        /* 1: same sample, same lambda: no re-solve */
     int size_skipped;        /* 1: delta = 0: no lambda update           */
-    int flow_ok;             /* flow residual within tick_tol            */
+    int flow_ok;             /* flow residual within flow.tick_tol       */
     int flow_held;           /* 1: the solve failed, last good flow kept */
     int tension;             /* 1: p < CM_P_FLOOR somewhere in the state:
                               * outside the model, which needs p >= 0
@@ -694,11 +698,15 @@ int cm_model_ready(const cm_model *m);
  *   set_window: a new M_2 window; the running means restart (sums and
  *     count 0), the next ticks inside the window are averaged.
  *   set_newton_iters: the Newton budget per tick (timing versus
- *     accuracy, docs/performance.md). */
+ *     accuracy, docs/performance.md).
+ *   set_rescue_iters: the rescue iterations of a tick still above
+ *     tick_tol after newton_iters (robustness versus the worst tick;
+ *     0: every tick does exactly newton_iters, docs/flow2d.md). */
 int cm_model_set_dt(cm_model *m, real_t dt);
 int cm_model_set_lambda_in(cm_model *m, real_t lambda_in);
 int cm_model_set_window(cm_model *m, real_t avg_from, real_t avg_to);
 int cm_model_set_newton_iters(cm_model *m, int newton_iters);
+int cm_model_set_rescue_iters(cm_model *m, int rescue_iters);
 
 /* Keep model time with plant time: like cm_model_step, but a refused
  * sample advances the model one tick with the last accepted sample
@@ -794,7 +802,7 @@ int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
  * the size check returns CM_ERR_ABI before anything is written.
  * Capacities given with -D must be plain integer literals.
  */
-#define CM_ABI_VERSION 3
+#define CM_ABI_VERSION 4
 #ifdef CM_USE_FLOAT
 #define CM__ABI_PREC float
 #else

@@ -46,6 +46,8 @@ void cm_flow_default_params(cm_flow_params *prm)
     prm->wall_grading = CM_FLOW_DEFAULT_WALL_GRADING;
     prm->bubbles = 3;
     prm->newton_iters = CM_FLOW_DEFAULT_NEWTON_ITERS;
+    prm->rescue_iters = CM_FLOW_DEFAULT_RESCUE_ITERS;
+    prm->tick_tol = CM_MODEL_DEFAULT_TICK_TOL;
     prm->predictor = CM_FLOW_DEFAULT_PREDICTOR;
     prm->continuation_steps = CM_FLOW_DEFAULT_CONT_STEPS;
     prm->continuation_iters = CM_FLOW_DEFAULT_CONT_ITERS;
@@ -191,7 +193,7 @@ static void newton_begin(cm_flow_info *info, real_t rn, real_t r_scale)
     info->residual0 = rn;
     info->residual = rn;
     info->r_scale = r_scale;
-    for (int k = 0; k <= CM_FLOW_MAX_NEWTON; k++) {
+    for (int k = 0; k <= CM_FLOW_MAX_NEWTON + CM_FLOW_MAX_RESCUE; k++) {
         info->history[k] = CM_R(0.0);
     }
     info->history[0] = rn;
@@ -231,22 +233,32 @@ static void newton_end(cm_flow *f, cm_flow_info *info, real_t rn,
     info->clamp_active = f->w.clamp;
 }
 
-/* iters Newton iterations from f->st (bounded work, see file comment).
- * A singular Jacobian or a step whose every trial is non-finite ends the
- * iteration as diverged, with the last finite iterate kept. */
-static void newton(cm_flow *f, int iters, cm_flow_info *info)
+/* iters Newton iterations from f->st (bounded work, see file comment),
+ * then up to `rescue` more while ||r|| > tick_tol r_scale: the last
+ * scheduled step assembles its residual only, so a rescue first assembles
+ * the Jacobian there.  A singular Jacobian or a step whose every trial is
+ * non-finite ends the iteration as diverged, with the last finite iterate
+ * kept. */
+static void newton(cm_flow *f, int iters, int rescue, cm_flow_info *info)
 {
     const real_t tolabs = f->prm.tol * f->mesh.r_scale;
+    const real_t tickabs = f->prm.tick_tol * f->mesh.r_scale;
     real_t rn = cm__assemble(f, f->st.q, f->st.qb, 1);
     int diverged = !is_finite(rn);
     newton_begin(info, rn, f->mesh.r_scale);
-    for (int it = 1; it <= iters && !diverged; it++) {
+    for (int it = 1; it <= iters + rescue && !diverged; it++) {
+        if (it > iters) {
+            if (rn <= tickabs) {
+                break;
+            }
+            (void)cm__assemble(f, f->st.q, f->st.qb, 1); /* its Jacobian */
+        }
         if (cm__solve_step(f) != CM_OK) {
             diverged = 1;
             break;
         }
         int nonfinite;
-        real_t rt = line_search(f, rn, tolabs, it == iters, info, &nonfinite);
+        real_t rt = line_search(f, rn, tolabs, it >= iters, info, &nonfinite);
         if (rt < CM_R(0.0)) {
             diverged = nonfinite;
             (void)cm__assemble(f, f->st.q, f->st.qb, 0); /* clamp flag */
@@ -320,11 +332,11 @@ static int settle_start(cm_flow *f, const cont_path *c, cm_flow_info *inf)
 {
     set_stage(f, c, f->prm.continuation_steps > 0 ? CM_R(0.0) : CM_R(1.0));
     initial_state(f, f->st.ph);
-    newton(f, f->prm.continuation_iters, inf);
+    newton(f, f->prm.continuation_iters, 0, inf);
     for (int r = 1; r < CM_FLOW_CONT_ATTEMPTS && !stage_ok(f, inf) &&
                     inf->status != CM_FLOW_DIVERGED;
          r++) {
-        newton(f, f->prm.continuation_iters, inf);
+        newton(f, f->prm.continuation_iters, 0, inf);
     }
     f->cont_stages++;
     return stage_ok(f, inf);
@@ -347,7 +359,7 @@ static real_t follow(cm_flow *f, const cont_path *c, real_t t,
         real_t tn = t + d > CM_R(1.0) - CM_R(1e-6) * dmax ? CM_R(1.0) : t + d;
         copy_state(f, &f->st, &f->w.saved);
         set_stage(f, c, tn);
-        newton(f, f->prm.continuation_iters, inf);
+        newton(f, f->prm.continuation_iters, 0, inf);
         f->cont_stages++;
         if (stage_ok(f, inf)) {
             t = tn;
@@ -446,7 +458,7 @@ int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
         inf->status = CM_FLOW_DIVERGED;
         return rc;
     }
-    newton(f, prm->newton_iters, inf);
+    newton(f, prm->newton_iters, 0, inf);
     cm_flow_diagnostics(f, inf);
     if (inf->status == CM_FLOW_DIVERGED ||
         !(inf->residual <= CM_FLOW_HOLD_TOL * f->mesh.r_scale)) {
@@ -582,7 +594,7 @@ int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
     cm_flow_info *inf = info != NULL ? info : &local;
     copy_state(f, &f->st, &f->w.saved);
     solve_start(f, ph);
-    newton(f, f->prm.newton_iters, inf);
+    newton(f, f->prm.newton_iters, f->prm.rescue_iters, inf);
     inf->held = inf->status == CM_FLOW_DIVERGED ||
                 !(inf->residual <= CM_FLOW_HOLD_TOL * f->mesh.r_scale);
     f->held = inf->held; /* the next start is then the plain last state */

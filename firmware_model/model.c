@@ -27,7 +27,6 @@ void cm_model_default_params(cm_model_params *prm)
     prm->avg_from = CM_R(59.0);
     prm->avg_to = CM_R(75.0);
     prm->cfl_max = CM_R(1.0);
-    prm->tick_tol = CM_MODEL_DEFAULT_TICK_TOL;
     prm->ref_points = 1;
     prm->consistency = 1;
 }
@@ -306,7 +305,7 @@ static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
         o->tension = info.clamp_active;
     }
     o->flow_ok = !info.held &&
-                 info.residual <= m->prm.tick_tol * info.r_scale;
+                 info.residual <= m->prm.flow.tick_tol * info.r_scale;
 }
 
 int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)

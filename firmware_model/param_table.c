@@ -143,8 +143,10 @@ static const row rows[CM_PAR_COUNT - 1] = {
         "warm start of a tick: 0 last solution, 1 secant in p_h, "
         "2 throughput trend", "", 1,
         CM_R(0.0), CM_R(2.0), SC_FLOW, offsetof(cm_flow_params, predictor)),
-    MR(TICK_TOL, "tick_tol", tick_tol, "1", CM_R(1e-16), CM_R(1.0),
+    FR(TICK_TOL, "tick_tol", tick_tol, "1", CM_R(1e-16), CM_R(1.0),
        "a tick is ok at ||r|| <= tick_tol r_scale (else degraded)", ""),
+    FI(RESCUE_ITERS, "rescue_iters", rescue_iters, 0, CM_FLOW_MAX_RESCUE,
+       "more Newton iterations while a tick is above tick_tol", ""),
 };
 
 const cm_param_info *cm_param_get(int id)

@@ -253,6 +253,8 @@ static void test_updaters_validate_and_commit(void **state)
                      CM_ERR_PARAM_BASE - CM_PAR_AVG_TO);
     assert_int_equal(cm_model_set_newton_iters(&model, 0),
                      CM_ERR_PARAM_BASE - CM_PAR_NEWTON_ITERS);
+    assert_int_equal(cm_model_set_rescue_iters(&model, CM_FLOW_MAX_RESCUE + 1),
+                     CM_ERR_PARAM_BASE - CM_PAR_RESCUE_ITERS);
     assert_int_equal(memcmp(&copy, &model, sizeof model), 0);
     /* accepted */
     assert_int_equal(cm_model_set_dt(&model, CM_R(0.025)), CM_OK);
@@ -261,6 +263,8 @@ static void test_updaters_validate_and_commit(void **state)
     assert_int_equal(cm_model_set_lambda_in(&model, CM_R(0.05)), CM_OK);
     assert_true(model.prm.crush.lambda_in == CM_R(0.05));
     assert_int_equal(cm_model_set_newton_iters(&model, 2), CM_OK);
+    assert_int_equal(cm_model_set_rescue_iters(&model, 0), CM_OK);
+    assert_int_equal(model.flow.prm.rescue_iters, 0); /* the solver's copy */
     assert_int_equal(cm_model_step(&model, CM_R(1.0), &o), CM_OK);
     assert_true(o.newton_iters <= 2);
     assert_int_equal(cm_model_set_window(&model, CM_R(0.0), CM_R(100.0)),

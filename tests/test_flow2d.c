@@ -820,6 +820,62 @@ static void test_trend_predictor(void **state)
     assert_true(dmax < TOL(1e-9, 1e-3));
 }
 
+/* Rescue iterations (config.h CM_FLOW_DEFAULT_RESCUE_ITERS): a warm solve
+ * still above tick_tol r_scale after its newton_iters goes on, up to
+ * rescue_iters more, and stops at the first iterate within.  When every
+ * rescue runs, its iterates are those of the longer fixed run to round-off
+ * (the last scheduled step's Jacobian is assembled apart, at the same
+ * state, and the residual-only assembly sums in another order); a
+ * solve within after its schedule does no more work.  The jump from p_h
+ * 1.2 to 0.7 of the reference channel needs more than one iteration. */
+static void rescue_run(cm_flow_params *p, int iters, int rescue,
+                       double tick_tol, cm_flow_info *b)
+{
+    cm_flow_info a;
+    p->newton_iters = iters;
+    p->rescue_iters = rescue;
+    p->tick_tol = (real_t)tick_tol;
+    assert_int_equal(cm_flow_init(&flow, p, CM_R(1.2), NULL, &a), CM_OK);
+    assert_int_equal(cm_flow_solve(&flow, CM_R(0.7), b), CM_OK);
+    print_message("  newton_iters %d, rescue_iters %d, tick_tol %.0e: %d "
+                  "iterations, ||r|| %.3e r_scale\n",
+                  iters, rescue, tick_tol, b->iters,
+                  (double)(b->residual / b->r_scale));
+}
+
+static void test_rescue_iterations(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info b;
+    reference_params(&p, 12, 8);
+    p.predictor = 0;
+    rescue_run(&p, 1, 0, 1e-2, &b);
+    assert_int_equal(b.iters, 1);
+    assert_true(b.residual > CM_R(1e-2) * b.r_scale);
+    rescue_run(&p, 1, 6, 1e-2, &b);
+    assert_true(b.iters > 1 && b.iters <= 7);
+    assert_true(b.residual <= CM_R(1e-2) * b.r_scale);
+    assert_true(b.history[b.iters - 1] > CM_R(1e-2) * b.r_scale);
+    assert_int_equal(b.held, 0);
+    rescue_run(&p, 1, 2, 1e-16, &b); /* every rescue runs */
+    assert_int_equal(b.iters, 3);
+    memcpy(q_save, flow.st.q, sizeof(real_t) * (size_t)flow.mesh.ndof);
+    rescue_run(&p, 3, 0, 1e-16, &b);
+    assert_int_equal(b.iters, 3);
+    for (int d = 0; d < flow.mesh.ndof; d++) { /* round-off: the residual */
+        assert_double_near(flow.st.q[d], q_save[d], TOL(1e-12, 1e-5));
+    }
+    rescue_run(&p, 8, 4, 1e-2, &b); /* within after its schedule */
+    assert_int_equal(b.iters, 8);
+    assert_true(b.residual <= CM_R(1e-2) * b.r_scale);
+    p.rescue_iters = CM_FLOW_MAX_RESCUE + 1;
+    assert_int_equal(cm_flow_validate(&p), CM_ERR_ARG);
+    p.rescue_iters = 0;
+    p.tick_tol = CM_R(0.0);
+    assert_int_equal(cm_flow_validate(&p), CM_ERR_ARG);
+}
+
 /* A low p_h on a slippery channel (phi_w = 16 deg, beta = 10 deg,
  * eps = 2): the direct path from the parallel channel slides away, so
  * the init lifts p_h while the shape forms and lowers it after.  Its
@@ -1161,6 +1217,7 @@ int main(void)
         cmocka_unit_test(test_newton_quadratic),
         cmocka_unit_test(test_warm_start),
         cmocka_unit_test(test_trend_predictor),
+        cmocka_unit_test(test_rescue_iterations),
         cmocka_unit_test(test_low_ph_paths),
         cmocka_unit_test(test_curved_free_slip),
         cmocka_unit_test(test_mesh_convergence),

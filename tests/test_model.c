@@ -93,7 +93,7 @@ static void test_degraded_is_finite(void **state)
     cm_model_params prm = small_params();
     prm.flow.newton_iters = 1;
     prm.flow.tol = (real_t)1e-16;  /* the table's smallest tolerances: */
-    prm.tick_tol = (real_t)1e-16;  /* no tick can be ok */
+    prm.flow.tick_tol = (real_t)1e-16;  /* no tick can be ok */
     assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
     cm_outputs o;
     for (int k = 1; k <= 20; k++) {
@@ -158,7 +158,7 @@ static void test_held_ticks_resume(void **state)
     cm_model_params prm = small_params();
     prm.flow.newton_iters = 1;
     prm.crush.delta = (real_t)0.0; /* lambda stays h_out: one flow state */
-    prm.tick_tol = (real_t)TOL(1e-9, 1e-4); /* ok = converged, not just close */
+    prm.flow.tick_tol = (real_t)TOL(1e-9, 1e-4); /* ok = converged, not just close */
     assert_int_equal(cm_model_init(&other, &prm, (real_t)1.7), CM_OK);
     assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
     cm_outputs o;

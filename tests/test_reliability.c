@@ -71,19 +71,16 @@ static void test_stress_no_absurd_speed(void **state)
     assert_null(strstr(g_out, "\"class\":\"ok\""));
 }
 
-/* Typical scene 206 (h_out 0.16, p_low - p_step = 0.054): its outlet is
- * barely compressed, and Q_out grows by up to 1.9 times between samples
- * of the down-stroke.  From the last state (predictor 0) three iterations
- * fall short in some ticks; the throughput trend (predictor 2, the
- * default; docs/flow2d.md "Warm solves") starts near enough that every
- * tick is ok.  The same words run through `crusher run`. */
-static void test_stress_trend_predictor(void **state)
+/* Stress scene `seed` is ok at the defaults; its words run through
+ * `crusher run` with the --set words w1 and w2 (NULL: none) added give
+ * this many degraded ticks. */
+static double stress_seed_degraded(const char *seed, const char *w1,
+                                   const char *w2)
 {
     static char words[2048];
     const char *args[MAX_ARGS];
     int n = 0;
-    (void)state;
-    assert_int_equal(RUN("stress", "--scene-seed", "206"), 0);
+    assert_int_equal(RUN("stress", "--scene-seed", seed), 0);
     assert_non_null(strstr(g_out, "\"class\":\"ok\""));
     assert_int_equal(json_field(g_out, "set", words, sizeof words), 0);
     size_t len = strlen(words);
@@ -91,18 +88,44 @@ static void test_stress_trend_predictor(void **state)
     words[len - 1] = '\0'; /* the JSON string's quotes */
     args[n++] = "run";
     args[n++] = "--json";
-    for (char *w = strtok(words + 1, " "); w != NULL && n < MAX_ARGS - 2;
+    for (char *w = strtok(words + 1, " "); w != NULL && n < MAX_ARGS - 4;
          w = strtok(NULL, " ")) {
         args[n++] = "--set";
         args[n++] = w;
     }
     args[n++] = "--set";
-    args[n++] = "predictor=0";
+    args[n++] = w1;
+    if (w2 != NULL) {
+        args[n++] = "--set";
+        args[n++] = w2;
+    }
     assert_true(n <= MAX_ARGS);
     assert_int_equal(run(n, args), 0);
     const double deg = json_number(g_out, "degraded");
-    print_message("seed 206 from the last state: %g degraded ticks\n", deg);
-    assert_true(deg > 0.0);
+    print_message("seed %s with %s %s: %g degraded ticks\n", seed, w1,
+                  w2 != NULL ? w2 : "", deg);
+    return deg;
+}
+
+/* Typical scene 206 (h_out 0.16, p_low - p_step = 0.054): its outlet is
+ * barely compressed, and Q_out grows by up to 1.9 times between samples
+ * of the down-stroke.  From the last state (predictor 0) three iterations
+ * fall short in some ticks; the throughput trend (predictor 2, the
+ * default; docs/flow2d.md "Warm solves") starts near enough that every
+ * tick is ok.  Without the rescue iteration, which alone also saves it. */
+static void test_stress_trend_predictor(void **state)
+{
+    (void)state;
+    assert_true(stress_seed_degraded("206", "predictor=0", "rescue_iters=0") > 0.0);
+}
+
+/* Typical scene 676 (R 1.6, alpha 8.2 deg): one tick of its up-stroke
+ * ends above tick_tol after three iterations; the rescue iteration (the
+ * default, docs/flow2d.md "Rescue") takes it within, so the scene is ok. */
+static void test_stress_rescue(void **state)
+{
+    (void)state;
+    assert_true(stress_seed_degraded("676", "rescue_iters=0", NULL) > 0.0);
 }
 
 static void test_stress_summary(void **state)
@@ -211,6 +234,7 @@ int main(void)
         cmocka_unit_test(test_stress_scene_seed),
         cmocka_unit_test(test_stress_no_absurd_speed),
         cmocka_unit_test(test_stress_trend_predictor),
+        cmocka_unit_test(test_stress_rescue),
         cmocka_unit_test(test_stress_summary),
         cmocka_unit_test(test_soak_short),
         cmocka_unit_test(test_faults_short),

@@ -227,6 +227,8 @@ static const ct_key k_flow[] = {
     FINT(bubbles, 3, BUBBLES, "element bubbles per component: 3, or 1 (paper)"),
     FINT(newton_iters, CM_FLOW_DEFAULT_NEWTON_ITERS, NEWTON_ITERS,
          "Newton iterations per solve (fixed count)"),
+    FINT(rescue_iters, CM_FLOW_DEFAULT_RESCUE_ITERS, RESCUE_ITERS,
+         "more Newton iterations while a tick is above tick_tol (at most)"),
     FINT(predictor, CM_FLOW_DEFAULT_PREDICTOR, PREDICTOR,
          "tick start: 0 last solution, 1 secant in p_h, 2 throughput trend"),
     FINT(continuation_steps, CM_FLOW_DEFAULT_CONT_STEPS, CONTINUATION_STEPS,
@@ -422,6 +424,7 @@ void ct_keys_fill_flow(const ct_keyset *k, cm_flow_params *prm)
     prm->bubbles = f->bubbles;
     prm->newton_iters = f->newton_iters;
     prm->predictor = f->predictor;
+    prm->rescue_iters = f->rescue_iters;
     prm->continuation_steps = f->continuation_steps;
 }
 
@@ -440,7 +443,7 @@ void ct_keys_fill_model(const ct_keyset *k, cm_model_params *prm)
     prm->crush.s_c = (real_t)r->s_c;
     prm->crush.lambda_in = (real_t)ct_keys_lambda_in(k);
     prm->dt = (real_t)r->dt;
-    prm->tick_tol = (real_t)r->tick_tol;
+    prm->flow.tick_tol = (real_t)r->tick_tol;
     prm->cfl_max = (real_t)r->cfl_max;
     prm->avg_from = (real_t)r->avg_from;
     prm->avg_to = (real_t)r->avg_to;

@@ -77,6 +77,7 @@ typedef struct {
     double wall_grading;   /* row clustering at the walls, 0..1         */
     int bubbles;           /* bubbles per velocity component: 1 or 3    */
     int newton_iters;      /* Newton iterations per solve               */
+    int rescue_iters;      /* more while a tick is above tick_tol       */
     int predictor;         /* warm start: 1 secant in p_h, 0 last state */
     int continuation_steps;/* steps of the continuation on G, eq. (33)  */
 } ct_flow_keys;

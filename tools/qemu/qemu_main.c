@@ -69,7 +69,7 @@ typedef struct {
     int set;
 } qm_key;
 
-enum { QM_NKEYS = 31 };
+enum { QM_NKEYS = 32 };
 
 /* The keys: run length, mesh and Newton counts, the stroke (names of
  * `crusher run`), and model parameters under their firmware names
@@ -88,7 +88,8 @@ static void bind_keys(qm_key k[QM_NKEYS], cm_model_params *m, qm_stroke *s)
         {"predictor", QM_INT, &f->predictor, 0},
         {"grading", QM_REAL_T, &f->grading, 0},
         {"wall_grading", QM_REAL_T, &f->wall_grading, 0},
-        {"tick_tol", QM_REAL_T, &m->tick_tol, 0},
+        {"tick_tol", QM_REAL_T, &f->tick_tol, 0},
+        {"rescue_iters", QM_INT, &f->rescue_iters, 0},
         {"ph_low", QM_DOUBLE, &s->ph_low, 0},
         {"ph_high", QM_DOUBLE, &s->ph_high, 0},
         {"R", QM_DOUBLE, &s->R, 0},
