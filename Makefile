@@ -406,6 +406,9 @@ qemu: qemu-images qemu-tools
 	  arm-none-eabi-size $(QEMU_DIR)/$$t/crusher_qemu.elf; \
 	  tools/qemu/count.sh -v -B -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
 	    $$t $(QEMU_ARGS) || exit 1; \
+	  echo "== $$t: the bound, every tick rescued (tick_tol=1e-16: none is within)"; \
+	  tools/qemu/count.sh -B -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
+	    $$t $(QEMU_ARGS) tick_tol=1e-16 || exit 1; \
 	done
 
 # ---- install (GNU conventions: PREFIX or prefix, DESTDIR) ------------------

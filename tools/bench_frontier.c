@@ -281,7 +281,7 @@ static int plot(const ct_io *io, const char *path, int ref)
     p.subtitle = "worst over 5 scenes of the M_2 errors of Q_out, M(|u|) and "
                  "the flux-weighted lambda_out, against the converged run\n"
                  "cost: worst instructions per tick under QEMU (reference "
-                 "stroke, 40 ticks)";
+                 "stroke, 40 ticks; every tick rescued where rescues are on)";
     p.xlabel = "instructions per tick, worst [M]";
     p.ylabel = "worst relative error [%]";
     p.logx = p.logy = 1;

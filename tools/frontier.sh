@@ -15,7 +15,10 @@
 # 1.4; R 0.5 and 2) with `crusher run docs/scenes/reference.ini --json`, N
 # at a time (xargs -P, default 2), into OUTDIR/json/.  Then
 # tools/qemu/count.sh counts instructions per tick on the target (unless
-# -s), and `crusher bench frontier` prints the markdown table and writes
+# -s; a candidate that may rescue ticks, without rescue_iters=0, is counted
+# again at tick_tol=1e-16, where every tick needs its rescue iterations,
+# and that run's worst tick is its worst), and `crusher bench frontier`
+# prints the markdown table and writes
 # OUTDIR/pareto_tick.svg.  Runs whose JSON exists are not repeated, so an
 # interrupted frontier resumes.
 set -u
@@ -85,7 +88,15 @@ if [ "$skip_qemu" = 0 ]; then
         case $label in *-f32) tgt=m4f ;; *) tgt=m7 ;; esac
         j=$("$root/tools/qemu/count.sh" "$tgt" ticks=40 $args) || {
             echo "frontier: qemu $label failed" >&2; continue; }
-        echo "$label,$tgt,$(echo "$j" | sed -n 's/.*"init_insn":\([0-9]*\).*/\1/p'),$(echo "$j" | sed -n 's/.*"tick_median_insn":\([0-9]*\).*/\1/p'),$(echo "$j" | sed -n 's/.*"tick_worst_insn":\([0-9]*\).*/\1/p'),$(echo "$j" | sed -n 's/.*"model_bytes":\([0-9]*\).*/\1/p')" >> "$counts"
+        w=$(echo "$j" | sed -n 's/.*"tick_worst_insn":\([0-9]*\).*/\1/p')
+        # with rescue iterations the bound is a tick that needs them all:
+        # at tick_tol 1e-16 no tick is within, so every tick does them
+        case " $args " in *" rescue_iters=0 "*) ;; *)
+            jr=$("$root/tools/qemu/count.sh" -B "$tgt" ticks=40 $args tick_tol=1e-16) || {
+                echo "frontier: qemu $label (rescued) failed" >&2; continue; }
+            w=$(echo "$jr" | sed -n 's/.*"tick_worst_insn":\([0-9]*\).*/\1/p') ;;
+        esac
+        echo "$label,$tgt,$(echo "$j" | sed -n 's/.*"init_insn":\([0-9]*\).*/\1/p'),$(echo "$j" | sed -n 's/.*"tick_median_insn":\([0-9]*\).*/\1/p'),$w,$(echo "$j" | sed -n 's/.*"model_bytes":\([0-9]*\).*/\1/p')" >> "$counts"
     done
 fi
 "$root/build/crusher" bench frontier "$runs" "$counts" --svg "$out/pareto_tick.svg"
