@@ -47,6 +47,11 @@ static int validate(const cm_model_params *prm, real_t ph0, real_t ph_hi)
 /* u.n = -u at the outlet x = 0 (n = (-1, 0)), clipped at 0. */
 static real_t outflow(real_t u) { return u < CM_R(0.0) ? -u : CM_R(0.0); }
 
+static real_t clip_to(real_t v, real_t lo, real_t hi)
+{
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
 /* Outlet line x = 0: M(lambda), varsigma(lambda) and the flux-weighted
  * size int lambda w / int w with w = max(u.n, 0), the outflow (docs/
  * model.md): w >= 0 makes it a convex combination of the outlet sizes, so
@@ -56,10 +61,13 @@ void cm__outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd)
     const int ny = f->mesh.ny;
     const real_t hout = f->mesh.y[CM_FLOW_NODE(ny, 0, ny)];
     real_t il = 0, iw = 0, ilw = 0, var = 0;
+    real_t lo = f->lambda[CM_FLOW_NODE(ny, 0, 0)], hi = lo;
     for (int j = 0; j < ny; j++) {
         int k0 = CM_FLOW_NODE(ny, 0, j), k1 = k0 + 1;
         real_t dy = f->mesh.y[k1] - f->mesh.y[k0];
         real_t a = f->lambda[k0], b = f->lambda[k1];
+        lo = b < lo ? b : lo;
+        hi = b > hi ? b : hi;
         /* the outflow u.n > 0 only: material that leaves (a backflow
          * would make the weights signed and the mean unbounded) */
         real_t c = outflow(f->st.q[(size_t)3 * (size_t)k0]);
@@ -69,7 +77,9 @@ void cm__outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd)
         ilw += dy * (CM_R(2.0) * a * c + a * d + b * c + CM_R(2.0) * b * d) /
                CM_R(6.0);
     }
-    o->lambda_out = il / hout;
+    /* both means are convex combinations of the outlet's nodal sizes:
+     * held within their range, which rounding alone can leave */
+    o->lambda_out = clip_to(il / hout, lo, hi);
     for (int j = 0; want_sd && j < ny; j++) {
         int k0 = CM_FLOW_NODE(ny, 0, j);
         real_t dy = f->mesh.y[k0 + 1] - f->mesh.y[k0];
@@ -78,7 +88,8 @@ void cm__outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd)
         var += dy * (a * a + a * b + b * b) / CM_R(3.0);
     }
     o->lambda_out_consistency = CM_SQRT(var);
-    o->lambda_out_flux = iw > CM_R(0.0) ? ilw / iw : o->lambda_out;
+    o->lambda_out_flux = iw > CM_R(0.0) ? clip_to(ilw / iw, lo, hi)
+                                        : o->lambda_out;
 }
 
 static void ref_points(const cm_model *m, cm_outputs *o)

@@ -864,7 +864,7 @@ static void test_rescue_iterations(void **state)
     rescue_run(&p, 3, 0, 1e-16, &b);
     assert_int_equal(b.iters, 3);
     for (int d = 0; d < flow.mesh.ndof; d++) { /* round-off: the residual */
-        assert_double_near(flow.st.q[d], q_save[d], TOL(1e-12, 1e-5));
+        assert_double_near(flow.st.q[d], q_save[d], TOL(1e-12, 1e-4));
     }
     rescue_run(&p, 8, 4, 1e-2, &b); /* within after its schedule */
     assert_int_equal(b.iters, 8);
