@@ -248,8 +248,8 @@ static void newton(cm_flow *f, int iters, int rescue, cm_flow_info *info)
     newton_begin(info, rn, f->mesh.r_scale);
     for (int it = 1; it <= iters + rescue && !diverged; it++) {
         if (it > iters) {
-            if (rn <= tickabs || f->w.clamp) {
-                break; /* within, or in tension: not ok whatever the rest */
+            if (rn <= tickabs) {
+                break;
             }
             (void)cm__assemble(f, f->st.q, f->st.qb, 1); /* its Jacobian */
         }

@@ -246,31 +246,6 @@ static void test_tension_flagged(void **state)
     assert_true(outputs_finite(&o));
 }
 
-/* The rescue iterations (docs/flow2d.md) go on while a tick is above
- * tick_tol, but not from a state in tension, which is not ok whatever
- * its residual (in the float build rescuing it drove the reference
- * channel at p_h 0.44 to p_min -0.59).  tick_tol 1e-16: no tick is within. */
-static void test_rescue_skips_tension(void **state)
-{
-    (void)state;
-    cm_model_params prm;
-    cm_model_default_params(&prm);
-    prm.crush.delta = (real_t)0.0;
-    prm.flow.tick_tol = (real_t)1e-16;
-    cm_outputs o;
-    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
-    assert_int_equal(cm_model_step(&model, (real_t)0.72, &o), CM_OK);
-    assert_int_equal(o.tension, 0);
-    assert_int_equal(o.newton_iters, prm.flow.newton_iters + prm.flow.rescue_iters);
-    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.44), CM_OK);
-    assert_int_equal(model.out.tension, 1);
-    assert_int_equal(cm_model_step(&model, (real_t)0.445, &o), CM_OK);
-    print_message("p_h 0.445 in tension: %d iterations, tension %d\n",
-                  o.newton_iters, o.tension);
-    assert_int_equal(o.tension, 1);
-    assert_int_equal(o.newton_iters, prm.flow.newton_iters);
-}
-
 /* The flux-weighted outlet size weights by the outflow max(u.n, 0), so it
  * is a convex combination of the outlet sizes even where part of the
  * outlet flows back in (a state a stalled solve can leave: it published
@@ -489,7 +464,6 @@ int main(void)
         cmocka_unit_test(test_held_ticks_resume),
         cmocka_unit_test(test_flux_weighted_size_bounded),
         cmocka_unit_test(test_tension_flagged),
-        cmocka_unit_test(test_rescue_skips_tension),
         cmocka_unit_test(test_bad_init_names_parameter),
         cmocka_unit_test(test_plant_units),
         cmocka_unit_test(test_reference_run_and_ph_high_trend),

@@ -71,6 +71,21 @@ static void test_stress_no_absurd_speed(void **state)
     assert_null(strstr(g_out, "\"class\":\"ok\""));
 }
 
+/* Edge scene 2065 (theta 70, h_out 0.05, eps 0.3, I0 3, p_low 0.3) spends
+ * half its ticks in tension.  A build that gave no rescue iteration to a
+ * tick in tension published a mean speed of 1.25e7 there (a tick at
+ * 0.019 r_scale, inside the hold tolerance, then held); with the rescue
+ * the largest is 0.11 (docs/reliability.md 7.7). */
+static void test_stress_tension_speed(void **state)
+{
+    (void)state;
+    assert_int_equal(RUN("stress", "--scene-seed", "2065"), 0);
+    const double umax = json_number(g_out, "max_mean_speed");
+    print_message("seed 2065: max mean speed %.4g\n", umax);
+    assert_true(umax > 0.0 && umax < 1.0);
+    assert_non_null(strstr(g_out, "\"class\":\"tension\""));
+}
+
 /* Stress scene `seed` is ok at the defaults; its words run through
  * `crusher run` with the --set words w1 and w2 (NULL: none) added give
  * this many degraded ticks. */
@@ -233,6 +248,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stress_scene_seed),
         cmocka_unit_test(test_stress_no_absurd_speed),
+        cmocka_unit_test(test_stress_tension_speed),
         cmocka_unit_test(test_stress_trend_predictor),
         cmocka_unit_test(test_stress_rescue),
         cmocka_unit_test(test_stress_summary),
