@@ -174,11 +174,12 @@ typedef double real_t;
  * 4 give the same M_2 means to 0.02 % for 31 % more work). */
 #define CM_FLOW_DEFAULT_NEWTON_ITERS 3
 /* Rescue iterations: a warm solve (a tick) still above tick_tol r_scale
- * after its newton_iters gets up to this many more.  1: over the first
- * 1,000 typical stress seeds it makes nearly every scene inside the model
- * run ok, as 4 fixed iterations do, while a tick that converged in 3 does
- * no more work (docs/flow2d.md "Rescue"); the worst tick is then that of
- * 4 iterations plus one Jacobian assembly (docs/firmware.md). */
+ * after its newton_iters gets up to this many more.  1: over the 5,000
+ * typical stress scenes it takes the ok share of those inside the model
+ * from 98.0 % to 99.1 %, while a tick that is within after 3 does no more
+ * work (docs/flow2d.md "Rescue iterations", docs/reliability.md 3); the
+ * worst tick is then that of 4 iterations plus one Jacobian assembly,
+ * 29.97 M instructions on the M7 against 22.08 M (docs/firmware.md). */
 #define CM_FLOW_DEFAULT_RESCUE_ITERS 1
 /* Convergence of init and steady solves: ||r||_2 <= tol * r_scale; float
  * stops at its round-off floor (measured up to ~1e-4 r_scale). */
