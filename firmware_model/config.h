@@ -135,7 +135,8 @@ typedef double real_t;
  * published a mean speed of 9.4e9 had 6e14 (docs/flow2d.md "Status"). */
 #define CM_FLOW_BUBBLE_MAX CM_R(1e3)
 /* A warm solve that ends diverged or above this * r_scale keeps the state
- * it started from (cm_flow_solve: info.held). */
+ * it started from (cm_flow_solve: info.held); one that ends in tension
+ * (p < 0 somewhere) does so above tick_tol r_scale (docs/flow2d.md). */
 #define CM_FLOW_HOLD_TOL CM_R(1e-1)
 
 /* Defaults of the 2D solver and the tick (firmware and the CLI), chosen

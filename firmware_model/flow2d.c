@@ -595,8 +595,11 @@ int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
     copy_state(f, &f->st, &f->w.saved);
     solve_start(f, ph);
     newton(f, f->prm.newton_iters, f->prm.rescue_iters, inf);
+    /* a state in tension (outside the model) is published only when it
+     * is within tick_tol: unconverged there, it can carry any speed */
+    const real_t hold = inf->clamp_active ? f->prm.tick_tol : CM_FLOW_HOLD_TOL;
     inf->held = inf->status == CM_FLOW_DIVERGED ||
-                !(inf->residual <= CM_FLOW_HOLD_TOL * f->mesh.r_scale);
+                !(inf->residual <= hold * f->mesh.r_scale);
     f->held = inf->held; /* the next start is then the plain last state */
     if (inf->held) {
         /* no defensible state: keep the last good one (issue: honest

@@ -876,6 +876,46 @@ static void test_rescue_iterations(void **state)
     assert_int_equal(cm_flow_validate(&p), CM_ERR_ARG);
 }
 
+/* A warm solve that ends in tension (p < 0 somewhere, outside the model)
+ * above tick_tol is held like a failed one: unconverged there, a state
+ * can carry any speed (edge stress seed 2065 published a mean speed of
+ * 1.25e7 at 0.019 r_scale; docs/reliability.md 7.7).  The reference
+ * channel at p_h 0.44 is in tension; one iteration towards 0.42 ends
+ * above 1e-2 and still in tension: held at tick_tol 1e-2, published when
+ * tick_tol is the hold tolerance. */
+static void tension_step(cm_flow_params *p, double tick_tol, cm_flow_info *b)
+{
+    cm_flow_info a;
+    p->newton_iters = 8;
+    assert_int_equal(cm_flow_init(&flow, p, CM_R(0.44), NULL, &a), CM_OK);
+    assert_int_equal(a.clamp_active, 1);
+    flow.prm.newton_iters = 1;
+    flow.prm.rescue_iters = 0;
+    flow.prm.tick_tol = (real_t)tick_tol;
+    memcpy(q_save, flow.st.q, sizeof(real_t) * (size_t)flow.mesh.ndof);
+    assert_int_equal(cm_flow_solve(&flow, CM_R(0.42), b), CM_OK);
+    print_message("  tick_tol %.0e: ||r|| %.3e r_scale, tension %d, held %d\n",
+                  tick_tol, (double)(b->residual / b->r_scale),
+                  b->clamp_active, b->held);
+}
+
+static void test_tension_held(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info b;
+    reference_params(&p, 12, 8);
+    p.predictor = 0;
+    tension_step(&p, 1e-1, &b);
+    assert_int_equal(b.held, 0);
+    assert_int_equal(b.clamp_active, 1);
+    assert_true(b.residual > CM_R(1e-2) * b.r_scale);
+    tension_step(&p, 1e-2, &b);
+    assert_int_equal(b.held, 1);
+    assert_memory_equal(q_save, flow.st.q,
+                        sizeof(real_t) * (size_t)flow.mesh.ndof);
+}
+
 /* A low p_h on a slippery channel (phi_w = 16 deg, beta = 10 deg,
  * eps = 2): the direct path from the parallel channel slides away, so
  * the init lifts p_h while the shape forms and lowers it after.  Its
@@ -1218,6 +1258,7 @@ int main(void)
         cmocka_unit_test(test_warm_start),
         cmocka_unit_test(test_trend_predictor),
         cmocka_unit_test(test_rescue_iterations),
+        cmocka_unit_test(test_tension_held),
         cmocka_unit_test(test_low_ph_paths),
         cmocka_unit_test(test_curved_free_slip),
         cmocka_unit_test(test_mesh_convergence),

@@ -72,10 +72,11 @@ static void test_stress_no_absurd_speed(void **state)
 }
 
 /* Edge scene 2065 (theta 70, h_out 0.05, eps 0.3, I0 3, p_low 0.3) spends
- * half its ticks in tension.  A build that gave no rescue iteration to a
- * tick in tension published a mean speed of 1.25e7 there (a tick at
- * 0.019 r_scale, inside the hold tolerance, then held); with the rescue
- * the largest is 0.11 (docs/reliability.md 7.7). */
+ * many ticks in tension.  A build that gave no rescue iteration to a tick
+ * in tension published a mean speed of 1.25e7 there (a tick at 0.019
+ * r_scale, inside the hold tolerance of 0.1); with the rescue the largest
+ * was 0.11, and since a state in tension is held above tick_tol it is
+ * 0.088 (docs/reliability.md 7.7). */
 static void test_stress_tension_speed(void **state)
 {
     (void)state;
