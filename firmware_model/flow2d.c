@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "flow2d_int.h"
+#include "lib_int.h"
 
 #define DEG CM_R(0.017453292519943295769) /* pi / 180 */
 #define ARMIJO CM_R(1e-4)
@@ -473,16 +474,11 @@ int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
     return CM_OK;
 }
 
-static real_t clip(real_t v, real_t lo, real_t hi)
-{
-    return v < lo ? lo : (v > hi ? hi : v);
-}
-
 /* The predictors' step ratio s = (ph - p_k)/(p_k - p_k-1), clipped to
  * [-1, 1]: never beyond one step of the last two solutions. */
 static real_t step_ratio(real_t ph, real_t pk, real_t pk1)
 {
-    return clip((ph - pk) / (pk - pk1), CM_R(-1.0), CM_R(1.0));
+    return cm__clip((ph - pk) / (pk - pk1), CM_R(-1.0), CM_R(1.0));
 }
 
 /* Start of a warm solve at p_h = ph: the last solution, or with the
@@ -720,16 +716,16 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5])
     /* columns are vertical: xi is linear in x inside column i */
     int i = cm_interval_of(m->xc, m->nx, x);
     real_t sx = (x - m->xc[i]) / (m->xc[i + 1] - m->xc[i]);
-    real_t xi = CM_R(2.0) * clip(sx, CM_R(0.0), CM_R(1.0)) - CM_R(1.0);
+    real_t xi = CM_R(2.0) * cm__clip(sx, CM_R(0.0), CM_R(1.0)) - CM_R(1.0);
     /* at fixed xi, y is linear in eta between rows eta_j h_lin and
      * eta_{j+1} h_lin */
     real_t h0 = m->y[CM_FLOW_NODE(m->ny, i, m->ny)];
     real_t h1 = m->y[CM_FLOW_NODE(m->ny, i + 1, m->ny)];
     real_t hl = CM_R(0.5) * ((CM_R(1.0) - xi) * h0 + (CM_R(1.0) + xi) * h1);
-    real_t sy = clip(y / hl, CM_R(0.0), CM_R(1.0));
+    real_t sy = cm__clip(y / hl, CM_R(0.0), CM_R(1.0));
     int j = cm_interval_of(m->eta, m->ny, sy);
     real_t ty = (sy - m->eta[j]) / (m->eta[j + 1] - m->eta[j]);
     real_t eta = CM_R(2.0) * ty - CM_R(1.0);
-    return cm_flow_eval_ref(f, i, j, clip(xi, CM_R(-1.0), CM_R(1.0)),
-                            clip(eta, CM_R(-1.0), CM_R(1.0)), out);
+    return cm_flow_eval_ref(f, i, j, cm__clip(xi, CM_R(-1.0), CM_R(1.0)),
+                            cm__clip(eta, CM_R(-1.0), CM_R(1.0)), out);
 }

@@ -16,6 +16,12 @@ real_t cm__paper_courant(const cm_flow *f, real_t dt);
  * lambda_out, its consistency (when want_sd) and the flux-weighted size. */
 void cm__outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd);
 
+/* v held within [lo, hi] (lo <= hi). */
+static inline real_t cm__clip(real_t v, real_t lo, real_t hi)
+{
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
 /* p[0..n) = 0 with real_t-wide stores (a memset call of the newlib
  * targets stores 4 bytes at a time). */
 void cm__zero(real_t *p, size_t n);

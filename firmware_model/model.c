@@ -47,11 +47,6 @@ static int validate(const cm_model_params *prm, real_t ph0, real_t ph_hi)
 /* u.n = -u at the outlet x = 0 (n = (-1, 0)), clipped at 0. */
 static real_t outflow(real_t u) { return u < CM_R(0.0) ? -u : CM_R(0.0); }
 
-static real_t clip_to(real_t v, real_t lo, real_t hi)
-{
-    return v < lo ? lo : (v > hi ? hi : v);
-}
-
 /* Outlet line x = 0: M(lambda), varsigma(lambda) and the flux-weighted
  * size int lambda w / int w with w = max(u.n, 0), the outflow (docs/
  * model.md): w >= 0 makes it a convex combination of the outlet sizes, so
@@ -79,7 +74,7 @@ void cm__outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd)
     }
     /* both means are convex combinations of the outlet's nodal sizes:
      * held within their range, which rounding alone can leave */
-    o->lambda_out = clip_to(il / hout, lo, hi);
+    o->lambda_out = cm__clip(il / hout, lo, hi);
     for (int j = 0; want_sd && j < ny; j++) {
         int k0 = CM_FLOW_NODE(ny, 0, j);
         real_t dy = f->mesh.y[k0 + 1] - f->mesh.y[k0];
@@ -88,7 +83,7 @@ void cm__outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd)
         var += dy * (a * a + a * b + b * b) / CM_R(3.0);
     }
     o->lambda_out_consistency = CM_SQRT(var);
-    o->lambda_out_flux = iw > CM_R(0.0) ? clip_to(ilw / iw, lo, hi)
+    o->lambda_out_flux = iw > CM_R(0.0) ? cm__clip(ilw / iw, lo, hi)
                                         : o->lambda_out;
 }
 
