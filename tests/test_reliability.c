@@ -48,6 +48,30 @@ static void test_stress_scene_seed(void **state)
                      CT_EXIT_USAGE);
 }
 
+/* --set words apply after the scene's own and are kept in "set": seed 4
+ * at nx = 4 runs on another mesh than seed 4 (its Q_out differs), a key the
+ * registry does not know makes the scene refused_cli, and a --set without
+ * its word is a usage error. */
+static void test_stress_scene_set(void **state)
+{
+    char set[2048];
+    (void)state;
+    assert_int_equal(RUN("stress", "--scene-seed", "4", "--strokes", "1"), 0);
+    const double q_default = json_number(g_out, "max_abs_Q_out");
+    assert_int_equal(RUN("stress", "--scene-seed", "4", "--set", "nx=4",
+                         "--strokes", "1", "--set", "ny=4"),
+                     0);
+    assert_int_equal(json_field(g_out, "set", set, sizeof set), 0);
+    assert_non_null(strstr(set, " nx=4 ny=4\""));
+    assert_true(fabs(json_number(g_out, "max_abs_Q_out") - q_default) >
+                1e-6 * q_default);
+    assert_int_equal(RUN("stress", "--scene-seed", "4", "--set", "nosuch=1"),
+                     0);
+    assert_non_null(strstr(g_out, "\"class\":\"refused_cli\""));
+    assert_int_equal(RUN("stress", "--scene-seed", "4", "--set"),
+                     CT_EXIT_USAGE);
+}
+
 /* Edge scene 7475 (h_out 0.05, beta 10 deg, eps 0.3, I0 3) reaches tension,
  * where phi -> 0 and the bubble blocks lose their viscosity: its ticks
  * ended with residuals inside CM_FLOW_HOLD_TOL while the bubble amplitudes
@@ -248,6 +272,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stress_scene_seed),
+        cmocka_unit_test(test_stress_scene_set),
         cmocka_unit_test(test_stress_no_absurd_speed),
         cmocka_unit_test(test_stress_tension_speed),
         cmocka_unit_test(test_stress_trend_predictor),

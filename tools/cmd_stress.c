@@ -142,7 +142,7 @@ void ct_help_stress(FILE *f)
 {
     (void)fputs(
         "usage: crusher stress [--cases N] [--seed S] [--t-end T]\n"
-        "       crusher stress --scene-seed K [--strokes N]\n"
+        "       crusher stress --scene-seed K [--strokes N] [--set K=V]...\n"
         "       crusher stress --summary FILE [--svg FILE]\n"
         "  Random scenes over the paper's table 2 ranges with 5% bad "
         "samples;\n  checks the step contract (finite outputs, lambda "
@@ -150,17 +150,43 @@ void ct_help_stress(FILE *f)
         "  --scene-seed K: one scene drawn from seed K over issue 8's "
         "typical\n  ranges (even K) or their edges (odd K), run for N "
         "strokes (default 3)\n  through the key registry; one JSON line "
-        "with its outcome class.\n"
+        "with its outcome class;\n  --set KEY=VALUE (up to 8) applies "
+        "after the scene's own keys.\n"
         "  --summary FILE: outcome tables (markdown) of a file of such "
         "lines;\n  --svg FILE adds the figure.  `make stress` runs 10^4 "
         "scenes\n  (docs/reliability.md).\n",
         f);
 }
 
-/* --scene-seed K [--strokes N] | --summary FILE [--svg FILE] */
+/* The options after --scene-seed K: --strokes N and up to
+ * CT_STRESS_MAX_EXTRA --set KEY=VALUE, in any order.  0, or -1. */
+static int scene_opts(int argc, char **argv, int *strokes,
+                      const char **extra, int *nextra)
+{
+    for (int i = 2; i < argc; i += 2) {
+        if (i + 1 >= argc)
+            return -1;
+        if (strcmp(argv[i], "--strokes") == 0) {
+            if (ct_parse_int(argv[i + 1], strokes) != 0 || *strokes < 1 ||
+                *strokes > 100)
+                return -1;
+        } else if (strcmp(argv[i], "--set") == 0 &&
+                   *nextra < CT_STRESS_MAX_EXTRA &&
+                   strlen(argv[i + 1]) <= 60) {
+            extra[(*nextra)++] = argv[i + 1];
+        } else {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* --scene-seed K [--strokes N] [--set KEY=VALUE]... |
+ * --summary FILE [--svg FILE] */
 static int scene_modes(const ct_io *io, int argc, char **argv)
 {
-    int seed = 0, strokes = 3;
+    int seed = 0, strokes = 3, nextra = 0;
+    const char *extra[CT_STRESS_MAX_EXTRA];
     const char *svg = NULL;
     if (strcmp(argv[0], "--summary") == 0) {
         if (argc == 2 || (argc == 4 && strcmp(argv[2], "--svg") == 0)) {
@@ -170,16 +196,15 @@ static int scene_modes(const ct_io *io, int argc, char **argv)
         ct_errorf(io, "usage: crusher stress --summary FILE [--svg FILE]");
         return CT_EXIT_USAGE;
     }
-    if ((argc != 2 && argc != 4) || ct_parse_int(argv[1], &seed) != 0 ||
-        seed < 0 ||
-        (argc == 4 && (strcmp(argv[2], "--strokes") != 0 ||
-                       ct_parse_int(argv[3], &strokes) != 0 || strokes < 1 ||
-                       strokes > 100))) {
+    if (argc < 2 || ct_parse_int(argv[1], &seed) != 0 || seed < 0 ||
+        scene_opts(argc, argv, &strokes, extra, &nextra) != 0) {
         ct_errorf(io, "usage: crusher stress --scene-seed K (integer >= 0) "
-                      "[--strokes N (1 to 100)]");
+                      "[--strokes N (1 to 100)] [--set KEY=VALUE (at most "
+                      "%d, 60 chars each)]...",
+                  CT_STRESS_MAX_EXTRA);
         return CT_EXIT_USAGE;
     }
-    return ct_stress_scene_run(io, seed, strokes);
+    return ct_stress_scene_run(io, seed, strokes, extra, nextra);
 }
 
 int ct_cmd_stress(const ct_io *io, int argc, char **argv)

@@ -28,8 +28,14 @@ void ct_stress_draw(long seed, ct_stress_scene *sc);
 const char *ct_stress_key(int i);
 double ct_stress_position(const double *v, int i);
 
-/* Run one scene for `strokes` strokes; one JSON line on io->out.  0. */
-int ct_stress_scene_run(const ct_io *io, long seed, int strokes);
+/* At most this many extra `--set key=value` words after a scene's own. */
+#define CT_STRESS_MAX_EXTRA 8
+
+/* Run one scene for `strokes` strokes, with the nextra words extra[]
+ * applied after the scene's own (they win); one JSON line on io->out,
+ * whose "set" holds every word.  0. */
+int ct_stress_scene_run(const ct_io *io, long seed, int strokes,
+                        const char *const *extra, int nextra);
 
 /* Tabulate a file of scene lines; markdown on io->out, the figure into
  * svg (NULL: none).  0, or CT_EXIT_USAGE / CT_EXIT_FAIL. */

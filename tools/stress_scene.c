@@ -238,18 +238,24 @@ typedef struct {
     double ph_runaway; /* where the flow runs away (NAN: not probed) */
     double ph_runaway_first; /* the same with the first degraded tick's
                               * lambda field (crushed: it runs away sooner) */
+    const char *const *extra; /* words applied after the scene's own */
+    int nextra;
     char reason[160];
 } scene_result;
 
 static void json_line(FILE *f, const scene_result *r, const tally *t)
 {
     ct_json j;
-    char words[CT_STRESS_NKEYS * 40] = "";
+    char words[CT_STRESS_NKEYS * 40 + CT_STRESS_MAX_EXTRA * 64] = "";
     size_t len = 0;
     for (int i = 0; i < CT_STRESS_NKEYS; i++)
         len += (size_t)snprintf(words + len, sizeof words - len, "%s=%.6g ",
                                 k_ranges[i].key, r->sc->value[i]);
-    (void)snprintf(words + len, sizeof words - len, "t_end=%.10g", r->t_end);
+    len += (size_t)snprintf(words + len, sizeof words - len, "t_end=%.10g",
+                            r->t_end);
+    for (int i = 0; i < r->nextra && len < sizeof words; i++)
+        len += (size_t)snprintf(words + len, sizeof words - len, " %.60s",
+                                r->extra[i]);
     ct_json_begin(&j, f);
     ct_json_int(&j, "seed", r->sc->seed);
     ct_json_str(&j, "family", r->sc->edges ? "edges" : "typical");
@@ -311,6 +317,8 @@ static int apply_scene(const ct_stress_scene *sc, int strokes,
                        (n < 1.5 ? 1.0 : (double)lround(n)) * dt);
         rc = ct_params_set_arg(&g_keys.ps, kv);
     }
+    for (int i = 0; rc == 0 && i < r->nextra; i++)
+        rc = ct_params_set_arg(&g_keys.ps, r->extra[i]);
     r->t_end = g_keys.run.t_end;
     rc = rc ? rc : ct_keys_check_2d(&g_keys);
     if (err) {
@@ -332,7 +340,8 @@ static double runaway_ph(const cm_model_params *prm, const real_t *lambda)
     return rc == CM_ERR_NO_STEADY_FLOW ? (double)g_probe.ph_reached : NAN;
 }
 
-int ct_stress_scene_run(const ct_io *io, long seed, int strokes)
+int ct_stress_scene_run(const ct_io *io, long seed, int strokes,
+                        const char *const *extra, int nextra)
 {
     static ct_stress_scene sc;
     static scene_result r;
@@ -342,6 +351,8 @@ int ct_stress_scene_run(const ct_io *io, long seed, int strokes)
     cm_model_params prm;
     memset(&r, 0, sizeof r);
     r.ph_runaway = r.ph_runaway_first = NAN;
+    r.extra = extra;
+    r.nextra = nextra;
     ct_stress_draw(seed, &sc);
     r.sc = &sc;
     r.init_status = CM_FLOW_CONVERGED;
