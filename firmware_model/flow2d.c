@@ -235,11 +235,13 @@ static void newton_end(cm_flow *f, cm_flow_info *info, real_t rn,
 }
 
 /* iters Newton iterations from f->st (bounded work, see file comment),
- * then up to `rescue` more while ||r|| > tick_tol r_scale: the last
- * scheduled step assembles its residual only, so a rescue first assembles
- * the Jacobian there.  A singular Jacobian or a step whose every trial is
- * non-finite ends the iteration as diverged, with the last finite iterate
- * kept. */
+ * then up to `rescue` more while ||r|| > tick_tol r_scale.  The last
+ * scheduled step assembles its residual only (most ticks stop there), so
+ * the first rescue assembles the Jacobian there; a rescue that may be
+ * followed by another assembles the next Jacobian in its line search, as
+ * the scheduled steps do, and the last possible one its residual only.
+ * A singular Jacobian or a step whose every trial is non-finite ends the
+ * iteration as diverged, with the last finite iterate kept. */
 static void newton(cm_flow *f, int iters, int rescue, cm_flow_info *info)
 {
     const real_t tolabs = f->prm.tol * f->mesh.r_scale;
@@ -252,14 +254,17 @@ static void newton(cm_flow *f, int iters, int rescue, cm_flow_info *info)
             if (rn <= tickabs) {
                 break;
             }
-            (void)cm__assemble(f, f->st.q, f->st.qb, 1); /* its Jacobian */
+            if (it == iters + 1) {
+                (void)cm__assemble(f, f->st.q, f->st.qb, 1); /* Jacobian */
+            }
         }
         if (cm__solve_step(f) != CM_OK) {
             diverged = 1;
             break;
         }
         int nonfinite;
-        real_t rt = line_search(f, rn, tolabs, it >= iters, info, &nonfinite);
+        const int last = it == iters || it == iters + rescue;
+        real_t rt = line_search(f, rn, tolabs, last, info, &nonfinite);
         if (rt < CM_R(0.0)) {
             diverged = nonfinite;
             (void)cm__assemble(f, f->st.q, f->st.qb, 0); /* clamp flag */
