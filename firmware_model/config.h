@@ -182,12 +182,6 @@ typedef double real_t;
  * worst tick is then that of 4 iterations plus one Jacobian assembly,
  * 29.97 M instructions on the M7 against 22.08 M (docs/firmware.md). */
 #define CM_FLOW_DEFAULT_RESCUE_ITERS 1
-/* Experiment (docs/performance.md "Chord rescue steps"): 0 Newton rescue
- * steps, 1 chord steps with the factors of the last scheduled step, 2 a
- * Newton rescue step, then chord steps with its factors. */
-#ifndef CM_FLOW_RESCUE_CHORD
-#define CM_FLOW_RESCUE_CHORD 0
-#endif
 /* Convergence of init and steady solves: ||r||_2 <= tol * r_scale; float
  * stops at its round-off floor (measured up to ~1e-4 r_scale). */
 #ifdef CM_USE_FLOAT

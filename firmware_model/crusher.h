@@ -410,13 +410,6 @@ typedef struct {
     real_t dqb[CM_FLOW_MAX_ELEM * CM_FLOW_MAX_BUB]; /* Newton step, bubbles */
     /* per element: X = Kbb^-1 Kbn (nb x 12) and y = Kbb^-1 rb (nb) */
     real_t cond[(size_t)CM_FLOW_MAX_ELEM * CM_FLOW_MAX_BUB * 13];
-    /* per element, for the chord rescue (docs/flow2d.md "Rescue
-     * iterations"): Kbb^-1 (nb x nb) then Knb (12 x nb) of the Jacobian
-     * whose factors are in ab */
-    real_t chord[(size_t)CM_FLOW_MAX_ELEM * CM_FLOW_MAX_BUB *
-                 (CM_FLOW_MAX_BUB + 12)];
-    int chord_keep; /* the next Jacobian assembly fills chord[]           */
-    int chord_rhs;  /* residual-only assemblies form rhs and y with it    */
     /* element matrix and its condensed nodal block (kept off the stack) */
     real_t ke[(12 + CM_FLOW_MAX_BUB) * (12 + CM_FLOW_MAX_BUB)];
     real_t kc[12 * 12];

@@ -246,11 +246,7 @@ static void newton(cm_flow *f, int iters, int rescue, cm_flow_info *info)
 {
     const real_t tolabs = f->prm.tol * f->mesh.r_scale;
     const real_t tickabs = f->prm.tick_tol * f->mesh.r_scale;
-    const int mode = rescue > 0 ? CM_FLOW_RESCUE_CHORD : 0;
-    f->w.chord_keep = mode == 1 && iters == 1;
-    f->w.chord_rhs = 0;
     real_t rn = cm__assemble(f, f->st.q, f->st.qb, 1);
-    f->w.chord_keep = 0;
     int diverged = !is_finite(rn);
     newton_begin(info, rn, f->mesh.r_scale);
     for (int it = 1; it <= iters + rescue && !diverged; it++) {
@@ -258,24 +254,17 @@ static void newton(cm_flow *f, int iters, int rescue, cm_flow_info *info)
             if (rn <= tickabs) {
                 break;
             }
-            if (mode != 1 && it == iters + 1) {
-                f->w.chord_keep = mode == 2;
+            if (it == iters + 1) {
                 (void)cm__assemble(f, f->st.q, f->st.qb, 1); /* Jacobian */
-                f->w.chord_keep = 0;
             }
         }
-        const int chord_step = mode != 0 && it > iters + (mode == 2);
-        if ((chord_step ? cm__solve_chord(f) : cm__solve_step(f)) != CM_OK) {
+        if (cm__solve_step(f) != CM_OK) {
             diverged = 1;
             break;
         }
         int nonfinite;
-        const int last = mode != 0 ? it >= iters
-                                   : it == iters || it == iters + rescue;
-        f->w.chord_keep = mode == 1 && it == iters - 1;
-        f->w.chord_rhs = (mode == 1 && it >= iters) || (mode == 2 && it > iters);
+        const int last = it == iters || it == iters + rescue;
         real_t rt = line_search(f, rn, tolabs, last, info, &nonfinite);
-        f->w.chord_keep = f->w.chord_rhs = 0;
         if (rt < CM_R(0.0)) {
             diverged = nonfinite;
             (void)cm__assemble(f, f->st.q, f->st.qb, 0); /* clamp flag */
@@ -463,7 +452,6 @@ int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
     }
     f->ready = 0;
     f->prm = *prm;
-    f->w.chord_keep = f->w.chord_rhs = 0;
     set_sizes(f);
     if (set_lambda(f, lambda) != CM_OK) {
         return CM_ERR_ARG;

@@ -19,7 +19,6 @@
 
 #define NB_MAX CM_FLOW_MAX_BUB
 #define NCOL (CM__NN + 1) /* columns of X = Kbb^-1 [Kbn | rb] */
-#define CHORD_STRIDE (NB_MAX * (NB_MAX + CM__NN)) /* Kbb^-1, Knb */
 
 /* Gauss points of the 2-point rule (exact for int N_a det J). */
 #define G2 CM_R(0.57735026918962576451)
@@ -196,15 +195,15 @@ static real_t *bubble_pivot(int nb, int w, int c, real_t *A)
     return pc;
 }
 
-/* Solve Kbb X = [Kbn | rb | ...] (Gauss-Jordan elimination with partial
- * pivoting on the nb x (nb + ncol) augmented matrix A, in place; X,
- * nb x ncol, from the last division).  Column c of the other rows
+/* Solve Kbb X = [Kbn | rb] (Gauss-Jordan elimination with partial
+ * pivoting on the nb x (nb + 13) augmented matrix A, in place; X, nb x 13
+ * with stride NCOL, from the last division).  Column c of the other rows
  * is not updated at step c: it is never read again (the later steps work
  * right of it, the end reads the diagonal and the columns >= nb).  0 or
  * -1 (singular). */
-static int bubble_solve(int nb, int ncol, real_t *A, real_t *X)
+static int bubble_solve(int nb, real_t *A, real_t *X)
 {
-    const int w = nb + ncol;
+    const int w = nb + NCOL;
     for (int c = 0; c < nb && c < NB_MAX; c++) {
         const real_t *pc = bubble_pivot(nb, w, c, A);
         if (pc == NULL) {
@@ -232,8 +231,8 @@ static int bubble_solve(int nb, int ncol, real_t *A, real_t *X)
     for (int r = 0; r < nb; r++) {
         const real_t *ar = A + (size_t)r * (size_t)w;
         const real_t d = ar[r];
-        for (int l = 0; l < ncol; l++) {
-            X[r * ncol + l] = ar[nb + l] / d;
+        for (int l = 0; l < NCOL; l++) {
+            X[r * NCOL + l] = ar[nb + l] / d;
         }
     }
     return 0;
@@ -280,21 +279,6 @@ static void schur_row(const real_t *knn, const real_t *knb, const real_t *x,
     *rc = s;
 }
 
-/* The nodal rows of the condensation: Kc = Knn - Knb X, rc = rn - Knb y,
- * with X and y in cond. */
-static void condense_nodal(int nb, const real_t *K, const real_t *r,
-                           const real_t *cond, real_t *Kc, real_t *rc)
-{
-    const int ne = CM__NN + nb;
-    for (int i = 0; i < CM__NN; i++) {
-        const real_t *row = K + (size_t)i * (size_t)ne;
-        /* row i of Knn - Knb X and rc_i, one bubble at a time (the same
-         * order per entry) */
-        schur_row(row, row + CM__NN, cond, nb, r[i],
-                  Kc + (size_t)i * CM__NN, &rc[i]);
-    }
-}
-
 /* Condense element matrix K (ne x ne) and residual r: X -> cond (nb x 13),
  * Kc (12 x 12) and rc (12).  0 or -1 (singular bubble block). */
 static int condense(int nb, const real_t *K, const real_t *r, real_t *cond,
@@ -312,89 +296,23 @@ static int condense(int nb, const real_t *K, const real_t *r, real_t *cond,
         }
         A[m * w + nb + CM__NN] = r[CM__NN + m];
     }
-    if (bubble_solve(nb, NCOL, A, cond) != 0) {
+    if (bubble_solve(nb, A, cond) != 0) {
         return -1;
     }
-    condense_nodal(nb, K, r, cond, Kc, rc);
-    return 0;
-}
-
-/* condense(), and the chord blocks of the element into ch: Kbb^-1 from
- * the same elimination with the identity appended (the pivots, and so X
- * and y, are those of condense() to the bit), then Knb. */
-static int condense_keep(int nb, const real_t *K, const real_t *r,
-                         real_t *cond, real_t *ch, real_t *Kc, real_t *rc)
-{
-    const int ne = CM__NN + nb, nc = NCOL + nb, w = nb + nc;
-    real_t A[NB_MAX * (NB_MAX + NCOL + NB_MAX)], X[NB_MAX * (NCOL + NB_MAX)];
-    for (int m = 0; m < nb; m++) {
-        const real_t *row = K + (size_t)(CM__NN + m) * (size_t)ne;
-        for (int l = 0; l < nb; l++) {
-            A[m * w + l] = row[CM__NN + l];
-            A[m * w + nb + NCOL + l] = l == m ? CM_R(1.0) : CM_R(0.0);
-        }
-        for (int l = 0; l < CM__NN; l++) {
-            A[m * w + nb + l] = row[l];
-        }
-        A[m * w + nb + CM__NN] = r[CM__NN + m];
-    }
-    if (bubble_solve(nb, nc, A, X) != 0) {
-        return -1;
-    }
-    for (int m = 0; m < nb; m++) {
-        for (int l = 0; l < NCOL; l++) {
-            cond[m * NCOL + l] = X[m * nc + l];
-        }
-        for (int l = 0; l < nb; l++) {
-            ch[m * nb + l] = X[m * nc + NCOL + l];
-        }
-    }
     for (int i = 0; i < CM__NN; i++) {
-        for (int m = 0; m < nb; m++) {
-            ch[nb * nb + i * nb + m] = K[(size_t)(i * ne + CM__NN + m)];
-        }
+        const real_t *row = K + (size_t)i * (size_t)ne;
+        /* row i of Knn - Knb X and rc_i, one bubble at a time (the same
+         * order per entry) */
+        schur_row(row, row + CM__NN, cond, nb, r[i],
+                  Kc + (size_t)i * CM__NN, &rc[i]);
     }
-    condense_nodal(nb, K, r, cond, Kc, rc);
     return 0;
-}
-
-/* The chord right-hand side of an element from its residual r: y =
- * Kbb^-1 rb into cond's column 12, rc = rn - Knb y, with the blocks ch
- * of the factored Jacobian. */
-static void condense_chord(int nb, const real_t *ch, const real_t *r,
-                           real_t *cond, real_t *rc)
-{
-    const real_t *knb = ch + nb * nb;
-    real_t y[NB_MAX];
-    for (int m = 0; m < nb; m++) {
-        real_t s = CM_R(0.0);
-        for (int l = 0; l < nb; l++) {
-            s += ch[m * nb + l] * r[CM__NN + l];
-        }
-        y[m] = s;
-        cond[m * NCOL + CM__NN] = s;
-    }
-    for (int i = 0; i < CM__NN; i++) {
-        real_t s = r[i];
-        for (int m = 0; m < nb; m++) {
-            s -= knb[i * nb + m] * y[m];
-        }
-        rc[i] = s;
-    }
 }
 
 /* Global unknown of local nodal unknown l of element (i, j). */
 static int global_dof(const cm_flow_mesh *m, int i, int j, int l)
 {
     return 3 * elem_node(m, i, j, l / 3) + l % 3;
-}
-
-/* The condensed residual rc of element (i, j) into rhs only. */
-static void scatter_rhs(cm_flow *f, int i, int j, const real_t *rc)
-{
-    for (int l = 0; l < CM__NN; l++) {
-        f->w.rhs[global_dof(&f->mesh, i, j, l)] -= rc[l];
-    }
 }
 
 static void scatter(cm_flow *f, int i, int j, const real_t *Kc,
@@ -450,8 +368,6 @@ static void dirichlet(cm_flow *f, const real_t *q, int with_jac)
             f->w.res[d] = q[d];
             if (with_jac) {
                 fix_unknown(f, d, -q[d]);
-            } else if (f->w.chord_rhs) {
-                f->w.rhs[d] = -q[d]; /* row d of the factors: identity */
             }
         }
     }
@@ -492,19 +408,11 @@ static int assemble_elem(cm_flow *f, const cm__ctx *c, const real_t *q,
     for (int l = 0; l < nb; l++) {
         f->w.bub_res2 += r[CM__NN + l] * r[CM__NN + l];
     }
-    real_t *cond = f->w.cond + (size_t)e * (size_t)(NB_MAX * NCOL);
-    real_t *ch = f->w.chord + (size_t)e * (size_t)CHORD_STRIDE;
     if (!with_jac) {
-        if (f->w.chord_rhs) {
-            condense_chord(nb, ch, r, cond, rc);
-            scatter_rhs(f, i, j, rc);
-        }
         return 0;
     }
-    const int bad = f->w.chord_keep
-                        ? condense_keep(nb, K, r, cond, ch, Kc, rc)
-                        : condense(nb, K, r, cond, Kc, rc);
-    if (bad != 0) {
+    real_t *cond = f->w.cond + (size_t)e * (size_t)(NB_MAX * NCOL);
+    if (condense(nb, K, r, cond, Kc, rc) != 0) {
         return -1;
     }
     scatter(f, i, j, Kc, rc);
@@ -566,14 +474,8 @@ int cm__solve_step(cm_flow *f)
     if (rc != 0) {
         return CM_ERR_SINGULAR;
     }
-    return cm__solve_chord(f);
-}
-
-int cm__solve_chord(cm_flow *f)
-{
-    const cm_flow_mesh *m = &f->mesh;
-    int rc = cm_gbtrs(m->ndof, m->kl, m->ku, f->w.ab, m->ldab, f->w.ipiv,
-                      f->w.rhs);
+    rc = cm_gbtrs(m->ndof, m->kl, m->ku, f->w.ab, m->ldab, f->w.ipiv,
+                  f->w.rhs);
     if (rc != 0) {
         return CM_ERR_SINGULAR;
     }

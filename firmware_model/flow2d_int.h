@@ -90,8 +90,6 @@ real_t cm__assemble(cm_flow *f, const real_t *q, const real_t *qb,
 /* Solve the assembled system, leaving the nodal step in f->w.dq and the
  * bubble step in f->w.dqb.  CM_OK or CM_ERR_SINGULAR. */
 int cm__solve_step(cm_flow *f);
-/* The step from rhs with the factors already in ab (a chord step). */
-int cm__solve_chord(cm_flow *f);
 
 /* h(x) > 0 at every mesh column of every continuation stage (flow2d.c;
  * the shape rule of param_table.c).  nx and continuation_steps must

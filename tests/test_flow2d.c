@@ -828,96 +828,6 @@ static void test_trend_predictor(void **state)
  * state, and the residual-only assembly sums in another order); a
  * solve within after its schedule does no more work.  The jump from p_h
  * 1.2 to 0.7 of the reference channel needs more than one iteration. */
-/* The chord right-hand side (flow2d_assemble.c): with the blocks kept
- * at the state where the Jacobian was factored, the residual-only
- * assembly's condensed rhs rn - Knb Kbb^-1 rb and bubble part y =
- * Kbb^-1 rb must be those of the Jacobian assembly (computed there as
- * Knb X and through the elimination), and the chord step there the
- * Newton step, to round-off.  From x + d the chord step with the same
- * factors must be much shorter than d (the iteration contracts). */
-static real_t y_save[CM_FLOW_MAX_ELEM * 6], dq_save[CM_FLOW_MAX_DOF],
-    dqb_save[CM_FLOW_MAX_ELEM * 6];
-
-static double max_dev(const real_t *a, const real_t *b, int n, double *amax)
-{
-    double dev = 0.0;
-    *amax = 0.0;
-    for (int d = 0; d < n; d++) {
-        dev = fmax(dev, fabs((double)a[d] - (double)b[d]));
-        *amax = fmax(*amax, fabs((double)b[d]));
-    }
-    return dev;
-}
-
-static void chord_y(real_t *y)
-{
-    const int nb = flow.mesh.nb;
-    for (int e = 0; e < flow.mesh.nelem; e++) {
-        for (int m = 0; m < nb; m++) {
-            y[e * nb + m] = flow.w.cond[(size_t)e * 78u + (size_t)m * 13u + 12u];
-        }
-    }
-}
-
-static void test_chord_rhs(void **state)
-{
-    (void)state;
-    cm_flow_params p;
-    cm_flow_info info;
-    double amax, dev;
-    reference_params(&p, 12, 8);
-    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
-    flow.st.ph = CM_R(0.9);
-    const int nq = flow.mesh.ndof, nb = flow.mesh.nelem * flow.mesh.nb;
-    for (int d = 0; d < nq; d++) { /* v stays 0 where it is fixed */
-        q_save[d] = flow.st.q[d] * (real_t)(1.0 + 0.05 * sin(1.0 + d));
-    }
-    memcpy(qb_save, flow.st.qb, sizeof(real_t) * (size_t)nb);
-    flow.w.chord_keep = 1;
-    (void)cm__assemble(&flow, q_save, qb_save, 1);
-    flow.w.chord_keep = 0;
-    memcpy(r_save, flow.w.rhs, sizeof(real_t) * (size_t)nq);
-    chord_y(y_save);
-    assert_int_equal(cm__solve_step(&flow), CM_OK);
-    memcpy(dq_save, flow.w.dq, sizeof(real_t) * (size_t)nq);
-    memcpy(dqb_save, flow.w.dqb, sizeof(real_t) * (size_t)nb);
-    flow.w.chord_rhs = 1;
-    (void)cm__assemble(&flow, q_save, qb_save, 0);
-    flow.w.chord_rhs = 0;
-    dev = max_dev(flow.w.rhs, r_save, nq, &amax);
-    print_message("chord rhs at the factored state: %.2e of %.2e\n", dev, amax);
-    assert_true(amax > 0.0 && dev <= TOL(1e-12, 1e-4) * amax);
-    chord_y(q_try);
-    dev = max_dev(q_try, y_save, nb, &amax);
-    assert_true(amax > 0.0 && dev <= TOL(1e-12, 1e-4) * amax);
-    assert_int_equal(cm__solve_chord(&flow), CM_OK);
-    dev = max_dev(flow.w.dq, dq_save, nq, &amax);
-    assert_true(amax > 0.0 && dev <= TOL(1e-10, 1e-3) * amax);
-    dev = max_dev(flow.w.dqb, dqb_save, nb, &amax);
-    assert_true(amax > 0.0 && dev <= TOL(1e-10, 1e-3) * amax);
-    /* at x + d (Dirichlet values still 0 after a full step): the chord
-     * step solves J(x) s = -r(x + d); r(x + d) + J(x) s ~ 0 to first order
-     * is checked through the linearity of s in r: half the rhs, half s */
-    for (int d = 0; d < nq; d++) {
-        q_try[d] = q_save[d] + dq_save[d];
-    }
-    for (int d = 0; d < nb; d++) {
-        qb_try[d] = qb_save[d] + dqb_save[d];
-    }
-    flow.w.chord_rhs = 1;
-    (void)cm__assemble(&flow, q_try, qb_try, 0);
-    flow.w.chord_rhs = 0;
-    assert_int_equal(cm__solve_chord(&flow), CM_OK);
-    double s1 = 0.0, s0 = 0.0;
-    for (int d = 0; d < nq; d++) {
-        s1 += (double)flow.w.dq[d] * (double)flow.w.dq[d];
-        s0 += (double)dq_save[d] * (double)dq_save[d];
-    }
-    print_message("chord step at x + d: |s| = %.3e, Newton step |d| = %.3e\n",
-                  sqrt(s1), sqrt(s0));
-    assert_true(sqrt(s1) < 0.5 * sqrt(s0)); /* converging from x + d */
-}
-
 static void rescue_run(cm_flow_params *p, int iters, int rescue,
                        double tick_tol, cm_flow_info *b)
 {
@@ -1347,7 +1257,6 @@ int main(void)
         cmocka_unit_test(test_newton_quadratic),
         cmocka_unit_test(test_warm_start),
         cmocka_unit_test(test_trend_predictor),
-        cmocka_unit_test(test_chord_rhs),
         cmocka_unit_test(test_rescue_iterations),
         cmocka_unit_test(test_tension_held),
         cmocka_unit_test(test_low_ph_paths),
