@@ -171,17 +171,19 @@ typedef double real_t;
 #define CM_FLOW_DEFAULT_PREDICTOR 2
 #define CM_FLOW_DEFAULT_CONT_STEPS 16
 #define CM_FLOW_DEFAULT_CONT_ITERS 4
-/* Newton iterations per tick: 3 (2 miss the 2 % target on the frontier,
- * 4 give the same M_2 means to 0.02 % for 31 % more work). */
-#define CM_FLOW_DEFAULT_NEWTON_ITERS 3
-/* Rescue iterations: a warm solve (a tick) still above tick_tol r_scale
- * after its newton_iters gets up to this many more.  1: over the 5,000
- * typical stress scenes it takes the ok share of those inside the model
- * from 98.0 % to 99.1 %, while a tick that is within after 3 does no more
- * work (docs/flow2d.md "Rescue iterations", docs/reliability.md 3); the
- * worst tick is then that of 4 iterations plus one Jacobian assembly,
- * 29.97 M instructions on the M7 against 22.08 M (docs/firmware.md). */
-#define CM_FLOW_DEFAULT_RESCUE_ITERS 1
+/* Newton iterations per tick, and the rescue iterations: a warm solve (a
+ * tick) still above tick_tol r_scale after its newton_iters gets up to
+ * rescue_iters more.  2 + 2, chosen on the frontier with the stress test
+ * (docs/performance.md "Two iterations and two rescues"): against the
+ * former 3 + 1 the same worst tick (4 iterations, 29.97 M instructions on
+ * the M7), the median tick 31 % cheaper (15.19 M against 22.00 M), the
+ * worst M_2 error 1.36 % against 1.31 % (2 % is the target), and over the
+ * 5,000 typical stress scenes 4,049 of the 4,074 inside the model ok
+ * against 4,051.  Without rescues 2 iterations miss the 2 % target (2.7 %
+ * without the trend predictor) and are less robust; a tick that is within
+ * after 2 does no more work. */
+#define CM_FLOW_DEFAULT_NEWTON_ITERS 2
+#define CM_FLOW_DEFAULT_RESCUE_ITERS 2
 /* Convergence of init and steady solves: ||r||_2 <= tol * r_scale; float
  * stops at its round-off floor (measured up to ~1e-4 r_scale). */
 #ifdef CM_USE_FLOAT

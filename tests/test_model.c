@@ -157,6 +157,7 @@ static void test_held_ticks_resume(void **state)
     (void)state;
     cm_model_params prm = small_params();
     prm.flow.newton_iters = 1;
+    prm.flow.rescue_iters = 0; /* one iteration per tick, whatever it ends */
     prm.crush.delta = (real_t)0.0; /* lambda stays h_out: one flow state */
     prm.flow.tick_tol = (real_t)TOL(1e-9, 1e-4); /* ok = converged, not just close */
     assert_int_equal(cm_model_init(&other, &prm, (real_t)1.7), CM_OK);
@@ -312,6 +313,9 @@ static void test_skips_leave_results_unchanged(void **state)
     (void)state;
     cm_model_params prm = small_params();
     prm.crush.delta = 0;
+    /* 3 iterations take the tick to round-off, so that the forced re-solve
+     * below has nothing left to change (2 leave ~1e-5 in Q_out) */
+    prm.flow.newton_iters = 3;
     cm_outputs o1, o2;
     cm_flow_info info;
     assert_int_equal(cm_model_init(&model, &prm, (real_t)0.9), CM_OK);
