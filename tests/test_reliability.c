@@ -48,6 +48,19 @@ static void test_stress_scene_seed(void **state)
                      CT_EXIT_USAGE);
 }
 
+/* The 12-case step-contract stress of `make bench`: every case inits and
+ * runs (its M_2 window once was 1e30, which the parameter table refuses,
+ * and every case was "init failed"), and no contract is violated. */
+static void test_stress_cases(void **state)
+{
+    (void)state;
+    assert_int_equal(RUN("stress", "--cases", "2", "--t-end", "1"), 0);
+    assert_null(strstr(g_out, "init failed"));
+    assert_null(strstr(g_out, "BROKEN"));
+    assert_non_null(strstr(g_out, "stress: 2 cases, 40 ticks, "));
+    assert_non_null(strstr(g_out, " 0 contract violations"));
+}
+
 /* --set words apply after the scene's own and are kept in "set": seed 4
  * at nx = 4 runs on another mesh than seed 4 (its Q_out differs), a key the
  * registry does not know makes the scene refused_cli, and a --set without
@@ -273,6 +286,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stress_scene_seed),
         cmocka_unit_test(test_stress_scene_set),
+        cmocka_unit_test(test_stress_cases),
         cmocka_unit_test(test_stress_no_absurd_speed),
         cmocka_unit_test(test_stress_tension_speed),
         cmocka_unit_test(test_stress_trend_predictor),

@@ -59,7 +59,7 @@ static void case_params(const stress_case *c, cm_model_params *p)
     p->crush.E_e = (real_t)c->E_e;
     p->crush.x_crush = (real_t)(2.0 * c->L / 3.0); /* 2 of L = 3 */
     p->avg_from = 0;
-    p->avg_to = (real_t)1e30;
+    p->avg_to = (real_t)1e9; /* the whole run: the validator's upper bound */
 }
 
 static int outputs_ok(const cm_model *m, const cm_outputs *o)
