@@ -67,10 +67,12 @@ static void gb_zero_fill_rows(int n, int kl, real_t *ab, int ldab)
 
 /* Offset (0..km) of the first entry of largest magnitude in column j,
  * rows j..j+km. */
-static int gb_pivot_offset(const real_t *ab, int kv, int ldab, int j, int km)
+static int gb_pivot_offset(const real_t *ab, int kv, int ldab, int j, int km,
+                           real_t tau)
 {
     int best = 0;
-    real_t amax = CM_FABS(ab[gb_idx(kv, ldab, j, j)]);
+    const real_t d = CM_FABS(ab[gb_idx(kv, ldab, j, j)]);
+    real_t amax = d;
     for (int i = 1; i <= km; i++) {
         real_t a = CM_FABS(ab[gb_idx(kv, ldab, j + i, j)]);
         if (a > amax) {
@@ -78,7 +80,9 @@ static int gb_pivot_offset(const real_t *ab, int kv, int ldab, int j, int km)
             best = i;
         }
     }
-    return best;
+    /* threshold pivoting: the diagonal stays when it is within tau of
+     * the column's largest entry (tau = 1: partial pivoting) */
+    return d >= tau * amax ? 0 : best;
 }
 
 /* Interchange rows r1 and r2 in columns j..ju. */
@@ -194,7 +198,14 @@ static void gb_eliminate(real_t *ab, int kv, int ldab, int j, int km, int ju)
 
 int cm_gbtrf(int n, int kl, int ku, real_t *ab, int ldab, int *ipiv)
 {
-    if (!gb_args_ok(n, kl, ku, ldab) || ab == NULL || ipiv == NULL) {
+    return cm_gbtrf_tau(n, kl, ku, ab, ldab, ipiv, CM_R(1.0));
+}
+
+int cm_gbtrf_tau(int n, int kl, int ku, real_t *ab, int ldab, int *ipiv,
+                 real_t tau)
+{
+    if (!gb_args_ok(n, kl, ku, ldab) || ab == NULL || ipiv == NULL ||
+        !(tau > CM_R(0.0) && tau <= CM_R(1.0))) {
         return CM_ERR_ARG;
     }
     const int kv = kl + ku;
@@ -203,7 +214,7 @@ int cm_gbtrf(int n, int kl, int ku, real_t *ab, int ldab, int *ipiv)
     gb_zero_fill_rows(n, kl, ab, ldab);
     for (int j = 0; j < n; j++) {
         const int km = gb_min(kl, n - 1 - j);
-        const int jp = gb_pivot_offset(ab, kv, ldab, j, km);
+        const int jp = gb_pivot_offset(ab, kv, ldab, j, km, tau);
         ipiv[j] = j + jp;
         if (ab[gb_idx(kv, ldab, j + jp, j)] == CM_R(0.0)) {
             /* Whole column is zero: nothing to eliminate, U(j,j) = 0. */

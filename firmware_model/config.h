@@ -176,7 +176,8 @@ typedef double real_t;
  * rescue_iters more.  2 + 2, chosen on the frontier with the stress test
  * (docs/performance.md "Two iterations and two rescues"): against the
  * former 3 + 1 the same worst tick (4 iterations, 29.97 M instructions on
- * the M7), the median tick 31 % cheaper (15.19 M against 22.00 M), the
+ * the M7 with partial pivoting), the median tick 31 % cheaper (15.19 M
+ * against 22.00 M), the
  * worst M_2 error 1.36 % against 1.31 % (2 % is the target), and over the
  * 5,000 typical stress scenes 4,049 of the 4,074 inside the model ok
  * against 4,051.  Without rescues 2 iterations miss the 2 % target (2.7 %
@@ -184,6 +185,12 @@ typedef double real_t;
  * after 2 does no more work. */
 #define CM_FLOW_DEFAULT_NEWTON_ITERS 2
 #define CM_FLOW_DEFAULT_RESCUE_ITERS 2
+/* Pivot threshold of the flow's band LU (cm_gbtrf_tau): the diagonal stays
+ * the pivot while it is within this factor of its column's largest entry.
+ * Partial pivoting (1) swaps rows at about 265 of the 351 columns of a
+ * 12 x 8 tick and widens U's rows from 32 to about 49 entries
+ * (docs/performance.md "Threshold pivoting"). */
+#define CM_FLOW_PIVOT_TAU CM_R(0.01)
 /* Convergence of init and steady solves: ||r||_2 <= tol * r_scale; float
  * stops at its round-off floor (measured up to ~1e-4 r_scale). */
 #ifdef CM_USE_FLOAT

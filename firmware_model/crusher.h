@@ -64,6 +64,15 @@ enum {
  * CM_ERR_ARG for bad sizes.  No tiny pivot is ever substituted. */
 int cm_gbtrf(int n, int kl, int ku, real_t *ab, int ldab, int *ipiv);
 
+/* cm_gbtrf with threshold partial pivoting: at step j the diagonal entry
+ * stays the pivot when |a_jj| >= tau max_i |a_ij| over the column below
+ * it, else the largest entry is taken.  0 < tau <= 1 (else CM_ERR_ARG);
+ * tau = 1 is cm_gbtrf.  A smaller tau swaps fewer rows, so U fills less
+ * of its kl extra diagonals and the elimination does less work; each step
+ * can grow the entries by at most 1 + 1/tau. */
+int cm_gbtrf_tau(int n, int kl, int ku, real_t *ab, int ldab, int *ipiv,
+                 real_t tau);
+
 /* Solve A x = b with the factors from cm_gbtrf; b is overwritten by x. */
 int cm_gbtrs(int n, int kl, int ku, const real_t *ab, int ldab,
              const int *ipiv, real_t *b);

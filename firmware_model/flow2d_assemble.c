@@ -470,7 +470,8 @@ static void recover_bubbles(cm_flow *f)
 int cm__solve_step(cm_flow *f)
 {
     const cm_flow_mesh *m = &f->mesh;
-    int rc = cm_gbtrf(m->ndof, m->kl, m->ku, f->w.ab, m->ldab, f->w.ipiv);
+    int rc = cm_gbtrf_tau(m->ndof, m->kl, m->ku, f->w.ab, m->ldab, f->w.ipiv,
+                          CM_FLOW_PIVOT_TAU);
     if (rc != 0) {
         return CM_ERR_SINGULAR;
     }

@@ -96,6 +96,10 @@ static void dense_swap_rows(dense_lu *d, int n, int r1, int r2)
     }
 }
 
+/* The pivot threshold of the factorisations under test: 1 is partial
+ * pivoting (cm_gbtrf), below 1 threshold pivoting (cm_gbtrf_tau). */
+static double g_tau = 1.0;
+
 static void dense_factor(const problem *q, dense_lu *d)
 {
     const int n = q->n;
@@ -107,6 +111,10 @@ static void dense_factor(const problem *q, dense_lu *d)
             if (fabs((double)d->lu[i][j]) > fabs((double)d->lu[p][j])) {
                 p = i;
             }
+        }
+        if (fabs((double)d->lu[j][j]) >=
+            (double)(real_t)g_tau * fabs((double)d->lu[p][j])) {
+            p = j; /* the diagonal is within the threshold */
         }
         d->piv[j] = p;
         if (d->lu[p][j] == CM_R(0.0)) {
@@ -218,7 +226,12 @@ static void check_against_dense(problem *q)
     dense_factor(q, &D);
     assert_int_equal(D.info, 0); /* the test matrix must be regular */
     to_band(q);
-    assert_int_equal(cm_gbtrf(q->n, q->kl, q->ku, q->ab, q->ldab, q->ipiv), 0);
+    assert_int_equal(g_tau == 1.0 ? cm_gbtrf(q->n, q->kl, q->ku, q->ab,
+                                             q->ldab, q->ipiv)
+                                    : cm_gbtrf_tau(q->n, q->kl, q->ku, q->ab,
+                                                   q->ldab, q->ipiv,
+                                                   (real_t)g_tau),
+                     0);
     for (int j = 0; j < q->n; j++) {
         assert_int_equal(q->ipiv[j], D.piv[j]);
         pivots_used += q->ipiv[j] != j;
@@ -300,6 +313,51 @@ static void test_saddle_point(void **state)
     assert_true(pivots_used > 0);
     print_message("saddle point: %d interchanges, max residual %.3g\n",
                   pivots_used, max_residual);
+}
+
+/* Threshold pivoting (cm_gbtrf_tau): the random bands and saddle points
+ * above against the dense reference with the same rule (pivots, U and the
+ * solution), with fewer interchanges the lower tau, and tau outside
+ * (0, 1] refused. */
+static int threshold_run(double tau)
+{
+    static const int cfg[][3] = {{20, 2, 5}, {20, 5, 2}, {30, 4, 4},
+                                 {33, 7, 3}, {48, 3, 2}, {9, 12, 1}};
+    g_tau = tau;
+    rng_seed(99u);
+    pivots_used = 0;
+    max_residual = 0.0;
+    for (size_t c = 0; c < sizeof cfg / sizeof cfg[0]; c++) {
+        for (int rep = 0; rep < 4; rep++) {
+            random_band(&P, cfg[c][0], cfg[c][1], cfg[c][2]);
+            check_against_dense(&P);
+        }
+    }
+    for (int m = 2; m <= 24; m += 2) {
+        saddle_point(&P, m);
+        check_against_dense(&P);
+    }
+    print_message("tau %g: %d interchanges, max residual %.3g\n", tau,
+                  pivots_used, max_residual);
+    g_tau = 1.0;
+    return pivots_used;
+}
+
+static void test_threshold_pivoting(void **state)
+{
+    (void)state;
+    const int full = threshold_run(1.0);
+    const int t1 = threshold_run(0.1);
+    const int t2 = threshold_run(0.01);
+    assert_true(full > 0 && t1 < full && t2 <= t1);
+    real_t ab[16];
+    int ipiv[4];
+    assert_int_equal(cm_gbtrf_tau(4, 1, 1, ab, 4, ipiv, CM_R(0.0)),
+                     CM_ERR_ARG);
+    assert_int_equal(cm_gbtrf_tau(4, 1, 1, ab, 4, ipiv, CM_R(1.5)),
+                     CM_ERR_ARG);
+    assert_int_equal(cm_gbtrf_tau(4, 1, 1, ab, 4, ipiv, (real_t)NAN),
+                     CM_ERR_ARG);
 }
 
 /* Zero diagonal everywhere (kl = 1, ku = 2, even n): pivoting from the
@@ -468,6 +526,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_random_band),
         cmocka_unit_test(test_saddle_point),
+        cmocka_unit_test(test_threshold_pivoting),
         cmocka_unit_test(test_zero_diagonal),
         cmocka_unit_test(test_permutation_by_hand),
         cmocka_unit_test(test_factor_reuse),
