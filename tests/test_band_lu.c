@@ -252,6 +252,21 @@ static void check_against_dense(problem *q)
 }
 
 /* ---- tests ----------------------------------------------------------- */
+/* Four random bands of each (n, kl, ku) of cfg from seed, each checked
+ * against the dense reference; the counters restart. */
+static void random_bands(unsigned seed, const int (*cfg)[3], size_t ncfg)
+{
+    rng_seed(seed);
+    pivots_used = 0;
+    max_residual = 0.0;
+    for (size_t c = 0; c < ncfg; c++) {
+        for (int rep = 0; rep < 4; rep++) {
+            random_band(&P, cfg[c][0], cfg[c][1], cfg[c][2]);
+            check_against_dense(&P);
+        }
+    }
+}
+
 static void test_random_band(void **state)
 {
     (void)state;
@@ -259,15 +274,7 @@ static void test_random_band(void **state)
         {1, 0, 0},  {1, 2, 3},  {2, 1, 1},  {5, 0, 0},   {10, 0, 3},
         {10, 3, 0}, {20, 2, 5}, {20, 5, 2}, {40, 1, 1},  {30, 4, 4},
         {7, 6, 6},  {9, 12, 1}, {25, 1, 7}, {48, 3, 2},  {33, 7, 3}};
-    rng_seed(12345u);
-    pivots_used = 0;
-    max_residual = 0.0;
-    for (size_t c = 0; c < sizeof cfg / sizeof cfg[0]; c++) {
-        for (int rep = 0; rep < 4; rep++) {
-            random_band(&P, cfg[c][0], cfg[c][1], cfg[c][2]);
-            check_against_dense(&P);
-        }
-    }
+    random_bands(12345u, cfg, sizeof cfg / sizeof cfg[0]);
     assert_true(pivots_used > 100); /* partial pivoting really exercised */
     print_message("random band: %d interchanges, max residual %.3g\n",
                   pivots_used, max_residual);
@@ -324,15 +331,7 @@ static int threshold_run(double tau)
     static const int cfg[][3] = {{20, 2, 5}, {20, 5, 2}, {30, 4, 4},
                                  {33, 7, 3}, {48, 3, 2}, {9, 12, 1}};
     g_tau = tau;
-    rng_seed(99u);
-    pivots_used = 0;
-    max_residual = 0.0;
-    for (size_t c = 0; c < sizeof cfg / sizeof cfg[0]; c++) {
-        for (int rep = 0; rep < 4; rep++) {
-            random_band(&P, cfg[c][0], cfg[c][1], cfg[c][2]);
-            check_against_dense(&P);
-        }
-    }
+    random_bands(99u, cfg, sizeof cfg / sizeof cfg[0]);
     for (int m = 2; m <= 24; m += 2) {
         saddle_point(&P, m);
         check_against_dense(&P);
