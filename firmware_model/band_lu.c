@@ -65,8 +65,9 @@ static void gb_zero_fill_rows(int n, int kl, real_t *ab, int ldab)
     }
 }
 
-/* Offset (0..km) of the first entry of largest magnitude in column j,
- * rows j..j+km. */
+/* Pivot offset (0..km) in column j, rows j..j+km: 0 while the diagonal
+ * is within tau of the column's largest entry, else the offset of the
+ * first entry of largest magnitude (tau = 1: partial pivoting). */
 static int gb_pivot_offset(const real_t *ab, int kv, int ldab, int j, int km,
                            real_t tau)
 {
@@ -80,8 +81,6 @@ static int gb_pivot_offset(const real_t *ab, int kv, int ldab, int j, int km,
             best = i;
         }
     }
-    /* threshold pivoting: the diagonal stays when it is within tau of
-     * the column's largest entry (tau = 1: partial pivoting) */
     return d >= tau * amax ? 0 : best;
 }
 
