@@ -47,7 +47,8 @@ static const char *const param_msg[CM_PAR_COUNT] = {
     PM("cfl_max"), PM("tol"), PM("bubbles"), PM("continuation_iters"),
     PM("tau_omega_top"), PM("u_omega_top"), PM("avg_from"),
     PM("ref_points"), PM("consistency"), PM("grading"), PM("wall_grading"),
-    PM("predictor"), PM("tick_tol"), PM("rescue_iters")};
+    PM("predictor"), PM("tick_tol"), PM("rescue_iters"),
+    PM("quad")};
 
 const char *cm_strerror(int code)
 {

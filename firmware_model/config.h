@@ -184,6 +184,11 @@ typedef double real_t;
  * without the trend predictor) and are less robust; a tick that is within
  * after 2 does no more work. */
 #define CM_FLOW_DEFAULT_NEWTON_ITERS 2
+/* The velocity-pressure pair and its quadrature (docs/flow2d.md "Velocity-
+ * pressure pair"): bubbles 3 (b, xi b, eta b per component) with 3 x 3
+ * Gauss points. */
+#define CM_FLOW_DEFAULT_BUBBLES 3
+#define CM_FLOW_DEFAULT_QUAD 3
 #define CM_FLOW_DEFAULT_RESCUE_ITERS 2
 /* Pivot threshold of the flow's band LU (cm_gbtrf_tau): the diagonal stays
  * the pivot while it is within this factor of its column's largest entry.

@@ -345,7 +345,11 @@ typedef struct {
     int nx, ny;            /* 1 <= nx <= CM_MAX_NX, 1 <= ny <= CM_MAX_NY  */
     real_t grading;        /* column grading to the gap, 0..1 (geometry) */
     real_t wall_grading;   /* row clustering at the walls, 0..1          */
-    int bubbles;           /* bubbles per velocity component: 1 or 3     */
+    int bubbles;           /* velocity enrichment: 1 (paper: b per
+                            * component), 3 (b, xi b, eta b per
+                            * component), 2 (b per component and the
+                            * rotated (eta b, xi b)); docs/flow2d.md    */
+    int quad;              /* Gauss points per direction: 2 or 3         */
     int newton_iters;      /* per cm_flow_solve, 1..CM_FLOW_MAX_NEWTON    */
     int rescue_iters;      /* more, 0..CM_FLOW_MAX_RESCUE, while a warm
                             * solve ends above tick_tol r_scale         */
@@ -390,7 +394,7 @@ typedef struct {
 
 /* Precomputed per mesh and continuation state G (rebuilt when G moves). */
 typedef struct {
-    int nx, ny, nb;        /* nb = 2 * bubbles: bubble unknowns/element */
+    int nx, ny, nb;        /* bubble unknowns per element: 2, 3 or 6    */
     int nnode, nelem, ndof, kl, ku, ldab;
     cm_channel geo;        /* current shape (continuation)               */
     real_t p_step, Lambda; /* current p_step and Lambda                  */
@@ -546,7 +550,7 @@ enum {
     CM_PAR_TAU_OMEGA_TOP, CM_PAR_U_OMEGA_TOP, CM_PAR_AVG_FROM,
     CM_PAR_REF_POINTS, CM_PAR_CONSISTENCY, CM_PAR_GRADING,
     CM_PAR_WALL_GRADING, CM_PAR_PREDICTOR, CM_PAR_TICK_TOL, CM_PAR_RESCUE_ITERS,
-    CM_PAR_COUNT
+    CM_PAR_QUAD, CM_PAR_COUNT
 };
 #define CM_PAR_TAU_OMEGA_BASE CM_PAR_TAU_OMEGA
 #define CM_PAR_U_OMEGA_BASE CM_PAR_U_OMEGA

@@ -45,7 +45,8 @@ void cm_flow_default_params(cm_flow_params *prm)
     prm->ny = CM_FLOW_DEFAULT_NY;
     prm->grading = CM_FLOW_DEFAULT_GRADING;
     prm->wall_grading = CM_FLOW_DEFAULT_WALL_GRADING;
-    prm->bubbles = 3;
+    prm->bubbles = CM_FLOW_DEFAULT_BUBBLES;
+    prm->quad = CM_FLOW_DEFAULT_QUAD;
     prm->newton_iters = CM_FLOW_DEFAULT_NEWTON_ITERS;
     prm->rescue_iters = CM_FLOW_DEFAULT_RESCUE_ITERS;
     prm->tick_tol = CM_MODEL_DEFAULT_TICK_TOL;
@@ -282,7 +283,7 @@ static void set_sizes(cm_flow *f)
     cm_flow_mesh *m = &f->mesh;
     m->nx = f->prm.nx;
     m->ny = f->prm.ny;
-    m->nb = 2 * f->prm.bubbles;
+    m->nb = f->prm.bubbles == 2 ? 3 : 2 * f->prm.bubbles;
     m->nnode = (m->nx + 1) * (m->ny + 1);
     m->nelem = m->nx * m->ny;
     m->ndof = 3 * m->nnode;

@@ -124,7 +124,8 @@ void cm__ctx_make(const cm_flow *f, cm__ctx *c)
     c->Lambda = f->mesh.Lambda;
     c->Fx = -CM_SIN(f->prm.theta); /* F = (-sin th, -cos th), model-notes */
     c->Fy = -CM_COS(f->prm.theta);
-    c->nbub = f->prm.bubbles;
+    c->nbub = f->prm.bubbles == 1 ? 1 : 3;
+    c->nq = f->prm.quad;
 }
 
 void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,
@@ -142,8 +143,19 @@ void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,
         }
     }
     const real_t *b = qb + (size_t)(i * m->ny + j) * (size_t)nb;
-    for (int l = 0; l < nb; l++) {
-        e->q[CM__NN + l] = b[l];
+    if (f->prm.bubbles == 2) {
+        /* the rotated pair in the kernel's 3-bubble layout: (u, v) =
+         * b0 (b, 0) + b1 (0, b) + b2 (eta b, xi b) */
+        e->q[CM__NN + 0] = b[0];
+        e->q[CM__NN + 1] = b[1];
+        e->q[CM__NN + 2] = CM_R(0.0); /* u of xi b  */
+        e->q[CM__NN + 3] = b[2];      /* v of xi b  */
+        e->q[CM__NN + 4] = b[2];      /* u of eta b */
+        e->q[CM__NN + 5] = CM_R(0.0); /* v of eta b */
+    } else {
+        for (int l = 0; l < nb; l++) {
+            e->q[CM__NN + l] = b[l];
+        }
     }
     e->he = m->hn[i * m->ny + j];
     e->base = j == 0;
@@ -391,6 +403,38 @@ static void assemble_clear(cm_flow *f, int with_jac)
     f->w.clamp = 0;
 }
 
+/* The rotated pair (bubbles 2): the kernel's 3-bubble residual and
+ * Jacobian (18 unknowns) reduced to the unknowns 0..11, b0, b1, b2 of
+ * cm__elem_gather, in place (K then has stride 15).  b2 is the unknown of
+ * the kernel's unknowns 15 and 16, so its row and column are their sums;
+ * the unknowns 14 and 17 are held at 0 and drop out.  Rows are compacted
+ * in increasing order: every entry is read before it is overwritten. */
+static void reduce_rotated(real_t *r, real_t *K)
+{
+    enum { W = CM__NN + 6, N = CM__NN + 3, D1 = CM__NN + 3, D2 = CM__NN + 4 };
+    r[N - 1] = r[D1] + r[D2];
+    if (K == NULL) {
+        return;
+    }
+    real_t col[N], row[N];
+    for (int i = 0; i < N - 1; i++) {
+        col[i] = K[i * W + D1] + K[i * W + D2];
+        row[i] = K[D1 * W + i] + K[D2 * W + i];
+    }
+    col[N - 1] = K[D1 * W + D1] + K[D1 * W + D2] + K[D2 * W + D1] +
+                 K[D2 * W + D2];
+    for (int i = 0; i < N - 1; i++) {
+        for (int j = 0; j < N - 1; j++) {
+            K[i * N + j] = K[i * W + j];
+        }
+        K[i * N + N - 1] = col[i];
+    }
+    for (int j = 0; j < N - 1; j++) {
+        K[(N - 1) * N + j] = row[j];
+    }
+    K[(N - 1) * N + N - 1] = col[N - 1];
+}
+
 /* One element: evaluate, add the nodal residual, condense and scatter. */
 static int assemble_elem(cm_flow *f, const cm__ctx *c, const real_t *q,
                          const real_t *qb, int i, int j, int with_jac)
@@ -402,6 +446,9 @@ static int assemble_elem(cm_flow *f, const cm__ctx *c, const real_t *q,
     real_t *K = f->w.ke, *Kc = f->w.kc;
     cm__elem_gather(f, q, qb, i, j, &el);
     cm__elem_eval(c, &el, r, with_jac ? K : NULL, &f->w.clamp);
+    if (f->prm.bubbles == 2) {
+        reduce_rotated(r, with_jac ? K : NULL);
+    }
     for (int l = 0; l < CM__NN; l++) {
         f->w.res[global_dof(m, i, j, l)] += r[l];
     }

@@ -20,8 +20,9 @@
  * n is the exact outward normal of the wall y = h(x) at the quadrature
  * point (model-notes; Babuska's paradox).  f and g are test-only sources.
  *
- * Quadrature: 3x3 Gauss in the element, 3 points on an edge.  That
- * integrates div u exactly (docs/flow2d.md: the discrete mass balance).
+ * Quadrature: n x n Gauss points in the element and n on an edge, n = 3
+ * or 2 (cm_flow_params.quad).  3 points integrate div u exactly, 2 points
+ * int div u over the element (docs/flow2d.md: the discrete mass balance).
  */
 #include <stddef.h>
 
@@ -30,14 +31,23 @@
 
 #define NV_MAX 7              /* velocity shape functions: 4 + 3 bubbles */
 #define VD_MAX (2 * NV_MAX)   /* velocity unknowns of an element          */
-#define GAUSS_N 3
+#define GAUSS_MAX 3
 
-static const real_t gauss_x[GAUSS_N] = {CM_R(-0.77459666924148337704),
-                                        CM_R(0.0),
-                                        CM_R(0.77459666924148337704)};
-static const real_t gauss_w[GAUSS_N] = {CM_R(0.55555555555555555556),
-                                        CM_R(0.88888888888888888889),
-                                        CM_R(0.55555555555555555556)};
+/* The Gauss-Legendre rules on [-1, 1], row n - 2 for n points: the one
+ * quadrature of the element, its edges and the diagnostics. */
+static const real_t gauss_x[2][GAUSS_MAX] = {
+    {CM_R(-0.57735026918962576451), CM_R(0.57735026918962576451),
+     CM_R(0.0)},
+    {CM_R(-0.77459666924148337704), CM_R(0.0),
+     CM_R(0.77459666924148337704)}};
+static const real_t gauss_w[2][GAUSS_MAX] = {
+    {CM_R(1.0), CM_R(1.0), CM_R(0.0)},
+    {CM_R(0.55555555555555555556), CM_R(0.88888888888888888889),
+     CM_R(0.55555555555555555556)}};
+
+/* Points per direction of c's rule (2 or 3) and its row of the tables. */
+static int rule_n(const cm__ctx *c) { return c->nq == 2 ? 2 : 3; }
+static int rule_row(const cm__ctx *c) { return rule_n(c) - 2; }
 
 /* Reference coordinates of the element nodes (counter-clockwise). */
 static const real_t node_xi[4] = {CM_R(-1.0), CM_R(1.0), CM_R(1.0),
@@ -580,26 +590,25 @@ static void hook_traction(const cm__ctx *c, const pt_basis *b, int part,
     }
 }
 
-/* Reference point of Gauss point g on edge `part`, and the edge tangent
- * direction (0: along xi, 1: along eta). */
-static void edge_ref(int part, int g, real_t *xi, real_t *eta)
+/* Reference point of edge coordinate s (a Gauss point) on edge `part`. */
+static void edge_ref(int part, real_t s, real_t *xi, real_t *eta)
 {
     switch (part) {
     case CM_FLOW_BASE:
-        *xi = gauss_x[g];
+        *xi = s;
         *eta = CM_R(-1.0);
         break;
     case CM_FLOW_TOP:
-        *xi = gauss_x[g];
+        *xi = s;
         *eta = CM_R(1.0);
         break;
     case CM_FLOW_OUTLET:
         *xi = CM_R(-1.0);
-        *eta = gauss_x[g];
+        *eta = s;
         break;
     default:
         *xi = CM_R(1.0);
-        *eta = gauss_x[g];
+        *eta = s;
         break;
     }
 }
@@ -650,14 +659,15 @@ static real_t p_bc(const cm__ctx *c, int part, real_t y)
 static void edge_terms(const cm__ctx *c, const cm__elem *e, int part,
                        int ne, real_t *r, real_t *K, int *clamp)
 {
-    for (int g = 0; g < GAUSS_N; g++) {
+    const real_t *gx = gauss_x[rule_row(c)], *gw = gauss_w[rule_row(c)];
+    for (int g = 0; g < rule_n(c); g++) {
         real_t xi, eta, n[2], nedge[2];
         pt_basis b;
         pt_kin k;
-        edge_ref(part, g, &xi, &eta);
+        edge_ref(part, gx[g], &xi, &eta);
         basis_at(c, e, xi, eta, &b);
         kin_at(&b, e, &k);
-        real_t ds = gauss_w[g] * edge_geom(part, &b, nedge);
+        real_t ds = gw[g] * edge_geom(part, &b, nedge);
         exact_normal(c, part, b.xq, n);
         if (part == CM_FLOW_BASE || part == CM_FLOW_TOP) {
             const cm_flow_hook *h = c->prm->hook;
@@ -695,14 +705,14 @@ void cm__elem_eval(const cm__ctx *c, const cm__elem *e, real_t *r,
     if (K != NULL) {
         cm__zero(K, (size_t)ne * (size_t)ne);
     }
-    for (int gi = 0; gi < GAUSS_N; gi++) {
-        for (int gj = 0; gj < GAUSS_N; gj++) {
+    const real_t *gx = gauss_x[rule_row(c)], *gw = gauss_w[rule_row(c)];
+    for (int gi = 0; gi < rule_n(c); gi++) {
+        for (int gj = 0; gj < rule_n(c); gj++) {
             pt_basis b;
             pt_kin k;
-            basis_at(c, e, gauss_x[gi], gauss_x[gj], &b);
+            basis_at(c, e, gx[gi], gx[gj], &b);
             kin_at(&b, e, &k);
-            vol_point(c, &b, &k, gauss_w[gi] * gauss_w[gj] * b.det, ne, r, K,
-                      clamp);
+            vol_point(c, &b, &k, gw[gi] * gw[gj] * b.det, ne, r, K, clamp);
         }
     }
     if (K != NULL) {
@@ -752,14 +762,15 @@ static void kin_values(const pt_basis *b, const cm__elem *e, real_t *uo,
 static void edge_diag(const cm__ctx *c, const cm__elem *e, int part,
                       real_t *acc)
 {
-    for (int g = 0; g < GAUSS_N; g++) {
+    const real_t *gx = gauss_x[rule_row(c)], *gw = gauss_w[rule_row(c)];
+    for (int g = 0; g < rule_n(c); g++) {
         real_t xi, eta, n[2], nedge[2];
         pt_basis b;
         pt_kin k;
-        edge_ref(part, g, &xi, &eta);
+        edge_ref(part, gx[g], &xi, &eta);
         basis_at(c, e, xi, eta, &b);
         kin_at(&b, e, &k);
-        real_t ds = gauss_w[g] * edge_geom(part, &b, nedge);
+        real_t ds = gw[g] * edge_geom(part, &b, nedge);
         exact_normal(c, part, b.xq, n);
         const cm_flow_hook *h = c->prm->hook;
         if (h != NULL && h->edge_normals) {
@@ -786,13 +797,14 @@ static void edge_diag(const cm__ctx *c, const cm__elem *e, int part,
 
 void cm__elem_diag(const cm__ctx *c, const cm__elem *e, real_t *acc)
 {
-    for (int gi = 0; gi < GAUSS_N; gi++) {
-        for (int gj = 0; gj < GAUSS_N; gj++) {
+    const real_t *gx = gauss_x[rule_row(c)], *gw = gauss_w[rule_row(c)];
+    for (int gi = 0; gi < rule_n(c); gi++) {
+        for (int gj = 0; gj < rule_n(c); gj++) {
             pt_basis b;
             real_t dxi[NV_MAX], deta[NV_MAX], u, v, p;
-            basis_geo(c, e, gauss_x[gi], gauss_x[gj], &b, dxi, deta);
+            basis_geo(c, e, gx[gi], gx[gj], &b, dxi, deta);
             kin_values(&b, e, &u, &v, &p);
-            real_t w = gauss_w[gi] * gauss_w[gj] * b.det;
+            real_t w = gw[gi] * gw[gj] * b.det;
             acc[CM__D_AREA] += w;
             real_t s2 = u * u + v * v;
             acc[CM__D_SPEED] += w * CM_SQRT(s2);

@@ -21,7 +21,10 @@ typedef struct {
     real_t ph, p_step;     /* eq. (25a), (25b)                      */
     real_t Lambda;         /* inlet/outlet viscous traction factor  */
     real_t Fx, Fy;         /* gravity (-sin th, -cos th)            */
-    int nbub;              /* bubbles per component: 1 or 3         */
+    int nbub;              /* kernel bubbles per component: 1 or 3
+                            * (3 also for the rotated pair, bubbles 2,
+                            * which the assembly reduces)             */
+    int nq;                /* Gauss points per direction: 2 or 3     */
 } cm__ctx;
 
 /* One element: geometry, unknowns and which edges are boundary parts. */

@@ -122,7 +122,9 @@ static const row rows[CM_PAR_COUNT - 1] = {
     FR(TOL, "tol", tol, "1", CM_R(1e-16), CM_R(1.0),
        "Newton tolerance relative to the gravity load", ""),
     FI(BUBBLES, "bubbles", bubbles, 1, 3,
-       "bubble functions per velocity component", "1 or 3"),
+       "velocity enrichment: 1 b, 2 b and the rotated bubble, 3 b, xi b, "
+       "eta b",
+       ""),
     FI(CONTINUATION_ITERS, "continuation_iters", continuation_iters, 1,
        CM_FLOW_MAX_NEWTON, "Newton iterations per continuation step", ""),
     FR(TAU_OMEGA_TOP, "tau_omega_top", slip_top.tau_omega, "rho_b g h",
@@ -147,6 +149,9 @@ static const row rows[CM_PAR_COUNT - 1] = {
        "a tick is ok at ||r|| <= tick_tol r_scale (else degraded)", ""),
     FI(RESCUE_ITERS, "rescue_iters", rescue_iters, 0, CM_FLOW_MAX_RESCUE,
        "more Newton iterations while a tick is above tick_tol", ""),
+    FI(QUAD, "quad", quad, 2, 3,
+       "Gauss points per direction in an element and on an edge",
+       "3 with bubbles = 3"),
 };
 
 const cm_param_info *cm_param_get(int id)
@@ -231,8 +236,8 @@ static int flow_rules(const cm_flow_params *f)
     } else if (!(f->rheo.zeta_2 > f->rheo.zeta_s)) {
         return CM_PAR_ZETA_2;
     }
-    if (f->bubbles != 1 && f->bubbles != 3) {
-        return CM_PAR_BUBBLES;
+    if (f->bubbles == 3 && f->quad != 3) {
+        return CM_PAR_QUAD; /* 2 x 2 points leave (xi b, -eta b) free */
     }
     return shape_fault(f);
 }

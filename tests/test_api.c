@@ -100,8 +100,15 @@ static void test_ranges_refuse_absurd_values(void **state)
     }
     /* the ints */
     cm_model_params p = ok;
-    p.flow.bubbles = 2;
+    p.flow.bubbles = 4;
     assert_int_equal(param_id(cm_model_check(&p)), CM_PAR_BUBBLES);
+    p = ok;
+    p.flow.quad = 1;
+    assert_int_equal(param_id(cm_model_check(&p)), CM_PAR_QUAD);
+    p = ok; /* 2 x 2 points leave a bubble mode of bubbles = 3 free */
+    p.flow.bubbles = 3;
+    p.flow.quad = 2;
+    assert_int_equal(param_id(cm_model_check(&p)), CM_PAR_QUAD);
     p = ok;
     p.flow.continuation_iters = 0;
     assert_int_equal(param_id(cm_model_check(&p)), CM_PAR_CONTINUATION_ITERS);

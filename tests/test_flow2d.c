@@ -259,7 +259,8 @@ static mms_ctx mms_default(void)
     return m;
 }
 
-static void mms_run(int bubbles, int levels, double eu[], double ep[])
+static void mms_run(int bubbles, int quad, int levels, double eu[],
+                    double ep[])
 {
     mms_ctx m = mms_default();
     cm_flow_hook hook;
@@ -273,26 +274,29 @@ static void mms_run(int bubbles, int levels, double eu[], double ep[])
         cm_flow_info info;
         mms_params(&m, &hook, 8 << l, 4 << l, &p);
         p.bubbles = bubbles;
+        p.quad = quad;
         assert_int_equal(cm_flow_init(&flow, &p, (real_t)m.ph, NULL, &info),
                          CM_OK);
         assert_int_equal(info.status, CM_FLOW_CONVERGED);
         mms_errors(&m, &flow, &eu[l], &ep[l]);
-        print_message("MMS bubbles=%d %3dx%-3d  |u-u_h| = %.3e  |p-p_h| = "
-                      "%.3e\n",
-                      bubbles, p.nx, p.ny, eu[l], ep[l]);
+        print_message("MMS bubbles=%d quad=%d %3dx%-3d  |u-u_h| = %.3e  "
+                      "|p-p_h| = %.3e\n",
+                      bubbles, quad, p.nx, p.ny, eu[l], ep[l]);
     }
 }
 
 /* Velocity L2 order ~2 and pressure order ~1 over three refinements, for
- * the enriched pair (the default) and the paper's single-bubble pair (on
- * smooth data both converge; test_infsup shows where they differ). */
+ * the enriched pair, the paper's single-bubble pair and the rotated pair
+ * with 2 x 2 points (on smooth data all converge; test_infsup shows where
+ * they differ).  The errors are integrated with the test's own 3 x 3
+ * rule. */
 static void test_mms_orders(void **state)
 {
     (void)state;
-    static const int pairs[2] = {3, 1};
-    for (int b = 0; b < 2; b++) {
+    static const int pairs[3][2] = {{3, 3}, {1, 3}, {2, 2}};
+    for (int b = 0; b < 3; b++) {
         double eu[4], ep[4];
-        mms_run(pairs[b], 4, eu, ep);
+        mms_run(pairs[b][0], pairs[b][1], 4, eu, ep);
         for (int l = 1; l < 4; l++) {
             double ou = order(eu[l - 1], eu[l]), op = order(ep[l - 1], ep[l]);
             print_message("  orders: velocity %.2f pressure %.2f\n", ou, op);
@@ -374,11 +378,13 @@ static void test_parallel_vs_1d(void **state)
 /* A distorted element with all four edges flagged as boundary parts, so
  * that every term (volume, both walls with friction and Nitsche, inlet and
  * outlet with Lambda != 0) enters; a random flowing state with p > 0. */
-static void fd_element(int nbub, cm_flow_params *p, cm__ctx *c, cm__elem *e)
+static void fd_element(int nbub, int nq, cm_flow_params *p, cm__ctx *c,
+                       cm__elem *e)
 {
     cm_flow_default_params(p);
     pin_test_defaults(p);
     p->bubbles = nbub;
+    p->quad = nq;
     memset(c, 0, sizeof(*c));
     c->prm = p;
     c->geo = p->channel;
@@ -388,6 +394,7 @@ static void fd_element(int nbub, cm_flow_params *p, cm__ctx *c, cm__elem *e)
     c->Fx = (real_t)-sin(65.0 * DEG);
     c->Fy = (real_t)-cos(65.0 * DEG);
     c->nbub = nbub;
+    c->nq = nq;
     memset(e, 0, sizeof(*e));
     const double x0 = 1.1, x1 = 1.45;
     double h0 = (double)cm_h(&p->channel, (real_t)x0);
@@ -411,12 +418,12 @@ static void fd_element(int nbub, cm_flow_params *p, cm__ctx *c, cm__elem *e)
     e->base = e->top = e->outlet = e->inlet = 1;
 }
 
-static void check_element_jacobian(int nbub)
+static void check_element_jacobian(int nbub, int nq)
 {
     cm_flow_params p;
     cm__ctx c;
     cm__elem e;
-    fd_element(nbub, &p, &c, &e);
+    fd_element(nbub, nq, &p, &c, &e);
     const int ne = cm__elem_ne(&c);
     real_t r[CM__NE], K[CM__NE * CM__NE], rp[CM__NE], rm[CM__NE];
     int clamp = 0;
@@ -439,17 +446,19 @@ static void check_element_jacobian(int nbub)
             emax = fmax(emax, fabs(fd - (double)K[i * ne + j]));
         }
     }
-    print_message("element Jacobian (%d bubble(s)): max|K - FD| = %.2e, "
-                  "max|K| = %.2e\n",
-                  nbub, emax, kmax);
+    print_message("element Jacobian (%d bubble(s), %d x %d points): "
+                  "max|K - FD| = %.2e, max|K| = %.2e\n",
+                  nbub, nq, nq, emax, kmax);
     assert_true(emax <= TOL(1e-7, 2e-2) * kmax);
 }
 
 static void test_element_jacobian(void **state)
 {
     (void)state;
-    check_element_jacobian(1);
-    check_element_jacobian(3);
+    check_element_jacobian(1, 3);
+    check_element_jacobian(3, 3);
+    check_element_jacobian(1, 2);
+    check_element_jacobian(3, 2); /* the kernel of the rotated pair */
 }
 
 /* ===================================================================== */
@@ -461,15 +470,16 @@ static real_t q_save[CM_FLOW_MAX_DOF], qb_save[CM_FLOW_MAX_ELEM * 6];
 static real_t r_save[CM_FLOW_MAX_DOF], q_try[CM_FLOW_MAX_DOF],
     qb_try[CM_FLOW_MAX_ELEM * 6];
 
-static void test_global_step(void **state)
+static void check_global_step(int bubbles, int quad)
 {
-    (void)state;
     cm_flow_params p;
     cm_flow_info info;
     cm_flow_default_params(&p);
     pin_test_defaults(&p);
     p.nx = 12;
     p.ny = 3;
+    p.bubbles = bubbles;
+    p.quad = quad;
     assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
     /* move away from the solution: new p_h, perturbed state */
     flow.st.ph = CM_R(0.9);
@@ -504,15 +514,27 @@ static void test_global_step(void **state)
         /* the bubble equations: only their norm is kept */
         bdev[k] = fabs(sqrt((double)flow.w.bub_res2) - (1 - eps[k]) * b0);
     }
-    print_message("Newton step: r0 = %.3e, |r(x+e d) - (1-e) r(x)| = %.3e, "
-                  "%.3e (halving e); bubble rows %.3e, %.3e\n",
-                  r0, dev[0], dev[1], bdev[0], bdev[1]);
+    print_message("Newton step (bubbles %d, %d x %d points): r0 = %.3e, "
+                  "|r(x+e d) - (1-e) r(x)| = %.3e, %.3e (halving e); bubble "
+                  "rows %.3e, %.3e\n",
+                  bubbles, quad, quad, r0, dev[0], dev[1], bdev[0], bdev[1]);
     /* a second-order remainder: small, and / ~4 when e is halved */
     assert_true(dev[0] <= 0.02 * eps[0] * r0);
     assert_true(bdev[0] <= 0.02 * eps[0] * r0);
     if (!IS_FLOAT_BUILD) {
         assert_true(dev[1] < 0.35 * dev[0]);
     }
+}
+
+/* Every pair, and the rotated pair's reduction of the kernel's element
+ * (flow2d_assemble.c, reduce_rotated) in particular. */
+static void test_global_step(void **state)
+{
+    (void)state;
+    check_global_step(3, 3);
+    check_global_step(2, 2);
+    check_global_step(2, 3);
+    check_global_step(1, 2);
 }
 
 /* ===================================================================== */
@@ -587,7 +609,7 @@ static double infsup_power(int np)
     return 1.0 / sqrt(lam);
 }
 
-static double infsup_beta(int bubbles, int nx, int ny)
+static double infsup_beta(int bubbles, int quad, int nx, int ny)
 {
     cm_flow_params p;
     cm_flow_hook hook;
@@ -602,6 +624,7 @@ static double infsup_beta(int bubbles, int nx, int ny)
     p.nx = nx;
     p.ny = ny;
     p.bubbles = bubbles;
+    p.quad = quad;
     p.continuation_steps = 0;
     p.continuation_iters = 1;
     p.newton_iters = 1;
@@ -631,25 +654,35 @@ static double infsup_beta(int bubbles, int nx, int ny)
 
 /* The paper's pair (one bubble (1-xi^2)(1-eta^2) per component) loses
  * inf-sup stability as the mesh is refined (the checkerboard pressure
- * escapes the symmetric bubble); the enriched pair (bubbles times 1, xi,
- * eta) keeps beta_h bounded below.  This is why bubbles = 3 is the
- * default (docs/flow2d.md). */
+ * escapes the symmetric bubble), with 3 x 3 points and with 2 x 2; the
+ * enriched pair (bubbles times 1, xi, eta) and the rotated pair (b per
+ * component and (eta b, xi b), which sees the checkerboard) keep beta_h
+ * bounded below (docs/flow2d.md). */
 static void test_infsup(void **state)
 {
     (void)state;
-    double b1[3], b3[3];
+    double b1[3], b3[3], r2[3], r3[3], b12[3];
     for (int l = 0; l < 3; l++) {
-        b1[l] = infsup_beta(1, 4 << l, 2 << l);
-        b3[l] = infsup_beta(3, 4 << l, 2 << l);
-        print_message("inf-sup estimate %2dx%-2d: 1 bubble %.4f, 3 bubbles "
-                      "%.4f\n",
-                      4 << l, 2 << l, b1[l], b3[l]);
+        int nx = 4 << l, ny = 2 << l;
+        b1[l] = infsup_beta(1, 3, nx, ny);
+        b3[l] = infsup_beta(3, 3, nx, ny);
+        r2[l] = infsup_beta(2, 2, nx, ny);
+        r3[l] = infsup_beta(2, 3, nx, ny);
+        b12[l] = infsup_beta(1, 2, nx, ny);
+        print_message("inf-sup estimate %2dx%-2d: 1 bubble %.4f (2x2: %.4f), "
+                      "3 bubbles %.4f, rotated %.4f (3x3: %.4f)\n",
+                      nx, ny, b1[l], b12[l], b3[l], r2[l], r3[l]);
     }
     for (int l = 0; l < 3; l++) {
         assert_true(b3[l] > 0.3);
+        assert_true(r2[l] > 0.2);
+        assert_true(r3[l] > 0.2);
     }
     assert_true(b3[2] > 0.85 * b3[0]); /* uniform in h */
+    assert_true(r2[2] > 0.85 * r2[0]);
+    assert_true(r3[2] > 0.85 * r3[0]);
     assert_true(b1[2] < 0.7 * b1[0]);  /* decays with h */
+    assert_true(b12[2] < 0.7 * b12[0]);
 }
 
 /* ===================================================================== */
@@ -673,20 +706,24 @@ static void reference_params(cm_flow_params *p, int nx, int ny)
  * int_walls u_h.n_edge.  It fails when the continuity equations are not
  * satisfied globally (q = 1 sees only the boundary fluxes), as the
  * perturbed outlet velocity below shows, or when a flux is integrated
- * with a wrong sign, normal or length element.
+ * with a wrong sign, normal or length element.  With 2 x 2 points the
+ * identity still holds: int div u_h det J is a polynomial of degree <= 3
+ * in each reference variable for every shape, bubbles included.
  */
-static void test_mass_balance(void **state)
+static void check_mass_balance(int bubbles, int quad)
 {
-    (void)state;
     cm_flow_params p;
     cm_flow_info info;
     reference_params(&p, 24, 6);
+    p.bubbles = bubbles;
+    p.quad = quad;
     assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
     assert_int_equal(info.status, CM_FLOW_CONVERGED);
     double bal = (double)info.Q_in - (double)info.Q_out - (double)info.Q_wall;
-    print_message("mass balance: Q_in = %.10f Q_out = %.10f Q_wall = %.3e "
-                  "(exact-normal leak %.3e), defect %.2e\n",
-                  (double)info.Q_in, (double)info.Q_out, (double)info.Q_wall,
+    print_message("mass balance (bubbles %d, %d x %d points): Q_in = %.10f "
+                  "Q_out = %.10f Q_wall = %.3e (exact-normal leak %.3e), "
+                  "defect %.2e\n",
+                  bubbles, quad, quad, (double)info.Q_in, (double)info.Q_out, (double)info.Q_wall,
                   (double)info.Q_wall_exact, bal);
     assert_true(info.Q_in > 0 && info.Q_out > 0);
     assert_true(fabs(bal) <= TOL(1e-10, 1e-5) * (double)info.Q_in);
@@ -700,6 +737,13 @@ static void test_mass_balance(void **state)
     double bal2 = (double)bad.Q_in - (double)bad.Q_out - (double)bad.Q_wall;
     print_message("  perturbed outlet node: defect %.2e\n", bal2);
     assert_true(fabs(bal2) > 1e-3 * (double)info.Q_in);
+}
+
+static void test_mass_balance(void **state)
+{
+    (void)state;
+    check_mass_balance(3, 3);
+    check_mass_balance(2, 2);
 }
 
 /* Observed convergence order of Newton's residuals at iteration k. */
@@ -1058,7 +1102,11 @@ static void test_validation(void **state)
     b.ny = 0;
     assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
     b = p;
-    b.bubbles = 2;
+    b.bubbles = 0;
+    assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
+    b = p;
+    b.bubbles = 3;
+    b.quad = 2;
     assert_int_equal(cm_flow_validate(&b), CM_ERR_ARG);
     b = p;
     b.newton_iters = CM_FLOW_MAX_NEWTON + 1;

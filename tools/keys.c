@@ -224,7 +224,10 @@ static const ct_key k_flow[] = {
           "column grading to the gap: dx ~ h(x)^grading (0 = uniform)"),
     FREAL(wall_grading, (double)CM_FLOW_DEFAULT_WALL_GRADING, WALL_GRADING,
           NONE, "row clustering at the walls (0 = uniform, 1 = cosine)"),
-    FINT(bubbles, 3, BUBBLES, "element bubbles per component: 3, or 1 (paper)"),
+    FINT(bubbles, CM_FLOW_DEFAULT_BUBBLES, BUBBLES,
+         "velocity enrichment: 3 (b, xi b, eta b), 2 (b, rotated), 1 (paper)"),
+    FINT(quad, CM_FLOW_DEFAULT_QUAD, QUAD,
+         "Gauss points per direction: 3, or 2 (bubbles 1 or 2 only)"),
     FINT(newton_iters, CM_FLOW_DEFAULT_NEWTON_ITERS, NEWTON_ITERS,
          "Newton iterations per solve (fixed count)"),
     FINT(rescue_iters, CM_FLOW_DEFAULT_RESCUE_ITERS, RESCUE_ITERS,
@@ -422,6 +425,7 @@ void ct_keys_fill_flow(const ct_keyset *k, cm_flow_params *prm)
     prm->grading = (real_t)f->grading;
     prm->wall_grading = (real_t)f->wall_grading;
     prm->bubbles = f->bubbles;
+    prm->quad = f->quad;
     prm->newton_iters = f->newton_iters;
     prm->predictor = f->predictor;
     prm->rescue_iters = f->rescue_iters;

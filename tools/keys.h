@@ -75,7 +75,8 @@ typedef struct {
     int nx, ny;            /* elements along x and across y             */
     double grading;        /* column grading to the gap, 0..1           */
     double wall_grading;   /* row clustering at the walls, 0..1         */
-    int bubbles;           /* bubbles per velocity component: 1 or 3    */
+    int bubbles;           /* velocity enrichment: 1, 2 or 3            */
+    int quad;              /* Gauss points per direction: 2 or 3        */
     int newton_iters;      /* Newton iterations per solve               */
     int rescue_iters;      /* more while a tick is above tick_tol       */
     int predictor;         /* warm start: 1 secant in p_h, 0 last state */

@@ -69,7 +69,7 @@ typedef struct {
     int set;
 } qm_key;
 
-enum { QM_NKEYS = 32 };
+enum { QM_NKEYS = 33 };
 
 /* The keys: run length, mesh and Newton counts, the stroke (names of
  * `crusher run`), and model parameters under their firmware names
@@ -85,6 +85,7 @@ static void bind_keys(qm_key k[QM_NKEYS], cm_model_params *m, qm_stroke *s)
         {"continuation_steps", QM_INT, &f->continuation_steps, 0},
         {"continuation_iters", QM_INT, &f->continuation_iters, 0},
         {"bubbles", QM_INT, &f->bubbles, 0},
+        {"quad", QM_INT, &f->quad, 0},
         {"predictor", QM_INT, &f->predictor, 0},
         {"grading", QM_REAL_T, &f->grading, 0},
         {"wall_grading", QM_REAL_T, &f->wall_grading, 0},
