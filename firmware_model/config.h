@@ -185,10 +185,14 @@ typedef double real_t;
  * after 2 does no more work. */
 #define CM_FLOW_DEFAULT_NEWTON_ITERS 2
 /* The velocity-pressure pair and its quadrature (docs/flow2d.md "Velocity-
- * pressure pair"): bubbles 3 (b, xi b, eta b per component) with 3 x 3
- * Gauss points. */
-#define CM_FLOW_DEFAULT_BUBBLES 3
-#define CM_FLOW_DEFAULT_QUAD 3
+ * pressure pair"; docs/performance.md "The rotated pair"): the rotated
+ * pair (bubbles 2: b per component and (eta b, xi b)) with 2 x 2 Gauss
+ * points.  Against bubbles 3 with 3 x 3 points (the default before) it is
+ * inf-sup stable as well (beta_h 0.50 against 0.45, test_infsup), its
+ * worst M_2 error in the five frontier scenes is 1.00 % against 1.36 %, and
+ * its M7 tick is about a third cheaper. */
+#define CM_FLOW_DEFAULT_BUBBLES 2
+#define CM_FLOW_DEFAULT_QUAD 2
 #define CM_FLOW_DEFAULT_RESCUE_ITERS 2
 /* Pivot threshold of the flow's band LU (cm_gbtrf_tau): the diagonal stays
  * the pivot while it is within this factor of its column's largest entry.

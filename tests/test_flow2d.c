@@ -1060,28 +1060,40 @@ static void test_curved_free_slip(void **state)
 /* Mesh convergence of the reference case                                 */
 /* ===================================================================== */
 
-static void test_mesh_convergence(void **state)
+static void check_mesh_convergence(int bubbles, int quad)
 {
-    (void)state;
     double Q[4], S[4];
     for (int l = 0; l < 4; l++) {
         cm_flow_params p;
         cm_flow_info info;
         reference_params(&p, 8 << l, 2 << l);
         p.newton_iters = 8;
+        p.bubbles = bubbles;
+        p.quad = quad;
         assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info),
                          CM_OK);
         assert_int_equal(info.status, CM_FLOW_CONVERGED);
         Q[l] = (double)info.Q_out;
         S[l] = (double)info.mean_speed;
-        print_message("reference %3dx%-2d: Q_out %.7f mean_speed %.7f\n",
-                      8 << l, 2 << l, Q[l], S[l]);
+        print_message("reference %3dx%-2d (bubbles %d, %d x %d points): Q_out "
+                      "%.7f mean_speed %.7f\n",
+                      8 << l, 2 << l, bubbles, quad, quad, Q[l], S[l]);
     }
     assert_true(fabs(Q[3] - Q[2]) < 0.01 * Q[3]);
     assert_true(fabs(S[3] - S[2]) < 0.01 * S[3]);
-    /* and the changes shrink over the sequence */
-    assert_true(fabs(Q[3] - Q[2]) < fabs(Q[1] - Q[0]));
-    assert_true(fabs(S[3] - S[2]) < fabs(S[1] - S[0]));
+    /* and the changes shrink over the sequence: the last refinement moves
+     * less than half as much as the one before (the coarsest step is left
+     * out: the mean speed of the 8 x 2 mesh can land close to 16 x 4's by
+     * chance) */
+    assert_true(fabs(Q[3] - Q[2]) < 0.5 * fabs(Q[2] - Q[1]));
+    assert_true(fabs(S[3] - S[2]) < 0.5 * fabs(S[2] - S[1]));
+}
+
+static void test_mesh_convergence(void **state)
+{
+    (void)state;
+    check_mesh_convergence(3, 3);
+    check_mesh_convergence(2, 2);
 }
 
 /* ===================================================================== */

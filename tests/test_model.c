@@ -252,7 +252,10 @@ static void test_tension_flagged(void **state)
  * outlet flows back in (a state a stalled solve can leave: it published
  * -0.016 in `make stress` seed 269 before).  Here the reference run's
  * state gets a backflow on the upper half of the outlet; the signed
- * weight u.n, recomputed on the same state, leaves the bounds. */
+ * weight u.n, recomputed on the same state, leaves the bounds.  The state
+ * is that of the 3-bubble pair with 3 x 3 points, on which the negative
+ * control was built (with the rotated pair the signed mean of this
+ * perturbation happens to stay inside the bounds). */
 static cm_flow g_flow_copy;
 
 static void test_flux_weighted_size_bounded(void **state)
@@ -260,6 +263,8 @@ static void test_flux_weighted_size_bounded(void **state)
     (void)state;
     cm_model_params prm = small_params();
     prm.flow.ny = 4;
+    prm.flow.bubbles = 3;
+    prm.flow.quad = 3;
     assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
     run_ticks(&model, 40, (real_t)1.2); /* crushing: lambda varies */
     g_flow_copy = model.flow;

@@ -93,11 +93,17 @@ static void test_stress_scene_set(void **state)
  * (CM_FLOW_BUBBLE_MAX): the tick is held and the published speeds stay
  * those of a defensible state.  The largest mean speed of any other scene
  * of the 5,000 edge scenes and the first 1,000 typical ones is 11.3, so
- * 1e3 is far above every physical one. */
+ * 1e3 is far above every physical one.  The scene runs with the pair that
+ * reached that state (3 bubbles, 3 x 3 points); the shipped rotated pair
+ * refuses it at init (runaway below p_h 0.625, above its p_low 0.605). */
 static void test_stress_no_absurd_speed(void **state)
 {
     (void)state;
     assert_int_equal(RUN("stress", "--scene-seed", "7475"), 0);
+    assert_non_null(strstr(g_out, "\"class\":\"refused_init\""));
+    assert_int_equal(RUN("stress", "--scene-seed", "7475", "--set",
+                         "bubbles=3", "--set", "quad=3"),
+                     0);
     const double umax = json_number(g_out, "max_mean_speed");
     const double qmax = json_number(g_out, "max_abs_Q_out");
     print_message("seed 7475: max mean speed %.4g, max |Q_out| %.4g\n", umax,
@@ -113,11 +119,15 @@ static void test_stress_no_absurd_speed(void **state)
  * in tension published a mean speed of 1.25e7 there (a tick at 0.019
  * r_scale, inside the hold tolerance of 0.1); with the rescue the largest
  * was 0.11, and since a state in tension is held above tick_tol it is
- * 0.088 (docs/reliability.md 7.7). */
+ * 0.088 (docs/reliability.md 7.7).  With the pair of that run (3
+ * bubbles, 3 x 3 points): the shipped rotated pair refuses the scene at
+ * init (runaway below p_h 0.307, above its p_low). */
 static void test_stress_tension_speed(void **state)
 {
     (void)state;
-    assert_int_equal(RUN("stress", "--scene-seed", "2065"), 0);
+    assert_int_equal(RUN("stress", "--scene-seed", "2065", "--set",
+                         "bubbles=3", "--set", "quad=3"),
+                     0);
     const double umax = json_number(g_out, "max_mean_speed");
     print_message("seed 2065: max mean speed %.4g\n", umax);
     assert_true(umax > 0.0 && umax < 1.0);
