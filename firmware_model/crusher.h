@@ -376,7 +376,9 @@ typedef struct {
     real_t r_scale;        /* ||gravity load||_2, scale of tol           */
     real_t history[CM_FLOW_MAX_NEWTON + CM_FLOW_MAX_RESCUE + 1]; /* [0]: start,
                                      [k]: after iteration k */
-    int clamp_active;      /* p < CM_P_FLOOR at a quadrature point       */
+    int clamp_active;      /* tension: p < CM_P_FLOOR at a node (the
+                            * bilinear field's minimum) or at a
+                            * quadrature point                         */
     int held;              /* solve failed: the state before it was kept */
     real_t Q_in;           /* inflow at x = L, -int u.n ds (> 0)           */
     real_t Q_out;          /* outflow at x = 0, int u.n ds (> 0)           */

@@ -219,6 +219,16 @@ static int bubbles_loose(const cm_flow *f)
     return ub > CM_FLOW_BUBBLE_MAX * un;
 }
 
+/* The smallest nodal pressure: the minimum of the bilinear p field. */
+static real_t p_nodal_min(const cm_flow *f)
+{
+    real_t pmin = f->st.q[2];
+    for (int k = 1; k < f->mesh.nnode; k++) {
+        pmin = f->st.q[3 * k + 2] < pmin ? f->st.q[3 * k + 2] : pmin;
+    }
+    return pmin;
+}
+
 static void newton_end(cm_flow *f, cm_flow_info *info, real_t rn,
                        int diverged)
 {
@@ -232,7 +242,10 @@ static void newton_end(cm_flow *f, cm_flow_info *info, real_t rn,
     } else {
         info->status = rn <= tolabs ? CM_FLOW_CONVERGED : CM_FLOW_MAX_ITERS;
     }
-    info->clamp_active = f->w.clamp;
+    /* tension: the sqrt(p) clamp was used at a quadrature point, or the
+     * pressure field is below the floor somewhere (at a node: p is
+     * bilinear), which a quadrature rule alone can miss */
+    info->clamp_active = f->w.clamp || p_nodal_min(f) < CM_P_FLOOR;
 }
 
 /* iters Newton iterations from f->st (bounded work, see file comment),
@@ -648,10 +661,7 @@ void cm_flow_diagnostics(const cm_flow *f, cm_flow_info *info)
             cm__elem_diag(&c, &e, acc);
         }
     }
-    real_t pmin = f->st.q[2];
-    for (int k = 1; k < m->nnode; k++) {
-        pmin = f->st.q[3 * k + 2] < pmin ? f->st.q[3 * k + 2] : pmin;
-    }
+    const real_t pmin = p_nodal_min(f);
     info->area = acc[CM__D_AREA];
     info->mean_speed = acc[CM__D_SPEED] / acc[CM__D_AREA];
     /* varsigma(|u|) = (int (|u| - M)^2)^(1/2), unnormalised (sec. 5) */
