@@ -8,8 +8,10 @@
 # stress --scene-seed K` draws them) runs `crusher run` with the scene's
 # --set words twice: at the shipped defaults (or with the candidate
 # settings of -s added, e.g. -s "nx=16 ny=6"), and on the fine mesh NXxNY
-# (default 48x16) with ITERS Newton iterations a tick (default 6) and the
-# same dt (its Courant check lifted: cfl_max = 1000).  The
+# (default 48x16) with ITERS Newton iterations a tick (default 6), the
+# 3-bubble pair with 3 x 3 points (the frontier reference's, whatever the
+# shipped pair) and the same dt (its Courant check lifted: cfl_max = 1000).
+# The
 # M_2 window is the whole run, so M2_* are the time means of the tick
 # outputs.  One line per scene:
 #   seed class tension_ticks err_Q err_u err_flux ref_tension_ticks
@@ -82,7 +84,8 @@ while [ "$k" -lt "$n" ]; do
         b=$(cat "$f")
     else
         b=$(run "$words" --set "nx=$fnx" --set "ny=$fny" \
-            --set "newton_iters=$iters" --set cfl_max=1000)
+            --set "newton_iters=$iters" --set cfl_max=1000 \
+            --set bubbles=3 --set quad=3)
         [ -n "$f" ] && [ -n "$b" ] && mkdir -p "$cache" && printf '%s\n' "$b" >"$f"
     fi
     if [ -z "$a" ] || [ -z "$b" ]; then
