@@ -408,31 +408,37 @@ static void assemble_clear(cm_flow *f, int with_jac)
  * cm__elem_gather, in place (K then has stride 15).  b2 is the unknown of
  * the kernel's unknowns 15 and 16, so its row and column are their sums;
  * the unknowns 14 and 17 are held at 0 and drop out.  Rows are compacted
- * in increasing order: every entry is read before it is overwritten. */
-static void reduce_rotated(real_t *r, real_t *K)
+ * in increasing order: every entry is read before it is overwritten.
+ * rb is the residual's bubble part (r + 12): its entries 0..2 become
+ * those of b0, b1, b2. */
+#define ROT_W (CM__NN + 6)  /* the kernel's unknowns (3 bubbles)       */
+#define ROT_N (CM__NN + 3)  /* the rotated pair's                      */
+#define ROT_D1 (CM__NN + 3) /* v of xi b: one half of b2               */
+#define ROT_D2 (CM__NN + 4) /* u of eta b: the other                   */
+
+static void reduce_rotated(real_t *rb, real_t *K)
 {
-    enum { W = CM__NN + 6, N = CM__NN + 3, D1 = CM__NN + 3, D2 = CM__NN + 4 };
-    r[N - 1] = r[D1] + r[D2];
+    rb[2] = rb[ROT_D1 - CM__NN] + rb[ROT_D2 - CM__NN];
     if (K == NULL) {
         return;
     }
-    real_t col[N], row[N];
-    for (int i = 0; i < N - 1; i++) {
-        col[i] = K[i * W + D1] + K[i * W + D2];
-        row[i] = K[D1 * W + i] + K[D2 * W + i];
+    real_t col[ROT_N], row[ROT_N];
+    for (int i = 0; i < ROT_N - 1; i++) {
+        col[i] = K[i * ROT_W + ROT_D1] + K[i * ROT_W + ROT_D2];
+        row[i] = K[ROT_D1 * ROT_W + i] + K[ROT_D2 * ROT_W + i];
     }
-    col[N - 1] = K[D1 * W + D1] + K[D1 * W + D2] + K[D2 * W + D1] +
-                 K[D2 * W + D2];
-    for (int i = 0; i < N - 1; i++) {
-        for (int j = 0; j < N - 1; j++) {
-            K[i * N + j] = K[i * W + j];
+    col[ROT_N - 1] = K[ROT_D1 * ROT_W + ROT_D1] + K[ROT_D1 * ROT_W + ROT_D2] +
+                     K[ROT_D2 * ROT_W + ROT_D1] + K[ROT_D2 * ROT_W + ROT_D2];
+    for (int i = 0; i < ROT_N - 1; i++) {
+        for (int j = 0; j < ROT_N - 1; j++) {
+            K[i * ROT_N + j] = K[i * ROT_W + j];
         }
-        K[i * N + N - 1] = col[i];
+        K[i * ROT_N + ROT_N - 1] = col[i];
     }
-    for (int j = 0; j < N - 1; j++) {
-        K[(N - 1) * N + j] = row[j];
+    for (int j = 0; j < ROT_N - 1; j++) {
+        K[(ROT_N - 1) * ROT_N + j] = row[j];
     }
-    K[(N - 1) * N + N - 1] = col[N - 1];
+    K[(ROT_N - 1) * ROT_N + ROT_N - 1] = col[ROT_N - 1];
 }
 
 /* One element: evaluate, add the nodal residual, condense and scatter. */
@@ -447,7 +453,7 @@ static int assemble_elem(cm_flow *f, const cm__ctx *c, const real_t *q,
     cm__elem_gather(f, q, qb, i, j, &el);
     cm__elem_eval(c, &el, r, with_jac ? K : NULL, &f->w.clamp);
     if (f->prm.bubbles == 2) {
-        reduce_rotated(r, with_jac ? K : NULL);
+        reduce_rotated(r + CM__NN, with_jac ? K : NULL);
     }
     for (int l = 0; l < CM__NN; l++) {
         f->w.res[global_dof(m, i, j, l)] += r[l];
