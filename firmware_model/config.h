@@ -193,7 +193,12 @@ typedef double real_t;
  * its M7 tick is about a third cheaper. */
 #define CM_FLOW_DEFAULT_BUBBLES 2
 #define CM_FLOW_DEFAULT_QUAD 2
-#define CM_FLOW_DEFAULT_RESCUE_ITERS 2
+/* 3 rescue iterations with the rotated pair (2 before): at 2 + 2 the 10^4
+ * stress scenes ran 4,124 of the 4,167 typical scenes inside the model ok,
+ * 98.97 %, below issue 8's 99 %; a third rescue turned 17 of its 32
+ * degraded typical scenes ok (docs/reliability.md).  The bound is then 5
+ * iterations; the median tick is unchanged. */
+#define CM_FLOW_DEFAULT_RESCUE_ITERS 3
 /* Pivot threshold of the flow's band LU (cm_gbtrf_tau): the diagonal stays
  * the pivot while it is within this factor of its column's largest entry.
  * Partial pivoting (1) swaps rows at about 265 of the 351 columns of a
