@@ -258,6 +258,12 @@ static void test_error_prefix(void **state)
     expect_single_prefix("crusher: stress: ");
     assert_int_equal(RUN("stress", "--frob", "1"), CT_EXIT_USAGE);
     expect_single_prefix("crusher: stress: ");
+    /* a pair the solver refuses (2 x 2 points leave a bubble mode of the
+     * 3-bubble pair free) is refused before any solve */
+    assert_int_equal(RUN("bench", "flow2d", "--bubbles", "3", "--quad", "2",
+                         "--meshes", "8x2"),
+                     CT_EXIT_USAGE);
+    assert_non_null(strstr(g_err, "not a pair the solver accepts"));
 }
 
 int main(void)

@@ -40,7 +40,7 @@ typedef struct {
 } bf_mesh;
 
 typedef struct {
-    int nmesh, nph, repeats, bubbles;
+    int nmesh, nph, repeats, bubbles, quad;
     int cont_steps, cont_iters;
     bf_mesh mesh[BF_MAX_MESH];
     double ph[BF_MAX_PH];
@@ -148,7 +148,8 @@ static void bf_defaults(bf_opts *o)
     o->ph[2] = 1.7;
     o->repeats = 7;
     o->dph = 0.157;
-    o->bubbles = 3;
+    o->bubbles = CM_FLOW_DEFAULT_BUBBLES;
+    o->quad = 0; /* 0: the default rule, 3 with bubbles = 3 */
     o->cont_steps = CM_FLOW_DEFAULT_CONT_STEPS;
     o->cont_iters = CM_FLOW_DEFAULT_CONT_ITERS;
     o->svg = NULL;
@@ -192,10 +193,17 @@ static int bf_option(bf_opts *o, const char *key, const char *val)
         return 0;
     }
     if (strcmp(key, "--bubbles") == 0) {
-        if (ct_parse_int(val, &iv) != 0 || (iv != 1 && iv != 3)) {
+        if (ct_parse_int(val, &iv) != 0 || iv < 1 || iv > 3) {
             return -1;
         }
         o->bubbles = iv;
+        return 0;
+    }
+    if (strcmp(key, "--quad") == 0) {
+        if (ct_parse_int(val, &iv) != 0 || iv < 2 || iv > 3) {
+            return -1;
+        }
+        o->quad = iv;
         return 0;
     }
     return -1;
@@ -231,6 +239,7 @@ static void bf_params(const bf_opts *o, const bf_mesh *m, cm_flow_params *p)
     p->nx = m->nx;
     p->ny = m->ny;
     p->bubbles = o->bubbles;
+    p->quad = o->quad != 0 ? o->quad : o->bubbles == 3 ? 3 : CM_FLOW_DEFAULT_QUAD;
     p->continuation_steps = o->cont_steps;
     p->continuation_iters = o->cont_iters;
     p->newton_iters = BF_WARM_ITERS;
@@ -452,11 +461,20 @@ int ct_bench_flow2d(int argc, char **argv)
     if (bf_args(argc, argv, &o) != 0) {
         return 2;
     }
+    cm_flow_params p0;
+    bf_params(&o, &o.mesh[0], &p0);
+    if (cm_flow_check(&p0) != CM_OK) {
+        (void)fprintf(stderr, "crusher: bench flow2d: bubbles %d with quad %d "
+                              "is not a pair the solver accepts (quad 3 "
+                              "with bubbles 3)\n",
+                      p0.bubbles, p0.quad);
+        return 2;
+    }
     printf("2D flow error against cost: reference scene (table 3), "
-           "bubbles = %d, continuation %d x %d iterations, warm-start jump "
-           "%.3f, %d repeats, real_t = %s\n\n",
-           o.bubbles, o.cont_steps, o.cont_iters, o.dph, o.repeats,
-           sizeof(real_t) == sizeof(double) ? "double" : "float");
+           "bubbles = %d, %d x %d Gauss points, continuation %d x %d "
+           "iterations, warm-start jump %.3f, %d repeats, real_t = %s\n\n",
+           o.bubbles, p0.quad, p0.quad, o.cont_steps, o.cont_iters, o.dph,
+           o.repeats, sizeof(real_t) == sizeof(double) ? "double" : "float");
     for (int m = 0; m < o.nmesh; m++) {
         for (int k = 0; k < o.nph; k++) {
             bf_measure(&o, m, k);

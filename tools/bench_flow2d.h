@@ -7,7 +7,9 @@
  *     --ph 0.7,1.2,1.7        applied pressures
  *     --repeats N             timed repeats per solve (median), default 7
  *     --dph D                 warm-start jump in p_h, default 0.157
- *     --bubbles 1|3           velocity enrichment, default 3
+ *     --bubbles 1|2|3         velocity enrichment, default CM_FLOW_DEFAULT_BUBBLES
+ *     --quad 2|3              Gauss points per direction (default: 3 with
+ *                             bubbles 3, else CM_FLOW_DEFAULT_QUAD)
  *     --cont-steps S          continuation steps (CM_FLOW_DEFAULT_CONT_STEPS)
  *     --cont-iters I          iterations per step (CM_FLOW_DEFAULT_CONT_ITERS)
  *
