@@ -4,7 +4,10 @@
  *
  * Element unknowns (local numbering): node a = 0..3 counter-clockwise from
  * (xi, eta) = (-1,-1), unknowns u, v, p of node a at 3a, 3a+1, 3a+2; then
- * the bubble coefficients, bubble m component c at 12 + 2m + c.
+ * the bubble coefficients, bubble m component c at 12 + 2m + c.  The
+ * rotated pair (bubbles 2) stores 3 unknowns per element (st.qb: b0, b1,
+ * b2); cm__elem_gather spreads them into this 3-bubble layout, which is
+ * the kernel's.
  */
 #ifndef CM_FLOW2D_INT_H
 #define CM_FLOW2D_INT_H
