@@ -126,6 +126,7 @@ void cm__ctx_make(const cm_flow *f, cm__ctx *c)
     c->Fy = -CM_COS(f->prm.theta);
     c->nbub = f->prm.bubbles == 1 ? 1 : 3;
     c->nq = f->prm.quad;
+    c->rot = f->prm.bubbles == 2;
 }
 
 void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,

@@ -276,10 +276,10 @@ static void strain_terms(const pt_basis *b, const pt_kin *k, real_t *Su,
  * so the mirrored sums equal the ones accumulated block by block. */
 static void vol_tangent_vv(const pt_basis *b, const real_t *sgu,
                            const real_t *sgv, const pt_visc *vs, real_t w,
-                           int ne, real_t *K)
+                           int nv, int ne, real_t *K)
 {
     const real_t wphi = w * vs->phi, wG = w * vs->G;
-    const int nv = b->nv < NV_MAX ? b->nv : NV_MAX;
+    nv = nv < NV_MAX ? nv : NV_MAX;
     for (int a = 0; a < nv; a++) {
         const real_t dxa = b->dx[a], dya = b->dy[a];
         const real_t gu = wG * sgu[a], gv = wG * sgv[a];
@@ -296,6 +296,38 @@ static void vol_tangent_vv(const pt_basis *b, const real_t *sgu,
             rv[jb + 1] += wphi * (xx + CM_R(2.0) * yy) + gv * sv;
         }
     }
+}
+
+/* The rotated pair (c->rot): shapes 5 (xi b) and 6 (eta b) carry one
+ * component each, v of 5 and u of 6 (the assembly holds the other two at 0
+ * and drops them, flow2d_assemble.c).  Their entries of the blocks of
+ * vol_tangent_vv, with the same arithmetic, against the full shapes
+ * a < 5 and each other; the entries of the dropped components stay 0. */
+static void vol_tangent_vv_rot(const pt_basis *b, const real_t *sgu,
+                               const real_t *sgv, const pt_visc *vs,
+                               real_t w, int ne, real_t *K)
+{
+    const real_t wphi = w * vs->phi, wG = w * vs->G;
+    const int j5 = vel_u[5], j6 = vel_u[6];
+    const real_t dx5 = b->dx[5], dy5 = b->dy[5], dx6 = b->dx[6];
+    const real_t dy6 = b->dy[6], sv5 = sgv[5], su6 = sgu[6];
+    for (int a = 0; a < 5; a++) {
+        const real_t dxa = b->dx[a], dya = b->dy[a];
+        const real_t gu = wG * sgu[a], gv = wG * sgv[a];
+        real_t *ru = K + (size_t)vel_u[a] * (size_t)ne;
+        real_t *rv = ru + ne;
+        const real_t yy5 = dya * dy5, xx6 = dxa * dx6, yy6 = dya * dy6;
+        ru[j5 + 1] += wphi * (dya * dx5) + gu * sv5;
+        rv[j5 + 1] += wphi * (dxa * dx5 + CM_R(2.0) * yy5) + gv * sv5;
+        ru[j6] += wphi * (CM_R(2.0) * xx6 + yy6) + gu * su6;
+        rv[j6] += wphi * (dxa * dy6) + gv * su6;
+    }
+    real_t *rv5 = K + (size_t)(j5 + 1) * (size_t)ne;
+    real_t *ru6 = K + (size_t)j6 * (size_t)ne;
+    const real_t gv5 = wG * sv5, gu6 = wG * su6;
+    rv5[j5 + 1] += wphi * (dx5 * dx5 + CM_R(2.0) * (dy5 * dy5)) + gv5 * sv5;
+    rv5[j6] += wphi * (dx5 * dy6) + gv5 * su6;
+    ru6[j6] += wphi * (CM_R(2.0) * (dx6 * dx6) + dy6 * dy6) + gu6 * su6;
 }
 
 /* Blocks (bb, a), bb > a, of the velocity-velocity tangent: the
@@ -318,42 +350,50 @@ static void mirror_vv(int nv, int ne, real_t *K)
     }
 }
 
+/* The pressure entries of one velocity unknown, weight w: its row (test
+ * w = N_m e_c: d/dp of tau:grad w - p div w, t = phip S - d with d = div w)
+ * and its column of the q rows (-q div u, div = d).  wN: w N_a of the four
+ * pressure shapes; q: the four q rows (3a + 2); col: the unknown. */
+static void p_entries(real_t *row, real_t t, real_t d, const real_t wN[4],
+                      real_t *const q[4], int col)
+{
+    row[2] += wN[0] * t;
+    row[5] += wN[1] * t;
+    row[8] += wN[2] * t;
+    row[11] += wN[3] * t;
+    q[0][col] -= wN[0] * d;
+    q[1][col] -= wN[1] * d;
+    q[2][col] -= wN[2] * d;
+    q[3][col] -= wN[3] * d;
+}
+
 /* Velocity-pressure volume tangent, weight w: d/dp of tau:grad w - p div w
- * (rows of w, columns of p) and of -q div u (rows of q). */
+ * (rows of w, columns of p) and of -q div u (rows of q), for shapes
+ * m < nv in both components, and with rot the rotated pair's v of shape 5
+ * and u of shape 6 (vol_tangent_vv_rot). */
 static void vol_tangent_p(const pt_basis *b, const real_t *Su,
                           const real_t *Sv, const pt_visc *vs, real_t w,
-                          int ne, real_t *K)
+                          int nv, int rot, int ne, real_t *K)
 {
-    const real_t wN0 = w * b->val[0], wN1 = w * b->val[1];
-    const real_t wN2 = w * b->val[2], wN3 = w * b->val[3];
-    const int nv = b->nv < NV_MAX ? b->nv : NV_MAX;
+    const real_t wN[4] = {w * b->val[0], w * b->val[1], w * b->val[2],
+                          w * b->val[3]};
+    nv = nv < NV_MAX ? nv : NV_MAX;
     const size_t q3ne = (size_t)3 * (size_t)ne; /* rows of q: 3n + 2 */
-    real_t *q0 = K + (size_t)2 * (size_t)ne, *q1 = q0 + q3ne;
-    real_t *q2 = q1 + q3ne, *q3 = q2 + q3ne;
+    real_t *const q0 = K + (size_t)2 * (size_t)ne;
+    real_t *const q[4] = {q0, q0 + q3ne, q0 + 2 * q3ne, q0 + 3 * q3ne};
     for (int m = 0; m < nv; m++) {
         const int jm = vel_u[m];
         real_t *ru = K + (size_t)jm * (size_t)ne;
-        real_t *rv = ru + ne;
         const real_t dx = b->dx[m], dy = b->dy[m];
-        const real_t tu = vs->phip * Su[m] - dx; /* div w = dx */
-        const real_t tv = vs->phip * Sv[m] - dy; /* div w = dy */
-        ru[2] += wN0 * tu;
-        ru[5] += wN1 * tu;
-        ru[8] += wN2 * tu;
-        ru[11] += wN3 * tu;
-        rv[2] += wN0 * tv;
-        rv[5] += wN1 * tv;
-        rv[8] += wN2 * tv;
-        rv[11] += wN3 * tv;
-        /* -q div u: columns u, then v of shape m (div = dx, dy) */
-        q0[jm] -= wN0 * dx;
-        q0[jm + 1] -= wN0 * dy;
-        q1[jm] -= wN1 * dx;
-        q1[jm + 1] -= wN1 * dy;
-        q2[jm] -= wN2 * dx;
-        q2[jm + 1] -= wN2 * dy;
-        q3[jm] -= wN3 * dx;
-        q3[jm + 1] -= wN3 * dy;
+        p_entries(ru, vs->phip * Su[m] - dx, dx, wN, q, jm);
+        p_entries(ru + ne, vs->phip * Sv[m] - dy, dy, wN, q, jm + 1);
+    }
+    if (rot) {
+        const int j5 = vel_u[5] + 1, j6 = vel_u[6];
+        p_entries(K + (size_t)j5 * (size_t)ne, vs->phip * Sv[5] - b->dy[5],
+                  b->dy[5], wN, q, j5);
+        p_entries(K + (size_t)j6 * (size_t)ne, vs->phip * Su[6] - b->dx[6],
+                  b->dx[6], wN, q, j6);
     }
 }
 
@@ -373,11 +413,17 @@ static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     const real_t fu = c->Fx + f[0], fv = c->Fy + f[1];
     const real_t divu = k->ux + k->vy;
     const int nv = b->nv < NV_MAX ? b->nv : NV_MAX;
-    for (int m = 0; m < nv; m++) {
+    const int nfull = c->rot ? 5 : nv; /* shapes with both components */
+    for (int m = 0; m < nfull; m++) {
         real_t *rm = r + vel_u[m];
         /* [V]: tau:grad w - p div w - F.w, tau = phi gdot (sec. 3.1) */
         rm[0] += w * (vs.phi * Su[m] - k->p * b->dx[m] - fu * b->val[m]);
         rm[1] += w * (vs.phi * Sv[m] - k->p * b->dy[m] - fv * b->val[m]);
+    }
+    if (c->rot) { /* v of xi b, u of eta b (vol_tangent_vv_rot) */
+        r[vel_u[5] + 1] +=
+            w * (vs.phi * Sv[5] - k->p * b->dy[5] - fv * b->val[5]);
+        r[vel_u[6]] += w * (vs.phi * Su[6] - k->p * b->dx[6] - fu * b->val[6]);
     }
     for (int a = 0; a < 4; a++) {
         r[3 * a + 2] -= w * b->val[a] * divu; /* -q div u, (28a) */
@@ -391,8 +437,11 @@ static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
         sgu[m] = Su[m] * ig;
         sgv[m] = Sv[m] * ig;
     }
-    vol_tangent_vv(b, sgu, sgv, &vs, w, ne, K);
-    vol_tangent_p(b, Su, Sv, &vs, w, ne, K);
+    vol_tangent_vv(b, sgu, sgv, &vs, w, nfull, ne, K);
+    if (c->rot) {
+        vol_tangent_vv_rot(b, sgu, sgv, &vs, w, ne, K);
+    }
+    vol_tangent_p(b, Su, Sv, &vs, w, nfull, c->rot, ne, K);
 }
 
 /* gdot n (2-vector) and n.gdot n. */

@@ -28,6 +28,8 @@ typedef struct {
                             * (3 also for the rotated pair, bubbles 2,
                             * which the assembly reduces)             */
     int nq;                /* Gauss points per direction: 2 or 3     */
+    int rot;               /* 1: the rotated pair, whose u of xi b and
+                            * v of eta b the kernel skips (held at 0)  */
 } cm__ctx;
 
 /* One element: geometry, unknowns and which edges are boundary parts. */
