@@ -302,15 +302,17 @@ static void vol_tangent_vv(const pt_basis *b, const real_t *sgu,
  * component each, v of 5 and u of 6 (the assembly holds the other two at 0
  * and drops them, flow2d_assemble.c).  Their entries of the blocks of
  * vol_tangent_vv, with the same arithmetic, against the full shapes
- * a < 5 and each other; the entries of the dropped components stay 0. */
+ * a < 5 and each other; the entries of the dropped components stay 0.
+ * sv5 = sgv[5], su6 = sgu[6]. */
 static void vol_tangent_vv_rot(const pt_basis *b, const real_t *sgu,
-                               const real_t *sgv, const pt_visc *vs,
-                               real_t w, int ne, real_t *K)
+                               const real_t *sgv, real_t sv5, real_t su6,
+                               const pt_visc *vs, real_t w, int ne,
+                               real_t *K)
 {
     const real_t wphi = w * vs->phi, wG = w * vs->G;
     const int j5 = vel_u[5], j6 = vel_u[6];
     const real_t dx5 = b->dx[5], dy5 = b->dy[5], dx6 = b->dx[6];
-    const real_t dy6 = b->dy[6], sv5 = sgv[5], su6 = sgu[6];
+    const real_t dy6 = b->dy[6];
     for (int a = 0; a < 5; a++) {
         const real_t dxa = b->dx[a], dya = b->dy[a];
         const real_t gu = wG * sgu[a], gv = wG * sgv[a];
@@ -369,11 +371,11 @@ static void p_entries(real_t *row, real_t t, real_t d, const real_t wN[4],
 
 /* Velocity-pressure volume tangent, weight w: d/dp of tau:grad w - p div w
  * (rows of w, columns of p) and of -q div u (rows of q), for shapes
- * m < nv in both components, and with rot the rotated pair's v of shape 5
- * and u of shape 6 (vol_tangent_vv_rot). */
+ * m < nv in both components, and with rot (= {Sv[5], Su[6]}, or NULL)
+ * the rotated pair's v of shape 5 and u of shape 6 (vol_tangent_vv_rot). */
 static void vol_tangent_p(const pt_basis *b, const real_t *Su,
-                          const real_t *Sv, const pt_visc *vs, real_t w,
-                          int nv, int rot, int ne, real_t *K)
+                          const real_t *Sv, const real_t *rot, const pt_visc *vs,
+                          real_t w, int nv, int ne, real_t *K)
 {
     const real_t wN[4] = {w * b->val[0], w * b->val[1], w * b->val[2],
                           w * b->val[3]};
@@ -388,11 +390,11 @@ static void vol_tangent_p(const pt_basis *b, const real_t *Su,
         p_entries(ru, vs->phip * Su[m] - dx, dx, wN, q, jm);
         p_entries(ru + ne, vs->phip * Sv[m] - dy, dy, wN, q, jm + 1);
     }
-    if (rot) {
+    if (rot != NULL) {
         const int j5 = vel_u[5] + 1, j6 = vel_u[6];
-        p_entries(K + (size_t)j5 * (size_t)ne, vs->phip * Sv[5] - b->dy[5],
+        p_entries(K + (size_t)j5 * (size_t)ne, vs->phip * rot[0] - b->dy[5],
                   b->dy[5], wN, q, j5);
-        p_entries(K + (size_t)j6 * (size_t)ne, vs->phip * Su[6] - b->dx[6],
+        p_entries(K + (size_t)j6 * (size_t)ne, vs->phip * rot[1] - b->dx[6],
                   b->dx[6], wN, q, j6);
     }
 }
@@ -413,14 +415,15 @@ static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     const real_t fu = c->Fx + f[0], fv = c->Fy + f[1];
     const real_t divu = k->ux + k->vy;
     const int nv = b->nv < NV_MAX ? b->nv : NV_MAX;
-    const int nfull = c->rot ? 5 : nv; /* shapes with both components */
+    const int rot = c->rot && nv == NV_MAX;
+    const int nfull = rot ? 5 : nv; /* shapes with both components */
     for (int m = 0; m < nfull; m++) {
         real_t *rm = r + vel_u[m];
         /* [V]: tau:grad w - p div w - F.w, tau = phi gdot (sec. 3.1) */
         rm[0] += w * (vs.phi * Su[m] - k->p * b->dx[m] - fu * b->val[m]);
         rm[1] += w * (vs.phi * Sv[m] - k->p * b->dy[m] - fv * b->val[m]);
     }
-    if (c->rot) { /* v of xi b, u of eta b (vol_tangent_vv_rot) */
+    if (rot) { /* v of xi b, u of eta b (vol_tangent_vv_rot) */
         r[vel_u[5] + 1] +=
             w * (vs.phi * Sv[5] - k->p * b->dy[5] - fv * b->val[5]);
         r[vel_u[6]] += w * (vs.phi * Su[6] - k->p * b->dx[6] - fu * b->val[6]);
@@ -438,10 +441,13 @@ static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
         sgv[m] = Sv[m] * ig;
     }
     vol_tangent_vv(b, sgu, sgv, &vs, w, nfull, ne, K);
-    if (c->rot) {
-        vol_tangent_vv_rot(b, sgu, sgv, &vs, w, ne, K);
+    if (rot) {
+        const real_t rs[2] = {Sv[5], Su[6]};
+        vol_tangent_vv_rot(b, sgu, sgv, sgv[5], sgu[6], &vs, w, ne, K);
+        vol_tangent_p(b, Su, Sv, rs, &vs, w, nfull, ne, K);
+    } else {
+        vol_tangent_p(b, Su, Sv, NULL, &vs, w, nfull, ne, K);
     }
-    vol_tangent_p(b, Su, Sv, &vs, w, nfull, c->rot, ne, K);
 }
 
 /* gdot n (2-vector) and n.gdot n. */
