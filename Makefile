@@ -367,10 +367,14 @@ QEMU_NY      ?= $(word 2,$(CM_FW_CAP))
 QEMU_ARGS    ?=
 QEMU_TARGETS ?= m7 m4f
 QEMU_TIMEOUT ?= 300
-QEMU_DIR     := build/qemu/$(QEMU_NX)x$(QEMU_NY)
+# QEMU_PROBE=1: the WCET probe image (config.h CM_FLOW_WCET_PROBE), every
+# tick on its longest path; tools/qemu/count.sh -W builds and runs it.
+QEMU_PROBE   ?= 0
+QEMU_DIR     := build/qemu/$(QEMU_NX)x$(QEMU_NY)$(if $(filter 1,$(QEMU_PROBE)),-wcet)
 QEMU_SRC     := $(wildcard tools/qemu/*.c)
 QEMU_CFLAGS  := $(filter-out -fstack-usage -fcallgraph-info=su,$(ARM_FLAGS)) \
-                -DCM_MAX_NX=$(QEMU_NX) -DCM_MAX_NY=$(QEMU_NY)
+                -DCM_MAX_NX=$(QEMU_NX) -DCM_MAX_NY=$(QEMU_NY) \
+                -DCM_FLOW_WCET_PROBE=$(QEMU_PROBE)
 QEMU_LDFLAGS := -nostartfiles --specs=nano.specs --specs=nosys.specs \
                 -T tools/qemu/qemu.ld -Wl,--gc-sections -u _printf_float
 
@@ -409,6 +413,9 @@ qemu: qemu-images qemu-tools
 	  echo "== $$t: the bound, every tick rescued (tick_tol=1e-16: none is within)"; \
 	  tools/qemu/count.sh -B -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
 	    $$t $(QEMU_ARGS) tick_tol=1e-16 || exit 1; \
+	  echo "== $$t: the worst case, every tick on its longest path (WCET probe image)"; \
+	  tools/qemu/count.sh -W -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
+	    $$t $(QEMU_ARGS) || exit 1; \
 	done
 
 # ---- install (GNU conventions: PREFIX or prefix, DESTDIR) ------------------

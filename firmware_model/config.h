@@ -126,6 +126,18 @@ typedef double real_t;
  * a runaway flow (CM_ERR_NO_STEADY_FLOW), else a solver failure. */
 #define CM_FLOW_RUNAWAY CM_R(2.0)
 #define CM_FLOW_LS_TRIALS 12   /* step halvings per Newton iteration, at most   */
+/* Step halvings of a tick's solve in all its iterations, at most: the work
+ * of a tick is bounded by its iterations and this (docs/flow2d.md "Line
+ * search"; 12 lost 1 of 1,522 stress scenes, 8 two, 4 twelve). */
+#ifndef CM_FLOW_TICK_HALVINGS
+#define CM_FLOW_TICK_HALVINGS 12
+#endif
+/* 1: the WCET probe of the QEMU image (tools/qemu/count.sh -W): a tick's
+ * line search refuses its trials while its halvings last, so every tick
+ * takes the longest path (docs/firmware.md).  Never 1 in a product. */
+#ifndef CM_FLOW_WCET_PROBE
+#define CM_FLOW_WCET_PROBE 0
+#endif
 #define CM_FLOW_BLOWUP CM_R(1e6) /* ||r|| > this * r_scale: status diverged  */
 /* A state whose bubble amplitudes exceed this times its largest nodal
  * speed |u| + |v| has elements whose interiors came loose from their nodes

@@ -433,6 +433,9 @@ typedef struct {
                                   * stage; solve: the state before it    */
     real_t bub_res2;             /* sum of squared bubble residuals       */
     int clamp;                   /* clamp seen in the last assembly        */
+#if CM_FLOW_WCET_PROBE
+    int probe, probe_reserve;    /* the QEMU image's WCET probe (config.h) */
+#endif
 } cm_flow_work;
 
 /* Caller-owned solver object (make it static: 35.8 MB at 128 x 32 in
@@ -574,6 +577,8 @@ typedef struct {
     int status;              /* CM_STEP_OK / DEGRADED / REJECTED / HELD  */
     int flow_status;         /* CM_FLOW_CONVERGED / MAX_ITERS / DIVERGED */
     int newton_iters;
+    int halvings;            /* line-search step halvings of this tick's
+                              * solve, 0..CM_FLOW_TICK_HALVINGS           */
     int flow_skipped;        /* 1: same sample, same lambda: no re-solve */
     int size_skipped;        /* 1: delta = 0: no lambda update           */
     int flow_ok;             /* flow residual within flow.tick_tol       */
@@ -817,7 +822,7 @@ int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
  * the size check returns CM_ERR_ABI before anything is written.
  * Capacities given with -D must be plain integer literals.
  */
-#define CM_ABI_VERSION 4
+#define CM_ABI_VERSION 5
 #ifdef CM_USE_FLOAT
 #define CM__ABI_PREC float
 #else

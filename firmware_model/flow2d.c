@@ -20,6 +20,9 @@
 
 #define DEG CM_R(0.017453292519943295769) /* pi / 180 */
 #define ARMIJO CM_R(1e-4)
+/* The halving budget of the init's solves: CM_FLOW_LS_TRIALS in each
+ * iteration, none shared (init is not on the tick's clock). */
+#define LS_UNCAPPED ((CM_FLOW_MAX_NEWTON + CM_FLOW_MAX_RESCUE) * CM_FLOW_LS_TRIALS)
 
 static int is_finite(real_t x) { return x - x == CM_R(0.0); }
 
@@ -158,13 +161,45 @@ static void take_step(cm_flow *f, real_t alpha)
     }
 }
 
+/* The WCET probe (config.h) runs in a tick's solve only. */
+static void probe_begin(cm_flow *f, int on)
+{
+#if CM_FLOW_WCET_PROBE
+    f->w.probe = on;
+#else
+    (void)f;
+    (void)on;
+#endif
+}
+
+/* Armijo's test on a trial: ||r|| fell by the factor (1 - 1e-4 alpha),
+ * or is already below the tolerance.  The WCET probe of the QEMU image
+ * (config.h CM_FLOW_WCET_PROBE, docs/firmware.md) refuses the trials of a
+ * tick's solve while its halvings last, so that it takes the longest path
+ * the budget allows. */
+static int ls_accept(const cm_flow *f, real_t rt, real_t rn, real_t alpha,
+                     real_t tolabs, int budget)
+{
+#if CM_FLOW_WCET_PROBE
+    if (f->w.probe) {
+        return budget <= f->w.probe_reserve;
+    }
+#else
+    (void)f;
+    (void)budget;
+#endif
+    return rt <= (CM_R(1.0) - ARMIJO * alpha) * rn || rt <= tolabs;
+}
+
 /* Line search on the Newton step: the accepted residual, or -1 when no
  * trial was accepted (the base state is then restored).  The full step
  * assembles the next Jacobian with its residual (it is accepted almost
  * always); halved trials assemble the residual only, and the accepted one
- * then its Jacobian, so a long search costs residuals, not Jacobians. */
+ * then its Jacobian, so a long search costs residuals, not Jacobians.
+ * At most CM_FLOW_LS_TRIALS trials, and a halving only while *budget > 0
+ * (the solve's halvings left, which it lowers). */
 static real_t line_search(cm_flow *f, real_t rn, real_t tolabs, int last,
-                          cm_flow_info *info, int *nonfinite)
+                          cm_flow_info *info, int *nonfinite, int *budget)
 {
     real_t alpha = CM_R(1.0);
     *nonfinite = 1;
@@ -174,13 +209,17 @@ static real_t line_search(cm_flow *f, real_t rn, real_t tolabs, int last,
         real_t rt = cm__assemble(f, f->st.q, f->st.qb, !last && t == 0);
         if (is_finite(rt)) {
             *nonfinite = 0;
-            if (rt <= (CM_R(1.0) - ARMIJO * alpha) * rn || rt <= tolabs) {
+            if (ls_accept(f, rt, rn, alpha, tolabs, *budget)) {
                 if (t > 0 && !last) {
                     (void)cm__assemble(f, f->st.q, f->st.qb, 1);
                 }
                 return rt;
             }
         }
+        if (*budget <= 0) {
+            break;
+        }
+        (*budget)--;
         info->halvings++;
         alpha *= CM_R(0.5);
     }
@@ -248,20 +287,43 @@ static void newton_end(cm_flow *f, cm_flow_info *info, real_t rn,
     info->clamp_active = f->w.clamp || p_nodal_min(f) < CM_P_FLOOR;
 }
 
+/* WCET probe (config.h): the halvings iteration `it` leaves to the later
+ * iterations whose accepted halved step assembles a Jacobian (those not
+ * last), so that the probe's tick does the most work the budget allows:
+ * every halving and a Jacobian for each such iteration. */
+static void probe_reserve(cm_flow *f, int it, int iters, int rescue)
+{
+#if CM_FLOW_WCET_PROBE
+    int n = 0;
+    for (int k = it + 1; k < iters + rescue; k++) {
+        n += k != iters;
+    }
+    f->w.probe_reserve = n;
+#else
+    (void)f;
+    (void)it;
+    (void)iters;
+    (void)rescue;
+#endif
+}
+
 /* iters Newton iterations from f->st (bounded work, see file comment),
- * then up to `rescue` more while ||r|| > tick_tol r_scale.  The last
+ * then up to `rescue` more while ||r|| > tick_tol r_scale, with at most
+ * `halvings` step halvings in all.  The last
  * scheduled step assembles its residual only (most ticks stop there), so
  * the first rescue assembles the Jacobian there; a rescue that may be
  * followed by another assembles the next Jacobian in its line search, as
  * the scheduled steps do, and the last possible one its residual only.
  * A singular Jacobian or a step whose every trial is non-finite ends the
  * iteration as diverged, with the last finite iterate kept. */
-static void newton(cm_flow *f, int iters, int rescue, cm_flow_info *info)
+static void newton(cm_flow *f, int iters, int rescue, int halvings,
+                   cm_flow_info *info)
 {
     const real_t tolabs = f->prm.tol * f->mesh.r_scale;
     const real_t tickabs = f->prm.tick_tol * f->mesh.r_scale;
     real_t rn = cm__assemble(f, f->st.q, f->st.qb, 1);
     int diverged = !is_finite(rn);
+    int budget = halvings;
     newton_begin(info, rn, f->mesh.r_scale);
     for (int it = 1; it <= iters + rescue && !diverged; it++) {
         if (it > iters) {
@@ -278,7 +340,9 @@ static void newton(cm_flow *f, int iters, int rescue, cm_flow_info *info)
         }
         int nonfinite;
         const int last = it == iters || it == iters + rescue;
-        real_t rt = line_search(f, rn, tolabs, last, info, &nonfinite);
+        probe_reserve(f, it, iters, rescue);
+        real_t rt = line_search(f, rn, tolabs, last, info, &nonfinite,
+                                &budget);
         if (rt < CM_R(0.0)) {
             diverged = nonfinite;
             (void)cm__assemble(f, f->st.q, f->st.qb, 0); /* clamp flag */
@@ -352,11 +416,11 @@ static int settle_start(cm_flow *f, const cont_path *c, cm_flow_info *inf)
 {
     set_stage(f, c, f->prm.continuation_steps > 0 ? CM_R(0.0) : CM_R(1.0));
     initial_state(f, f->st.ph);
-    newton(f, f->prm.continuation_iters, 0, inf);
+    newton(f, f->prm.continuation_iters, 0, LS_UNCAPPED, inf);
     for (int r = 1; r < CM_FLOW_CONT_ATTEMPTS && !stage_ok(f, inf) &&
                     inf->status != CM_FLOW_DIVERGED;
          r++) {
-        newton(f, f->prm.continuation_iters, 0, inf);
+        newton(f, f->prm.continuation_iters, 0, LS_UNCAPPED, inf);
     }
     f->cont_stages++;
     return stage_ok(f, inf);
@@ -379,7 +443,7 @@ static real_t follow(cm_flow *f, const cont_path *c, real_t t,
         real_t tn = t + d > CM_R(1.0) - CM_R(1e-6) * dmax ? CM_R(1.0) : t + d;
         copy_state(f, &f->st, &f->w.saved);
         set_stage(f, c, tn);
-        newton(f, f->prm.continuation_iters, 0, inf);
+        newton(f, f->prm.continuation_iters, 0, LS_UNCAPPED, inf);
         f->cont_stages++;
         if (stage_ok(f, inf)) {
             t = tn;
@@ -478,7 +542,7 @@ int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
         inf->status = CM_FLOW_DIVERGED;
         return rc;
     }
-    newton(f, prm->newton_iters, 0, inf);
+    newton(f, prm->newton_iters, 0, LS_UNCAPPED, inf);
     cm_flow_diagnostics(f, inf);
     if (inf->status == CM_FLOW_DIVERGED ||
         !(inf->residual <= CM_FLOW_HOLD_TOL * f->mesh.r_scale)) {
@@ -609,7 +673,10 @@ int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
     cm_flow_info *inf = info != NULL ? info : &local;
     copy_state(f, &f->st, &f->w.saved);
     solve_start(f, ph);
-    newton(f, f->prm.newton_iters, f->prm.rescue_iters, inf);
+    probe_begin(f, 1);
+    newton(f, f->prm.newton_iters, f->prm.rescue_iters,
+           CM_FLOW_TICK_HALVINGS, inf);
+    probe_begin(f, 0);
     /* a state in tension (outside the model) is published only when it
      * is within tick_tol: unconverged there, it can carry any speed */
     const real_t hold = inf->clamp_active ? f->prm.tick_tol : CM_FLOW_HOLD_TOL;

@@ -303,6 +303,7 @@ static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
     cm_flow_info info;
     (void)cm_flow_solve(&m->flow, ph, &info);
     o->flow_held = info.held;
+    o->halvings = info.halvings;
     if (info.held) {
         o->flow_status = CM_FLOW_DIVERGED;
         o->newton_iters = info.iters;
@@ -332,6 +333,7 @@ int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)
     o.t = m->t_origin + (real_t)(o.ticks - m->tick_origin) * m->prm.dt;
     /* an unchanged input re-solves only while the last tick was not ok */
     o.flow_skipped = (ph == m->last_ph && !m->lam_changed && m->out.flow_ok);
+    o.halvings = 0;
     if (!o.flow_skipped) {
         flow_tick(m, ph, &o);
     }

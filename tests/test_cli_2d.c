@@ -54,7 +54,8 @@ static const char *const k_run_fields[] = {
     "M2_lambda_out",        "M2_lambda_out_consistency", "M2_lambda_out_flux",
     "M2_mean_speed",        "M2_speed_consistency",      "M2_Q_out",
     "ticks",                "rejected",                  "degraded",
-    "tension",              "not_ok_flow",               "status"};
+    "tension",              "not_ok_flow",               "halved_ticks",
+    "halvings_max",         "status"};
 #define N_RUN_FIELDS ((int)(sizeof k_run_fields / sizeof k_run_fields[0]))
 static const char *const k_run_words[] = {"\"ok\"", "\"degraded\"",
                                           "\"rejected\"", NULL};

@@ -216,13 +216,21 @@ static void test_tension_flagged(void **state)
     assert_int_equal(model.out.tension, 1);
     assert_int_equal(model.out.flow_ok, 1);
     assert_int_equal(model.out.status, CM_STEP_DEGRADED);
-    for (int k = 0; k < 6; k++) { /* up to 0.7 in steps the solve follows */
+    /* up to 0.7 in steps, then at 0.7 until the model leaves tension: the
+     * first ticks are held (the state they start from is in tension), and
+     * with the tick's halving budget (CM_FLOW_TICK_HALVINGS) it takes 7
+     * ticks, 3 before the budget; a run of 12 is a model that is stuck */
+    int held = 0;
+    for (int k = 0; k < 12 && (k < 6 || o.tension || !o.flow_ok); k++) {
         real_t ph = (real_t)(0.44 + 0.05 * (k + 1));
         assert_int_equal(cm_model_step(&model, ph > 0.7 ? (real_t)0.7 : ph, &o),
                          CM_OK);
+        held += o.flow_held;
+        assert_true(o.halvings <= CM_FLOW_TICK_HALVINGS);
     }
-    print_message("p_h 0.7: nodal p_min %.4g, tension %d\n",
-                  (double)state_p_min(&model), o.tension);
+    print_message("p_h 0.7: nodal p_min %.4g, tension %d, %d held ticks\n",
+                  (double)state_p_min(&model), o.tension, held);
+    assert_true(held > 0 && held < 12);
     assert_true(state_p_min(&model) > (real_t)0.0);
     assert_int_equal(o.tension, 0);
     assert_int_equal(o.status, CM_STEP_OK);

@@ -138,6 +138,24 @@ static void test_stress_tension_speed(void **state)
     assert_non_null(strstr(g_out, "\"class\":\"tension\""));
 }
 
+/* Edge scene 1939 (a stroke in tension) took 55 step halvings in one tick
+ * when each Newton iteration had its own 12 (CM_FLOW_LS_TRIALS): its tick
+ * cost about 57 M instructions on the M7, 2.75 times the bound without
+ * halvings.  A tick's solve now shares CM_FLOW_TICK_HALVINGS among its
+ * iterations (docs/flow2d.md "Line search"): the scene still halves, and
+ * no tick halves more than that. */
+static void test_stress_halving_budget(void **state)
+{
+    (void)state;
+    assert_int_equal(RUN("stress", "--scene-seed", "1939"), 0);
+    const double hmax = json_number(g_out, "halvings_max");
+    print_message("seed 1939: %g ticks halved, at most %g halvings\n",
+                  json_number(g_out, "halved_ticks"), hmax);
+    assert_true(json_number(g_out, "halved_ticks") > 0.0);
+    assert_true(hmax > 0.0 && hmax <= (double)CM_FLOW_TICK_HALVINGS);
+    assert_true(json_number(g_out, "non_finite") == 0.0);
+}
+
 /* Stress scene `seed` is ok at the defaults; its words run through
  * `crusher run` with the --set words w1 and w2 (NULL: none) added give
  * this many degraded ticks. */
@@ -303,6 +321,7 @@ int main(void)
         cmocka_unit_test(test_stress_cases),
         cmocka_unit_test(test_stress_no_absurd_speed),
         cmocka_unit_test(test_stress_tension_speed),
+        cmocka_unit_test(test_stress_halving_budget),
         cmocka_unit_test(test_stress_trend_predictor),
         cmocka_unit_test(test_stress_rescue),
         cmocka_unit_test(test_stress_summary),

@@ -217,6 +217,9 @@ void ct_run_tick(ct_runner *r, int k, double ph)
     r->st.rejected += o.status == CM_STEP_REJECTED;
     r->st.degraded += o.status == CM_STEP_DEGRADED;
     r->st.tension += o.status == CM_STEP_DEGRADED && o.tension;
+    r->st.halved += o.halvings > 0;
+    if (o.halvings > r->st.halvings_max)
+        r->st.halvings_max = o.halvings;
     stroke_add(&r->st, &o);
     if (r->csv)
         hal_host_csv_row(r->csv, &o);
@@ -264,6 +267,8 @@ void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
     ct_json_int(&j, "degraded", (long)r->st.degraded);
     ct_json_int(&j, "tension", (long)r->st.tension);
     ct_json_int(&j, "not_ok_flow", (long)o->fail_total);
+    ct_json_int(&j, "halved_ticks", (long)r->st.halved);
+    ct_json_int(&j, "halvings_max", (long)r->st.halvings_max);
     ct_json_str(&j, "status", ct_run_status(&r->st));
     ct_json_end(&j);
 }

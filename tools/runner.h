@@ -58,6 +58,8 @@ typedef struct {
 typedef struct {
     unsigned ticks, rejected, degraded; /* over the stepped ticks        */
     unsigned tension;                   /* degraded ones with p < 0       */
+    unsigned halved;                    /* ticks whose line search halved */
+    int halvings_max;                   /* most halvings in one tick      */
     int stroke;                         /* strokes reported so far       */
     int s_ticks, s_acc;                 /* ticks / accepted in the stroke */
     unsigned s_rej, s_deg;

@@ -113,6 +113,7 @@ typedef struct {
     double max_speed, max_abs_q, lam_lo, lam_hi;
     double tick_us_max, tick_us_sum;
     double ph_first; /* p_h of the first degraded tick */
+    int halved, halvings_max; /* ticks that halved; most in one */
     int tension;     /* degraded ticks whose state has p < 0 (outside
                       * the model, docs/model.md "Tension")             */
 } tally;
@@ -161,6 +162,9 @@ static void count_status(tally *t, const cm_outputs *o, int k)
 {
     const int status = o->status;
     t->ticks++;
+    t->halved += o->halvings > 0;
+    t->halvings_max = o->halvings > t->halvings_max ? o->halvings
+                                                    : t->halvings_max;
     t->tension += status == CM_STEP_DEGRADED && o->tension;
     t->ok += status == CM_STEP_OK;
     t->rejected += status == CM_STEP_REJECTED;
@@ -276,6 +280,8 @@ static void json_line(FILE *f, const scene_result *r, const tally *t)
     ct_json_int(&j, "tension", t->tension);
     ct_json_int(&j, "rejected", t->rejected);
     ct_json_int(&j, "longest_degraded_run", t->longest_run);
+    ct_json_int(&j, "halved_ticks", t->halved);
+    ct_json_int(&j, "halvings_max", t->halvings_max);
     ct_json_int(&j, "first_degraded_tick", t->first_degraded);
     ct_json_int(&j, "non_finite", t->non_finite);
     ct_json_int(&j, "out_of_bounds", t->out_of_bounds);
@@ -347,7 +353,7 @@ int ct_stress_scene_run(const ct_io *io, long seed, int strokes,
     static scene_result r;
     tally t = {0,   0,   0,      0,       0,   0,  0,
                0,   0,   0.0,    0.0,     1e300, -1e300, 0.0,
-               0.0, NAN, 0};
+               0.0, NAN, 0,   0,      0};
     cm_model_params prm;
     memset(&r, 0, sizeof r);
     r.ph_runaway = r.ph_runaway_first = NAN;

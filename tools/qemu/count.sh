@@ -2,7 +2,7 @@
 # count.sh - instructions per tick of the soft sensor on a Cortex-M,
 # counted under QEMU: prints the image's JSON line, one per target.
 #
-#   tools/qemu/count.sh [-v] [-B] [-c NXxNY] [-t SECONDS] TARGET [key=value ...]
+#   tools/qemu/count.sh [-v] [-B] [-W] [-c NXxNY] [-t SECONDS] TARGET [key=value ...]
 #
 #   TARGET   m7  (Cortex-M7, double, QEMU board mps2-an500)
 #            m4f (Cortex-M4F, float, QEMU board mps2-an386)
@@ -14,6 +14,10 @@
 #   -t SEC   timeout of one QEMU run (default 300 s)
 #   -v       print the image's whole output (human lines too)
 #   -B       do not build (the caller has built the image: make qemu)
+#   -W       the WCET probe image (build/qemu/NXxNY-wcet/, config.h
+#            CM_FLOW_WCET_PROBE): every tick refuses its line-search trials
+#            while its halvings last and, at tick_tol=1e-16 (added unless
+#            given), does every rescue: the longest path of a tick
 #
 # Builds the image with `make qemu-images` (into build/qemu/NXxNY/) and
 # installs QEMU as `make qemu` does, unless -B.  Exit status: 0 if every run succeeded, else that of the failing run
@@ -21,12 +25,13 @@
 # options give the same numbers.
 set -u
 root=$(cd "$(dirname "$0")/../.." && pwd)
-verbose=0 build=1 cap="" tmo=300
-usage() { sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
-while getopts vBc:t: o; do
+verbose=0 build=1 cap="" tmo=300 probe=0
+usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+while getopts vBWc:t: o; do
     case $o in
     v) verbose=1 ;;
     B) build=0 ;;
+    W) probe=1 ;;
     c) cap=$OPTARG ;;
     t) tmo=$OPTARG ;;
     *) usage ;;
@@ -41,6 +46,9 @@ all) targets="m7 m4f" ;;
 esac
 shift
 args="$*"
+if [ $probe = 1 ]; then
+    case " $args " in *" tick_tol="*) ;; *) args="$args tick_tol=1e-16" ;; esac
+fi
 
 # Capacity from the options unless given: the smallest image that holds
 # the mesh, so its .bss is that candidate's RAM.
@@ -70,7 +78,8 @@ cnx=${cap%x*} cny=${cap#*x}
 
 if [ $build = 1 ]; then
     make -s --no-print-directory -C "$root" qemu-images qemu-tools \
-        QEMU_NX="$cnx" QEMU_NY="$cny" QEMU_TARGETS="$targets" >&2 || exit 1
+        QEMU_NX="$cnx" QEMU_NY="$cny" QEMU_TARGETS="$targets" \
+        QEMU_PROBE=$probe >&2 || exit 1
 fi
 command -v qemu-system-arm >/dev/null 2>&1 || {
     echo "count.sh: qemu-system-arm not found (make qemu installs it as root," \
@@ -85,7 +94,9 @@ for t in $targets; do
     m7) board=mps2-an500 ;;
     m4f) board=mps2-an386 ;;
     esac
-    elf="$root/build/qemu/$cap/$t/crusher_qemu.elf"
+    dir=$cap
+    [ $probe = 0 ] || dir=$cap-wcet
+    elf="$root/build/qemu/$dir/$t/crusher_qemu.elf"
     [ -f "$elf" ] || { echo "count.sh: $elf not built" >&2; exit 1; }
     # -icount shift=0: one instruction per ns of virtual time, which the
     # image's timer counts; semihosting carries its output, options and

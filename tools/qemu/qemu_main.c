@@ -314,6 +314,7 @@ typedef struct {
     int rc;                   /* cm_model_init                         */
     uint64_t init, med, min, max, check;
     int ok, degraded, rejected, skipped, size_skipped, ticks;
+    int hmin, hmax;           /* line-search halvings per tick          */
     cm_outputs out;
 } qm_result;
 
@@ -352,6 +353,8 @@ static void run(const cm_model_params *prm, const qm_stroke *s, qm_result *r)
         r->rejected += o.status == CM_STEP_REJECTED;
         r->skipped += o.flow_skipped != 0;
         r->size_skipped += o.size_skipped != 0;
+        r->hmin = k == 1 || o.halvings < r->hmin ? o.halvings : r->hmin;
+        r->hmax = o.halvings > r->hmax ? o.halvings : r->hmax;
         r->out = o;
     }
     uint32_t mn = 0u, mx = 0u;
@@ -418,11 +421,12 @@ static void report(const cm_model_params *prm, const qm_stroke *s,
                    "\"model_bytes\":%lu,\"bss\":%lu,"
                    "\"ok\":%d,\"degraded\":%d,\"rejected\":%d,"
                    "\"flow_skipped\":%d,\"size_skipped\":%d,"
+                   "\"halvings_min\":%d,\"halvings_max\":%d,\"wcet_probe\":%d,"
                    "\"Q_out\":%.*g,\"mean_speed\":%.*g,"
                    "\"lambda_out_flux\":%.*g,\"status\":\"%s\"}\n",
                    (unsigned long)sizeof model, (unsigned long)bss, r->ok,
                    r->degraded, r->rejected, r->skipped, r->size_skipped,
-                   QM_DIGITS, (double)o->Q_out, QM_DIGITS,
+                   r->hmin, r->hmax, CM_FLOW_WCET_PROBE, QM_DIGITS, (double)o->Q_out, QM_DIGITS,
                    (double)o->mean_speed, QM_DIGITS,
                    (double)o->lambda_out_flux, status_name(r));
     say(line);
