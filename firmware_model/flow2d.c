@@ -172,21 +172,22 @@ static void probe_begin(cm_flow *f, int on)
 #endif
 }
 
-/* Armijo's test on a trial: ||r|| fell by the factor (1 - 1e-4 alpha),
+/* Armijo's test on trial t: ||r|| fell by the factor (1 - 1e-4 alpha),
  * or is already below the tolerance.  The WCET probe of the QEMU image
  * (config.h CM_FLOW_WCET_PROBE, docs/firmware.md) refuses the trials of a
- * tick's solve while its halvings last, so that it takes the longest path
- * the budget allows. */
+ * tick's solve while its halvings last, up to the iteration's last trial,
+ * so that it takes the longest path the budget allows. */
 static int ls_accept(const cm_flow *f, real_t rt, real_t rn, real_t alpha,
-                     real_t tolabs, int budget)
+                     real_t tolabs, int budget, int t)
 {
 #if CM_FLOW_WCET_PROBE
     if (f->w.probe) {
-        return budget <= f->w.probe_reserve;
+        return budget <= f->w.probe_reserve || t == CM_FLOW_LS_TRIALS - 1;
     }
 #else
     (void)f;
     (void)budget;
+    (void)t;
 #endif
     return rt <= (CM_R(1.0) - ARMIJO * alpha) * rn || rt <= tolabs;
 }
@@ -209,7 +210,7 @@ static real_t line_search(cm_flow *f, real_t rn, real_t tolabs, int last,
         real_t rt = cm__assemble(f, f->st.q, f->st.qb, !last && t == 0);
         if (is_finite(rt)) {
             *nonfinite = 0;
-            if (ls_accept(f, rt, rn, alpha, tolabs, *budget)) {
+            if (ls_accept(f, rt, rn, alpha, tolabs, *budget, t)) {
                 if (t > 0 && !last) {
                     (void)cm__assemble(f, f->st.q, f->st.qb, 1);
                 }
