@@ -501,6 +501,55 @@ static void test_ini_into_params(void **state)
     (void)fclose(ef);
 }
 
+/* `bench frontier`: errors against the "ref" rows scene by scene, the
+ * Pareto set on the worst tick without halvings, and the WCET probe's
+ * column where COUNTS.csv has its seventh field ("-" where not).  A is
+ * 1 % off and costs 10 M (20 M with halvings), B is 5 % off at 2 M, C is
+ * 6 % off at 12 M: dominated by both. */
+static void test_bench_frontier(void **state)
+{
+    char runs[600], counts[600], row[256];
+    (void)state;
+    path_in_dir(runs, sizeof runs, "runs.csv");
+    path_in_dir(counts, sizeof counts, "counts.csv");
+    write_text(runs, "# label,scene,Q,U,Lf,sL,degraded,not_ok,ms\n"
+                     "ref,s1,1.0,1.0,1.0,1.0,0,0,1\n"
+                     "ref,s2,2.0,2.0,2.0,2.0,0,0,1\n"
+                     "A,s1,1.01,1.0,1.0,1.0,0,0,1\n"
+                     "A,s2,2.0,2.0,2.0,2.0,0,0,1\n"
+                     "B,s1,1.0,1.0,1.0,1.0,0,0,1\n"
+                     "B,s2,1.9,2.0,2.0,2.0,0,3,1\n"
+                     "C,s1,0.94,1.0,1.0,1.0,0,0,1\n"
+                     "C,s2,2.0,2.0,2.0,2.0,0,0,1\n");
+    write_text(counts, "# label,target,init,median,worst,model_bytes,wcet\n"
+                       "A,m7,1e8,5e6,10e6,2048,20e6\n"
+                       "B,m7,1e8,1e6,2e6,1024\n"
+                       "C,m7,1e8,6e6,12e6,1024\n");
+    assert_int_equal(RUN("bench", "frontier", runs, counts), 0);
+    const struct {
+        const char *label, *text;
+    } want[] = {
+        {"| A |", "| 1.00 % | 0.00 % | 0.00 % | 0.0 % | 0 | 5.00 M | 10.00 M "
+                  "| 20.00 M | 100 M | 2 | 1.00 | **yes** |"},
+        {"| B |", "| 5.00 % | 0.00 % | 0.00 % | 0.0 % | 3 | 1.00 M | 2.00 M "
+                  "| - | 100 M | 1 | 1.00 | **yes** |"},
+        {"| C |", "| 6.00 % | 0.00 % | 0.00 % | 0.0 % | 0 | 6.00 M | 12.00 M "
+                  "| - | 100 M | 1 | 1.00 |  |"},
+    };
+    for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) {
+        const char *r = strstr(g_out, want[i].label);
+        assert_non_null(r);
+        const size_t n = strcspn(r, "\n");
+        assert_true(n < sizeof row);
+        memcpy(row, r, n);
+        row[n] = '\0';
+        if (strstr(row, want[i].text) == NULL) {
+            print_error("row %s, expected %s\n", row, want[i].text);
+            fail();
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -523,6 +572,7 @@ int main(void)
         cmocka_unit_test(test_ini_syntax),
         cmocka_unit_test(test_ini_bad_line),
         cmocka_unit_test(test_ini_into_params),
+        cmocka_unit_test(test_bench_frontier),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

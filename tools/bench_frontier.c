@@ -13,7 +13,12 @@
  * flux-weighted lambda_out).
  *
  *   RUNS.csv   label,scene,Q,U,Lf,sL,degraded,not_ok,ms_per_tick
- *   COUNTS.csv label,target,init,median,worst,model_bytes
+ *   COUNTS.csv label,target,init,median,worst,model_bytes[,wcet]
+ *
+ * worst is the worst tick without line-search halvings (every rescue
+ * done, tick_tol=1e-16): the Pareto cost.  wcet, when given, is the WCET
+ * probe's count (tools/qemu/count.sh -W: every halving too), printed as
+ * the "worst case" column.
  */
 #include "bench_frontier.h"
 
@@ -38,6 +43,7 @@ typedef struct {
 typedef struct {
     fr_run run[FR_MAX_SCENE];
     double init, median, worst, bytes; /* instructions, bytes */
+    double wcet;                       /* WCET probe, 0: none   */
     double err[4];                     /* worst over scenes, % */
     double err_max;                    /* of Q, U, Lf           */
     long not_ok;                       /* worst over scenes     */
@@ -141,13 +147,14 @@ static int read_runs(const ct_io *io, const char *path)
 static int read_counts(const ct_io *io, const char *path)
 {
     FILE *fp = fopen(path, "r");
-    char line[512], *f[6];
+    char line[512], *f[7];
     if (fp == NULL) {
         ct_errorf(io, "cannot read '%s'", path);
         return CT_EXIT_FAIL;
     }
     while (fgets(line, sizeof line, fp)) {
-        if (line[0] == '#' || split(line, f, 6) != 6) {
+        const int nf = line[0] == '#' ? 0 : split(line, f, 7);
+        if (nf != 6 && nf != 7) {
             continue;
         }
         int c = cand_index(f[0]);
@@ -160,6 +167,7 @@ static int read_counts(const ct_io *io, const char *path)
         k->median = num(f[3]);
         k->worst = num(f[4]);
         k->bytes = num(f[5]);
+        k->wcet = nf == 7 ? num(f[6]) : 0.0;
         k->have_count = k->worst > 0.0;
     }
     (void)fclose(fp);
@@ -214,14 +222,28 @@ static void mark_pareto(int ref)
     }
 }
 
+/* The WCET probe's count in M, or "-" when the candidate has none. */
+static const char *wcet_text(const fr_cand *k, char *buf, size_t n)
+{
+    if (k->wcet > 0.0) {
+        (void)snprintf(buf, n, "%.2f M", k->wcet * 1e-6);
+    } else {
+        (void)snprintf(buf, n, "-");
+    }
+    return buf;
+}
+
 static void print_table(FILE *out, int ref)
 {
+    char wc[32];
     (void)fprintf(out,
                   "| candidate | target | worst err Q_out | M(\\|u\\|) | "
                   "flux lambda_out | varsigma(lambda_out) | ticks not ok, "
-                  "worst scene | instr/tick median | worst | init | "
-                  "model RAM [KiB] | host ms/tick | Pareto |\n"
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                  "worst scene | instr/tick median | worst | worst case "
+                  "(probe) | init | model RAM [KiB] | host ms/tick | "
+                  "Pareto |\n"
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+                  "\n");
     for (int i = 0; i < g_ncand; i++) {
         const fr_cand *k = &g_cand[i];
         if (i == ref) {
@@ -229,10 +251,12 @@ static void print_table(FILE *out, int ref)
         }
         (void)fprintf(out,
                       "| %s | %s | %.2f %% | %.2f %% | %.2f %% | %.1f %% | "
-                      "%ld | %.2f M | %.2f M | %.0f M | %.0f | %.2f | %s |\n",
+                      "%ld | %.2f M | %.2f M | %s | %.0f M | %.0f | %.2f | "
+                      "%s |\n",
                       k->label, k->have_count ? k->target : "-", k->err[0],
                       k->err[1], k->err[2], k->err[3], k->not_ok,
-                      k->median * 1e-6, k->worst * 1e-6, k->init * 1e-6,
+                      k->median * 1e-6, k->worst * 1e-6,
+                      wcet_text(k, wc, sizeof wc), k->init * 1e-6,
                       k->bytes / 1024.0, k->run[0].ms,
                       k->pareto ? "**yes**" : "");
     }

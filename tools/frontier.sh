@@ -17,7 +17,8 @@
 # tools/qemu/count.sh counts instructions per tick on the target (unless
 # -s; a candidate that may rescue ticks, without rescue_iters=0, is counted
 # again at tick_tol=1e-16, where every tick needs its rescue iterations,
-# and that run's worst tick is its worst), and `crusher bench frontier`
+# and that run's worst tick is its worst; then the WCET probe, count.sh -W,
+# gives its worst case), and `crusher bench frontier`
 # prints the markdown table and writes
 # OUTDIR/pareto_tick.svg.  Runs whose JSON exists are not repeated, so an
 # interrupted frontier resumes.
@@ -80,7 +81,7 @@ done
 
 # COUNTS.csv: instructions per tick on the target (reference stroke)
 counts=$out/counts.csv
-[ -s "$counts" ] || echo "# label,target,init,median,worst,model_bytes" > "$counts"
+[ -s "$counts" ] || echo "# label,target,init,median,worst,model_bytes,wcet" > "$counts"
 if [ "$skip_qemu" = 0 ]; then
     grep -v '^[[:space:]]*#' "$cand" | while read -r label args; do
         [ -n "$label" ] && [ "$label" != ref ] || continue
@@ -96,7 +97,12 @@ if [ "$skip_qemu" = 0 ]; then
                 echo "frontier: qemu $label (rescued) failed" >&2; continue; }
             w=$(echo "$jr" | sed -n 's/.*"tick_worst_insn":\([0-9]*\).*/\1/p') ;;
         esac
-        echo "$label,$tgt,$(echo "$j" | sed -n 's/.*"init_insn":\([0-9]*\).*/\1/p'),$(echo "$j" | sed -n 's/.*"tick_median_insn":\([0-9]*\).*/\1/p'),$w,$(echo "$j" | sed -n 's/.*"model_bytes":\([0-9]*\).*/\1/p')" >> "$counts"
+        # the worst case: the WCET probe image, every tick on its longest
+        # path (every rescue and line-search halving, docs/firmware.md)
+        jw=$("$root/tools/qemu/count.sh" -W "$tgt" ticks=40 $args) || {
+            echo "frontier: qemu $label (WCET probe) failed" >&2; continue; }
+        wc=$(echo "$jw" | sed -n 's/.*"tick_worst_insn":\([0-9]*\).*/\1/p')
+        echo "$label,$tgt,$(echo "$j" | sed -n 's/.*"init_insn":\([0-9]*\).*/\1/p'),$(echo "$j" | sed -n 's/.*"tick_median_insn":\([0-9]*\).*/\1/p'),$w,$(echo "$j" | sed -n 's/.*"model_bytes":\([0-9]*\).*/\1/p'),$wc" >> "$counts"
     done
 fi
 "$root/build/crusher" bench frontier "$runs" "$counts" --svg "$out/pareto_tick.svg"
