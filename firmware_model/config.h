@@ -109,6 +109,15 @@ typedef double real_t;
 #define CM_FLOW_MAX_KL (3 * (CM_MAX_NY + 2) + 2)
 #define CM_FLOW_MAX_LDAB (3 * CM_FLOW_MAX_KL + 1)
 #define CM_FLOW_MAX_BUB 6      /* bubble unknowns per element (3 per component) */
+/* The mesh caches the map at the volume Gauss points of the rules with at
+ * most this many points: 4 holds the shipped 2 x 2 rule (24.6 KB at
+ * 12 x 8 in double); the 3 x 3 rule then computes its map at each point
+ * (docs/performance.md "Geometry at the Gauss points"). */
+#ifndef CM_FLOW_GP_MAX
+#define CM_FLOW_GP_MAX 4
+#endif
+#define CM_FLOW_GP_N 8         /* cached map values per point (flow2d_elem.c)   */
+#define CM_FLOW_SHAPE_N 21     /* 7 shape values and 14 reference derivatives   */
 #define CM_FLOW_MAX_NEWTON 64  /* upper bound of newton_iters (history size)    */
 #define CM_FLOW_MAX_RESCUE 8   /* upper bound of rescue_iters                   */
 #define CM_FLOW_MAX_CONT 256   /* upper bound of continuation_steps             */

@@ -406,6 +406,13 @@ typedef struct {
     real_t eta[CM_MAX_NY + 1];   /* row fractions (cm_mesh_rows)        */
     real_t he[CM_FLOW_MAX_ELEM]; /* element diameter (longer diagonal)   */
     real_t hn[CM_FLOW_MAX_ELEM]; /* size normal to the walls, |K|/|edge| */
+    /* the map at each element's volume Gauss points, built with the mesh
+     * when the rule has at most CM_FLOW_GP_MAX points (flow2d_elem.c
+     * cm__elem_geo): x_xi, x_eta, y_xi, y_eta, det, 1/det, x, y; and the
+     * shape values and reference derivatives there */
+    real_t gp[CM_FLOW_MAX_ELEM][CM_FLOW_GP_MAX * CM_FLOW_GP_N];
+    real_t shape[CM_FLOW_GP_MAX * CM_FLOW_SHAPE_N];
+    int gp_nq;             /* the rule the cache holds (prm.quad), 0: none */
 } cm_flow_mesh;
 
 /* The solution: what a tick carries over (copy it to save/restore). */

@@ -89,6 +89,19 @@ static void elem_sizes(cm_flow_mesh *m, int i, int j)
     m->hn[i * m->ny + j] = CM_R(2.0) * area / (lb + lt);
 }
 
+/* The map at the volume Gauss points of element (i, j) (the kernel's
+ * cache: the mesh is fixed between builds). */
+static void elem_geo_cache(cm_flow_mesh *m, int nq, int i, int j)
+{
+    real_t x[4], y[4];
+    for (int a = 0; a < 4; a++) {
+        const int k = elem_node(m, i, j, a);
+        x[a] = m->x[k];
+        y[a] = m->y[k];
+    }
+    cm__elem_geo(nq, x, y, m->gp[i * m->ny + j], m->shape);
+}
+
 int cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo,
                    const cm_flow_params *prm, real_t *scratch)
 {
@@ -106,11 +119,16 @@ int cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo,
             m->y[k] = h * m->eta[j];
         }
     }
+    const int cached = prm->quad * prm->quad <= CM_FLOW_GP_MAX;
     for (int i = 0; i < m->nx; i++) {
         for (int j = 0; j < m->ny; j++) {
             elem_sizes(m, i, j);
+            if (cached) {
+                elem_geo_cache(m, prm->quad, i, j);
+            }
         }
     }
+    m->gp_nq = cached ? prm->quad : 0;
     m->r_scale = gravity_scale(m, scratch);
     return CM_OK;
 }
@@ -143,6 +161,9 @@ void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,
             e->q[3 * a + c] = q[3 * k + c];
         }
     }
+    const int ok = m->gp_nq == f->prm.quad;
+    e->gp = ok ? m->gp[i * m->ny + j] : NULL;
+    e->shape = ok ? m->shape : NULL;
     const real_t *b = qb + (size_t)(i * m->ny + j) * (size_t)nb;
     if (f->prm.bubbles == 2) {
         /* the rotated pair in the kernel's 3-bubble layout: (u, v) =

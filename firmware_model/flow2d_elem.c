@@ -133,6 +133,24 @@ void cm__shape(real_t xi, real_t eta, real_t N[4], real_t Nxi[4],
     }
 }
 
+/* The isoparametric map of the element with corners x, y at a point
+ * with shape values val and reference derivatives dxi, deta. */
+static inline void map_at(const real_t x[4], const real_t y[4],
+                          const real_t val[NV_MAX], const real_t dxi[NV_MAX],
+                          const real_t deta[NV_MAX], pt_basis *b)
+{
+    b->xq = b->yq = b->x_xi = b->x_eta = b->y_xi = b->y_eta = CM_R(0.0);
+    for (int a = 0; a < 4; a++) {
+        b->xq += val[a] * x[a];
+        b->yq += val[a] * y[a];
+        b->x_xi += dxi[a] * x[a];
+        b->x_eta += deta[a] * x[a];
+        b->y_xi += dxi[a] * y[a];
+        b->y_eta += deta[a] * y[a];
+    }
+    b->det = b->x_xi * b->y_eta - b->x_eta * b->y_xi;
+}
+
 /* Shape values and the isoparametric map at (xi, eta), without the
  * physical derivatives: the diagnostics use it alone, basis_at adds them
  * (inline: a call here cost 0.24 M instructions a tick on the M7). */
@@ -142,16 +160,19 @@ static inline void basis_geo(const cm__ctx *c, const cm__elem *e,
 {
     shape_all(xi, eta, b->val, dxi, deta);
     b->nv = 4 + c->nbub;
-    b->xq = b->yq = b->x_xi = b->x_eta = b->y_xi = b->y_eta = CM_R(0.0);
-    for (int a = 0; a < 4; a++) {
-        b->xq += b->val[a] * e->x[a];
-        b->yq += b->val[a] * e->y[a];
-        b->x_xi += dxi[a] * e->x[a];
-        b->x_eta += deta[a] * e->x[a];
-        b->y_xi += dxi[a] * e->y[a];
-        b->y_eta += deta[a] * e->y[a];
+    map_at(e->x, e->y, b->val, dxi, deta, b);
+}
+
+/* Physical derivatives of the nv shape functions from the map (id =
+ * 1 / det) and the reference derivatives. */
+static inline void phys_derivs(const real_t dxi[NV_MAX],
+                               const real_t deta[NV_MAX], real_t id,
+                               pt_basis *b)
+{
+    for (int m = 0; m < b->nv; m++) {
+        b->dx[m] = (b->y_eta * dxi[m] - b->y_xi * deta[m]) * id;
+        b->dy[m] = (b->x_xi * deta[m] - b->x_eta * dxi[m]) * id;
     }
-    b->det = b->x_xi * b->y_eta - b->x_eta * b->y_xi;
 }
 
 /* Isoparametric map and physical derivatives of all shape functions. */
@@ -160,11 +181,64 @@ static void basis_at(const cm__ctx *c, const cm__elem *e, real_t xi,
 {
     real_t dxi[NV_MAX], deta[NV_MAX];
     basis_geo(c, e, xi, eta, b, dxi, deta);
-    real_t id = CM_R(1.0) / b->det;
-    for (int m = 0; m < b->nv; m++) {
-        b->dx[m] = (b->y_eta * dxi[m] - b->y_xi * deta[m]) * id;
-        b->dy[m] = (b->x_xi * deta[m] - b->x_eta * dxi[m]) * id;
+    phys_derivs(dxi, deta, CM_R(1.0) / b->det, b);
+}
+
+/* The cached layout (cm_flow_mesh gp and shape, cm__elem_geo). */
+enum { GP_XXI, GP_XETA, GP_YXI, GP_YETA, GP_DET, GP_ID, GP_X, GP_Y };
+#define SH_DXI ((size_t)NV_MAX)        /* shape: values, then d/dxi  */
+#define SH_DETA (2u * (size_t)NV_MAX)  /* and d/deta                 */
+typedef char gp_layout_check[(GP_Y + 1 == CM_FLOW_GP_N &&
+                               3 * NV_MAX == CM_FLOW_SHAPE_N &&
+                               CM_FLOW_GP_MAX >= 4 &&
+                               CM_FLOW_GP_MAX <= GAUSS_MAX * GAUSS_MAX)
+                                  ? 1
+                                  : -1];
+
+void cm__elem_geo(int nq, const real_t x[4], const real_t y[4], real_t *gp,
+                  real_t *shape)
+{
+    const int n = nq == 2 ? 2 : 3; /* as rule_n */
+    const real_t *gx = gauss_x[n - 2];
+    for (int gi = 0; gi < n; gi++) {
+        for (int gj = 0; gj < n; gj++) {
+            const size_t k = (size_t)gi * (size_t)n + (size_t)gj;
+            real_t *sh = shape + k * CM_FLOW_SHAPE_N;
+            real_t *g = gp + k * CM_FLOW_GP_N;
+            pt_basis b;
+            shape_all(gx[gi], gx[gj], sh, sh + SH_DXI, sh + SH_DETA);
+            map_at(x, y, sh, sh + SH_DXI, sh + SH_DETA, &b);
+            g[GP_XXI] = b.x_xi;
+            g[GP_XETA] = b.x_eta;
+            g[GP_YXI] = b.y_xi;
+            g[GP_YETA] = b.y_eta;
+            g[GP_DET] = b.det;
+            g[GP_ID] = CM_R(1.0) / b.det;
+            g[GP_X] = b.xq;
+            g[GP_Y] = b.yq;
+        }
     }
+}
+
+/* basis_at at volume point k of the element's rule, from the mesh's
+ * cache: the same values to the bit (the same operations, done once). */
+static void basis_cached(const cm__ctx *c, const cm__elem *e, int k,
+                         pt_basis *b)
+{
+    const real_t *sh = e->shape + (size_t)k * CM_FLOW_SHAPE_N;
+    const real_t *g = e->gp + (size_t)k * CM_FLOW_GP_N;
+    b->nv = 4 + c->nbub;
+    for (int m = 0; m < NV_MAX; m++) {
+        b->val[m] = sh[m];
+    }
+    b->x_xi = g[GP_XXI];
+    b->x_eta = g[GP_XETA];
+    b->y_xi = g[GP_YXI];
+    b->y_eta = g[GP_YETA];
+    b->det = g[GP_DET];
+    b->xq = g[GP_X];
+    b->yq = g[GP_Y];
+    phys_derivs(sh + SH_DXI, sh + SH_DETA, g[GP_ID], b);
 }
 
 /* Local index of the u unknown of shape function m (v is the next one):
@@ -765,7 +839,11 @@ void cm__elem_eval(const cm__ctx *c, const cm__elem *e, real_t *r,
         for (int gj = 0; gj < rule_n(c); gj++) {
             pt_basis b;
             pt_kin k;
-            basis_at(c, e, gx[gi], gx[gj], &b);
+            if (e->gp != NULL) {
+                basis_cached(c, e, gi * rule_n(c) + gj, &b);
+            } else {
+                basis_at(c, e, gx[gi], gx[gj], &b);
+            }
             kin_at(&b, e, &k);
             vol_point(c, &b, &k, gw[gi] * gw[gj] * b.det, ne, r, K, clamp);
         }

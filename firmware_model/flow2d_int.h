@@ -39,7 +39,17 @@ typedef struct {
     real_t q[CM__NE];      /* local unknowns                        */
     real_t he;             /* size normal to the walls, for xi      */
     int base, top, outlet, inlet; /* edge eta=-1, eta=1, xi=-1, xi=1 */
+    const real_t *gp;      /* the mesh's map at the volume points, with
+                            * shape the mesh's shape table; NULL: the
+                            * kernel computes both from x, y         */
+    const real_t *shape;
 } cm__elem;
+
+/* The map at the nq x nq volume Gauss points of the element with corners
+ * x, y (gp[8 k], k = gi nq + gj) and the shape table of the rule
+ * (shape[21 k]), as the kernel computes them: the cache of cm_flow_mesh. */
+void cm__elem_geo(int nq, const real_t x[4], const real_t y[4], real_t *gp,
+                  real_t *shape);
 
 /* Element residual r[ne] and, if K != NULL, the consistent Jacobian
  * K[i*ne + j] = d r_i / d q_j, ne = 12 + 2 nbub.  *clamp is set to 1 if

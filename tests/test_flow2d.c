@@ -461,6 +461,53 @@ static void test_element_jacobian(void **state)
     check_element_jacobian(3, 2); /* the kernel of the rotated pair */
 }
 
+/* The mesh's cache of the map at the volume Gauss points (cm__elem_geo)
+ * gives the kernel the values it would compute, to the bit: every element
+ * of a flowing state on a graded 12 x 4 mesh, residual and Jacobian with
+ * the cache and without it (gp = NULL), for the rotated pair at 2 x 2
+ * points.  The 3 x 3 rule has more points than the cache holds
+ * (CM_FLOW_GP_MAX) and is gathered without it. */
+static real_t k_geo[2][CM__NE * CM__NE];
+static void test_geo_cache(void **state)
+{
+    cm_flow_params p;
+    cm_flow_info info;
+    (void)state;
+    cm_flow_default_params(&p);
+    pin_test_defaults(&p);
+    p.nx = 12;
+    p.ny = 4;
+    p.bubbles = 2;
+    p.quad = 2;
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
+    assert_int_equal(flow.mesh.gp_nq, 2);
+    cm__ctx c;
+    cm__ctx_make(&flow, &c);
+    const int ne = cm__elem_ne(&c);
+    int differ = 0;
+    for (int i = 0; i < p.nx; i++) {
+        for (int j = 0; j < p.ny; j++) {
+            cm__elem e;
+            real_t r[2][CM__NE];
+            int clamp = 0;
+            cm__elem_gather(&flow, flow.st.q, flow.st.qb, i, j, &e);
+            assert_non_null(e.gp);
+            cm__elem_eval(&c, &e, r[0], k_geo[0], &clamp);
+            e.gp = NULL;
+            e.shape = NULL;
+            cm__elem_eval(&c, &e, r[1], k_geo[1], &clamp);
+            differ += memcmp(r[0], r[1], sizeof(real_t) * (size_t)ne) != 0;
+            differ += memcmp(k_geo[0], k_geo[1],
+                             sizeof(real_t) * (size_t)(ne * ne)) != 0;
+        }
+    }
+    assert_int_equal(differ, 0);
+    p.bubbles = 3;
+    p.quad = 3;
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
+    assert_int_equal(flow.mesh.gp_nq, 9 <= CM_FLOW_GP_MAX ? 3 : 0);
+}
+
 /* ===================================================================== */
 /* Global Newton step: condensation, band assembly, Dirichlet rows and    */
 /* bubble recovery together.  For the step d of J d = -r,                 */
@@ -1309,6 +1356,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_element_jacobian),
+        cmocka_unit_test(test_geo_cache),
         cmocka_unit_test(test_global_step),
         cmocka_unit_test(test_mms_orders),
         cmocka_unit_test(test_infsup),
