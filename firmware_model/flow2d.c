@@ -5,7 +5,8 @@
  *
  * Newton: each iteration assembles the condensed consistent Jacobian at
  * the current iterate, solves with the banded LU and tries the step with
- * at most CM_FLOW_LS_TRIALS halvings; a trial is accepted when
+ * at most CM_FLOW_LS_TRIALS halvings (in a tick's solve, at most
+ * CM_FLOW_TICK_HALVINGS over all its iterations); a trial is accepted when
  * ||r|| decreases by the factor (1 - 1e-4 alpha) or is already below the
  * tolerance.  The residual of an accepted trial is computed with the
  * Jacobian of the next iteration, so a plain Newton step costs one
