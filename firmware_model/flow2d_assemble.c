@@ -99,7 +99,7 @@ static void elem_geo_cache(cm_flow_mesh *m, int nq, int i, int j)
         x[a] = m->x[k];
         y[a] = m->y[k];
     }
-    cm__elem_geo(nq, x, y, m->gp[i * m->ny + j], m->shape);
+    cm__elem_geo(nq, x, y, m->shape, m->gp[i * m->ny + j]);
 }
 
 int cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo,
@@ -120,6 +120,9 @@ int cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo,
         }
     }
     const int cached = prm->quad * prm->quad <= CM_FLOW_GP_MAX;
+    if (cached) {
+        cm__elem_shape_table(prm->quad, m->shape);
+    }
     for (int i = 0; i < m->nx; i++) {
         for (int j = 0; j < m->ny; j++) {
             elem_sizes(m, i, j);

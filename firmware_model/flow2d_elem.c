@@ -195,28 +195,38 @@ typedef char gp_layout_check[(GP_Y + 1 == CM_FLOW_GP_N &&
                                   ? 1
                                   : -1];
 
-void cm__elem_geo(int nq, const real_t x[4], const real_t y[4], real_t *gp,
-                  real_t *shape)
+/* Volume points of the rule: rule_n(c) squared. */
+static int geo_points(int nq) { return nq == 2 ? 4 : 9; }
+
+void cm__elem_shape_table(int nq, real_t *shape)
 {
-    const int n = nq == 2 ? 2 : 3; /* as rule_n */
+    const int n = nq == 2 ? 2 : 3;
     const real_t *gx = gauss_x[n - 2];
     for (int gi = 0; gi < n; gi++) {
         for (int gj = 0; gj < n; gj++) {
-            const size_t k = (size_t)gi * (size_t)n + (size_t)gj;
-            real_t *sh = shape + k * CM_FLOW_SHAPE_N;
-            real_t *g = gp + k * CM_FLOW_GP_N;
-            pt_basis b;
+            real_t *sh = shape + ((size_t)gi * (size_t)n + (size_t)gj) *
+                                     CM_FLOW_SHAPE_N;
             shape_all(gx[gi], gx[gj], sh, sh + SH_DXI, sh + SH_DETA);
-            map_at(x, y, sh, sh + SH_DXI, sh + SH_DETA, &b);
-            g[GP_XXI] = b.x_xi;
-            g[GP_XETA] = b.x_eta;
-            g[GP_YXI] = b.y_xi;
-            g[GP_YETA] = b.y_eta;
-            g[GP_DET] = b.det;
-            g[GP_ID] = CM_R(1.0) / b.det;
-            g[GP_X] = b.xq;
-            g[GP_Y] = b.yq;
         }
+    }
+}
+
+void cm__elem_geo(int nq, const real_t x[4], const real_t y[4],
+                  const real_t *shape, real_t *gp)
+{
+    for (int p = 0; p < geo_points(nq); p++) {
+        const real_t *sh = shape + (size_t)p * CM_FLOW_SHAPE_N;
+        real_t *g = gp + (size_t)p * CM_FLOW_GP_N;
+        pt_basis b;
+        map_at(x, y, sh, sh + SH_DXI, sh + SH_DETA, &b);
+        g[GP_XXI] = b.x_xi;
+        g[GP_XETA] = b.x_eta;
+        g[GP_YXI] = b.y_xi;
+        g[GP_YETA] = b.y_eta;
+        g[GP_DET] = b.det;
+        g[GP_ID] = CM_R(1.0) / b.det;
+        g[GP_X] = b.xq;
+        g[GP_Y] = b.yq;
     }
 }
 

@@ -45,11 +45,13 @@ typedef struct {
     const real_t *shape;
 } cm__elem;
 
-/* The map at the nq x nq volume Gauss points of the element with corners
- * x, y (gp[8 k], k = gi nq + gj) and the shape table of the rule
- * (shape[21 k]), as the kernel computes them: the cache of cm_flow_mesh. */
-void cm__elem_geo(int nq, const real_t x[4], const real_t y[4], real_t *gp,
-                  real_t *shape);
+/* The shape table of the nq x nq rule at its volume Gauss points
+ * (shape[21 k], k = gi nq + gj: values, d/dxi, d/deta), and from it the
+ * map of the element with corners x, y there (gp[8 k]), as the kernel
+ * computes them: the cache of cm_flow_mesh. */
+void cm__elem_shape_table(int nq, real_t *shape);
+void cm__elem_geo(int nq, const real_t x[4], const real_t y[4],
+                  const real_t *shape, real_t *gp);
 
 /* Element residual r[ne] and, if K != NULL, the consistent Jacobian
  * K[i*ne + j] = d r_i / d q_j, ne = 12 + 2 nbub.  *clamp is set to 1 if
