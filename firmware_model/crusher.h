@@ -518,6 +518,107 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 
 
 /* ===================================================================== */
+/* Reduced-order flow tick (rom.c; docs/rom.md)                         */
+/* ===================================================================== */
+/*
+ * The stacked state z = (q, qb) of the full model (nz = ndof + nelem nb)
+ * is approximated as z = zbar + V a with r POD modes V trained from
+ * full-order ticks (tools/rom_train.c, `crusher rom build`).  A reduced
+ * tick minimises ||Psi^T R(zbar + V a)|| (Gauss-Newton), Psi an
+ * orthonormal test basis of nt >= r vectors that spans the trained
+ * J V (least-squares Petrov-Galerkin), with Psi^T R hyper-reduced by
+ * energy-conserving sampling and weighting (ECSW, Farhat et al.; for
+ * Petrov-Galerkin, Grimberg et al. 2021): the sum over the sampled
+ * elements e of w_e Psi_e^T r_e.
+ * The basis is caller-owned (a const table in flash, or loaded from a
+ * file with cm_rom_from_bytes) and only read.
+ */
+#ifndef CM_ROM_MAX_MODES
+#ifdef CM_FIRMWARE
+#define CM_ROM_MAX_MODES 16
+#else
+#define CM_ROM_MAX_MODES 32
+#endif
+#endif
+#ifndef CM_ROM_MAX_SAMPLE
+#define CM_ROM_MAX_SAMPLE 96
+#endif
+/* Test vectors of the Petrov-Galerkin projection, at most. */
+#ifndef CM_ROM_MAX_TEST
+#define CM_ROM_MAX_TEST (2 * CM_ROM_MAX_MODES)
+#endif
+#define CM_ROM_MAX_BUB 3     /* bubbles 1 (nb 2) and 2 (nb 3) only        */
+#define CM_ROM_MAX_Z (CM_FLOW_MAX_DOF + CM_FLOW_MAX_ELEM * CM_ROM_MAX_BUB)
+#define CM_ROM_MAX_ITERS 8   /* upper bound of rom_iters                 */
+#define CM_ROM_VERSION 1u
+#define CM_ROM_MAGIC 0x4d4f5243u /* "CROM" */
+
+/* Errors of the reduced model (cm_rom_check, cm_rom_from_bytes,
+ * cm_model_set_rom): the model is left untouched. */
+enum {
+    CM_ERR_ROM_FORMAT = -10,   /* not a reduced model, or truncated      */
+    CM_ERR_ROM_VERSION = -11,  /* another file version                   */
+    CM_ERR_ROM_CHECKSUM = -12, /* the checksum does not match            */
+    CM_ERR_ROM_CONFIG = -13,   /* another precision or capacity          */
+    CM_ERR_ROM_SCENE = -14     /* trained for another channel or mesh    */
+};
+
+typedef struct {
+    unsigned magic, version;   /* CM_ROM_MAGIC, CM_ROM_VERSION           */
+    unsigned real_size;        /* sizeof(real_t) of the trainer          */
+    unsigned scene_hash;       /* cm_rom_scene_hash of the trainer       */
+    int nx, ny, nb, nz;        /* mesh, bubble unknowns per element, nz  */
+    int r, nt, ns;             /* modes, test vectors, sampled elements  */
+    real_t wq[4];              /* inner-product weights of u, v, p, bubble
+                                * unknowns (the POD's; a = V^T W (z - zbar)) */
+    real_t ph_lo, ph_hi;       /* trained p_h envelope                   */
+    real_t lam_lo, lam_hi;     /* trained range of the nodal lambda      */
+    real_t zbar[CM_ROM_MAX_Z]; /* the snapshots' mean                    */
+    real_t V[CM_ROM_MAX_Z][CM_ROM_MAX_MODES]; /* modes, W-orthonormal    */
+    real_t P[CM_ROM_MAX_Z][CM_ROM_MAX_TEST];  /* test basis Psi, orthonormal */
+    int se[CM_ROM_MAX_SAMPLE]; /* sampled elements, e = i ny + j         */
+    real_t we[CM_ROM_MAX_SAMPLE]; /* their weights, > 0                  */
+} cm_rom_basis;
+
+/* The reduced tick's state (inside cm_model). */
+typedef struct {
+    const cm_rom_basis *b;     /* NULL: the full-order tick              */
+    int iters;                 /* reduced Newton iterations per tick     */
+    int fallback;              /* 1: an uncertified tick runs the full-
+                                * order tick from the reduced state      */
+    real_t cert_tol;           /* certified at ||R(z)|| <= this r_scale  */
+    real_t a[CM_ROM_MAX_MODES];      /* reduced coordinates of the state */
+    real_t a_prev[CM_ROM_MAX_MODES]; /* those of the solution before     */
+    real_t ph_a, ph_prev;
+    int have_prev;
+    real_t rho[CM_ROM_MAX_TEST];     /* Psi^T R, hyper-reduced            */
+    real_t Jr[CM_ROM_MAX_TEST * CM_ROM_MAX_MODES]; /* its Jacobian, nt x r */
+    real_t J[CM_ROM_MAX_MODES * CM_ROM_MAX_MODES]; /* Jr^T Jr            */
+    real_t g[CM_ROM_MAX_MODES];      /* Jr^T rho, then the step          */
+    int piv[CM_ROM_MAX_MODES];
+    real_t Kv[(12 + 6) * CM_ROM_MAX_MODES]; /* K_e V_e of one element    */
+    real_t Ke[(12 + 6) * (12 + 6)];        /* the element kernel's K     */
+} cm_rom;
+
+/* The hash of the flow parameters a basis depends on (channel, theta,
+ * rheology, walls, p_step, mesh, pair and rule): FNV-1a over their values
+ * as doubles. */
+unsigned cm_rom_scene_hash(const cm_flow_params *prm);
+
+/* Check a basis against its own sizes and the library's configuration
+ * (CM_OK, CM_ERR_ROM_*, CM_ERR_ARG). */
+int cm_rom_check(const cm_rom_basis *b);
+
+/* Serialised basis: a little-endian byte image (header, arrays, FNV-1a
+ * checksum; docs/rom.md "File").  cm_rom_bytes(b, NULL, 0) is the size;
+ * cm_rom_to_bytes writes it (returns the size, or CM_ERR_CAPACITY when
+ * cap is too small); cm_rom_from_bytes parses and checks it into *b
+ * (CM_OK or CM_ERR_ROM_*; *b undefined on error: parse into a scratch
+ * copy when a basis is in use). */
+long cm_rom_to_bytes(const cm_rom_basis *b, unsigned char *buf, long cap);
+int cm_rom_from_bytes(const unsigned char *buf, long len, cm_rom_basis *b);
+
+/* ===================================================================== */
 /* The soft sensor: init once, step once per stroke sample             */
 /* ===================================================================== */
 #define CM_REF_POINTS 7 /* figure 16: (iL/6, h(iL/6)/2), i = 0..6 */
@@ -531,6 +632,13 @@ enum {
     CM_STEP_REJECTED = 2,
     CM_STEP_HELD = 3
 };
+
+/* Which flow tick produced an output (cm_outputs.tick_kind): the full-
+ * order Newton, the reduced one (its flow_ok is its certificate: the full
+ * residual of the reduced state within tick_tol), or the reduced one whose
+ * certificate failed and the full-order tick that then ran from its state
+ * (rom fallback, not real time: docs/rom.md). */
+enum { CM_TICK_FULL = 0, CM_TICK_REDUCED = 1, CM_TICK_FALLBACK = 2 };
 
 /* Errors of cm_model_init / cm_model_step beyond the generic ones;
  * cm_strerror() gives a message for every code. */
@@ -611,6 +719,7 @@ typedef struct {
     real_t p_ref[CM_REF_POINTS], lambda_ref[CM_REF_POINTS];
     real_t slip_base, slip_top; /* mean tangential speed on each wall   */
     /* running time means M_2 over the window (0 before it starts) */
+    int tick_kind;           /* CM_TICK_FULL / REDUCED / FALLBACK        */
     int m2_count;
     real_t m2_Q_out, m2_mean_speed, m2_speed_consistency;
     real_t m2_lambda_out, m2_lambda_out_consistency, m2_lambda_out_flux;
@@ -625,6 +734,8 @@ typedef struct {
     real_t ph_hi;                     /* upper flow bound, eq. (19)      */
     int lam_changed;                  /* lambda moved in the last step   */
     int ready;
+    cm_rom rom;                       /* the reduced tick (rom.b NULL:
+                                       * the full-order tick)            */
     cm_outputs out;                   /* last accepted outputs           */
     real_t m2_sum[6];                 /* window sums of the M_2 fields  */
     real_t t_origin;                  /* t = t_origin + (ticks -         */
@@ -659,6 +770,24 @@ int cm_model_step(cm_model *m, real_t ph, cm_outputs *out);
  * at t = 50, sec. 5).  Validated like init; the model is untouched on
  * error (CM_ERR_PARAM_BASE - id). */
 int cm_model_set_crush(cm_model *m, const cm_crush *crush);
+
+/* ===================================================================== */
+/* Reduced tick of a model (rom.c)                                      */
+/* ===================================================================== */
+/* Attach a trained basis (caller-owned, read only, must outlive its use)
+ * or detach it (b = NULL: the full-order tick).  The basis is checked
+ * against the model: cm_rom_check, then its scene hash and sizes against
+ * the model's flow (CM_ERR_ROM_SCENE); on error the model is untouched.
+ * The current state is projected onto the basis.  CM_ERR_NOT_READY
+ * before a successful init; every init detaches the basis (attach it
+ * again after a re-init). */
+int cm_model_set_rom(cm_model *m, const cm_rom_basis *b);
+
+/* Reduced Newton iterations per tick (1..CM_ROM_MAX_ITERS) and whether a
+ * tick whose certificate fails runs the full-order tick from the reduced
+ * state (fallback 1, the default) or publishes it flagged (0: bounded
+ * work).  CM_ERR_ARG for a bad value. */
+int cm_model_set_rom_options(cm_model *m, int iters, int fallback);
 
 /* ===================================================================== */
 /* Live use: messages, parameter table, getters, updaters (api.c)       */

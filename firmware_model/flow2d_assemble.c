@@ -466,20 +466,38 @@ static void reduce_rotated(real_t *rb, real_t *K)
     K[(ROT_N - 1) * ROT_N + ROT_N - 1] = col[ROT_N - 1];
 }
 
+void cm__elem_local(const cm_flow *f, const cm__ctx *c, const real_t *q,
+                    const real_t *qb, int i, int j, real_t *r, real_t *K,
+                    int *clamp)
+{
+    cm__elem el;
+    cm__elem_gather(f, q, qb, i, j, &el);
+    cm__elem_eval(c, &el, r, K, clamp);
+    if (f->prm.bubbles == 2) {
+        reduce_rotated(r + CM__NN, K);
+    }
+}
+
+void cm__elem_dofs(const cm_flow_mesh *m, int i, int j, int *g)
+{
+    const int nb = m->nb, e = i * m->ny + j;
+    for (int l = 0; l < CM__NN; l++) {
+        g[l] = global_dof(m, i, j, l);
+    }
+    for (int l = 0; l < nb && l < NB_MAX; l++) {
+        g[CM__NN + l] = m->ndof + e * nb + l;
+    }
+}
+
 /* One element: evaluate, add the nodal residual, condense and scatter. */
 static int assemble_elem(cm_flow *f, const cm__ctx *c, const real_t *q,
                          const real_t *qb, int i, int j, int with_jac)
 {
     const cm_flow_mesh *m = &f->mesh;
     const int nb = m->nb, e = i * m->ny + j;
-    cm__elem el;
     real_t r[CM__NE], rc[CM__NN];
     real_t *K = f->w.ke, *Kc = f->w.kc;
-    cm__elem_gather(f, q, qb, i, j, &el);
-    cm__elem_eval(c, &el, r, with_jac ? K : NULL, &f->w.clamp);
-    if (f->prm.bubbles == 2) {
-        reduce_rotated(r + CM__NN, with_jac ? K : NULL);
-    }
+    cm__elem_local(f, c, q, qb, i, j, r, with_jac ? K : NULL, &f->w.clamp);
     for (int l = 0; l < CM__NN; l++) {
         f->w.res[global_dof(m, i, j, l)] += r[l];
     }

@@ -91,6 +91,19 @@ void cm__ctx_make(const cm_flow *f, cm__ctx *c);
 void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,
                      int i, int j, cm__elem *e);
 
+/* Element (i, j) at state (q, qb) in the stored layout of cm_flow_state
+ * (12 nodal unknowns, then the element's nb bubble unknowns): residual
+ * r[12 + nb] and, if K != NULL, the consistent Jacobian with stride
+ * 12 + nb (the rotated pair reduced from the kernel's 3-bubble layout).
+ * K must hold CM__NE * CM__NE reals (the kernel's layout first). */
+void cm__elem_local(const cm_flow *f, const cm__ctx *c, const real_t *q,
+                    const real_t *qb, int i, int j, real_t *r, real_t *K,
+                    int *clamp);
+
+/* The unknowns of element (i, j) in the stacked state z = (q, qb):
+ * g[0..12) the nodal ones 3k + c, g[12..12 + nb) ndof + e nb + l. */
+void cm__elem_dofs(const cm_flow_mesh *m, int i, int j, int *g);
+
 /* Mesh: graded columns and rows, node coordinates, element sizes and r_scale for
  * shape geo (m->nx, m->ny set); scratch holds m->nnode reals.  CM_OK, or
  * CM_ERR_ARG when the columns cannot be built (h <= 0 somewhere). */

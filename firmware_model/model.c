@@ -6,6 +6,7 @@
  * (cm_size_step, eq. 26) -> outputs (section 5 functionals).
  */
 #include "lib_int.h"
+#include "rom_int.h"
 
 #include <stddef.h>
 #include <string.h>
@@ -235,6 +236,7 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
                               &prm->flow.channel, prm->flow.grading,
                               prm->flow.wall_grading);
     m->ready = 0;
+    memset(&m->rom, 0, sizeof m->rom); /* the full tick until set_rom */
     rc = (cm_flow_init)(&m->flow, &prm->flow, ph0, NULL, &info); /* h_out */
     if (rc == CM_ERR_NO_CONVERGENCE || rc == CM_ERR_NO_STEADY_FLOW) {
         return rc; /* no steady flow reached: not a parameter error */
@@ -256,6 +258,48 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
     flow_outputs(m, &info, &m->out);
     size_outputs(m, &m->out);
     m->ready = 1;
+    return CM_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+/* The reduced tick's attachment                                          */
+/* ---------------------------------------------------------------------- */
+int cm_model_set_rom(cm_model *m, const cm_rom_basis *b)
+{
+    if (m == NULL) {
+        return CM_ERR_ARG;
+    }
+    if (!m->ready) {
+        return CM_ERR_NOT_READY;
+    }
+    if (b == NULL) {
+        m->rom.b = NULL;
+        return CM_OK;
+    }
+    int rc = cm_rom_check(b);
+    if (rc != CM_OK) {
+        return rc;
+    }
+    if (!cm__rom_fits(b, &m->flow)) {
+        return CM_ERR_ROM_SCENE;
+    }
+    if (m->rom.iters == 0) {
+        m->rom.iters = CM_ROM_DEFAULT_ITERS;
+        m->rom.fallback = CM_ROM_DEFAULT_FALLBACK;
+    }
+    m->rom.b = b;
+    cm__rom_resync(&m->rom, &m->flow);
+    return CM_OK;
+}
+
+int cm_model_set_rom_options(cm_model *m, int iters, int fallback)
+{
+    if (m == NULL || iters < 1 || iters > CM_ROM_MAX_ITERS ||
+        (fallback != 0 && fallback != 1)) {
+        return CM_ERR_ARG;
+    }
+    m->rom.iters = iters;
+    m->rom.fallback = fallback;
     return CM_OK;
 }
 
@@ -298,10 +342,35 @@ static void size_update(cm_model *m, cm_outputs *o)
  * good state) keeps the last good flow outputs, and their tension flag,
  * which o already holds.  The flow is ok when the residual is within
  * tick_tol r_scale. */
+/* The flow solve of a tick: the full-order Newton, or the reduced one
+ * with its certificate (rom.c); an uncertified reduced tick runs the
+ * full-order one from its state when the fallback is on. */
+static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
+                       cm_outputs *o)
+{
+    cm_rom *s = &m->rom;
+    o->tick_kind = CM_TICK_FULL;
+    if (s->b == NULL) {
+        (void)cm_flow_solve(&m->flow, ph, info);
+        return;
+    }
+    (void)cm__rom_solve(s, &m->flow, ph, info);
+    o->tick_kind = CM_TICK_REDUCED;
+    const int ok = !info->held && !info->clamp_active &&
+                   info->residual <= m->prm.flow.tick_tol * info->r_scale;
+    if (ok || !s->fallback) {
+        return;
+    }
+    cm__rom_fallback_prepare(&m->flow);
+    (void)cm_flow_solve(&m->flow, ph, info);
+    cm__rom_resync(s, &m->flow);
+    o->tick_kind = CM_TICK_FALLBACK;
+}
+
 static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
 {
     cm_flow_info info;
-    (void)cm_flow_solve(&m->flow, ph, &info);
+    flow_solve(m, ph, &info, o);
     o->flow_held = info.held;
     o->halvings = info.halvings;
     if (info.held) {

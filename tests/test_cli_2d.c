@@ -55,7 +55,8 @@ static const char *const k_run_fields[] = {
     "M2_mean_speed",        "M2_speed_consistency",      "M2_Q_out",
     "ticks",                "rejected",                  "degraded",
     "tension",              "not_ok_flow",               "halved_ticks",
-    "halvings_max",         "status"};
+    "halvings_max",         "tick",                      "reduced_ticks",
+    "fallback_ticks",       "status"};
 #define N_RUN_FIELDS ((int)(sizeof k_run_fields / sizeof k_run_fields[0]))
 static const char *const k_run_words[] = {"\"ok\"", "\"degraded\"",
                                           "\"rejected\"", NULL};

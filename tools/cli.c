@@ -30,6 +30,8 @@ static const ct_command k_commands[] = {
      "a long run (10^6 ticks): drift of the stroke means, finite state"},
     {"faults", ct_cmd_faults, ct_help_faults,
      "fault injection in the sample stream: detection and recovery"},
+    {"rom", ct_cmd_rom, ct_help_rom,
+     "the reduced tick: train a model from full-order ticks, inspect one"},
 };
 
 #define N_COMMANDS ((int)(sizeof k_commands / sizeof k_commands[0]))

@@ -79,5 +79,7 @@ int ct_cmd_soak(const ct_io *io, int argc, char **argv);
 void ct_help_soak(FILE *f);
 int ct_cmd_faults(const ct_io *io, int argc, char **argv);
 void ct_help_faults(FILE *f);
+int ct_cmd_rom(const ct_io *io, int argc, char **argv);
+void ct_help_rom(FILE *f);
 
 #endif /* CT_CLI_H */

@@ -5,10 +5,11 @@
 #include "cli.h"
 #include "host/hal_host.h"
 #include "keys.h"
+#include "rom_file.h"
 #include "runner.h"
 #include "runplots.h"
 
-enum { OPT_TRACE, OPT_CSV, OPT_SVG, OPT_JSON, N_OPTS };
+enum { OPT_TRACE, OPT_CSV, OPT_SVG, OPT_JSON, OPT_ROM, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--trace", "FILE",
@@ -18,6 +19,8 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--svg", "DIR", "write figures 17-22 of the run into DIR"},
     {"--json", NULL,
      "print only the final JSON line on stdout (stroke lines go to stderr)"},
+    {"--rom", "FILE",
+     "run the reduced tick of the model FILE (crusher rom build, docs/rom.md)"},
 };
 
 static void help_text(FILE *f, const ct_params *ps)
@@ -281,6 +284,22 @@ static int finish(const ct_io *io, run_job *j, ct_runner *r)
     return rc;
 }
 
+/* The reduced model of --rom, attached after the init (docs/rom.md). */
+static int attach_rom(const ct_io *io, const char *path, cm_model *m)
+{
+    static cm_rom_basis b;
+    int rc = ct_rom_read(io, path, &b);
+    if (rc != 0)
+        return rc;
+    rc = cm_model_set_rom(m, &b);
+    if (rc != CM_OK) {
+        ct_errorf(io, "reduced model '%s' refused: %s", path,
+                  cm_strerror(rc));
+        return CT_EXIT_USAGE;
+    }
+    return 0;
+}
+
 int ct_cmd_run(const ct_io *io, int argc, char **argv)
 {
     static run_job j;
@@ -304,6 +323,11 @@ int ct_cmd_run(const ct_io *io, int argc, char **argv)
         ct_errorf(io, "note: trace longer than t_end = %g: the first %d "
                       "samples are used",
                   j.k.run.t_end, j.nticks);
+    if (j.a.given[OPT_ROM]) {
+        rc = attach_rom(io, j.a.value[OPT_ROM], r.m);
+        if (rc != 0)
+            return rc;
+    }
     j.lines = j.a.given[OPT_JSON] ? io->err : io->out;
     r.lines = j.lines;
     r.stroke_ticks = ct_keys_stroke_ticks(&j.k.run);

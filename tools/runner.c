@@ -218,6 +218,10 @@ void ct_run_tick(ct_runner *r, int k, double ph)
     r->st.degraded += o.status == CM_STEP_DEGRADED;
     r->st.tension += o.status == CM_STEP_DEGRADED && o.tension;
     r->st.halved += o.halvings > 0;
+    r->st.reduced += o.tick_kind != CM_TICK_FULL && !o.flow_skipped &&
+                     o.status != CM_STEP_REJECTED;
+    r->st.fallback += o.tick_kind == CM_TICK_FALLBACK && !o.flow_skipped &&
+                      o.status != CM_STEP_REJECTED;
     if (o.halvings > r->st.halvings_max)
         r->st.halvings_max = o.halvings;
     stroke_add(&r->st, &o);
@@ -269,6 +273,9 @@ void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
     ct_json_int(&j, "not_ok_flow", (long)o->fail_total);
     ct_json_int(&j, "halved_ticks", (long)r->st.halved);
     ct_json_int(&j, "halvings_max", (long)r->st.halvings_max);
+    ct_json_str(&j, "tick", r->m->rom.b != NULL ? "reduced" : "full");
+    ct_json_int(&j, "reduced_ticks", (long)r->st.reduced);
+    ct_json_int(&j, "fallback_ticks", (long)r->st.fallback);
     ct_json_str(&j, "status", ct_run_status(&r->st));
     ct_json_end(&j);
 }

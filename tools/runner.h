@@ -60,6 +60,8 @@ typedef struct {
     unsigned tension;                   /* degraded ones with p < 0       */
     unsigned halved;                    /* ticks whose line search halved */
     int halvings_max;                   /* most halvings in one tick      */
+    unsigned reduced, fallback;         /* reduced ticks, and those whose
+                                         * certificate failed (full tick)  */
     int stroke;                         /* strokes reported so far       */
     int s_ticks, s_acc;                 /* ticks / accepted in the stroke */
     unsigned s_rej, s_deg;

@@ -203,7 +203,7 @@ void hal_host_csv_header(FILE *out)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",lambda_ref%d", i);
     }
-    (void)fputs(",tension\n", out);
+    (void)fputs(",tension,tick_kind\n", out);
 }
 
 void hal_host_csv_row(FILE *out, const cm_outputs *o)
@@ -225,7 +225,7 @@ void hal_host_csv_row(FILE *out, const cm_outputs *o)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",%.10g", (double)o->lambda_ref[i]);
     }
-    (void)fprintf(out, ",%d\n", o->tension);
+    (void)fprintf(out, ",%d,%d\n", o->tension, o->tick_kind);
 }
 
 int hal_publish(const cm_outputs *out)

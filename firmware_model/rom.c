@@ -1,0 +1,484 @@
+/*
+ * rom.c - the reduced-order flow tick (docs/rom.md).
+ *
+ * The full model's stacked state z = (q, qb) is approximated as
+ * z = zbar + V a, a in R^r.  The discrete flow equations of paper
+ * sec. 3.2 (the residual R of flow2d_assemble.c: eq. 24-25 with the mu(I)
+ * law of eq. 16 and the slip law of eq. 5) are projected onto an
+ * orthonormal test basis Psi (nt >= r vectors spanning the trained J V),
+ *     rho(a) = Psi^T R(zbar + V a),
+ * and a tick minimises ||rho|| by Gauss-Newton: a least-squares Petrov-
+ * Galerkin projection.  (The Galerkin projection V^T R = 0 of this saddle
+ * point was measured to lose stability: its Newton diverged from the
+ * projected solution with all elements kept, docs/rom.md.)  rho is
+ * hyper-reduced by energy-conserving sampling and weighting (ECSW,
+ * Farhat, Avery, Chapman & Cortial 2014; for Petrov-Galerkin, Grimberg,
+ * Farhat, Tezaur & Bou-Mosleh 2021): R is the sum of element
+ * contributions, and rho is replaced by sum_{e in E} w_e Psi_e^T r_e, the
+ * element kernel evaluated at the sampled elements E only, with weights
+ * w_e > 0 trained by non-negative least squares (tools/rom_train.c).
+ * Jacobian Jr = sum_e w_e Psi_e^T K_e V_e (nt x r); the step solves
+ * Jr^T Jr da = -Jr^T rho (dense LU, r x r).
+ *
+ * Certificate: the reconstructed state's full residual ||R(z)||_2, the
+ * quantity the full-order tick is accepted on (tick_tol r_scale), so an
+ * ok reduced tick meets the same bound as an ok full-order tick.
+ */
+#include <stddef.h>
+#include <string.h>
+
+#include "flow2d_int.h"
+#include "lib_int.h"
+
+#define ROM_NE (CM__NN + CM_ROM_MAX_BUB) /* element unknowns, at most */
+
+/* ---------------------------------------------------------------------- */
+/* Scene hash and checks                                                   */
+/* ---------------------------------------------------------------------- */
+#define FNV_OFFSET 2166136261u
+#define FNV_PRIME 16777619u
+
+static unsigned fnv_bytes(unsigned h, const unsigned char *p, size_t n)
+{
+    for (size_t k = 0; k < n; k++) {
+        h = (h ^ p[k]) * FNV_PRIME;
+    }
+    return h;
+}
+
+static unsigned fnv_real(unsigned h, real_t v)
+{
+    double d = (double)v;
+    unsigned char b[sizeof d];
+    memcpy(b, &d, sizeof d);
+    return fnv_bytes(h, b, sizeof d);
+}
+
+unsigned cm_rom_scene_hash(const cm_flow_params *prm)
+{
+    const real_t v[] = {
+        prm->theta, prm->rheo.zeta_s, prm->rheo.zeta_2, prm->rheo.I0,
+        prm->rheo.kappa, prm->rheo.eps, prm->slip_base.zeta_w,
+        prm->slip_base.tau_omega, prm->slip_base.u_omega,
+        prm->slip_top.zeta_w, prm->slip_top.tau_omega,
+        prm->slip_top.u_omega, prm->channel.L, prm->channel.h_out,
+        prm->channel.tan_alpha, prm->channel.tan_beta, prm->p_step,
+        (real_t)prm->nx, (real_t)prm->ny, prm->grading, prm->wall_grading,
+        (real_t)prm->bubbles, (real_t)prm->quad};
+    unsigned h = FNV_OFFSET;
+    for (size_t k = 0; k < sizeof v / sizeof v[0]; k++) {
+        h = fnv_real(h, v[k]);
+    }
+    return h;
+}
+
+static int sizes_ok(const cm_rom_basis *b)
+{
+    const int nnode = (b->nx + 1) * (b->ny + 1);
+    return b->nx >= 1 && b->nx <= CM_MAX_NX && b->ny >= 1 &&
+           b->ny <= CM_MAX_NY && (b->nb == 2 || b->nb == 3) &&
+           b->nz == 3 * nnode + b->nx * b->ny * b->nb && b->r >= 1 &&
+           b->r <= CM_ROM_MAX_MODES && b->nt >= b->r &&
+           b->nt <= CM_ROM_MAX_TEST && b->ns >= 1 &&
+           b->ns <= CM_ROM_MAX_SAMPLE;
+}
+
+static int values_ok(const cm_rom_basis *b)
+{
+    const int ne = b->nx * b->ny;
+    int ok = b->ph_lo <= b->ph_hi && b->lam_lo <= b->lam_hi;
+    for (int k = 0; k < 4; k++) {
+        ok &= b->wq[k] > CM_R(0.0) && b->wq[k] < CM_REAL_MAX;
+    }
+    for (int s = 0; s < b->ns && ok; s++) {
+        ok &= b->se[s] >= 0 && b->se[s] < ne && b->we[s] > CM_R(0.0) &&
+              b->we[s] < CM_REAL_MAX;
+    }
+    for (int i = 0; i < b->nz && ok; i++) {
+        real_t s = b->zbar[i] - b->zbar[i];
+        for (int k = 0; k < b->r; k++) {
+            s += b->V[i][k] - b->V[i][k];
+        }
+        for (int k = 0; k < b->nt; k++) {
+            s += b->P[i][k] - b->P[i][k];
+        }
+        ok &= s == CM_R(0.0); /* all finite */
+    }
+    return ok;
+}
+
+int cm_rom_check(const cm_rom_basis *b)
+{
+    if (b == NULL) {
+        return CM_ERR_ARG;
+    }
+    if (b->magic != CM_ROM_MAGIC) {
+        return CM_ERR_ROM_FORMAT;
+    }
+    if (b->version != CM_ROM_VERSION) {
+        return CM_ERR_ROM_VERSION;
+    }
+    if (b->real_size != (unsigned)sizeof(real_t)) {
+        return CM_ERR_ROM_CONFIG;
+    }
+    if (!sizes_ok(b)) {
+        return CM_ERR_ROM_CONFIG;
+    }
+    return values_ok(b) ? CM_OK : CM_ERR_ROM_FORMAT;
+}
+
+/* The basis fits the model's flow (trained for this channel and mesh). */
+int cm__rom_fits(const cm_rom_basis *b, const cm_flow *f)
+{
+    const cm_flow_mesh *m = &f->mesh;
+    return b->scene_hash == cm_rom_scene_hash(&f->prm) && b->nx == m->nx &&
+           b->ny == m->ny && b->nb == m->nb &&
+           b->nz == m->ndof + m->nelem * m->nb;
+}
+
+/* ---------------------------------------------------------------------- */
+/* State <-> reduced coordinates                                           */
+/* ---------------------------------------------------------------------- */
+static real_t *z_at(cm_flow *f, int i)
+{
+    const int nd = f->mesh.ndof;
+    return i < nd ? &f->st.q[i] : &f->st.qb[i - nd];
+}
+
+/* The POD weight of unknown i: u, v, p by i mod 3 below ndof, then the
+ * bubbles (docs/rom.md "Inner product"). */
+static real_t weight_of(const cm_rom_basis *b, int i, int ndof)
+{
+    return i < ndof ? b->wq[i % 3] : b->wq[3];
+}
+
+/* z = zbar + V a into the flow's state. */
+void cm__rom_expand(const cm_rom_basis *b, const real_t *a, cm_flow *f)
+{
+    for (int i = 0; i < b->nz; i++) {
+        real_t s = b->zbar[i];
+        const real_t *vi = b->V[i];
+        for (int k = 0; k < b->r; k++) {
+            s += vi[k] * a[k];
+        }
+        *z_at(f, i) = s;
+    }
+}
+
+/* a = V^T W (z - zbar): the W-orthogonal projection of the state. */
+void cm__rom_project(const cm_rom_basis *b, cm_flow *f, real_t *a)
+{
+    const int nd = f->mesh.ndof;
+    for (int k = 0; k < b->r; k++) {
+        a[k] = CM_R(0.0);
+    }
+    for (int i = 0; i < b->nz; i++) {
+        const real_t d = weight_of(b, i, nd) * (*z_at(f, i) - b->zbar[i]);
+        for (int k = 0; k < b->r; k++) {
+            a[k] += b->V[i][k] * d;
+        }
+    }
+}
+
+/* ---------------------------------------------------------------------- */
+/* Hyper-reduced Petrov-Galerkin system                                    */
+/* ---------------------------------------------------------------------- */
+int cm__rom_elem_eval(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
+                      int *g, real_t *re, int with_jac, int *clamp)
+{
+    const cm_rom_basis *b = s->b;
+    const int ny = f->mesh.ny, ne = CM__NN + f->mesh.nb, r = b->r;
+    cm__elem_dofs(&f->mesh, e / ny, e % ny, g);
+    cm__elem_local(f, c, f->st.q, f->st.qb, e / ny, e % ny, re,
+                   with_jac ? s->Ke : NULL, clamp);
+    for (int l = 0; with_jac && l < ne && l < ROM_NE; l++) {
+        const real_t *kl = s->Ke + (size_t)l * (size_t)ne;
+        real_t *t = s->Kv + (size_t)l * CM_ROM_MAX_MODES;
+        for (int k = 0; k < r; k++) {
+            t[k] = CM_R(0.0);
+        }
+        for (int m = 0; m < ne && m < ROM_NE; m++) {
+            const real_t *vm = b->V[g[m]];
+            const real_t km = kl[m];
+            for (int k = 0; k < r; k++) {
+                t[k] += km * vm[k];
+            }
+        }
+    }
+    return ne;
+}
+
+/* rho += w Psi_e^T r_e and, with the Jacobian, Jr += w Psi_e^T K_e V_e
+ * for element e at the flow's current state. */
+static void add_elem(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
+                     real_t w, int with_jac, int *clamp)
+{
+    const cm_rom_basis *b = s->b;
+    const int r = b->r, nt = b->nt;
+    int g[ROM_NE];
+    real_t re[CM__NE];
+    const int ne = cm__rom_elem_eval(s, f, c, e, g, re, with_jac, clamp);
+    for (int l = 0; l < ne && l < ROM_NE; l++) {
+        const real_t *pl = b->P[g[l]];
+        const real_t wr = w * re[l];
+        const real_t *t = s->Kv + (size_t)l * CM_ROM_MAX_MODES;
+        for (int i = 0; i < nt; i++) {
+            s->rho[i] += wr * pl[i];
+        }
+        for (int i = 0; with_jac && i < nt; i++) {
+            real_t *ji = s->Jr + (size_t)i * CM_ROM_MAX_MODES;
+            const real_t wp = w * pl[i];
+            for (int k = 0; k < r; k++) {
+                ji[k] += wp * t[k];
+            }
+        }
+    }
+}
+
+/* The hyper-reduced rho (and Jr) at the flow's current state: the sum of
+ * the weighted contributions of the sampled elements. */
+void cm__rom_system(cm_rom *s, cm_flow *f, int with_jac, int *clamp)
+{
+    const cm_rom_basis *b = s->b;
+    cm__ctx c;
+    cm__ctx_make(f, &c);
+    for (int i = 0; i < b->nt; i++) {
+        s->rho[i] = CM_R(0.0);
+        for (int k = 0; with_jac && k < b->r; k++) {
+            s->Jr[i * CM_ROM_MAX_MODES + k] = CM_R(0.0);
+        }
+    }
+    for (int t = 0; t < b->ns; t++) {
+        add_elem(s, f, &c, b->se[t], b->we[t], with_jac, clamp);
+    }
+}
+
+/* Element e's unweighted contribution Psi_e^T r_e at the flow's current
+ * state into out[nt] (the columns of the ECSW training matrix). */
+void cm__rom_elem_contrib(cm_rom *s, cm_flow *f, int e, real_t *out)
+{
+    cm__ctx c;
+    int clamp = 0;
+    cm__ctx_make(f, &c);
+    for (int i = 0; i < s->b->nt; i++) {
+        s->rho[i] = CM_R(0.0);
+    }
+    add_elem(s, f, &c, e, CM_R(1.0), 0, &clamp);
+    for (int i = 0; i < s->b->nt; i++) {
+        out[i] = s->rho[i];
+    }
+}
+
+/* The Gauss-Newton system J = Jr^T Jr, g = Jr^T rho (r x r). */
+static void normal_equations(cm_rom *s)
+{
+    const int r = s->b->r, nt = s->b->nt;
+    for (int k = 0; k < r; k++) {
+        real_t gk = CM_R(0.0);
+        for (int i = 0; i < nt; i++) {
+            gk += s->Jr[i * CM_ROM_MAX_MODES + k] * s->rho[i];
+        }
+        s->g[k] = gk;
+        for (int k2 = 0; k2 <= k; k2++) {
+            real_t a = CM_R(0.0);
+            for (int i = 0; i < nt; i++) {
+                const real_t *ji = s->Jr + (size_t)i * CM_ROM_MAX_MODES;
+                a += ji[k] * ji[k2];
+            }
+            s->J[k * CM_ROM_MAX_MODES + k2] = a;
+            s->J[k2 * CM_ROM_MAX_MODES + k] = a;
+        }
+    }
+}
+
+/* ---------------------------------------------------------------------- */
+/* Dense LU of the r x r reduced Jacobian (partial pivoting)              */
+/* ---------------------------------------------------------------------- */
+static int pivot_row(const real_t *A, int n, int c)
+{
+    int p = c;
+    for (int i = c + 1; i < n; i++) {
+        if (CM_FABS(A[i * CM_ROM_MAX_MODES + c]) >
+            CM_FABS(A[p * CM_ROM_MAX_MODES + c])) {
+            p = i;
+        }
+    }
+    return p;
+}
+
+static void swap_rows(real_t *A, int n, int i, int p)
+{
+    for (int l = 0; l < n; l++) {
+        real_t t = A[i * CM_ROM_MAX_MODES + l];
+        A[i * CM_ROM_MAX_MODES + l] = A[p * CM_ROM_MAX_MODES + l];
+        A[p * CM_ROM_MAX_MODES + l] = t;
+    }
+}
+
+/* A = P L U in place, row stride CM_ROM_MAX_MODES; 0 or -1 (zero pivot). */
+static int lu_factor(real_t *A, int n, int *piv)
+{
+    for (int c = 0; c < n; c++) {
+        const int p = pivot_row(A, n, c);
+        piv[c] = p;
+        if (p != c) {
+            swap_rows(A, n, c, p);
+        }
+        const real_t d = A[c * CM_ROM_MAX_MODES + c];
+        if (d == CM_R(0.0)) {
+            return -1;
+        }
+        for (int i = c + 1; i < n; i++) {
+            real_t *ri = A + (size_t)i * CM_ROM_MAX_MODES;
+            const real_t *rc = A + (size_t)c * CM_ROM_MAX_MODES;
+            const real_t l = ri[c] / d;
+            ri[c] = l;
+            for (int j = c + 1; j < n; j++) {
+                ri[j] -= l * rc[j];
+            }
+        }
+    }
+    return 0;
+}
+
+/* x = A^-1 x with the factors of lu_factor: the interchanges first (the
+ * whole rows were swapped, so L is in the final row order), then L and
+ * U. */
+static void lu_solve(const real_t *A, int n, const int *piv, real_t *x)
+{
+    for (int c = 0; c < n; c++) {
+        real_t t = x[c];
+        x[c] = x[piv[c]];
+        x[piv[c]] = t;
+    }
+    for (int c = 0; c < n; c++) {
+        for (int i = c + 1; i < n; i++) {
+            x[i] -= A[i * CM_ROM_MAX_MODES + c] * x[c];
+        }
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        const real_t *ri = A + (size_t)i * CM_ROM_MAX_MODES;
+        real_t t = x[i];
+        for (int j = i + 1; j < n; j++) {
+            t -= ri[j] * x[j];
+        }
+        x[i] = t / ri[i];
+    }
+}
+
+/* ---------------------------------------------------------------------- */
+/* The reduced tick                                                        */
+/* ---------------------------------------------------------------------- */
+static int all_finite(const real_t *v, int n)
+{
+    real_t s = CM_R(0.0);
+    for (int k = 0; k < n; k++) {
+        s += v[k] - v[k];
+    }
+    return s == CM_R(0.0);
+}
+
+/* The secant in p_h through the last two reduced solutions, its step
+ * ratio clipped to [-1, 1] as the full tick's predictor (flow2d.c). */
+static void rom_predict(cm_rom *s, real_t ph, real_t *a)
+{
+    const int r = s->b->r;
+    memcpy(a, s->a, sizeof(real_t) * (size_t)r);
+    if (!s->have_prev || s->ph_a == s->ph_prev) {
+        return;
+    }
+    const real_t t = cm__clip((ph - s->ph_a) / (s->ph_a - s->ph_prev),
+                              CM_R(-1.0), CM_R(1.0));
+    for (int k = 0; k < r; k++) {
+        a[k] += t * (s->a[k] - s->a_prev[k]);
+    }
+}
+
+/* Newton on the hyper-reduced system from a: CM_OK, or -1 when a step
+ * is not finite or the Jacobian singular (a then undefined). */
+static int rom_newton(cm_rom *s, cm_flow *f, real_t *a, int *iters)
+{
+    const int r = s->b->r;
+    int clamp = 0;
+    *iters = 0;
+    for (int it = 0; it < s->iters && it < CM_ROM_MAX_ITERS; it++) {
+        cm__rom_expand(s->b, a, f);
+        cm__rom_system(s, f, 1, &clamp);
+        normal_equations(s);
+        if (lu_factor(s->J, r, s->piv) != 0) {
+            return -1;
+        }
+        lu_solve(s->J, r, s->piv, s->g);
+        for (int k = 0; k < r; k++) {
+            a[k] -= s->g[k];
+        }
+        *iters = it + 1;
+        if (!all_finite(a, r)) {
+            return -1;
+        }
+    }
+    return CM_OK;
+}
+
+/* The certificate and the diagnostics of the reconstructed state. */
+static void rom_finish(cm_flow *f, cm_flow_info *info, int iters)
+{
+    const real_t rn = cm__assemble(f, f->st.q, f->st.qb, 0);
+    real_t pmin = f->st.q[2];
+    for (int k = 1; k < f->mesh.nnode; k++) {
+        pmin = f->st.q[3 * k + 2] < pmin ? f->st.q[3 * k + 2] : pmin;
+    }
+    info->iters = iters;
+    info->residual = rn;
+    info->r_scale = f->mesh.r_scale;
+    info->clamp_active = f->w.clamp || pmin < CM_P_FLOOR;
+    info->status = rn <= f->prm.tol * f->mesh.r_scale ? CM_FLOW_CONVERGED
+                                                       : CM_FLOW_MAX_ITERS;
+    cm_flow_diagnostics(f, info);
+}
+
+int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
+{
+    real_t a[CM_ROM_MAX_MODES];
+    const int r = s->b->r;
+    int iters = 0;
+    memset(info, 0, sizeof *info);
+    rom_predict(s, ph, a);
+    f->st.ph = ph; /* eq. (25a), (25b): the kernel's applied pressure */
+    if (rom_newton(s, f, a, &iters) != CM_OK) {
+        /* no reduced solution: the last one is kept, the tick held */
+        f->st.ph = s->ph_a;
+        cm__rom_expand(s->b, s->a, f);
+        rom_finish(f, info, iters);
+        info->held = 1;
+        info->status = CM_FLOW_DIVERGED;
+        return CM_OK;
+    }
+    cm__rom_expand(s->b, a, f);
+    rom_finish(f, info, iters);
+    memcpy(s->a_prev, s->a, sizeof(real_t) * (size_t)r);
+    s->ph_prev = s->ph_a;
+    s->have_prev = 1;
+    memcpy(s->a, a, sizeof(real_t) * (size_t)r);
+    s->ph_a = ph;
+    return CM_OK;
+}
+
+/* After a full-order tick from the reduced state: its state in reduced
+ * coordinates, the predictor's history restarted. */
+void cm__rom_resync(cm_rom *s, cm_flow *f)
+{
+    cm__rom_project(s->b, f, s->a);
+    s->ph_a = f->st.ph;
+    s->have_prev = 0;
+}
+
+/* The full-order tick from the reduced state: a plain Newton run (the
+ * full solver's predictor history belongs to its own earlier ticks). */
+void cm__rom_fallback_prepare(cm_flow *f)
+{
+    f->trend_n = 0;
+    f->have_prev = 0;
+    f->have_resume = 0;
+    f->held = 0;
+}

@@ -1,0 +1,48 @@
+/*
+ * rom_int.h - internals of the reduced tick shared by rom.c, model.c and
+ * the trainer (tools/rom_train.c) (prefix cm__rom_).  Not public API.
+ */
+#ifndef CM_ROM_INT_H
+#define CM_ROM_INT_H
+
+#include "flow2d_int.h"
+
+/* 1 if basis b was trained for the channel and mesh of flow f. */
+int cm__rom_fits(const cm_rom_basis *b, const cm_flow *f);
+
+/* z = zbar + V a into f->st (q and qb); a = V^T W (z - zbar) from it. */
+void cm__rom_expand(const cm_rom_basis *b, const real_t *a, cm_flow *f);
+void cm__rom_project(const cm_rom_basis *b, cm_flow *f, real_t *a);
+
+/* The hyper-reduced residual s->rho (and its Jacobian s->Jr, with_jac)
+ * at the flow's current state; *clamp set when the sqrt(p) clamp was
+ * used. */
+void cm__rom_system(cm_rom *s, cm_flow *f, int with_jac, int *clamp);
+
+/* Element e's unweighted contribution Psi_e^T r_e at the flow's current
+ * state (out[nt]); uses s->rho as scratch. */
+void cm__rom_elem_contrib(cm_rom *s, cm_flow *f, int e, real_t *out);
+
+/* Element e at the flow's current state: its unknowns g (in z), residual
+ * re and, with_jac, K_e V_e in s->Kv (row l at l CM_ROM_MAX_MODES; the
+ * trainer's J V).  c from cm__ctx_make.  Returns the unknown count. */
+int cm__rom_elem_eval(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
+                      int *g, real_t *re, int with_jac, int *clamp);
+
+/* The reduced tick at sample ph: predictor, s->iters Newton iterations,
+ * the reconstructed state in f->st, its full residual and diagnostics in
+ * info (info->held: no reduced solution, the last one kept).  CM_OK. */
+int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info);
+
+/* Reduced coordinates of f's state after a full-order tick. */
+void cm__rom_resync(cm_rom *s, cm_flow *f);
+
+/* Before a full-order tick from a reduced state: the full solver's
+ * predictor history forgotten. */
+void cm__rom_fallback_prepare(cm_flow *f);
+
+/* Defaults of the reduced tick (cm_model_set_rom). */
+#define CM_ROM_DEFAULT_ITERS 3
+#define CM_ROM_DEFAULT_FALLBACK 1
+
+#endif /* CM_ROM_INT_H */

@@ -1,0 +1,236 @@
+/*
+ * rom_io.c - the reduced model's byte image (docs/rom.md "File").
+ *
+ * Layout, every word little-endian (the byte order of every target this
+ * library builds for; a big-endian reader fails the magic):
+ *   u32 magic, version, real_size, scene_hash, nx, ny, nb, nz, r, nt, ns
+ *   real wq[4], ph_lo, ph_hi, lam_lo, lam_hi      (real_size bytes each)
+ *   real zbar[nz], V[nz][r], P[nz][nt] (row by row), we[ns]
+ *   u32 se[ns]
+ *   u32 FNV-1a of every byte before it
+ * A reader checks the size from the header before it reads any array, so
+ * a truncated or forged header cannot make it read out of bounds.
+ */
+#include <stddef.h>
+#include <string.h>
+
+#include "crusher.h"
+
+#define HDR_WORDS 11
+#define HDR_REALS 8
+
+typedef struct {
+    unsigned char *p;
+    long n, cap;
+} wbuf;
+
+typedef struct {
+    const unsigned char *p;
+    long n, len;
+} rbuf;
+
+static unsigned fnv(const unsigned char *p, long n)
+{
+    unsigned h = 2166136261u;
+    for (long k = 0; k < n; k++) {
+        h = (h ^ p[k]) * 16777619u;
+    }
+    return h;
+}
+
+static void put(wbuf *w, const void *v, long n)
+{
+    if (w->p != NULL && w->n + n <= w->cap) {
+        memcpy(w->p + w->n, v, (size_t)n);
+    }
+    w->n += n;
+}
+
+static void put_u32(wbuf *w, unsigned v)
+{
+    unsigned char b[4] = {(unsigned char)(v & 0xffu),
+                          (unsigned char)((v >> 8) & 0xffu),
+                          (unsigned char)((v >> 16) & 0xffu),
+                          (unsigned char)((v >> 24) & 0xffu)};
+    put(w, b, 4);
+}
+
+static void put_real(wbuf *w, real_t v) { put(w, &v, (long)sizeof v); }
+
+static int get(rbuf *r, void *v, long n)
+{
+    if (r->len - r->n < n) {
+        return -1;
+    }
+    memcpy(v, r->p + r->n, (size_t)n);
+    r->n += n;
+    return 0;
+}
+
+static int get_u32(rbuf *r, unsigned *v)
+{
+    unsigned char b[4];
+    if (get(r, b, 4) != 0) {
+        return -1;
+    }
+    *v = (unsigned)b[0] | ((unsigned)b[1] << 8) | ((unsigned)b[2] << 16) |
+         ((unsigned)b[3] << 24);
+    return 0;
+}
+
+static int get_real(rbuf *r, real_t *v) { return get(r, v, (long)sizeof *v); }
+
+static long image_size(long nz, long r, long nt, long ns)
+{
+    const long rs = (long)sizeof(real_t);
+    return 4 * HDR_WORDS + rs * (HDR_REALS + nz + nz * (r + nt) + ns) +
+           4 * ns + 4;
+}
+
+static void put_header(wbuf *w, const cm_rom_basis *b)
+{
+    const unsigned hdr[HDR_WORDS] = {
+        b->magic, b->version, b->real_size, b->scene_hash,
+        (unsigned)b->nx, (unsigned)b->ny, (unsigned)b->nb,
+        (unsigned)b->nz, (unsigned)b->r, (unsigned)b->nt, (unsigned)b->ns};
+    for (int k = 0; k < HDR_WORDS; k++) {
+        put_u32(w, hdr[k]);
+    }
+    const real_t hr[HDR_REALS] = {b->wq[0], b->wq[1], b->wq[2], b->wq[3],
+                                  b->ph_lo, b->ph_hi, b->lam_lo, b->lam_hi};
+    for (int k = 0; k < HDR_REALS; k++) {
+        put_real(w, hr[k]);
+    }
+}
+
+long cm_rom_to_bytes(const cm_rom_basis *b, unsigned char *buf, long cap)
+{
+    if (b == NULL || cm_rom_check(b) != CM_OK) {
+        return CM_ERR_ARG;
+    }
+    const long need = image_size(b->nz, b->r, b->nt, b->ns);
+    if (buf == NULL) {
+        return need;
+    }
+    if (cap < need) {
+        return CM_ERR_CAPACITY;
+    }
+    wbuf w = {buf, 0, cap};
+    put_header(&w, b);
+    for (int i = 0; i < b->nz; i++) {
+        put_real(&w, b->zbar[i]);
+    }
+    for (int i = 0; i < b->nz; i++) {
+        for (int k = 0; k < b->r; k++) {
+            put_real(&w, b->V[i][k]);
+        }
+    }
+    for (int i = 0; i < b->nz; i++) {
+        for (int k = 0; k < b->nt; k++) {
+            put_real(&w, b->P[i][k]);
+        }
+    }
+    for (int s = 0; s < b->ns; s++) {
+        put_real(&w, b->we[s]);
+    }
+    for (int s = 0; s < b->ns; s++) {
+        put_u32(&w, (unsigned)b->se[s]);
+    }
+    put_u32(&w, fnv(buf, w.n));
+    return w.n;
+}
+
+/* The header words into b; CM_OK or CM_ERR_ROM_* (checked in the order
+ * a user can act on: not ours, another version, another build). */
+static int read_header(rbuf *r, cm_rom_basis *b)
+{
+    unsigned h[HDR_WORDS];
+    for (int k = 0; k < HDR_WORDS; k++) {
+        if (get_u32(r, &h[k]) != 0) {
+            return CM_ERR_ROM_FORMAT;
+        }
+    }
+    if (h[0] != CM_ROM_MAGIC) {
+        return CM_ERR_ROM_FORMAT;
+    }
+    if (h[1] != CM_ROM_VERSION) {
+        return CM_ERR_ROM_VERSION;
+    }
+    if (h[2] != (unsigned)sizeof(real_t) || h[4] > CM_MAX_NX ||
+        h[5] > CM_MAX_NY || h[7] > CM_ROM_MAX_Z || h[8] > CM_ROM_MAX_MODES ||
+        h[9] > CM_ROM_MAX_TEST || h[10] > CM_ROM_MAX_SAMPLE) {
+        return CM_ERR_ROM_CONFIG;
+    }
+    b->magic = h[0];
+    b->version = h[1];
+    b->real_size = h[2];
+    b->scene_hash = h[3];
+    b->nx = (int)h[4];
+    b->ny = (int)h[5];
+    b->nb = (int)h[6];
+    b->nz = (int)h[7];
+    b->r = (int)h[8];
+    b->nt = (int)h[9];
+    b->ns = (int)h[10];
+    return CM_OK;
+}
+
+static int read_arrays(rbuf *r, cm_rom_basis *b)
+{
+    int bad = 0;
+    real_t hr[HDR_REALS];
+    for (int k = 0; k < HDR_REALS; k++) {
+        bad |= get_real(r, &hr[k]);
+    }
+    memcpy(b->wq, hr, sizeof b->wq);
+    b->ph_lo = hr[4];
+    b->ph_hi = hr[5];
+    b->lam_lo = hr[6];
+    b->lam_hi = hr[7];
+    for (int i = 0; i < b->nz; i++) {
+        bad |= get_real(r, &b->zbar[i]);
+    }
+    for (int i = 0; i < b->nz; i++) {
+        for (int k = 0; k < b->r; k++) {
+            bad |= get_real(r, &b->V[i][k]);
+        }
+    }
+    for (int i = 0; i < b->nz; i++) {
+        for (int k = 0; k < b->nt; k++) {
+            bad |= get_real(r, &b->P[i][k]);
+        }
+    }
+    for (int s = 0; s < b->ns; s++) {
+        bad |= get_real(r, &b->we[s]);
+    }
+    for (int s = 0; s < b->ns; s++) {
+        unsigned v = 0;
+        bad |= get_u32(r, &v);
+        b->se[s] = v <= (unsigned)CM_FLOW_MAX_ELEM ? (int)v : -1;
+    }
+    return bad ? CM_ERR_ROM_FORMAT : CM_OK;
+}
+
+int cm_rom_from_bytes(const unsigned char *buf, long len, cm_rom_basis *b)
+{
+    if (buf == NULL || b == NULL || len < 0) {
+        return CM_ERR_ARG;
+    }
+    rbuf r = {buf, 0, len};
+    int rc = read_header(&r, b);
+    if (rc != CM_OK) {
+        return rc;
+    }
+    if (len != image_size(b->nz, b->r, b->nt, b->ns)) {
+        return CM_ERR_ROM_FORMAT;
+    }
+    rc = read_arrays(&r, b);
+    unsigned sum = 0;
+    if (rc != CM_OK || get_u32(&r, &sum) != 0) {
+        return CM_ERR_ROM_FORMAT;
+    }
+    if (sum != fnv(buf, len - 4)) {
+        return CM_ERR_ROM_CHECKSUM;
+    }
+    return cm_rom_check(b);
+}

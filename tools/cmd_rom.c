@@ -1,0 +1,187 @@
+/* cmd_rom.c - `crusher rom build|info`: train, write and inspect reduced
+ * models (docs/rom.md). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "keys.h"
+#include "rom_file.h"
+#include "rom_train.h"
+
+enum { OPT_OUT, OPT_MODES, OPT_TEST, OPT_STROKES, OPT_MARGIN, OPT_R,
+       OPT_LAM, OPT_TOL, OPT_C, OPT_JSON, N_OPTS };
+
+static const ct_opt k_opts[N_OPTS] = {
+    {"-o", "FILE", "build: write the reduced model to FILE"},
+    {"--modes", "N", "build: POD modes r (default 12)"},
+    {"--test", "N", "build: test vectors nt >= r (default 2 r)"},
+    {"--strokes", "N", "build: strokes per training trajectory (10)"},
+    {"--margin", "F", "build: stroke range widened by F at both ends (0.05)"},
+    {"--R", "LIST", "build: stroke rates to train at (default: the scene's)"},
+    {"--lambda-in", "LIST", "build: feed sizes to train at (the scene's)"},
+    {"--ecsw-tol", "F", "build: ECSW fit tolerance (1e-3)"},
+    {"--c", "FILE", "build: also write the model as C source of const tables"},
+    {"--json", NULL, "print the training report as one JSON line"},
+};
+
+void ct_help_rom(FILE *f)
+{
+    (void)fputs(
+        "usage: crusher rom build [scene.ini] [--set key=value]... -o FILE\n"
+        "                         [--modes N] [--strokes N] [--margin F]\n"
+        "                         [--R r1,r2,..] [--lambda-in l1,l2,..]\n"
+        "                         [--ecsw-tol F] [--c FILE.c] [--json]\n"
+        "       crusher rom info FILE [--json]\n\n"
+        "build trains the reduced tick of the scene from full-order ticks\n"
+        "(docs/rom.md): snapshots over the stroke widened by --margin, from\n"
+        "the init through the crushing transient, at each stroke rate and\n"
+        "feed size; POD modes; ECSW sampled elements and weights.  It writes\n"
+        "a versioned, checksummed model that `crusher run --rom FILE` and\n"
+        "cm_rom_from_bytes load.  info prints a model file's header.\n\n",
+        f);
+    ct_opts_help(k_opts, N_OPTS, f);
+}
+
+static int parse_list(const char *s, double *v, int cap)
+{
+    int n = 0;
+    char *end = NULL;
+    while (s && *s && n < cap) {
+        v[n++] = strtod(s, &end);
+        if (end == s || (*end != ',' && *end != '\0') || !(v[n - 1] > 0.0))
+            return -1;
+        s = *end == ',' ? end + 1 : end;
+    }
+    return n;
+}
+
+static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
+{
+    if (a->given[OPT_MODES])
+        o->modes = atoi(a->value[OPT_MODES]);
+    o->test = 2 * o->modes;
+    if (a->given[OPT_TEST])
+        o->test = atoi(a->value[OPT_TEST]);
+    if (a->given[OPT_STROKES])
+        o->strokes = atoi(a->value[OPT_STROKES]);
+    if (a->given[OPT_MARGIN])
+        o->ph_margin = atof(a->value[OPT_MARGIN]);
+    if (a->given[OPT_TOL])
+        o->ecsw_tol = atof(a->value[OPT_TOL]);
+    if (a->given[OPT_R])
+        o->n_R = parse_list(a->value[OPT_R], o->R, CT_ROM_MAX_TRAJ);
+    if (a->given[OPT_LAM])
+        o->n_lam = parse_list(a->value[OPT_LAM], o->lam, CT_ROM_MAX_TRAJ);
+    if (o->modes < 1 || o->modes > CM_ROM_MAX_MODES || o->test < o->modes ||
+        o->test > CM_ROM_MAX_TEST || o->strokes < 1 ||
+        !(o->ph_margin >= 0.0 && o->ph_margin <= 1.0) || o->n_R < 1 ||
+        o->n_lam < 1 || !(o->ecsw_tol > 0.0 && o->ecsw_tol < 1.0)) {
+        ct_errorf(io, "bad training option (modes 1..%d, strokes >= 1, "
+                      "margin in [0, 1], positive lists, ecsw-tol in (0, 1))",
+                  CM_ROM_MAX_MODES);
+        return CT_EXIT_USAGE;
+    }
+    return 0;
+}
+
+static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
+                   int json)
+{
+    if (json) {
+        (void)fprintf(f,
+                      "{\"modes\":%d,\"sampled_elements\":%d,\"snapshots\":%d,"
+                      "\"ticks\":%d,\"energy_lost\":%.4g,\"sigma_next\":%.4g,"
+                      "\"ecsw_rows\":%d,\"ecsw_fit\":%.4g,"
+                      "\"ecsw_holdout\":%.4g,\"proj_Q_err\":%.4g,"
+                      "\"seconds\":%.3f}\n",
+                      b->r, b->ns, r->snapshots, r->ticks, r->energy_lost,
+                      r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
+                      r->ecsw_holdout, r->proj_q_err, r->seconds);
+        return;
+    }
+    (void)fprintf(f,
+                  "rom: %d modes, %d of %d elements sampled, %d snapshots of "
+                  "%d ticks, p_h in [%.4f, %.4f]\n"
+                  "pod: energy lost %.3g, sigma_%d/sigma_1 %.3g\n"
+                  "ecsw: %d rows, fit %.3g, hold-out %.3g; projection Q_out "
+                  "error %.3g; %.2f s\n",
+                  b->r, b->ns, b->nx * b->ny, r->snapshots, r->ticks,
+                  (double)b->ph_lo, (double)b->ph_hi, r->energy_lost,
+                  b->r + 1, r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
+                  r->ecsw_holdout, r->proj_q_err, r->seconds);
+}
+
+static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
+{
+    static cm_rom_basis b;
+    cm_model_params prm;
+    ct_rom_opts o;
+    ct_rom_report rep;
+    if (!a->given[OPT_OUT]) {
+        ct_errorf(io, "rom build needs -o FILE");
+        return CT_EXIT_USAGE;
+    }
+    ct_keys_fill_model(k, &prm);
+    ct_rom_default_opts(&prm, k->run.R, &o);
+    int rc = read_opts(io, a, &o);
+    if (rc != 0)
+        return rc;
+    rc = ct_rom_train(&prm, k->run.ph_low, k->run.ph_high, &o, &b, &rep);
+    if (rc != CM_OK) {
+        ct_errorf(io, "training failed: %s", cm_strerror(rc));
+        return CT_EXIT_FAIL;
+    }
+    report(io->out, &rep, &b, a->given[OPT_JSON]);
+    rc = ct_rom_write(io, a->value[OPT_OUT], &b);
+    if (rc == 0 && a->given[OPT_C])
+        rc = ct_rom_write_c(io, a->value[OPT_C], &b);
+    return rc;
+}
+
+static int cmd_info(const ct_io *io, const ct_args *a)
+{
+    static cm_rom_basis b;
+    if (a->npos < 2) {
+        ct_errorf(io, "rom info needs FILE");
+        return CT_EXIT_USAGE;
+    }
+    int rc = ct_rom_read(io, a->pos[1], &b);
+    if (rc != 0)
+        return rc;
+    (void)fprintf(io->out,
+                  "%s: version %u, %s, mesh %d x %d (nb %d), %d unknowns, "
+                  "%d modes, %d sampled elements, p_h in [%.4g, %.4g], "
+                  "lambda in [%.4g, %.4g], scene %08x\n",
+                  a->pos[1], b.version, b.real_size == 8 ? "double" : "float",
+                  b.nx, b.ny, b.nb, b.nz, b.r, b.ns, (double)b.ph_lo,
+                  (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi,
+                  b.scene_hash);
+    return 0;
+}
+
+int ct_cmd_rom(const ct_io *io, int argc, char **argv)
+{
+    static ct_keyset k;
+    ct_args a;
+    ct_keys_bind_2d(&k, io, 1);
+    int rc = ct_args_parse(io, k_opts, N_OPTS, 2, argc, argv, &a);
+    if (rc != 0 || a.help) {
+        if (a.help)
+            ct_help_rom(io->out);
+        return rc;
+    }
+    const char *sub = a.npos > 0 ? a.pos[0] : "";
+    if (strcmp(sub, "info") == 0)
+        return cmd_info(io, &a);
+    if (strcmp(sub, "build") != 0) {
+        ct_errorf(io, "rom: expected 'build' or 'info'");
+        return CT_EXIT_USAGE;
+    }
+    rc = ct_args_apply(&k.ps, &a, a.npos > 1 ? a.pos[1] : NULL);
+    if (rc == 0)
+        rc = ct_keys_check_2d(&k);
+    if (rc != 0)
+        return rc;
+    ct_keys_note_ignored(&k);
+    return cmd_build(io, &a, &k);
+}

@@ -1,0 +1,114 @@
+/* rom_file.c - reduced models on disk and as C source (host). */
+#include "rom_file.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+
+#define ROM_FILE_MAX (64L << 20) /* larger than any model of this build */
+
+int ct_rom_write(const ct_io *io, const char *path, const cm_rom_basis *b)
+{
+    const long n = cm_rom_to_bytes(b, NULL, 0);
+    unsigned char *buf = n > 0 ? malloc((size_t)n) : NULL;
+    int rc = buf != NULL && cm_rom_to_bytes(b, buf, n) == n ? 0 : CT_EXIT_FAIL;
+    FILE *f = rc == 0 ? fopen(path, "wb") : NULL;
+    if (f == NULL || fwrite(buf, 1, (size_t)n, f) != (size_t)n)
+        rc = CT_EXIT_FAIL;
+    if (f != NULL && fclose(f) != 0)
+        rc = CT_EXIT_FAIL;
+    free(buf);
+    if (rc != 0)
+        ct_errorf(io, "cannot write reduced model '%s'", path);
+    return rc;
+}
+
+static long read_all(const char *path, unsigned char **out)
+{
+    FILE *f = fopen(path, "rb");
+    unsigned char *buf = malloc((size_t)ROM_FILE_MAX + 1u);
+    long n = -1;
+    if (f != NULL && buf != NULL) {
+        n = (long)fread(buf, 1, (size_t)ROM_FILE_MAX + 1u, f);
+        if (ferror(f) || n > ROM_FILE_MAX)
+            n = -1;
+    }
+    if (f != NULL)
+        (void)fclose(f);
+    if (n < 0) {
+        free(buf);
+        buf = NULL;
+    }
+    *out = buf;
+    return n;
+}
+
+int ct_rom_read(const ct_io *io, const char *path, cm_rom_basis *b)
+{
+    unsigned char *buf = NULL;
+    const long n = read_all(path, &buf);
+    if (n < 0) {
+        ct_errorf(io, "cannot read reduced model '%s'", path);
+        return CT_EXIT_FAIL;
+    }
+    const int rc = cm_rom_from_bytes(buf, n, b);
+    free(buf);
+    if (rc != CM_OK) {
+        ct_errorf(io, "reduced model '%s' refused: %s", path,
+                  cm_strerror(rc));
+        return CT_EXIT_USAGE;
+    }
+    return 0;
+}
+
+static void c_reals(FILE *f, const real_t *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        (void)fprintf(f, "%s%.17g", i % 4 == 0 ? "\n    " : " ", (double)v[i]);
+}
+
+static void c_header(FILE *f, const cm_rom_basis *b)
+{
+    (void)fprintf(f,
+                  "/* A reduced model written by `crusher rom build --c`\n"
+                  " * (docs/rom.md): %d x %d mesh, %d modes, %d sampled "
+                  "elements. */\n#include \"crusher.h\"\n\n"
+                  "#if CM_ROM_MAX_MODES < %d || CM_ROM_MAX_SAMPLE < %d || "
+                  "CM_ROM_MAX_Z < %d\n#error \"capacity below this model\"\n"
+                  "#endif\n\nconst cm_rom_basis cm_rom_trained = {\n"
+                  "  %uu, %uu, %uu, %uu, %d, %d, %d, %d, %d, %d,\n  {",
+                  b->nx, b->ny, b->r, b->ns, b->r, b->ns, b->nz, b->magic,
+                  b->version, b->real_size, b->scene_hash, b->nx, b->ny,
+                  b->nb, b->nz, b->r, b->ns);
+    c_reals(f, b->wq, 4);
+    (void)fprintf(f, "},\n  %.17g, %.17g, %.17g, %.17g,\n  {",
+                  (double)b->ph_lo, (double)b->ph_hi, (double)b->lam_lo,
+                  (double)b->lam_hi);
+}
+
+int ct_rom_write_c(const ct_io *io, const char *path, const cm_rom_basis *b)
+{
+    FILE *f = fopen(path, "w");
+    if (f == NULL) {
+        ct_errorf(io, "cannot write '%s'", path);
+        return CT_EXIT_FAIL;
+    }
+    c_header(f, b);
+    c_reals(f, b->zbar, b->nz);
+    (void)fputs("},\n  {", f);
+    for (int i = 0; i < b->nz; i++) {
+        (void)fputs(i > 0 ? ",\n   {" : "\n   {", f);
+        c_reals(f, b->V[i], b->r);
+        (void)fputs("}", f);
+    }
+    (void)fputs("},\n  {", f);
+    for (int s = 0; s < b->ns; s++)
+        (void)fprintf(f, "%s%d", s > 0 ? ", " : "", b->se[s]);
+    (void)fputs("},\n  {", f);
+    c_reals(f, b->we, b->ns);
+    (void)fputs("}\n};\n", f);
+    if (fclose(f) != 0) {
+        ct_errorf(io, "cannot write '%s'", path);
+        return CT_EXIT_FAIL;
+    }
+    return 0;
+}

@@ -1,0 +1,583 @@
+/* rom_train.c - the reduced tick's training from full-order ticks (host). */
+#include "rom_train.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "host/hal_host.h"
+#include "rom_int.h"
+#include "rom_linalg.h"
+
+/* The trainer's full model (tens of MB at host capacity), and the
+ * snapshots' spread in each mode (perturb_state). */
+static cm_model g_train;
+static double g_rms[CM_ROM_MAX_MODES];
+
+typedef struct {
+    int m, cap, nz, nn; /* snapshots, capacity, state and lambda sizes */
+    double *z;          /* m x nz                                     */
+    double *lam;        /* m x nn                                     */
+    double *ph, *Q;     /* sample and Q_out of each                    */
+} snapset;
+
+void ct_rom_default_opts(const cm_model_params *prm, double R,
+                         ct_rom_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->modes = 12;
+    o->strokes = 10;
+    o->ph_margin = 0.05;
+    o->n_R = 1;
+    o->R[0] = R;
+    o->n_lam = 1;
+    o->lam[0] = (double)prm->crush.lambda_in;
+    o->ecsw_tol = 1e-3;
+    o->ecsw_every = 4;
+    o->perturb = 1;
+    o->test = 24;
+}
+
+/* ---- snapshots --------------------------------------------------------- */
+static int snap_alloc(snapset *s, int cap, int nz, int nn)
+{
+    memset(s, 0, sizeof *s);
+    s->cap = cap;
+    s->nz = nz;
+    s->nn = nn;
+    s->z = malloc(sizeof(double) * (size_t)cap * (size_t)nz);
+    s->lam = malloc(sizeof(double) * (size_t)cap * (size_t)nn);
+    s->ph = malloc(sizeof(double) * (size_t)cap);
+    s->Q = malloc(sizeof(double) * (size_t)cap);
+    return s->z && s->lam && s->ph && s->Q ? 0 : CM_ERR_CAPACITY;
+}
+
+static void snap_free(snapset *s)
+{
+    free(s->z);
+    free(s->lam);
+    free(s->ph);
+    free(s->Q);
+    memset(s, 0, sizeof *s);
+}
+
+static void snap_add(snapset *s, const cm_model *m)
+{
+    const cm_flow *f = &m->flow;
+    const int nd = f->mesh.ndof;
+    double *z = s->z + (size_t)s->m * (size_t)s->nz;
+    double *l = s->lam + (size_t)s->m * (size_t)s->nn;
+    if (s->m >= s->cap)
+        return;
+    for (int i = 0; i < s->nz; i++)
+        z[i] = (double)(i < nd ? f->st.q[i] : f->st.qb[i - nd]);
+    for (int k = 0; k < s->nn; k++)
+        l[k] = (double)f->lambda[k];
+    s->ph[s->m] = (double)m->out.ph;
+    s->Q[s->m] = (double)m->out.Q_out;
+    s->m++;
+}
+
+/* The widened stroke of eq. (25c): range [lo, hi] of the scene's stroke
+ * grown by margin (hi - lo) at both ends, inside [0, bound (19)). */
+static void widened(const cm_model_params *prm, double ph_low,
+                    double ph_high, double margin, double *lo2, double *hi2)
+{
+    real_t b_lo, b_hi;
+    cm_ph_bounds(prm->flow.theta, prm->flow.rheo.zeta_s,
+                 prm->flow.rheo.zeta_2, &b_lo, &b_hi);
+    const double lo = ph_low, hi = 2.0 * ph_high - ph_low;
+    *lo2 = fmax(0.0, lo - margin * (hi - lo));
+    *hi2 = fmin(0.999 * (double)b_hi, hi + margin * (hi - lo));
+}
+
+static int ticks_per_stroke(double R, double dt)
+{
+    int n = (int)lround(1.0 / (R * dt));
+    return n > 0 ? n : 1;
+}
+
+/* One trajectory of full-order ticks from the init. */
+static int trajectory(const cm_model_params *prm, double lo, double hi,
+                      double R, int strokes, snapset *s, ct_rom_report *rep)
+{
+    const double pl = lo, phh = 0.5 * (lo + hi);
+    cm_outputs o;
+    int rc = cm_model_init(&g_train, prm, cm_stroke_ph((real_t)pl,
+                                                       (real_t)phh,
+                                                       (real_t)R, 0));
+    if (rc != CM_OK)
+        return rc;
+    const int n = strokes * ticks_per_stroke(R, (double)prm->dt);
+    for (int k = 1; k <= n; k++) {
+        real_t ph = cm_stroke_ph((real_t)pl, (real_t)phh, (real_t)R,
+                                 (real_t)((double)k * (double)prm->dt));
+        (void)cm_model_step(&g_train, ph, &o);
+        rep->ticks++;
+        if (o.status == CM_STEP_OK && !o.flow_skipped)
+            snap_add(s, &g_train);
+        else
+            rep->not_ok++;
+    }
+    return CM_OK;
+}
+
+static int collect(const cm_model_params *prm, double ph_low,
+                   double ph_high, const ct_rom_opts *o, snapset *s,
+                   ct_rom_report *rep)
+{
+    double lo, hi;
+    widened(prm, ph_low, ph_high, o->ph_margin, &lo, &hi);
+    for (int j = 0; j < o->n_lam; j++) {
+        for (int i = 0; i < o->n_R; i++) {
+            cm_model_params p = *prm;
+            p.crush.lambda_in = (real_t)o->lam[j];
+            int rc = trajectory(&p, lo, hi, o->R[i], o->strokes, s, rep);
+            if (rc != CM_OK)
+                return rc;
+        }
+    }
+    return s->m >= 2 ? CM_OK : CM_ERR_SINGULAR;
+}
+
+/* ---- POD ------------------------------------------------------------------- */
+static int unknown_class(int i, int ndof) { return i < ndof ? i % 3 : 3; }
+
+/* zbar, the deviations in place, and the class weights 1 / mean square. */
+static void center(snapset *s, int ndof, cm_rom_basis *b)
+{
+    double ss[4] = {0, 0, 0, 0};
+    long cnt[4] = {0, 0, 0, 0};
+    for (int i = 0; i < s->nz; i++) {
+        double mean = 0.0;
+        for (int k = 0; k < s->m; k++)
+            mean += s->z[(size_t)k * (size_t)s->nz + (size_t)i];
+        mean /= (double)s->m;
+        b->zbar[i] = (real_t)mean;
+        for (int k = 0; k < s->m; k++) {
+            double *d = &s->z[(size_t)k * (size_t)s->nz + (size_t)i];
+            *d -= mean;
+            ss[unknown_class(i, ndof)] += *d * *d;
+        }
+        cnt[unknown_class(i, ndof)] += s->m;
+    }
+    for (int c = 0; c < 4; c++) {
+        double ms = cnt[c] > 0 ? ss[c] / (double)cnt[c] : 0.0;
+        b->wq[c] = (real_t)(ms > 0.0 ? 1.0 / ms : 1.0);
+    }
+}
+
+/* C = D W D^T (m x m) of the centred snapshots. */
+static void correlation(const snapset *s, const cm_rom_basis *b, int ndof,
+                        double *C)
+{
+    const int m = s->m, nz = s->nz;
+    for (int a = 0; a < m; a++) {
+        const double *da = s->z + (size_t)a * (size_t)nz;
+        for (int c = a; c < m; c++) {
+            const double *dc = s->z + (size_t)c * (size_t)nz;
+            double acc = 0.0;
+            for (int i = 0; i < nz; i++)
+                acc += (double)b->wq[unknown_class(i, ndof)] * da[i] * dc[i];
+            C[(size_t)a * (size_t)m + (size_t)c] = acc;
+            C[(size_t)c * (size_t)m + (size_t)a] = acc;
+        }
+    }
+}
+
+/* Modes V_k = D^T U_k / sqrt(mu_k) (W-orthonormal). */
+static int modes(const snapset *s, int r, const double *w, const double *U,
+                 cm_rom_basis *b, ct_rom_report *rep)
+{
+    const int m = s->m;
+    double total = 0.0, kept = 0.0;
+    for (int k = 0; k < m; k++)
+        total += w[k] > 0.0 ? w[k] : 0.0;
+    for (int k = 0; k < r; k++) {
+        if (!(w[k] > 1e-14 * w[0]))
+            return CM_ERR_SINGULAR;
+        kept += w[k];
+        rep->sigma[k] = sqrt(w[k] / w[0]);
+        g_rms[k] = sqrt(w[k] / (double)m);
+    }
+    rep->sigma[r] = r < m && w[r] > 0.0 ? sqrt(w[r] / w[0]) : 0.0;
+    rep->energy_lost = total > 0.0 ? 1.0 - kept / total : 0.0;
+    for (int i = 0; i < s->nz; i++) {
+        for (int k = 0; k < r; k++) {
+            double acc = 0.0;
+            for (int a = 0; a < m; a++)
+                acc += s->z[(size_t)a * (size_t)s->nz + (size_t)i] *
+                       U[(size_t)a * (size_t)m + (size_t)k];
+            b->V[i][k] = (real_t)(acc / sqrt(w[k]));
+        }
+    }
+    return CM_OK;
+}
+
+static int pod(snapset *s, int r, int ndof, cm_rom_basis *b,
+               ct_rom_report *rep)
+{
+    const int m = s->m;
+    double *C = malloc(sizeof(double) * (size_t)m * (size_t)m);
+    double *U = malloc(sizeof(double) * (size_t)m * (size_t)m);
+    double *w = malloc(sizeof(double) * (size_t)m * 3u);
+    int rc = C && U && w ? CM_OK : CM_ERR_CAPACITY;
+    if (rc == CM_OK) {
+        center(s, ndof, b);
+        correlation(s, b, ndof, C);
+        rc = rl_sym_eig(m, C, w, U, w + m) == 0 ? CM_OK : CM_ERR_SINGULAR;
+    }
+    if (rc == CM_OK)
+        rc = modes(s, r < m ? r : m - 1, w, U, b, rep);
+    free(C);
+    free(U);
+    free(w);
+    return rc;
+}
+
+/* ---- the basis' header ------------------------------------------------------ */
+static void basis_header(const cm_flow *f, const snapset *s, int r,
+                         cm_rom_basis *b)
+{
+    b->magic = CM_ROM_MAGIC;
+    b->version = CM_ROM_VERSION;
+    b->real_size = (unsigned)sizeof(real_t);
+    b->scene_hash = cm_rom_scene_hash(&f->prm);
+    b->nx = f->mesh.nx;
+    b->ny = f->mesh.ny;
+    b->nb = f->mesh.nb;
+    b->nz = s->nz;
+    b->r = r;
+    double plo = s->ph[0], phi = s->ph[0], llo = s->lam[0], lhi = s->lam[0];
+    for (int k = 0; k < s->m; k++) {
+        plo = fmin(plo, s->ph[k]);
+        phi = fmax(phi, s->ph[k]);
+    }
+    for (size_t k = 0; k < (size_t)s->m * (size_t)s->nn; k++) {
+        llo = fmin(llo, s->lam[k]);
+        lhi = fmax(lhi, s->lam[k]);
+    }
+    b->ph_lo = (real_t)plo;
+    b->ph_hi = (real_t)phi;
+    b->lam_lo = (real_t)llo;
+    b->lam_hi = (real_t)lhi;
+}
+
+static void load_snapshot(const snapset *s, int k, const cm_rom_basis *b,
+                          cm_flow *f, real_t *a);
+
+/* ---- the test basis -------------------------------------------------------- */
+/* v at the inlet and outlet nodes: fixed by the strong condition, its
+ * row is not an equation of the projection (V and Psi are 0 there). */
+static int is_fixed(const cm_flow_mesh *m, int d)
+{
+    const int k = d / 3, i = k / (m->ny + 1);
+    return d < m->ndof && d % 3 == 1 && (i == 0 || i == m->nx);
+}
+
+/* Y[:, c0 .. c0 + r) = J V at the flow's state (nz x ncol, column-major). */
+static void jv_columns(cm_rom *st, cm_flow *f, int c0, int ncol, double *Y)
+{
+    cm__ctx c;
+    int clamp = 0, g[CM__NN + CM_ROM_MAX_BUB];
+    real_t re[CM__NE];
+    const int nz = st->b->nz, r = st->b->r;
+    cm__ctx_make(f, &c);
+    for (int e = 0; e < f->mesh.nelem; e++) {
+        const int ne = cm__rom_elem_eval(st, f, &c, e, g, re, 1, &clamp);
+        for (int l = 0; l < ne; l++) {
+            if (is_fixed(&f->mesh, g[l]))
+                continue;
+            for (int k = 0; k < r; k++)
+                Y[(size_t)(c0 + k) * (size_t)nz + (size_t)g[l]] +=
+                    (double)st->Kv[l * CM_ROM_MAX_MODES + k];
+        }
+    }
+    (void)ncol;
+}
+
+/* Psi: the leading left singular vectors of Y (method of snapshots). */
+static int left_vectors(const double *Y, int nz, int ncol, int nt,
+                        cm_rom_basis *b)
+{
+    double *C = malloc(sizeof(double) * (size_t)ncol * (size_t)ncol);
+    double *U = malloc(sizeof(double) * (size_t)ncol * (size_t)ncol);
+    double *w = malloc(sizeof(double) * (size_t)ncol * 3u);
+    int rc = C && U && w ? CM_OK : CM_ERR_CAPACITY;
+    for (int a = 0; rc == CM_OK && a < ncol; a++) {
+        for (int c = a; c < ncol; c++) {
+            double acc = 0.0;
+            for (int i = 0; i < nz; i++)
+                acc += Y[(size_t)a * (size_t)nz + (size_t)i] *
+                       Y[(size_t)c * (size_t)nz + (size_t)i];
+            C[(size_t)a * (size_t)ncol + (size_t)c] = acc;
+            C[(size_t)c * (size_t)ncol + (size_t)a] = acc;
+        }
+    }
+    if (rc == CM_OK && rl_sym_eig(ncol, C, w, U, w + ncol) != 0)
+        rc = CM_ERR_SINGULAR;
+    for (int k = 0; rc == CM_OK && k < nt; k++) {
+        if (!(w[k] > 1e-20 * w[0])) {
+            rc = CM_ERR_SINGULAR;
+            break;
+        }
+        for (int i = 0; i < nz; i++) {
+            double acc = 0.0;
+            for (int a = 0; a < ncol; a++)
+                acc += Y[(size_t)a * (size_t)nz + (size_t)i] *
+                       U[(size_t)a * (size_t)ncol + (size_t)k];
+            b->P[i][k] = (real_t)(acc / sqrt(w[k]));
+        }
+    }
+    free(C);
+    free(U);
+    free(w);
+    return rc;
+}
+
+static int test_basis(const snapset *s, const ct_rom_opts *o,
+                      cm_rom_basis *b, cm_flow *f)
+{
+    static cm_rom st;
+    real_t a[CM_ROM_MAX_MODES];
+    const int every = o->ecsw_every > 0 ? o->ecsw_every : 1;
+    int nsub = 0;
+    for (int k = 0; k < s->m; k += every)
+        nsub++;
+    const int ncol = nsub * b->r;
+    double *Y = calloc((size_t)ncol * (size_t)b->nz, sizeof(double));
+    if (Y == NULL)
+        return CM_ERR_CAPACITY;
+    memset(&st, 0, sizeof st);
+    st.b = b;
+    int c0 = 0;
+    for (int k = 0; k < s->m; k += every, c0 += b->r) {
+        load_snapshot(s, k, b, f, a);
+        cm__rom_expand(b, a, f);
+        jv_columns(&st, f, c0, ncol, Y);
+    }
+    b->nt = o->test < ncol ? o->test : ncol;
+    const int rc = left_vectors(Y, b->nz, ncol, b->nt, b);
+    free(Y);
+    return rc;
+}
+
+/* ---- ECSW ---------------------------------------------------------------- */
+/* Snapshot k's lambda and sample into the flow and its projected reduced
+ * coordinates (the centred snapshot plus zbar is the state). */
+static void load_snapshot(const snapset *s, int k, const cm_rom_basis *b,
+                          cm_flow *f, real_t *a)
+{
+    const int nd = f->mesh.ndof;
+    const double *z = s->z + (size_t)k * (size_t)s->nz;
+    for (int i = 0; i < s->nz; i++) {
+        real_t v = (real_t)z[i] + b->zbar[i];
+        if (i < nd)
+            f->st.q[i] = v;
+        else
+            f->st.qb[i - nd] = v;
+    }
+    for (int n = 0; n < s->nn; n++)
+        f->lambda[n] = (real_t)s->lam[(size_t)k * (size_t)s->nn + (size_t)n];
+    f->st.ph = (real_t)s->ph[k];
+    cm__rom_project(b, f, a);
+}
+
+/* A deterministic perturbation of the reduced coordinates: mode k moved
+ * by u PERTURB rms_k, u in [-1, 1] from a hash of (t, k), rms_k =
+ * sqrt(mu_k / m) the snapshots' spread in that mode: states off the
+ * solution manifold, as Newton's iterates are, so that the weights also
+ * reproduce the residual's variation (its Jacobian) there. */
+#define PERTURB 0.1
+
+static void perturb_state(int t, int r, real_t *a)
+{
+    unsigned h = 2166136261u ^ (unsigned)t;
+    for (int k = 0; k < r; k++) {
+        h = (h ^ (unsigned)k) * 16777619u;
+        h ^= h >> 13;
+        const double u = (double)(h % 2001u) / 1000.0 - 1.0;
+        a[k] += (real_t)(PERTURB * u * g_rms[k]);
+    }
+}
+
+/* Rows t r .. t r + r - 1 of G (column-major, ld rows) at the flow's
+ * state: the contribution of every element. */
+static void contrib_rows(cm_rom *st, cm_flow *f, int row0, int ld,
+                         double *G)
+{
+    real_t out[CM_ROM_MAX_TEST];
+    const int r = st->b->nt;
+    for (int e = 0; e < f->mesh.nelem; e++) {
+        cm__rom_elem_contrib(st, f, e, out);
+        for (int k = 0; k < r; k++)
+            G[(size_t)e * (size_t)ld + (size_t)(row0 + k)] = (double)out[k];
+    }
+}
+
+/* The state of training row block t: snapshot k, perturbed when p > 0. */
+static void train_state(const snapset *s, int k, int p, int t, cm_rom *st,
+                        cm_flow *f)
+{
+    real_t a[CM_ROM_MAX_MODES];
+    load_snapshot(s, k, st->b, f, a);
+    if (p > 0)
+        perturb_state(t, st->b->r, a);
+    cm__rom_expand(st->b, a, f);
+}
+
+static double fit_error(const double *G, int m, int n, const double *w)
+{
+    double e2 = 0.0, b2 = 0.0;
+    for (int i = 0; i < m; i++) {
+        double bi = 0.0, gi = 0.0;
+        for (int e = 0; e < n; e++) {
+            bi += G[(size_t)e * (size_t)m + (size_t)i];
+            gi += w[e] * G[(size_t)e * (size_t)m + (size_t)i];
+        }
+        e2 += (gi - bi) * (gi - bi);
+        b2 += bi * bi;
+    }
+    return b2 > 0.0 ? sqrt(e2 / b2) : 0.0;
+}
+
+typedef struct {
+    int rows, n;
+    double *G, *bvec, *x, *work;
+    int *iwork;
+} ecsw_sys;
+
+static int ecsw_alloc(ecsw_sys *e, int rows, int n)
+{
+    e->rows = rows;
+    e->n = n;
+    e->G = calloc((size_t)rows * (size_t)n, sizeof(double));
+    e->bvec = calloc((size_t)rows, sizeof(double));
+    e->x = calloc((size_t)n, sizeof(double));
+    e->work = calloc((size_t)RL_NNLS_WORK(rows, n), sizeof(double));
+    e->iwork = calloc((size_t)RL_NNLS_IWORK(n), sizeof(int));
+    return e->G && e->bvec && e->x && e->work && e->iwork ? 0 : -1;
+}
+
+static void ecsw_free(ecsw_sys *e)
+{
+    free(e->G);
+    free(e->bvec);
+    free(e->x);
+    free(e->work);
+    free(e->iwork);
+}
+
+/* G of the training (hold = 0) or hold-out (hold = 1) snapshots. */
+static int ecsw_build(const snapset *s, const ct_rom_opts *o, int hold,
+                      cm_rom *st, cm_flow *f, ecsw_sys *e)
+{
+    const int every = o->ecsw_every > 0 ? o->ecsw_every : 1;
+    const int r = st->b->nt, per = 1 + (hold ? 0 : o->perturb);
+    const int off = hold ? every / 2 : 0;
+    int nt = 0;
+    for (int k = off; k < s->m; k += every)
+        nt++;
+    if (ecsw_alloc(e, nt * per * r, f->mesh.nelem) != 0)
+        return CM_ERR_CAPACITY;
+    int t = 0;
+    for (int k = off; k < s->m; k += every) {
+        for (int p = 0; p < per; p++, t++) {
+            train_state(s, k, p, t, st, f);
+            contrib_rows(st, f, t * r, e->rows, e->G);
+        }
+    }
+    for (int i = 0; i < e->rows; i++)
+        for (int c = 0; c < e->n; c++)
+            e->bvec[i] += e->G[(size_t)c * (size_t)e->rows + (size_t)i];
+    return CM_OK;
+}
+
+static int ecsw(const snapset *s, const ct_rom_opts *o, cm_rom_basis *b,
+                cm_flow *f, ct_rom_report *rep)
+{
+    static cm_rom st;
+    ecsw_sys tr, ho;
+    memset(&st, 0, sizeof st);
+    st.b = b;
+    memset(&ho, 0, sizeof ho);
+    int rc = ecsw_build(s, o, 0, &st, f, &tr);
+    int nnz = -1;
+    if (rc == CM_OK)
+        nnz = rl_nnls(tr.rows, tr.n, tr.G, tr.bvec, tr.x, o->ecsw_tol, 0.0,
+                      4 * tr.n, tr.work, tr.iwork);
+    if (rc == CM_OK && (nnz <= 0 || nnz > CM_ROM_MAX_SAMPLE))
+        rc = nnz > CM_ROM_MAX_SAMPLE ? CM_ERR_CAPACITY : CM_ERR_SINGULAR;
+    if (rc == CM_OK) {
+        rep->ecsw_rows = tr.rows;
+        rep->ecsw_fit = fit_error(tr.G, tr.rows, tr.n, tr.x);
+        b->ns = 0;
+        for (int c = 0; c < tr.n; c++) {
+            if (tr.x[c] > 0.0) {
+                b->se[b->ns] = c;
+                b->we[b->ns++] = (real_t)tr.x[c];
+            }
+        }
+        rc = ecsw_build(s, o, 1, &st, f, &ho);
+    }
+    if (rc == CM_OK)
+        rep->ecsw_holdout = fit_error(ho.G, ho.rows, ho.n, tr.x);
+    ecsw_free(&tr);
+    ecsw_free(&ho);
+    return rc;
+}
+
+/* The basis' own error: Q_out of each projected snapshot. */
+static void projection_error(const snapset *s, const cm_rom_basis *b,
+                             cm_flow *f, ct_rom_report *rep)
+{
+    real_t a[CM_ROM_MAX_MODES];
+    cm_flow_info info;
+    rep->proj_q_err = 0.0;
+    for (int k = 0; k < s->m; k++) {
+        load_snapshot(s, k, b, f, a);
+        cm__rom_expand(b, a, f);
+        cm_flow_diagnostics(f, &info);
+        const double e = fabs((double)info.Q_out - s->Q[k]) / fabs(s->Q[k]);
+        rep->proj_q_err = fmax(rep->proj_q_err, e);
+    }
+}
+
+int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
+                 const ct_rom_opts *o, cm_rom_basis *b, ct_rom_report *rep)
+{
+    snapset s;
+    const uint64_t t0 = hal_time_us();
+    memset(rep, 0, sizeof *rep);
+    if (o->modes < 1 || o->modes > CM_ROM_MAX_MODES || o->n_R < 1 ||
+        o->n_lam < 1 || o->n_R > CT_ROM_MAX_TRAJ ||
+        o->n_lam > CT_ROM_MAX_TRAJ || o->strokes < 1)
+        return CM_ERR_ARG;
+    int per = 0;
+    for (int i = 0; i < o->n_R; i++)
+        per += o->strokes * ticks_per_stroke(o->R[i], (double)prm->dt);
+    const int nx = prm->flow.nx, ny = prm->flow.ny;
+    const int nb = prm->flow.bubbles == 2 ? 3 : 2 * prm->flow.bubbles;
+    const int nn = (nx + 1) * (ny + 1), nz = 3 * nn + nx * ny * nb;
+    if (nb > CM_ROM_MAX_BUB)
+        return CM_ERR_ARG;
+    int rc = snap_alloc(&s, per * o->n_lam, nz, nn);
+    if (rc == CM_OK)
+        rc = collect(prm, ph_low, ph_high, o, &s, rep);
+    rep->snapshots = s.m;
+    cm_flow *f = &g_train.flow;
+    if (rc == CM_OK) {
+        memset(b, 0, sizeof *b);
+        basis_header(f, &s, o->modes < s.m ? o->modes : s.m - 1, b);
+        rc = pod(&s, b->r, f->mesh.ndof, b, rep);
+    }
+    if (rc == CM_OK)
+        rc = test_basis(&s, o, b, f);
+    if (rc == CM_OK)
+        rc = ecsw(&s, o, b, f, rep);
+    if (rc == CM_OK)
+        projection_error(&s, b, f, rep);
+    snap_free(&s);
+    rep->seconds = (double)(hal_time_us() - t0) * 1e-6;
+    return rc == CM_OK ? cm_rom_check(b) : rc;
+}

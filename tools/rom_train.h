@@ -1,0 +1,63 @@
+/*
+ * rom_train.h - training of the reduced tick from full-order ticks (host;
+ * prefix ct_rom_; docs/rom.md "Training").
+ *
+ * Snapshots: the full model's state z = (q, qb), its nodal lambda and its
+ * sample after every ok tick of a set of trajectories that cover the
+ * envelope of the live inputs: the scene's stroke widened by ph_margin at
+ * both ends, from the init (lambda = h_out, the crushing transient) for
+ * `strokes` strokes, at each of the stroke rates and feed sizes given.
+ * Basis: POD of the snapshots minus their mean, in the inner product that
+ * weights u, v, p and the bubble unknowns by the inverse of their mean
+ * square fluctuation (method of snapshots, rl_sym_eig).
+ * Hyper-reduction: ECSW weights by NNLS (rl_nnls) on the element
+ * contributions V_e^T r_e at the projected training snapshots and at
+ * perturbations of them.
+ */
+#ifndef CT_ROM_TRAIN_H
+#define CT_ROM_TRAIN_H
+
+#include "crusher.h"
+
+#define CT_ROM_MAX_TRAJ 16
+
+typedef struct {
+    int modes;          /* r, 1..CM_ROM_MAX_MODES                        */
+    int strokes;        /* strokes per trajectory                        */
+    double ph_margin;   /* the stroke range widened by this fraction     */
+    int n_R;            /* stroke rates (R[0] is the scene's)            */
+    double R[CT_ROM_MAX_TRAJ];
+    int n_lam;          /* feed sizes lambda_in (lam[0] the scene's)      */
+    double lam[CT_ROM_MAX_TRAJ];
+    double ecsw_tol;    /* NNLS stops at ||G w - b|| <= this ||b||        */
+    int ecsw_every;     /* every k-th snapshot trains the weights         */
+    int perturb;        /* perturbed states per training snapshot          */
+    int test;           /* test vectors nt (>= modes, <= CM_ROM_MAX_TEST)   */
+} ct_rom_opts;
+
+typedef struct {
+    int snapshots;       /* kept                                          */
+    int ticks, not_ok;   /* full-order ticks run, and those not kept      */
+    double sigma[CM_ROM_MAX_MODES + 1]; /* singular values / the first   */
+    double energy_lost;  /* 1 - sum of the kept eigenvalues / total        */
+    int ecsw_rows;       /* rows of the NNLS system                        */
+    double ecsw_fit;     /* ||G w - b|| / ||b|| on the training rows        */
+    double ecsw_holdout; /* the same on snapshots not used for training    */
+    double proj_q_err;   /* largest relative error of Q_out of the
+                          * projected snapshots (the basis' own error)     */
+    double seconds;      /* wall time of the training                      */
+} ct_rom_report;
+
+/* The scene's options (ph_margin 0.05, 10 strokes, its own R and
+ * lambda_in, 12 modes, ecsw_tol 1e-3, every 4th snapshot, 1 perturbation). */
+void ct_rom_default_opts(const cm_model_params *prm, double R,
+                         ct_rom_opts *o);
+
+/* Train basis b for scene prm with the stroke (ph_low, ph_high, R): 0, or
+ * a cm_ error code (the full model's init refused the scene, CM_ERR_
+ * CAPACITY when the snapshots do not fit, CM_ERR_SINGULAR when POD or
+ * NNLS fails). */
+int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
+                 const ct_rom_opts *o, cm_rom_basis *b, ct_rom_report *rep);
+
+#endif /* CT_ROM_TRAIN_H */
