@@ -551,6 +551,11 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_MAX_Z (CM_FLOW_MAX_DOF + CM_FLOW_MAX_ELEM * CM_ROM_MAX_BUB)
 #define CM_ROM_MAX_ITERS 8   /* upper bound of rom_iters                 */
 #define CM_ROM_VERSION 1u
+#define CM_ROM_SCENE_N 23    /* flow parameters a basis is trained for   */
+/* A basis fits a model whose cm_rom_scene values all agree with its own
+ * within this relative tolerance (a float build's parameters differ from
+ * the double trainer's in the last digits). */
+#define CM_ROM_SCENE_RTOL CM_R(1e-5)
 #define CM_ROM_MAGIC 0x4d4f5243u /* "CROM" */
 
 /* Errors of the reduced model (cm_rom_check, cm_rom_from_bytes,
@@ -566,11 +571,12 @@ enum {
 typedef struct {
     unsigned magic, version;   /* CM_ROM_MAGIC, CM_ROM_VERSION           */
     unsigned real_size;        /* sizeof(real_t) of the trainer          */
-    unsigned scene_hash;       /* cm_rom_scene_hash of the trainer       */
+    unsigned reserved;         /* 0                                      */
     int nx, ny, nb, nz;        /* mesh, bubble unknowns per element, nz  */
     int r, nt, ns;             /* modes, test vectors, sampled elements  */
     real_t wq[4];              /* inner-product weights of u, v, p, bubble
                                 * unknowns (the POD's; a = V^T W (z - zbar)) */
+    real_t scene[CM_ROM_SCENE_N]; /* cm_rom_scene of the trainer         */
     real_t ph_lo, ph_hi;       /* trained p_h envelope                   */
     real_t lam_lo, lam_hi;     /* trained range of the nodal lambda      */
     real_t zbar[CM_ROM_MAX_Z]; /* the snapshots' mean                    */
@@ -589,7 +595,8 @@ typedef struct {
     real_t cert_tol;           /* certified at ||R(z)|| <= this r_scale  */
     real_t a[CM_ROM_MAX_MODES];      /* reduced coordinates of the state */
     real_t a_prev[CM_ROM_MAX_MODES]; /* those of the solution before     */
-    real_t ph_a, ph_prev;
+    real_t a_held[CM_ROM_MAX_MODES]; /* the tick's start (fallback)      */
+    real_t ph_a, ph_prev, ph_held;
     int have_prev;
     real_t rho[CM_ROM_MAX_TEST];     /* Psi^T R, hyper-reduced            */
     real_t Jr[CM_ROM_MAX_TEST * CM_ROM_MAX_MODES]; /* its Jacobian, nt x r */
@@ -600,10 +607,10 @@ typedef struct {
     real_t Ke[(12 + 6) * (12 + 6)];        /* the element kernel's K     */
 } cm_rom;
 
-/* The hash of the flow parameters a basis depends on (channel, theta,
- * rheology, walls, p_step, mesh, pair and rule): FNV-1a over their values
- * as doubles. */
-unsigned cm_rom_scene_hash(const cm_flow_params *prm);
+/* The flow parameters a basis depends on, in a fixed order: theta, the
+ * rheology, both walls, the channel, p_step, the mesh (nx, ny, grading,
+ * wall_grading), the pair and the rule. */
+void cm_rom_scene(const cm_flow_params *prm, real_t v[CM_ROM_SCENE_N]);
 
 /* Check a basis against its own sizes and the library's configuration
  * (CM_OK, CM_ERR_ROM_*, CM_ERR_ARG). */

@@ -361,7 +361,9 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
     if (ok || !s->fallback) {
         return;
     }
-    cm__rom_fallback_prepare(&m->flow);
+    /* from the last published state: an uncertified reduced state can be
+     * far off (it failed its certificate) */
+    cm__rom_fallback_prepare(s, &m->flow);
     (void)cm_flow_solve(&m->flow, ph, info);
     cm__rom_resync(s, &m->flow);
     o->tick_kind = CM_TICK_FALLBACK;

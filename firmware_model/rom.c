@@ -35,28 +35,18 @@
 /* ---------------------------------------------------------------------- */
 /* Scene hash and checks                                                   */
 /* ---------------------------------------------------------------------- */
-#define FNV_OFFSET 2166136261u
-#define FNV_PRIME 16777619u
-
-static unsigned fnv_bytes(unsigned h, const unsigned char *p, size_t n)
+static int all_finite(const real_t *v, int n)
 {
-    for (size_t k = 0; k < n; k++) {
-        h = (h ^ p[k]) * FNV_PRIME;
+    real_t s = CM_R(0.0);
+    for (int k = 0; k < n; k++) {
+        s += v[k] - v[k];
     }
-    return h;
+    return s == CM_R(0.0);
 }
 
-static unsigned fnv_real(unsigned h, real_t v)
+void cm_rom_scene(const cm_flow_params *prm, real_t v[CM_ROM_SCENE_N])
 {
-    double d = (double)v;
-    unsigned char b[sizeof d];
-    memcpy(b, &d, sizeof d);
-    return fnv_bytes(h, b, sizeof d);
-}
-
-unsigned cm_rom_scene_hash(const cm_flow_params *prm)
-{
-    const real_t v[] = {
+    const real_t w[CM_ROM_SCENE_N] = {
         prm->theta, prm->rheo.zeta_s, prm->rheo.zeta_2, prm->rheo.I0,
         prm->rheo.kappa, prm->rheo.eps, prm->slip_base.zeta_w,
         prm->slip_base.tau_omega, prm->slip_base.u_omega,
@@ -65,11 +55,9 @@ unsigned cm_rom_scene_hash(const cm_flow_params *prm)
         prm->channel.tan_alpha, prm->channel.tan_beta, prm->p_step,
         (real_t)prm->nx, (real_t)prm->ny, prm->grading, prm->wall_grading,
         (real_t)prm->bubbles, (real_t)prm->quad};
-    unsigned h = FNV_OFFSET;
-    for (size_t k = 0; k < sizeof v / sizeof v[0]; k++) {
-        h = fnv_real(h, v[k]);
+    for (int k = 0; k < CM_ROM_SCENE_N; k++) {
+        v[k] = w[k];
     }
-    return h;
 }
 
 static int sizes_ok(const cm_rom_basis *b)
@@ -86,7 +74,8 @@ static int sizes_ok(const cm_rom_basis *b)
 static int values_ok(const cm_rom_basis *b)
 {
     const int ne = b->nx * b->ny;
-    int ok = b->ph_lo <= b->ph_hi && b->lam_lo <= b->lam_hi;
+    int ok = b->ph_lo <= b->ph_hi && b->lam_lo <= b->lam_hi &&
+             all_finite(b->scene, CM_ROM_SCENE_N);
     for (int k = 0; k < 4; k++) {
         ok &= b->wq[k] > CM_R(0.0) && b->wq[k] < CM_REAL_MAX;
     }
@@ -131,9 +120,15 @@ int cm_rom_check(const cm_rom_basis *b)
 int cm__rom_fits(const cm_rom_basis *b, const cm_flow *f)
 {
     const cm_flow_mesh *m = &f->mesh;
-    return b->scene_hash == cm_rom_scene_hash(&f->prm) && b->nx == m->nx &&
-           b->ny == m->ny && b->nb == m->nb &&
-           b->nz == m->ndof + m->nelem * m->nb;
+    real_t v[CM_ROM_SCENE_N];
+    int ok = b->nx == m->nx && b->ny == m->ny && b->nb == m->nb &&
+             b->nz == m->ndof + m->nelem * m->nb;
+    cm_rom_scene(&f->prm, v);
+    for (int k = 0; k < CM_ROM_SCENE_N; k++) {
+        const real_t d = CM_FABS(v[k] - b->scene[k]);
+        ok &= d <= CM_ROM_SCENE_RTOL * (CM_R(1.0) + CM_FABS(v[k]));
+    }
+    return ok;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -369,15 +364,6 @@ static void lu_solve(const real_t *A, int n, const int *piv, real_t *x)
 /* ---------------------------------------------------------------------- */
 /* The reduced tick                                                        */
 /* ---------------------------------------------------------------------- */
-static int all_finite(const real_t *v, int n)
-{
-    real_t s = CM_R(0.0);
-    for (int k = 0; k < n; k++) {
-        s += v[k] - v[k];
-    }
-    return s == CM_R(0.0);
-}
-
 /* The secant in p_h through the last two reduced solutions, its step
  * ratio clipped to [-1, 1] as the full tick's predictor (flow2d.c). */
 static void rom_predict(cm_rom *s, real_t ph, real_t *a)
@@ -443,6 +429,8 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
     const int r = s->b->r;
     int iters = 0;
     memset(info, 0, sizeof *info);
+    memcpy(s->a_held, s->a, sizeof(real_t) * (size_t)r);
+    s->ph_held = s->ph_a;
     rom_predict(s, ph, a);
     f->st.ph = ph; /* eq. (25a), (25b): the kernel's applied pressure */
     if (rom_newton(s, f, a, &iters) != CM_OK) {
@@ -473,10 +461,14 @@ void cm__rom_resync(cm_rom *s, cm_flow *f)
     s->have_prev = 0;
 }
 
-/* The full-order tick from the reduced state: a plain Newton run (the
- * full solver's predictor history belongs to its own earlier ticks). */
-void cm__rom_fallback_prepare(cm_flow *f)
+/* Before the full-order tick of a failed certificate: the last reduced
+ * solution (the tick's start) as the flow state, and a plain Newton run
+ * (the full solver's predictor history belongs to its own earlier
+ * ticks). */
+void cm__rom_fallback_prepare(const cm_rom *s, cm_flow *f)
 {
+    cm__rom_expand(s->b, s->a_held, f);
+    f->st.ph = s->ph_held;
     f->trend_n = 0;
     f->have_prev = 0;
     f->have_resume = 0;

@@ -37,9 +37,10 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info);
 /* Reduced coordinates of f's state after a full-order tick. */
 void cm__rom_resync(cm_rom *s, cm_flow *f);
 
-/* Before a full-order tick from a reduced state: the full solver's
- * predictor history forgotten. */
-void cm__rom_fallback_prepare(cm_flow *f);
+/* Before a full-order tick after a failed certificate: the state the
+ * reduced tick started from back in f, the full solver's predictor
+ * history forgotten. */
+void cm__rom_fallback_prepare(const cm_rom *s, cm_flow *f);
 
 /* Defaults of the reduced tick (cm_model_set_rom). */
 #define CM_ROM_DEFAULT_ITERS 3

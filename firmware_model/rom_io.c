@@ -3,8 +3,9 @@
  *
  * Layout, every word little-endian (the byte order of every target this
  * library builds for; a big-endian reader fails the magic):
- *   u32 magic, version, real_size, scene_hash, nx, ny, nb, nz, r, nt, ns
- *   real wq[4], ph_lo, ph_hi, lam_lo, lam_hi      (real_size bytes each)
+ *   u32 magic, version, real_size, reserved, nx, ny, nb, nz, r, nt, ns
+ *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi
+ *                                                 (real_size bytes each)
  *   real zbar[nz], V[nz][r], P[nz][nt] (row by row), we[ns]
  *   u32 se[ns]
  *   u32 FNV-1a of every byte before it
@@ -17,7 +18,7 @@
 #include "crusher.h"
 
 #define HDR_WORDS 11
-#define HDR_REALS 8
+#define HDR_REALS (8 + CM_ROM_SCENE_N)
 
 typedef struct {
     unsigned char *p;
@@ -90,17 +91,22 @@ static long image_size(long nz, long r, long nt, long ns)
 static void put_header(wbuf *w, const cm_rom_basis *b)
 {
     const unsigned hdr[HDR_WORDS] = {
-        b->magic, b->version, b->real_size, b->scene_hash,
+        b->magic, b->version, b->real_size, b->reserved,
         (unsigned)b->nx, (unsigned)b->ny, (unsigned)b->nb,
         (unsigned)b->nz, (unsigned)b->r, (unsigned)b->nt, (unsigned)b->ns};
     for (int k = 0; k < HDR_WORDS; k++) {
         put_u32(w, hdr[k]);
     }
-    const real_t hr[HDR_REALS] = {b->wq[0], b->wq[1], b->wq[2], b->wq[3],
-                                  b->ph_lo, b->ph_hi, b->lam_lo, b->lam_hi};
-    for (int k = 0; k < HDR_REALS; k++) {
-        put_real(w, hr[k]);
+    for (int k = 0; k < 4; k++) {
+        put_real(w, b->wq[k]);
     }
+    for (int k = 0; k < CM_ROM_SCENE_N; k++) {
+        put_real(w, b->scene[k]);
+    }
+    put_real(w, b->ph_lo);
+    put_real(w, b->ph_hi);
+    put_real(w, b->lam_lo);
+    put_real(w, b->lam_hi);
 }
 
 long cm_rom_to_bytes(const cm_rom_basis *b, unsigned char *buf, long cap)
@@ -164,7 +170,7 @@ static int read_header(rbuf *r, cm_rom_basis *b)
     b->magic = h[0];
     b->version = h[1];
     b->real_size = h[2];
-    b->scene_hash = h[3];
+    b->reserved = h[3];
     b->nx = (int)h[4];
     b->ny = (int)h[5];
     b->nb = (int)h[6];
@@ -178,15 +184,16 @@ static int read_header(rbuf *r, cm_rom_basis *b)
 static int read_arrays(rbuf *r, cm_rom_basis *b)
 {
     int bad = 0;
-    real_t hr[HDR_REALS];
-    for (int k = 0; k < HDR_REALS; k++) {
-        bad |= get_real(r, &hr[k]);
+    for (int k = 0; k < 4; k++) {
+        bad |= get_real(r, &b->wq[k]);
     }
-    memcpy(b->wq, hr, sizeof b->wq);
-    b->ph_lo = hr[4];
-    b->ph_hi = hr[5];
-    b->lam_lo = hr[6];
-    b->lam_hi = hr[7];
+    for (int k = 0; k < CM_ROM_SCENE_N; k++) {
+        bad |= get_real(r, &b->scene[k]);
+    }
+    bad |= get_real(r, &b->ph_lo);
+    bad |= get_real(r, &b->ph_hi);
+    bad |= get_real(r, &b->lam_lo);
+    bad |= get_real(r, &b->lam_hi);
     for (int i = 0; i < b->nz; i++) {
         bad |= get_real(r, &b->zbar[i]);
     }

@@ -9,7 +9,7 @@
 #include "rom_train.h"
 
 enum { OPT_OUT, OPT_MODES, OPT_TEST, OPT_STROKES, OPT_MARGIN, OPT_R,
-       OPT_LAM, OPT_TOL, OPT_C, OPT_JSON, N_OPTS };
+       OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_C, OPT_JSON, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"-o", "FILE", "build: write the reduced model to FILE"},
@@ -20,6 +20,7 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--R", "LIST", "build: stroke rates to train at (default: the scene's)"},
     {"--lambda-in", "LIST", "build: feed sizes to train at (the scene's)"},
     {"--ecsw-tol", "F", "build: ECSW fit tolerance (1e-3)"},
+    {"--perturb", "N", "build: perturbed states per ECSW snapshot (1)"},
     {"--c", "FILE", "build: also write the model as C source of const tables"},
     {"--json", NULL, "print the training report as one JSON line"},
 };
@@ -68,12 +69,15 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
         o->ph_margin = atof(a->value[OPT_MARGIN]);
     if (a->given[OPT_TOL])
         o->ecsw_tol = atof(a->value[OPT_TOL]);
+    if (a->given[OPT_PERTURB])
+        o->perturb = atoi(a->value[OPT_PERTURB]);
     if (a->given[OPT_R])
         o->n_R = parse_list(a->value[OPT_R], o->R, CT_ROM_MAX_TRAJ);
     if (a->given[OPT_LAM])
         o->n_lam = parse_list(a->value[OPT_LAM], o->lam, CT_ROM_MAX_TRAJ);
     if (o->modes < 1 || o->modes > CM_ROM_MAX_MODES || o->test < o->modes ||
-        o->test > CM_ROM_MAX_TEST || o->strokes < 1 ||
+        o->test > CM_ROM_MAX_TEST || o->strokes < 1 || o->perturb < 0 ||
+        o->perturb > 8 ||
         !(o->ph_margin >= 0.0 && o->ph_margin <= 1.0) || o->n_R < 1 ||
         o->n_lam < 1 || !(o->ecsw_tol > 0.0 && o->ecsw_tol < 1.0)) {
         ct_errorf(io, "bad training option (modes 1..%d, strokes >= 1, "
@@ -151,11 +155,10 @@ static int cmd_info(const ct_io *io, const ct_args *a)
     (void)fprintf(io->out,
                   "%s: version %u, %s, mesh %d x %d (nb %d), %d unknowns, "
                   "%d modes, %d sampled elements, p_h in [%.4g, %.4g], "
-                  "lambda in [%.4g, %.4g], scene %08x\n",
+                  "lambda in [%.4g, %.4g]\n",
                   a->pos[1], b.version, b.real_size == 8 ? "double" : "float",
                   b.nx, b.ny, b.nb, b.nz, b.r, b.ns, (double)b.ph_lo,
-                  (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi,
-                  b.scene_hash);
+                  (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi);
     return 0;
 }
 

@@ -63,7 +63,8 @@ int ct_rom_read(const ct_io *io, const char *path, cm_rom_basis *b)
 static void c_reals(FILE *f, const real_t *v, int n)
 {
     for (int i = 0; i < n; i++)
-        (void)fprintf(f, "%s%.17g", i % 4 == 0 ? "\n    " : " ", (double)v[i]);
+        (void)fprintf(f, "%s%sCM_R(%.17g)", i > 0 ? "," : "",
+                      i % 4 == 0 ? "\n    " : " ", (double)v[i]);
 }
 
 static void c_header(FILE *f, const cm_rom_basis *b)
@@ -73,14 +74,18 @@ static void c_header(FILE *f, const cm_rom_basis *b)
                   " * (docs/rom.md): %d x %d mesh, %d modes, %d sampled "
                   "elements. */\n#include \"crusher.h\"\n\n"
                   "#if CM_ROM_MAX_MODES < %d || CM_ROM_MAX_SAMPLE < %d || "
-                  "CM_ROM_MAX_Z < %d\n#error \"capacity below this model\"\n"
+                  "CM_ROM_MAX_Z < %d || CM_ROM_MAX_TEST < %d\n#error \"capacity below this model\"\n"
                   "#endif\n\nconst cm_rom_basis cm_rom_trained = {\n"
-                  "  %uu, %uu, %uu, %uu, %d, %d, %d, %d, %d, %d,\n  {",
-                  b->nx, b->ny, b->r, b->ns, b->r, b->ns, b->nz, b->magic,
-                  b->version, b->real_size, b->scene_hash, b->nx, b->ny,
-                  b->nb, b->nz, b->r, b->ns);
+                  "  %uu, %uu, (unsigned)sizeof(real_t), 0u, %d, %d, %d, %d, "
+                  "%d, %d, %d,\n  {",
+                  b->nx, b->ny, b->r, b->ns, b->r, b->ns, b->nz, b->nt,
+                  b->magic,
+                  b->version, b->nx, b->ny, b->nb, b->nz, b->r, b->nt, b->ns);
     c_reals(f, b->wq, 4);
-    (void)fprintf(f, "},\n  %.17g, %.17g, %.17g, %.17g,\n  {",
+    (void)fputs("},\n  {", f);
+    c_reals(f, b->scene, CM_ROM_SCENE_N);
+    (void)fprintf(f, "},\n  CM_R(%.17g), CM_R(%.17g), CM_R(%.17g), "
+                     "CM_R(%.17g),\n  {",
                   (double)b->ph_lo, (double)b->ph_hi, (double)b->lam_lo,
                   (double)b->lam_hi);
 }
@@ -98,6 +103,12 @@ int ct_rom_write_c(const ct_io *io, const char *path, const cm_rom_basis *b)
     for (int i = 0; i < b->nz; i++) {
         (void)fputs(i > 0 ? ",\n   {" : "\n   {", f);
         c_reals(f, b->V[i], b->r);
+        (void)fputs("}", f);
+    }
+    (void)fputs("},\n  {", f);
+    for (int i = 0; i < b->nz; i++) {
+        (void)fputs(i > 0 ? ",\n   {" : "\n   {", f);
+        c_reals(f, b->P[i], b->nt);
         (void)fputs("}", f);
     }
     (void)fputs("},\n  {", f);

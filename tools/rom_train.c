@@ -242,7 +242,7 @@ static void basis_header(const cm_flow *f, const snapset *s, int r,
     b->magic = CM_ROM_MAGIC;
     b->version = CM_ROM_VERSION;
     b->real_size = (unsigned)sizeof(real_t);
-    b->scene_hash = cm_rom_scene_hash(&f->prm);
+    cm_rom_scene(&f->prm, b->scene);
     b->nx = f->mesh.nx;
     b->ny = f->mesh.ny;
     b->nb = f->mesh.nb;
