@@ -122,12 +122,27 @@ typedef double real_t;
 #define CM_FLOW_MAX_RESCUE 8   /* upper bound of rescue_iters                   */
 #define CM_FLOW_MAX_CONT 256   /* upper bound of continuation_steps             */
 #define CM_FLOW_CONT_ATTEMPTS 4 /* stage solves per planned stage, at most      */
-/* A continuation stage is accepted at ||r|| <= this * r_scale. */
+/* A continuation stage is accepted at ||r|| <= CM_FLOW_STAGE_TOL r_scale,
+ * or at ||r|| <= CM_FLOW_STAGE_FLOOR r_scale when its Newton run cut its
+ * start residual CM_FLOW_STAGE_DROP-fold (flow2d.c stage_ok).  Double:
+ * both are 1e-5, so the second test adds nothing.  Float: a stage's
+ * round-off floor is eps_f / eps_d (5.4e8) times the double one and grows
+ * with the mesh (free-slip parallel channel at p_h 1.2: 2.3e-3 r_scale at
+ * 64 x 8 against 5.1e-12 in double, 9.4e-3 at 128 x 16 against 2.1e-11),
+ * so no one threshold admits the floor and refuses a stage that creeps
+ * toward a runaway: with 3e-2 alone the reference channel crept to p_h
+ * 0.40, its stages cutting r by 9-55 % a run and ending at 2.4e-2.
+ * Newton reaches a floor fast (r / r0 <= 0.02 in those runs).  1e-3 is
+ * the float solve tolerance, 10x the floor of its final solves
+ * (docs/flow2d.md "Adaptive stages"). */
 #ifdef CM_USE_FLOAT
-#define CM_FLOW_STAGE_TOL CM_R(3e-2)
+#define CM_FLOW_STAGE_TOL CM_R(1e-3)
+#define CM_FLOW_STAGE_FLOOR CM_R(3e-2)
 #else
 #define CM_FLOW_STAGE_TOL CM_R(1e-5)
+#define CM_FLOW_STAGE_FLOOR CM_R(1e-5)
 #endif
+#define CM_FLOW_STAGE_DROP CM_R(0.1)
 /* Lifts of p_h at the start of the continuation paths that init tries in
  * turn (flow2d.c reach_target; measured in docs/flow2d.md). */
 #define CM_FLOW_PH_LIFTS {CM_R(0.0), CM_R(1.0), CM_R(4.0)}

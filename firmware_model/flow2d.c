@@ -405,11 +405,16 @@ static void initial_state(cm_flow *f, real_t ph)
 
 /* A continuation stage is accepted when its Newton run ends finite with
  * ||r|| <= CM_FLOW_STAGE_TOL r_scale: well inside the basin of the next
- * stage, whatever the final tolerance. */
+ * stage, whatever the final tolerance; or, above it, at a round-off floor
+ * up to CM_FLOW_STAGE_FLOOR r_scale that the run reached by cutting its
+ * start residual CM_FLOW_STAGE_DROP-fold (float only, config.h). */
 static int stage_ok(const cm_flow *f, const cm_flow_info *inf)
 {
+    const real_t r = inf->residual, rs = f->mesh.r_scale;
     return inf->status != CM_FLOW_DIVERGED &&
-           inf->residual <= CM_FLOW_STAGE_TOL * f->mesh.r_scale;
+           (r <= CM_FLOW_STAGE_TOL * rs ||
+            (r <= CM_FLOW_STAGE_FLOOR * rs &&
+             r <= CM_FLOW_STAGE_DROP * inf->residual0));
 }
 
 /* The first stage of a shape path, from rest: the parallel channel may
