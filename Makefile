@@ -378,6 +378,16 @@ QEMU_CFLAGS  := $(filter-out -fstack-usage -fcallgraph-info=su,$(ARM_FLAGS)) \
 QEMU_LDFLAGS := -nostartfiles --specs=nano.specs --specs=nosys.specs \
                 -T tools/qemu/qemu.ld -Wl,--gc-sections -u _printf_float
 
+# The reduced model of the reference scene (docs/rom.md), trained once per
+# build by the host CLI: the model file and the same model as C source of
+# const tables, which the QEMU image keeps in flash (rom=1).
+ROM_DIR  := $(BUILD)/rom
+ROM_FILE := $(ROM_DIR)/reference.rom
+ROM_C    := $(ROM_DIR)/reference_rom.c
+$(ROM_FILE) $(ROM_C) &: $(CLI) docs/scenes/reference.ini
+	@mkdir -p $(ROM_DIR)
+	$(CLI) rom build docs/scenes/reference.ini -o $(ROM_FILE) --c $(ROM_C)
+
 # $(call qemu_image,TARGET,CPU FLAGS): library and image objects of one
 # target, the library archive and the ELF.
 define qemu_image
@@ -390,7 +400,11 @@ $(QEMU_DIR)/$(1)/img/%.o: tools/qemu/%.c Makefile | arm-tools
 $(QEMU_DIR)/$(1)/libcrusher.a: $(LIB_SRC:firmware_model/%.c=$(QEMU_DIR)/$(1)/lib/%.o)
 	@rm -f $$@
 	arm-none-eabi-ar rcs $$@ $$^
+$(QEMU_DIR)/$(1)/img/rom_trained.o: $(ROM_C) Makefile | arm-tools
+	@mkdir -p $$(@D)
+	$(ARM_CC) $(QEMU_CFLAGS) $(2) -c $$< -o $$@
 $(QEMU_DIR)/$(1)/crusher_qemu.elf: $(QEMU_SRC:tools/qemu/%.c=$(QEMU_DIR)/$(1)/img/%.o) \
+                                   $(QEMU_DIR)/$(1)/img/rom_trained.o \
                                    $(QEMU_DIR)/$(1)/libcrusher.a tools/qemu/qemu.ld
 	$(ARM_CC) $(2) $(QEMU_LDFLAGS) -o $$@ $$(filter %.o %.a,$$^) -lm
 endef

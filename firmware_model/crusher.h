@@ -543,6 +543,15 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #ifndef CM_ROM_MAX_SAMPLE
 #define CM_ROM_MAX_SAMPLE 96
 #endif
+/* Reduced Jacobians tabulated at trained states, at most (the chord
+ * iterations start from the nearest one; rom.c). */
+#ifndef CM_ROM_MAX_JAC
+#ifdef CM_FIRMWARE
+#define CM_ROM_MAX_JAC 32
+#else
+#define CM_ROM_MAX_JAC 64
+#endif
+#endif
 /* Test vectors of the Petrov-Galerkin projection, at most. */
 #ifndef CM_ROM_MAX_TEST
 #define CM_ROM_MAX_TEST (2 * CM_ROM_MAX_MODES)
@@ -573,7 +582,8 @@ typedef struct {
     unsigned real_size;        /* sizeof(real_t) of the trainer          */
     unsigned reserved;         /* 0                                      */
     int nx, ny, nb, nz;        /* mesh, bubble unknowns per element, nz  */
-    int r, nt, ns;             /* modes, test vectors, sampled elements  */
+    int r, nt, ns, nj;         /* modes, test vectors, sampled elements,
+                                * tabulated Jacobians                   */
     real_t wq[4];              /* inner-product weights of u, v, p, bubble
                                 * unknowns (the POD's; a = V^T W (z - zbar)) */
     real_t scene[CM_ROM_SCENE_N]; /* cm_rom_scene of the trainer         */
@@ -582,6 +592,10 @@ typedef struct {
     real_t zbar[CM_ROM_MAX_Z]; /* the snapshots' mean                    */
     real_t V[CM_ROM_MAX_Z][CM_ROM_MAX_MODES]; /* modes, W-orthonormal    */
     real_t P[CM_ROM_MAX_Z][CM_ROM_MAX_TEST];  /* test basis Psi, orthonormal */
+    real_t aj[CM_ROM_MAX_JAC][CM_ROM_MAX_MODES]; /* the tabulated states */
+    real_t Jt[CM_ROM_MAX_JAC][CM_ROM_MAX_TEST * CM_ROM_MAX_MODES]; /* their
+                                * hyper-reduced Jr (nt x r, stride
+                                * CM_ROM_MAX_MODES)                     */
     int se[CM_ROM_MAX_SAMPLE]; /* sampled elements, e = i ny + j         */
     real_t we[CM_ROM_MAX_SAMPLE]; /* their weights, > 0                  */
 } cm_rom_basis;
@@ -592,6 +606,10 @@ typedef struct {
     int iters;                 /* reduced Newton iterations per tick     */
     int fallback;              /* 1: an uncertified tick runs the full-
                                 * order tick from the reduced state      */
+    int broyden;               /* 1: chord iterations from the nearest
+                                * tabulated Jacobian with Broyden's
+                                * update (no element Jacobians on the
+                                * tick's path); 0: exact Gauss-Newton   */
     real_t cert_tol;           /* certified at ||R(z)|| <= this r_scale  */
     real_t a[CM_ROM_MAX_MODES];      /* reduced coordinates of the state */
     real_t a_prev[CM_ROM_MAX_MODES]; /* those of the solution before     */
@@ -795,6 +813,13 @@ int cm_model_set_rom(cm_model *m, const cm_rom_basis *b);
  * state (fallback 1, the default) or publishes it flagged (0: bounded
  * work).  CM_ERR_ARG for a bad value. */
 int cm_model_set_rom_options(cm_model *m, int iters, int fallback);
+
+/* 1: the reduced iterations start from the basis' tabulated Jacobian
+ * nearest the predicted state and update it with Broyden's rank-one
+ * formula within the tick, instead of the element Jacobians (the default
+ * when the basis has a table); 0: the exact Gauss-Newton Jacobian in
+ * every iteration.  CM_ERR_ARG for another value, or 1 without a table. */
+int cm_model_set_rom_broyden(cm_model *m, int broyden);
 
 /* ===================================================================== */
 /* Live use: messages, parameter table, getters, updaters (api.c)       */

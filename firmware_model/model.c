@@ -287,8 +287,19 @@ int cm_model_set_rom(cm_model *m, const cm_rom_basis *b)
         m->rom.iters = CM_ROM_DEFAULT_ITERS;
         m->rom.fallback = CM_ROM_DEFAULT_FALLBACK;
     }
+    m->rom.broyden = b->nj > 0 ? CM_ROM_DEFAULT_BROYDEN : 0;
     m->rom.b = b;
     cm__rom_resync(&m->rom, &m->flow);
+    return CM_OK;
+}
+
+int cm_model_set_rom_broyden(cm_model *m, int broyden)
+{
+    if (m == NULL || (broyden != 0 && broyden != 1) ||
+        (broyden && (m->rom.b == NULL || m->rom.b->nj < 1))) {
+        return CM_ERR_ARG;
+    }
+    m->rom.broyden = broyden;
     return CM_OK;
 }
 

@@ -66,7 +66,8 @@ static int sizes_ok(const cm_rom_basis *b)
     return b->nx >= 1 && b->nx <= CM_MAX_NX && b->ny >= 1 &&
            b->ny <= CM_MAX_NY && (b->nb == 2 || b->nb == 3) &&
            b->nz == 3 * nnode + b->nx * b->ny * b->nb && b->r >= 1 &&
-           b->r <= CM_ROM_MAX_MODES && b->nt >= b->r &&
+           b->r <= CM_ROM_MAX_MODES && b->nt >= b->r && b->nj >= 0 &&
+           b->nj <= CM_ROM_MAX_JAC &&
            b->nt <= CM_ROM_MAX_TEST && b->ns >= 1 &&
            b->ns <= CM_ROM_MAX_SAMPLE;
 }
@@ -92,6 +93,12 @@ static int values_ok(const cm_rom_basis *b)
             s += b->P[i][k] - b->P[i][k];
         }
         ok &= s == CM_R(0.0); /* all finite */
+    }
+    for (int j = 0; j < b->nj && ok; j++) {
+        ok &= all_finite(b->aj[j], b->r);
+        for (int i = 0; i < b->nt && ok; i++) {
+            ok &= all_finite(b->Jt[j] + (size_t)i * CM_ROM_MAX_MODES, b->r);
+        }
     }
     return ok;
 }
@@ -380,23 +387,96 @@ static void rom_predict(cm_rom *s, real_t ph, real_t *a)
     }
 }
 
-/* Newton on the hyper-reduced system from a: CM_OK, or -1 when a step
- * is not finite or the Jacobian singular (a then undefined). */
+/* Broyden's update of the reduced Jacobian from the last step: Jr +=
+ * (drho - Jr da) da^T / (da^T da), so that Jr da = drho (the secant
+ * condition, at the same sample and lambda).  s->rho holds the new
+ * residual, rho0 the old one. */
+static void broyden(cm_rom *s, const real_t *da, const real_t *rho0)
+{
+    const int r = s->b->r, nt = s->b->nt;
+    real_t dd = CM_R(0.0);
+    for (int k = 0; k < r; k++) {
+        dd += da[k] * da[k];
+    }
+    if (!(dd > CM_R(0.0))) {
+        return;
+    }
+    for (int i = 0; i < nt; i++) {
+        real_t *ji = s->Jr + (size_t)i * CM_ROM_MAX_MODES;
+        real_t y = s->rho[i] - rho0[i];
+        for (int k = 0; k < r; k++) {
+            y -= ji[k] * da[k];
+        }
+        const real_t c = y / dd;
+        for (int k = 0; k < r; k++) {
+            ji[k] += c * da[k];
+        }
+    }
+}
+
+/* The tabulated Jacobian whose state is nearest a (Euclidean in the
+ * reduced coordinates, which are W-orthonormal) into s->Jr. */
+static void nearest_jacobian(cm_rom *s, const real_t *a)
+{
+    const cm_rom_basis *b = s->b;
+    int best = 0;
+    real_t dbest = CM_REAL_MAX;
+    for (int j = 0; j < b->nj; j++) {
+        real_t d = CM_R(0.0);
+        for (int k = 0; k < b->r; k++) {
+            const real_t t = a[k] - b->aj[j][k];
+            d += t * t;
+        }
+        if (d < dbest) {
+            dbest = d;
+            best = j;
+        }
+    }
+    for (int i = 0; i < b->nt; i++) {
+        memcpy(s->Jr + (size_t)i * CM_ROM_MAX_MODES,
+               b->Jt[best] + (size_t)i * CM_ROM_MAX_MODES,
+               sizeof(real_t) * (size_t)b->r);
+    }
+}
+
+/* The residual at a and the Jacobian of the iteration: exact (broyden
+ * 0), or the nearest tabulated one at the first iteration and Broyden's
+ * update of it after that (the same sample and lambda in one tick). */
+static void rom_eval(cm_rom *s, cm_flow *f, const real_t *a, int it,
+                     const real_t *da, real_t *rho0)
+{
+    int clamp = 0;
+    const int exact = !s->broyden;
+    cm__rom_expand(s->b, a, f);
+    memcpy(rho0, s->rho, sizeof(real_t) * (size_t)s->b->nt);
+    cm__rom_system(s, f, exact, &clamp);
+    if (exact) {
+        return;
+    }
+    if (it == 0) {
+        nearest_jacobian(s, a);
+    } else {
+        broyden(s, da, rho0);
+    }
+}
+
+/* Gauss-Newton on the hyper-reduced system from a: CM_OK, or -1 when a
+ * step is not finite or the normal matrix singular (a then undefined). */
 static int rom_newton(cm_rom *s, cm_flow *f, real_t *a, int *iters)
 {
     const int r = s->b->r;
-    int clamp = 0;
+    real_t da[CM_ROM_MAX_MODES], rho0[CM_ROM_MAX_TEST];
     *iters = 0;
     for (int it = 0; it < s->iters && it < CM_ROM_MAX_ITERS; it++) {
-        cm__rom_expand(s->b, a, f);
-        cm__rom_system(s, f, 1, &clamp);
+        rom_eval(s, f, a, it, da, rho0);
         normal_equations(s);
         if (lu_factor(s->J, r, s->piv) != 0) {
             return -1;
         }
         lu_solve(s->J, r, s->piv, s->g);
         for (int k = 0; k < r; k++) {
-            a[k] -= s->g[k];
+            da[k] = -s->g[k];
+            a[k] += da[k];
         }
         *iters = it + 1;
         if (!all_finite(a, r)) {

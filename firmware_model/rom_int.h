@@ -45,5 +45,6 @@ void cm__rom_fallback_prepare(const cm_rom *s, cm_flow *f);
 /* Defaults of the reduced tick (cm_model_set_rom). */
 #define CM_ROM_DEFAULT_ITERS 3
 #define CM_ROM_DEFAULT_FALLBACK 1
+#define CM_ROM_DEFAULT_BROYDEN 1
 
 #endif /* CM_ROM_INT_H */

@@ -3,10 +3,11 @@
  *
  * Layout, every word little-endian (the byte order of every target this
  * library builds for; a big-endian reader fails the magic):
- *   u32 magic, version, real_size, reserved, nx, ny, nb, nz, r, nt, ns
+ *   u32 magic, version, real_size, reserved, nx, ny, nb, nz, r, nt, ns, nj
  *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi
  *                                                 (real_size bytes each)
- *   real zbar[nz], V[nz][r], P[nz][nt] (row by row), we[ns]
+ *   real zbar[nz], V[nz][r], P[nz][nt] (row by row), we[ns],
+ *        aj[nj][r], Jt[nj][nt][r]
  *   u32 se[ns]
  *   u32 FNV-1a of every byte before it
  * A reader checks the size from the header before it reads any array, so
@@ -17,7 +18,7 @@
 
 #include "crusher.h"
 
-#define HDR_WORDS 11
+#define HDR_WORDS 12
 #define HDR_REALS (8 + CM_ROM_SCENE_N)
 
 typedef struct {
@@ -81,10 +82,12 @@ static int get_u32(rbuf *r, unsigned *v)
 
 static int get_real(rbuf *r, real_t *v) { return get(r, v, (long)sizeof *v); }
 
-static long image_size(long nz, long r, long nt, long ns)
+static long image_size(const cm_rom_basis *b)
 {
-    const long rs = (long)sizeof(real_t);
-    return 4 * HDR_WORDS + rs * (HDR_REALS + nz + nz * (r + nt) + ns) +
+    const long rs = (long)sizeof(real_t), nz = b->nz, r = b->r, nt = b->nt;
+    const long ns = b->ns, nj = b->nj;
+    return 4 * HDR_WORDS +
+           rs * (HDR_REALS + nz + nz * (r + nt) + ns + nj * r * (1 + nt)) +
            4 * ns + 4;
 }
 
@@ -93,7 +96,8 @@ static void put_header(wbuf *w, const cm_rom_basis *b)
     const unsigned hdr[HDR_WORDS] = {
         b->magic, b->version, b->real_size, b->reserved,
         (unsigned)b->nx, (unsigned)b->ny, (unsigned)b->nb,
-        (unsigned)b->nz, (unsigned)b->r, (unsigned)b->nt, (unsigned)b->ns};
+        (unsigned)b->nz, (unsigned)b->r, (unsigned)b->nt, (unsigned)b->ns,
+        (unsigned)b->nj};
     for (int k = 0; k < HDR_WORDS; k++) {
         put_u32(w, hdr[k]);
     }
@@ -109,12 +113,26 @@ static void put_header(wbuf *w, const cm_rom_basis *b)
     put_real(w, b->lam_hi);
 }
 
+static void put_table(wbuf *w, const cm_rom_basis *b)
+{
+    for (int j = 0; j < b->nj; j++) {
+        for (int k = 0; k < b->r; k++) {
+            put_real(w, b->aj[j][k]);
+        }
+        for (int i = 0; i < b->nt; i++) {
+            for (int k = 0; k < b->r; k++) {
+                put_real(w, b->Jt[j][i * CM_ROM_MAX_MODES + k]);
+            }
+        }
+    }
+}
+
 long cm_rom_to_bytes(const cm_rom_basis *b, unsigned char *buf, long cap)
 {
     if (b == NULL || cm_rom_check(b) != CM_OK) {
         return CM_ERR_ARG;
     }
-    const long need = image_size(b->nz, b->r, b->nt, b->ns);
+    const long need = image_size(b);
     if (buf == NULL) {
         return need;
     }
@@ -139,6 +157,7 @@ long cm_rom_to_bytes(const cm_rom_basis *b, unsigned char *buf, long cap)
     for (int s = 0; s < b->ns; s++) {
         put_real(&w, b->we[s]);
     }
+    put_table(&w, b);
     for (int s = 0; s < b->ns; s++) {
         put_u32(&w, (unsigned)b->se[s]);
     }
@@ -164,7 +183,8 @@ static int read_header(rbuf *r, cm_rom_basis *b)
     }
     if (h[2] != (unsigned)sizeof(real_t) || h[4] > CM_MAX_NX ||
         h[5] > CM_MAX_NY || h[7] > CM_ROM_MAX_Z || h[8] > CM_ROM_MAX_MODES ||
-        h[9] > CM_ROM_MAX_TEST || h[10] > CM_ROM_MAX_SAMPLE) {
+        h[9] > CM_ROM_MAX_TEST || h[10] > CM_ROM_MAX_SAMPLE ||
+        h[11] > CM_ROM_MAX_JAC) {
         return CM_ERR_ROM_CONFIG;
     }
     b->magic = h[0];
@@ -178,7 +198,24 @@ static int read_header(rbuf *r, cm_rom_basis *b)
     b->r = (int)h[8];
     b->nt = (int)h[9];
     b->ns = (int)h[10];
+    b->nj = (int)h[11];
     return CM_OK;
+}
+
+static int get_table(rbuf *r, cm_rom_basis *b)
+{
+    int bad = 0;
+    for (int j = 0; j < b->nj; j++) {
+        for (int k = 0; k < b->r; k++) {
+            bad |= get_real(r, &b->aj[j][k]);
+        }
+        for (int i = 0; i < b->nt; i++) {
+            for (int k = 0; k < b->r; k++) {
+                bad |= get_real(r, &b->Jt[j][i * CM_ROM_MAX_MODES + k]);
+            }
+        }
+    }
+    return bad;
 }
 
 static int read_arrays(rbuf *r, cm_rom_basis *b)
@@ -210,6 +247,7 @@ static int read_arrays(rbuf *r, cm_rom_basis *b)
     for (int s = 0; s < b->ns; s++) {
         bad |= get_real(r, &b->we[s]);
     }
+    bad |= get_table(r, b);
     for (int s = 0; s < b->ns; s++) {
         unsigned v = 0;
         bad |= get_u32(r, &v);
@@ -228,7 +266,7 @@ int cm_rom_from_bytes(const unsigned char *buf, long len, cm_rom_basis *b)
     if (rc != CM_OK) {
         return rc;
     }
-    if (len != image_size(b->nz, b->r, b->nt, b->ns)) {
+    if (len != image_size(b)) {
         return CM_ERR_ROM_FORMAT;
     }
     rc = read_arrays(&r, b);

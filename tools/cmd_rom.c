@@ -9,7 +9,7 @@
 #include "rom_train.h"
 
 enum { OPT_OUT, OPT_MODES, OPT_TEST, OPT_STROKES, OPT_MARGIN, OPT_R,
-       OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_C, OPT_JSON, N_OPTS };
+       OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC, OPT_C, OPT_JSON, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"-o", "FILE", "build: write the reduced model to FILE"},
@@ -21,6 +21,7 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--lambda-in", "LIST", "build: feed sizes to train at (the scene's)"},
     {"--ecsw-tol", "F", "build: ECSW fit tolerance (1e-3)"},
     {"--perturb", "N", "build: perturbed states per ECSW snapshot (1)"},
+    {"--jacobians", "N", "build: tabulated reduced Jacobians (32; 0: none)"},
     {"--c", "FILE", "build: also write the model as C source of const tables"},
     {"--json", NULL, "print the training report as one JSON line"},
 };
@@ -71,13 +72,15 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
         o->ecsw_tol = atof(a->value[OPT_TOL]);
     if (a->given[OPT_PERTURB])
         o->perturb = atoi(a->value[OPT_PERTURB]);
+    if (a->given[OPT_JAC])
+        o->jacobians = atoi(a->value[OPT_JAC]);
     if (a->given[OPT_R])
         o->n_R = parse_list(a->value[OPT_R], o->R, CT_ROM_MAX_TRAJ);
     if (a->given[OPT_LAM])
         o->n_lam = parse_list(a->value[OPT_LAM], o->lam, CT_ROM_MAX_TRAJ);
     if (o->modes < 1 || o->modes > CM_ROM_MAX_MODES || o->test < o->modes ||
         o->test > CM_ROM_MAX_TEST || o->strokes < 1 || o->perturb < 0 ||
-        o->perturb > 8 ||
+        o->perturb > 8 || o->jacobians < 0 || o->jacobians > CM_ROM_MAX_JAC ||
         !(o->ph_margin >= 0.0 && o->ph_margin <= 1.0) || o->n_R < 1 ||
         o->n_lam < 1 || !(o->ecsw_tol > 0.0 && o->ecsw_tol < 1.0)) {
         ct_errorf(io, "bad training option (modes 1..%d, strokes >= 1, "

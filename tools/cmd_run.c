@@ -1,5 +1,6 @@
 /* cmd_run.c - `crusher run`: the soft-sensor model over t in [0, t_end]. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
@@ -9,7 +10,8 @@
 #include "runner.h"
 #include "runplots.h"
 
-enum { OPT_TRACE, OPT_CSV, OPT_SVG, OPT_JSON, OPT_ROM, N_OPTS };
+enum { OPT_TRACE, OPT_CSV, OPT_SVG, OPT_JSON, OPT_ROM, OPT_ROM_ITERS,
+       OPT_ROM_FALLBACK, OPT_ROM_BROYDEN, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--trace", "FILE",
@@ -21,6 +23,11 @@ static const ct_opt k_opts[N_OPTS] = {
      "print only the final JSON line on stdout (stroke lines go to stderr)"},
     {"--rom", "FILE",
      "run the reduced tick of the model FILE (crusher rom build, docs/rom.md)"},
+    {"--rom-iters", "N", "reduced Gauss-Newton iterations per tick"},
+    {"--rom-fallback", "0|1",
+     "1: a tick whose certificate fails runs the full-order tick (default)"},
+    {"--rom-broyden", "0|1",
+     "1: reduced iterations update the last Jacobian (Broyden)"},
 };
 
 static void help_text(FILE *f, const ct_params *ps)
@@ -285,9 +292,10 @@ static int finish(const ct_io *io, run_job *j, ct_runner *r)
 }
 
 /* The reduced model of --rom, attached after the init (docs/rom.md). */
-static int attach_rom(const ct_io *io, const char *path, cm_model *m)
+static int attach_rom(const ct_io *io, const ct_args *a, cm_model *m)
 {
     static cm_rom_basis b;
+    const char *path = a->value[OPT_ROM];
     int rc = ct_rom_read(io, path, &b);
     if (rc != 0)
         return rc;
@@ -295,6 +303,21 @@ static int attach_rom(const ct_io *io, const char *path, cm_model *m)
     if (rc != CM_OK) {
         ct_errorf(io, "reduced model '%s' refused: %s", path,
                   cm_strerror(rc));
+        return CT_EXIT_USAGE;
+    }
+    const int it = a->given[OPT_ROM_ITERS] ? atoi(a->value[OPT_ROM_ITERS])
+                                           : m->rom.iters;
+    const int fb = a->given[OPT_ROM_FALLBACK]
+                       ? atoi(a->value[OPT_ROM_FALLBACK])
+                       : m->rom.fallback;
+    const int br = a->given[OPT_ROM_BROYDEN]
+                       ? atoi(a->value[OPT_ROM_BROYDEN])
+                       : m->rom.broyden;
+    if (cm_model_set_rom_options(m, it, fb) != CM_OK ||
+        cm_model_set_rom_broyden(m, br) != CM_OK) {
+        ct_errorf(io, "bad value for '--rom-iters', '--rom-fallback' or "
+                      "'--rom-broyden' (1..%d, 0 or 1)",
+                  CM_ROM_MAX_ITERS);
         return CT_EXIT_USAGE;
     }
     return 0;
@@ -324,7 +347,7 @@ int ct_cmd_run(const ct_io *io, int argc, char **argv)
                       "samples are used",
                   j.k.run.t_end, j.nticks);
     if (j.a.given[OPT_ROM]) {
-        rc = attach_rom(io, j.a.value[OPT_ROM], r.m);
+        rc = attach_rom(io, &j.a, r.m);
         if (rc != 0)
             return rc;
     }

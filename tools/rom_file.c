@@ -67,6 +67,16 @@ static void c_reals(FILE *f, const real_t *v, int n)
                       i % 4 == 0 ? "\n    " : " ", (double)v[i]);
 }
 
+/* Row i of a flattened table (stride CM_ROM_MAX_MODES, which differs
+ * between the host and the firmware): designated entries, so that the
+ * source compiles at any capacity that holds the model. */
+static void c_row(FILE *f, const real_t *v, int i, int r)
+{
+    for (int k = 0; k < r; k++)
+        (void)fprintf(f, "%s[%d * CM_ROM_MAX_MODES + %d] = CM_R(%.17g)",
+                      k > 0 ? ", " : "", i, k, (double)v[k]);
+}
+
 static void c_header(FILE *f, const cm_rom_basis *b)
 {
     (void)fprintf(f,
@@ -74,13 +84,14 @@ static void c_header(FILE *f, const cm_rom_basis *b)
                   " * (docs/rom.md): %d x %d mesh, %d modes, %d sampled "
                   "elements. */\n#include \"crusher.h\"\n\n"
                   "#if CM_ROM_MAX_MODES < %d || CM_ROM_MAX_SAMPLE < %d || "
-                  "CM_ROM_MAX_Z < %d || CM_ROM_MAX_TEST < %d\n#error \"capacity below this model\"\n"
+                  "CM_ROM_MAX_Z < %d || CM_ROM_MAX_TEST < %d || "
+                  "CM_ROM_MAX_JAC < %d\n#error \"capacity below this model\"\n"
                   "#endif\n\nconst cm_rom_basis cm_rom_trained = {\n"
                   "  %uu, %uu, (unsigned)sizeof(real_t), 0u, %d, %d, %d, %d, "
-                  "%d, %d, %d,\n  {",
+                  "%d, %d, %d, %d,\n  {",
                   b->nx, b->ny, b->r, b->ns, b->r, b->ns, b->nz, b->nt,
-                  b->magic,
-                  b->version, b->nx, b->ny, b->nb, b->nz, b->r, b->nt, b->ns);
+                  b->nj, b->magic, b->version, b->nx, b->ny, b->nb, b->nz, b->r,
+                  b->nt, b->ns, b->nj);
     c_reals(f, b->wq, 4);
     (void)fputs("},\n  {", f);
     c_reals(f, b->scene, CM_ROM_SCENE_N);
@@ -109,6 +120,21 @@ int ct_rom_write_c(const ct_io *io, const char *path, const cm_rom_basis *b)
     for (int i = 0; i < b->nz; i++) {
         (void)fputs(i > 0 ? ",\n   {" : "\n   {", f);
         c_reals(f, b->P[i], b->nt);
+        (void)fputs("}", f);
+    }
+    (void)fputs("},\n  {", f);
+    for (int j = 0; j < b->nj; j++) {
+        (void)fputs(j > 0 ? ",\n   {" : "\n   {", f);
+        c_reals(f, b->aj[j], b->r);
+        (void)fputs("}", f);
+    }
+    (void)fputs("},\n  {", f);
+    for (int j = 0; j < b->nj; j++) {
+        (void)fputs(j > 0 ? ",\n   {" : "\n   {", f);
+        for (int i = 0; i < b->nt; i++) {
+            (void)fputs(i > 0 ? ",\n    " : "", f);
+            c_row(f, b->Jt[j] + (size_t)i * CM_ROM_MAX_MODES, i, b->r);
+        }
         (void)fputs("}", f);
     }
     (void)fputs("},\n  {", f);

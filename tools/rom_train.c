@@ -36,6 +36,7 @@ void ct_rom_default_opts(const cm_model_params *prm, double R,
     o->ecsw_every = 4;
     o->perturb = 1;
     o->test = 24;
+    o->jacobians = CM_ROM_MAX_JAC < 32 ? CM_ROM_MAX_JAC : 32;
 }
 
 /* ---- snapshots --------------------------------------------------------- */
@@ -527,6 +528,28 @@ static int ecsw(const snapset *s, const ct_rom_opts *o, cm_rom_basis *b,
     return rc;
 }
 
+/* The Jacobian table: the hyper-reduced Jr (the online one, sampled
+ * elements and weights) at nj projected snapshots spread evenly over the
+ * set, so that every trajectory and stroke phase has entries. */
+static void jacobian_table(const snapset *s, int nj, cm_rom_basis *b,
+                           cm_flow *f)
+{
+    static cm_rom st;
+    real_t a[CM_ROM_MAX_MODES];
+    int clamp = 0;
+    memset(&st, 0, sizeof st);
+    st.b = b;
+    b->nj = nj < s->m ? nj : s->m;
+    for (int j = 0; j < b->nj; j++) {
+        const int k = (int)(((long)j * (long)s->m) / (long)b->nj);
+        load_snapshot(s, k, b, f, a);
+        cm__rom_expand(b, a, f);
+        cm__rom_system(&st, f, 1, &clamp);
+        memcpy(b->aj[j], a, sizeof(real_t) * (size_t)b->r);
+        memcpy(b->Jt[j], st.Jr, sizeof st.Jr);
+    }
+}
+
 /* The basis' own error: Q_out of each projected snapshot. */
 static void projection_error(const snapset *s, const cm_rom_basis *b,
                              cm_flow *f, ct_rom_report *rep)
@@ -575,8 +598,10 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
         rc = test_basis(&s, o, b, f);
     if (rc == CM_OK)
         rc = ecsw(&s, o, b, f, rep);
-    if (rc == CM_OK)
+    if (rc == CM_OK) {
+        jacobian_table(&s, o->jacobians, b, f);
         projection_error(&s, b, f, rep);
+    }
     snap_free(&s);
     rep->seconds = (double)(hal_time_us() - t0) * 1e-6;
     return rc == CM_OK ? cm_rom_check(b) : rc;

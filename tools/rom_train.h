@@ -33,6 +33,7 @@ typedef struct {
     int ecsw_every;     /* every k-th snapshot trains the weights         */
     int perturb;        /* perturbed states per training snapshot          */
     int test;           /* test vectors nt (>= modes, <= CM_ROM_MAX_TEST)   */
+    int jacobians;      /* tabulated reduced Jacobians (<= CM_ROM_MAX_JAC)  */
 } ct_rom_opts;
 
 typedef struct {

@@ -58,7 +58,14 @@ extern uint32_t __bss_start[], __bss_end[]; /* qemu.ld */
 typedef struct {
     double ph_low, ph_high, R, dt; /* the stroke, in double as on the host */
     int ticks;
+    int jump;      /* 1: the sample jumps between the stroke's ends     */
+    int rom;       /* 1: the reduced tick of the trained reference model */
+    int rom_iters, rom_fallback;
 } qm_stroke;
+
+/* The reduced model of the reference scene, written by `crusher rom build
+ * --c` (Makefile: build/rom/reference_rom.c), kept in flash. */
+extern const cm_rom_basis cm_rom_trained;
 
 typedef enum { QM_INT, QM_REAL_T, QM_DOUBLE } qm_kind;
 
@@ -69,7 +76,7 @@ typedef struct {
     int set;
 } qm_key;
 
-enum { QM_NKEYS = 33 };
+enum { QM_NKEYS = 37 };
 
 /* The keys: run length, mesh and Newton counts, the stroke (names of
  * `crusher run`), and model parameters under their firmware names
@@ -111,6 +118,10 @@ static void bind_keys(qm_key k[QM_NKEYS], cm_model_params *m, qm_stroke *s)
         {"delta", QM_REAL_T, &m->crush.delta, 0},
         {"T_c", QM_REAL_T, &m->crush.T_c, 0},
         {"lambda_in", QM_REAL_T, &m->crush.lambda_in, 0},
+        {"jump", QM_INT, &s->jump, 0},
+        {"rom", QM_INT, &s->rom, 0},
+        {"rom_iters", QM_INT, &s->rom_iters, 0},
+        {"rom_fallback", QM_INT, &s->rom_fallback, 0},
     };
     memcpy(k, t, sizeof t);
 }
@@ -315,12 +326,15 @@ typedef struct {
     uint64_t init, med, min, max, check;
     int ok, degraded, rejected, skipped, size_skipped, ticks;
     int hmin, hmax;           /* line-search halvings per tick          */
+    int rom_rc;               /* cm_model_set_rom (0 without rom=1)     */
+    int reduced, fallback;    /* reduced ticks, fallbacks among them    */
     cm_outputs out;
 } qm_result;
 
 static const char *status_name(const qm_result *r)
 {
-    if (r->rc != CM_OK || r->rejected > 0 || r->skipped > 0) {
+    if (r->rc != CM_OK || r->rom_rc != CM_OK || r->rejected > 0 ||
+        r->skipped > 0) {
         return "error";
     }
     return r->degraded > 0 ? "degraded" : "ok";
@@ -336,12 +350,22 @@ static void run(const cm_model_params *prm, const qm_stroke *s, qm_result *r)
     uint32_t t1 = qm_timer_now();
     r->init = qm_timer_insn(t0, t1);
     r->out = model.out;
-    if (r->rc != CM_OK) {
+    if (r->rc == CM_OK && s->rom) {
+        r->rom_rc = cm_model_set_rom(&model, &cm_rom_trained);
+        if (r->rom_rc == CM_OK && s->rom_iters > 0) {
+            r->rom_rc = cm_model_set_rom_options(&model, s->rom_iters,
+                                                 s->rom_fallback);
+        }
+    }
+    if (r->rc != CM_OK || r->rom_rc != CM_OK) {
         return;
     }
     for (int k = 1; k <= s->ticks; k++) {
-        /* t in double then rounded, as the host's generator does */
-        const real_t ph = cm_stroke_ph(lo, hi, R, (real_t)((double)k * s->dt));
+        /* t in double then rounded, as the host's generator does; with
+         * jump the stroke's two ends in turn */
+        const real_t ph =
+            s->jump ? (k % 2 ? hi + hi - lo : lo)
+                    : cm_stroke_ph(lo, hi, R, (real_t)((double)k * s->dt));
         cm_outputs o;
         t0 = qm_timer_now();
         (void)cm_model_step(&model, ph, &o);
@@ -355,6 +379,8 @@ static void run(const cm_model_params *prm, const qm_stroke *s, qm_result *r)
         r->size_skipped += o.size_skipped != 0;
         r->hmin = k == 1 || o.halvings < r->hmin ? o.halvings : r->hmin;
         r->hmax = o.halvings > r->hmax ? o.halvings : r->hmax;
+        r->reduced += o.tick_kind != CM_TICK_FULL;
+        r->fallback += o.tick_kind == CM_TICK_FALLBACK;
         r->out = o;
     }
     uint32_t mn = 0u, mx = 0u;
@@ -422,11 +448,15 @@ static void report(const cm_model_params *prm, const qm_stroke *s,
                    "\"ok\":%d,\"degraded\":%d,\"rejected\":%d,"
                    "\"flow_skipped\":%d,\"size_skipped\":%d,"
                    "\"halvings_min\":%d,\"halvings_max\":%d,\"wcet_probe\":%d,"
+                   "\"rom\":%d,\"rom_rc\":%d,\"reduced\":%d,\"fallback\":%d,"
+                   "\"jump\":%d,"
                    "\"Q_out\":%.*g,\"mean_speed\":%.*g,"
                    "\"lambda_out_flux\":%.*g,\"status\":\"%s\"}\n",
                    (unsigned long)sizeof model, (unsigned long)bss, r->ok,
                    r->degraded, r->rejected, r->skipped, r->size_skipped,
-                   r->hmin, r->hmax, CM_FLOW_WCET_PROBE, QM_DIGITS, (double)o->Q_out, QM_DIGITS,
+                   r->hmin, r->hmax, CM_FLOW_WCET_PROBE, s->rom, r->rom_rc,
+                   r->reduced, r->fallback, s->jump, QM_DIGITS,
+                   (double)o->Q_out, QM_DIGITS,
                    (double)o->mean_speed, QM_DIGITS,
                    (double)o->lambda_out_flux, status_name(r));
     say(line);
@@ -437,7 +467,7 @@ int main(void)
     static cm_model_params prm;
     static qm_key keys[QM_NKEYS];
     static qm_result res;
-    qm_stroke s = {0.7, 1.2, 1.0, 0.05, 40}; /* the reference stroke */
+    qm_stroke s = {0.7, 1.2, 1.0, 0.05, 40, 0, 0, 0, 1}; /* the reference stroke */
 
     qm_timer_start();
     cm_model_default_params(&prm);
