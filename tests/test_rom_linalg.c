@@ -159,6 +159,8 @@ static void test_eig_small(void **state)
     check_eig(2, d2);
     const double d2r[2] = {0.75, 0.75}; /* repeated: any basis */
     check_eig(2, d2r);
+    const double d3[3] = {1.0, -3.0, 1.0}; /* one reflector only */
+    check_eig(3, d3);
     const double d7[7] = {2.0, -1.0, 2.0, 1e-13, 0.0, 2.0, -1.0};
     check_eig(7, d7);
 }

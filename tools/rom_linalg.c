@@ -21,19 +21,39 @@
 
 /* ---- small vector kernels ------------------------------------------------ */
 
+/* The kernels work in blocks of 8 with four partial sums / a fixed trip
+ * count, which the project's -O2 vectorises (an open loop it does not). */
 static double dot(int len, const double *x, const double *y)
 {
-    double s = 0.0;
-    for (int i = 0; i < len; i++) {
-        s += x[i] * y[i];
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    int i = 0;
+    for (; i + 4 <= len; i += 4) {
+        s0 += x[i] * y[i];
+        s1 += x[i + 1] * y[i + 1];
+        s2 += x[i + 2] * y[i + 2];
+        s3 += x[i + 3] * y[i + 3];
     }
-    return s;
+    for (; i < len; i++) {
+        s0 += x[i] * y[i];
+    }
+    return (s0 + s2) + (s1 + s3);
+}
+
+static void axpy8(double a, const double *restrict x, double *restrict y)
+{
+    for (int i = 0; i < 8; i++) {
+        y[i] += a * x[i];
+    }
 }
 
 /* y <- y + a x */
 static void axpy(int len, double a, const double *x, double *y)
 {
-    for (int i = 0; i < len; i++) {
+    int i = 0;
+    for (; i + 8 <= len; i += 8) {
+        axpy8(a, x + i, y + i);
+    }
+    for (; i < len; i++) {
         y[i] += a * x[i];
     }
 }
@@ -85,22 +105,56 @@ static double givens(double a, double b, double *c, double *s)
 /* Householder tridiagonalisation Q^T A Q = T (G&VL 8.3.1).  Step k takes
  * its reflector from row k right of the diagonal (= column k below it) and
  * stores the unit vector there; d, e get the diagonal and the
- * superdiagonal (e[k] = T(k, k+1), e[n-1] = 0).  p: n doubles. */
+ * superdiagonal (e[k] = T(k, k+1), e[n-1] = 0). */
+static const double *tri_reflector(int n, double *A, double *d, double *e, int k)
+{
+    d[k] = A[at(k, k, n)];
+    e[k] = house_unit(n - k - 1, A + at(k, k + 1, n));
+    return A + at(k, k + 1, n);
+}
+
+/* Step k's rank-2 update A22 -= v w^T + w v^T (rows and columns k+1..),
+ * fused with the next step so that A streams through memory once per
+ * step: row k+1 is updated first and gives the next reflector v', then
+ * each further row is updated and dotted with v' while it is in cache,
+ * giving the next p' = 2 A22' v' in q (n-k-2 doubles).  Returns v', or
+ * NULL after the last step. */
+static const double *tri_update(int n, double *A, double *d, double *e, int k,
+                                const double *v, const double *w, double *q)
+{
+    int len = n - k - 1;
+    double *row = A + at(k + 1, k + 1, n);
+    axpy(len, -v[0], w, row);
+    axpy(len, -w[0], v, row);
+    const double *vn = k + 3 < n ? tri_reflector(n, A, d, e, k + 1) : NULL;
+    for (int i = 1; i < len; i++) {
+        row = A + at(k + 1 + i, k + 1, n);
+        axpy(len, -v[i], w, row);
+        axpy(len, -w[i], v, row);
+        if (vn) {
+            q[i - 1] = 2.0 * dot(len - 1, row + 1, vn);
+        }
+    }
+    return vn;
+}
+
+/* p: n doubles; d[k+2..n) holds the next p' during step k. */
 static void tridiagonalise(int n, double *A, double *d, double *e, double *p)
 {
-    for (int k = 0; k + 2 < n; k++) {
-        int len = n - k - 1;
-        double *v = A + at(k, k + 1, n);
-        d[k] = A[at(k, k, n)];
-        e[k] = house_unit(len, v);
-        for (int i = 0; i < len; i++) { /* p = 2 A22 v */
-            p[i] = 2.0 * dot(len, A + at(k + 1 + i, k + 1, n), v);
+    const double *v = NULL;
+    if (n >= 3) {
+        v = tri_reflector(n, A, d, e, 0);
+        for (int i = 0; i + 1 < n; i++) { /* p = 2 A22 v */
+            p[i] = 2.0 * dot(n - 1, A + at(1 + i, 1, n), v);
         }
+    }
+    for (int k = 0; v != NULL && k + 2 < n; k++) {
+        int len = n - k - 1;
         axpy(len, -dot(len, p, v), v, p); /* w = p - (p^T v) v */
-        for (int i = 0; i < len; i++) {   /* A22 -= v w^T + w v^T */
-            double *row = A + at(k + 1 + i, k + 1, n);
-            axpy(len, -v[i], p, row);
-            axpy(len, -p[i], v, row);
+        double *q = d + k + 2;
+        v = tri_update(n, A, d, e, k, v, p, q);
+        if (v) {
+            memcpy(p, q, sizeof(double) * (size_t)(len - 1));
         }
     }
     if (n >= 2) {
@@ -129,14 +183,65 @@ static void accumulate_qt(int n, const double *A, double *Zt)
     }
 }
 
-/* Rows x, y of Zt <- the plane rotation (c, s) of the QL step. */
-static void rotate_rows(int n, double *x, double *y, double c, double s)
+/* The QL rotations are not applied to Zt one by one (each QL step would
+ * stream all of Zt through memory once): they are recorded as triples
+ * (i, c, s) in the free space of A, and a batch of them is replayed on
+ * column chunks of Zt of RL_EIG_CHUNK columns that stay in cache. */
+#define RL_EIG_CHUNK 32
+#define RL_EIG_BATCH 16384 /* rotations per batch */
+
+typedef struct {
+    double *list; /* 3 cap doubles */
+    int count, cap, n;
+    double *Zt;
+} rot_batch;
+
+/* Rows i, i+1 of Zt, columns [c0, c0 + len) <- the rotation (c, s). */
+static void rotate_rows(int len, double *restrict x, double *restrict y, double c, double s)
 {
-    for (int k = 0; k < n; k++) {
+    for (int k = 0; k < len; k++) {
         double f = y[k];
         y[k] = s * x[k] + c * f;
         x[k] = c * x[k] - s * f;
     }
+}
+
+/* The same on a full chunk: the fixed trip count lets -O2 vectorise it. */
+static void rotate_chunk(double *restrict x, double *restrict y, double c, double s)
+{
+    for (int k = 0; k < RL_EIG_CHUNK; k++) {
+        double f = y[k];
+        y[k] = s * x[k] + c * f;
+        x[k] = c * x[k] - s * f;
+    }
+}
+
+/* Apply the recorded rotations, in order, chunk by chunk; empty the batch. */
+static void rot_flush(rot_batch *rb)
+{
+    int n = rb->n;
+    for (int c0 = 0; c0 < n; c0 += RL_EIG_CHUNK) {
+        int len = n - c0 < RL_EIG_CHUNK ? n - c0 : RL_EIG_CHUNK;
+        for (int q = 0; q < rb->count; q++) {
+            const double *r = rb->list + (ptrdiff_t)3 * q;
+            double *x = rb->Zt + at((int)r[0], c0, n);
+            if (len == RL_EIG_CHUNK) {
+                rotate_chunk(x, x + n, r[1], r[2]);
+            } else {
+                rotate_rows(len, x, x + n, r[1], r[2]);
+            }
+        }
+    }
+    rb->count = 0;
+}
+
+static void rot_push(rot_batch *rb, int i, double c, double s)
+{
+    double *r = rb->list + (ptrdiff_t)3 * rb->count;
+    r[0] = (double)i;
+    r[1] = c;
+    r[2] = s;
+    rb->count++;
 }
 
 /* The first m >= l where T splits: e[m] negligible against its diagonal
@@ -157,7 +262,7 @@ static int split_index(int n, const double *d, const double *e, int l, double ti
 /* One implicit QL step with Wilkinson shift on the block l..m of T
  * (G&VL 8.3.3 in QL form: the shift is the eigenvalue of the leading 2 x 2
  * closer to d[l], and the bulge is chased from the bottom up). */
-static void ql_step(int n, double *d, double *e, double *Zt, int l, int m)
+static void ql_step(double *d, double *e, rot_batch *rb, int l, int m)
 {
     double g = (d[l + 1] - d[l]) / (2.0 * e[l]);
     double r = hypot(g, 1.0);
@@ -179,14 +284,14 @@ static void ql_step(int n, double *d, double *e, double *Zt, int l, int m)
         p = s * r;
         d[i + 1] = g + p;
         g = c * r - b;
-        rotate_rows(n, Zt + at(i, 0, n), Zt + at(i + 1, 0, n), c, s);
+        rot_push(rb, i, c, s);
     }
     d[l] -= p;
     e[l] = g;
     e[m] = 0.0;
 }
 
-static int ql_implicit(int n, double *d, double *e, double *Zt, double tiny)
+static int ql_implicit(int n, double *d, double *e, rot_batch *rb, double tiny)
 {
     for (int l = 0; l < n; l++) {
         for (int it = 0; it <= RL_EIG_MAX_ITER; it++) {
@@ -197,9 +302,13 @@ static int ql_implicit(int n, double *d, double *e, double *Zt, double tiny)
             if (it == RL_EIG_MAX_ITER) {
                 return -1;
             }
-            ql_step(n, d, e, Zt, l, m);
+            if (rb->count + (m - l) > rb->cap) {
+                rot_flush(rb);
+            }
+            ql_step(d, e, rb, l, m);
         }
     }
+    rot_flush(rb);
     return 0;
 }
 
@@ -271,8 +380,14 @@ int rl_sym_eig(int n, double *A, double *w, double *V, double *work)
     double *e = work, *p = work + n;
     tridiagonalise(n, A, w, e, p);
     accumulate_qt(n, A, V);
+    /* A is free now: it holds the batches of rotations (3 doubles each) */
+    int cap = n * (n / 3);
+    rot_batch rb = {A, 0, cap < RL_EIG_BATCH ? cap : RL_EIG_BATCH, n, V};
+    if (rb.cap < n) { /* n < 3: n^2 / 3 >= n - 1 rotations still fit */
+        rb.cap = n * n / 3;
+    }
     /* e below ~eps^2 of ||A|| (scaled to ~1) is negligible in any test */
-    if (ql_implicit(n, w, e, V, DBL_EPSILON * DBL_EPSILON) != 0) {
+    if (ql_implicit(n, w, e, &rb, DBL_EPSILON * DBL_EPSILON) != 0) {
         return -1;
     }
     sort_descending(n, w, V);
