@@ -65,8 +65,9 @@ int rl_sym_eig(int n, double *A, double *w, double *V, double *work);
  * iterations on round-off.
  * work: RL_NNLS_WORK(m, n) doubles; iwork: RL_NNLS_IWORK(n) ints.
  * Returns the number of positive entries of x (>= 0), -1 if max_outer
- * outer iterations did not meet a stopping rule (x is then the last
- * feasible iterate), -2 for bad arguments. */
+ * outer iterations did not meet a stopping rule (or, not seen in the
+ * tests, an inner loop exceeded its cap of n + 1 passes; x is then the
+ * last feasible iterate), -2 for bad arguments. */
 int rl_nnls(int m, int n, const double *A, const double *b, double *x,
             double rel_tol, double kkt_tol, int max_outer, double *work,
             int *iwork);
