@@ -171,7 +171,7 @@ sanitize:
 FUZZ_TIME ?= 60
 FUZZ_CC   ?= clang
 FUZZ      := build/fuzz
-FUZZ_NAMES := scene trace step
+FUZZ_NAMES := scene trace step rom
 FUZZ_SAN  := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
 FUZZ_LINK := -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
 # The step harness leaves out UBSan's pointer-overflow, alignment and null
@@ -221,6 +221,8 @@ fuzz-build: fuzz-runtime
 	  tests/fuzz/fuzz_trace.c $(FUZZ)/host/libcrushertools.a $(FUZZ)/host/libcrusher.a $(LDLIBS)
 	$(FUZZ_CC) $(CPPFLAGS) -DCM_FIRMWARE $(OPT) $(WARN) $(FUZZ_LINK) $(FUZZ_FAST) -o $(FUZZ)/fuzz_step \
 	  tests/fuzz/fuzz_step.c $(FUZZ)/fw/libcrusher.a $(LDLIBS)
+	$(FUZZ_CC) $(CPPFLAGS) -DCM_FIRMWARE $(OPT) $(WARN) $(FUZZ_LINK) -o $(FUZZ)/fuzz_rom \
+	  tests/fuzz/fuzz_rom.c $(FUZZ)/fw/libcrusher.a $(LDLIBS)
 
 # valgrind memcheck over the test suite (docs/reliability.md): the tests
 # built without sanitizers into build/memcheck, each program run under

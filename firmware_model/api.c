@@ -30,6 +30,13 @@ static const char *const generic_msg[] = {
     "other capacities than the library",                      /* -8 */
     "no steady flow at this p_h: followed down in p_h, the flow speeds up "
     "without bound (the pressure cannot hold the material)",  /* -9 */
+    "not a reduced model of this library, or truncated",      /* -10 */
+    "reduced model of another file version",                  /* -11 */
+    "reduced model damaged: its checksum does not match",     /* -12 */
+    "reduced model of another precision or beyond this build's "
+    "capacities",                                             /* -13 */
+    "reduced model trained for another channel, rheology or mesh "
+    "than the model's",                                       /* -14 */
 };
 #define N_GENERIC ((int)(sizeof generic_msg / sizeof generic_msg[0]))
 

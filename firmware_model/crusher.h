@@ -621,6 +621,8 @@ typedef struct {
     real_t J[CM_ROM_MAX_MODES * CM_ROM_MAX_MODES]; /* Jr^T Jr            */
     real_t g[CM_ROM_MAX_MODES];      /* Jr^T rho, then the step          */
     int piv[CM_ROM_MAX_MODES];
+    int nidx;                        /* unknowns of the sampled elements */
+    int idx[CM_ROM_MAX_SAMPLE * (12 + CM_ROM_MAX_BUB)]; /* (z indices)   */
     real_t Kv[(12 + 6) * CM_ROM_MAX_MODES]; /* K_e V_e of one element    */
     real_t Ke[(12 + 6) * (12 + 6)];        /* the element kernel's K     */
 } cm_rom;

@@ -289,6 +289,7 @@ int cm_model_set_rom(cm_model *m, const cm_rom_basis *b)
     }
     m->rom.broyden = b->nj > 0 ? CM_ROM_DEFAULT_BROYDEN : 0;
     m->rom.b = b;
+    cm__rom_index(&m->rom, &m->flow);
     cm__rom_resync(&m->rom, &m->flow);
     return CM_OK;
 }

@@ -167,6 +167,50 @@ void cm__rom_expand(const cm_rom_basis *b, const real_t *a, cm_flow *f)
     }
 }
 
+/* z = zbar + V a at the unknowns of the sampled elements only (the
+ * iterations read nothing else). */
+static void expand_sampled(const cm_rom *s, const real_t *a, cm_flow *f)
+{
+    const cm_rom_basis *b = s->b;
+    for (int t = 0; t < s->nidx; t++) {
+        const int i = s->idx[t];
+        real_t v = b->zbar[i];
+        const real_t *vi = b->V[i];
+        for (int k = 0; k < b->r; k++) {
+            v += vi[k] * a[k];
+        }
+        *z_at(f, i) = v;
+    }
+}
+
+static int listed(const cm_rom *s, int i)
+{
+    for (int t = 0; t < s->nidx; t++) {
+        if (s->idx[t] == i) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* The sampled elements' unknowns, each once (cm_model_set_rom; a search
+ * of the list so far, at attach only: no scratch beyond the model). */
+void cm__rom_index(cm_rom *s, const cm_flow *f)
+{
+    int g[ROM_NE];
+    const int ne = CM__NN + f->mesh.nb;
+    s->nidx = 0;
+    for (int t = 0; t < s->b->ns; t++) {
+        const int e = s->b->se[t];
+        cm__elem_dofs(&f->mesh, e / f->mesh.ny, e % f->mesh.ny, g);
+        for (int l = 0; l < ne && l < ROM_NE; l++) {
+            if (!listed(s, g[l])) {
+                s->idx[s->nidx++] = g[l];
+            }
+        }
+    }
+}
+
 /* a = V^T W (z - zbar): the W-orthogonal projection of the state. */
 void cm__rom_project(const cm_rom_basis *b, cm_flow *f, real_t *a)
 {
@@ -447,7 +491,7 @@ static void rom_eval(cm_rom *s, cm_flow *f, const real_t *a, int it,
 {
     int clamp = 0;
     const int exact = !s->broyden;
-    cm__rom_expand(s->b, a, f);
+    expand_sampled(s, a, f);
     memcpy(rho0, s->rho, sizeof(real_t) * (size_t)s->b->nt);
     cm__rom_system(s, f, exact, &clamp);
     if (exact) {

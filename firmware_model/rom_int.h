@@ -34,6 +34,9 @@ int cm__rom_elem_eval(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
  * info (info->held: no reduced solution, the last one kept).  CM_OK. */
 int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info);
 
+/* The unknowns the sampled elements read, into s->idx (at attach). */
+void cm__rom_index(cm_rom *s, const cm_flow *f);
+
 /* Reduced coordinates of f's state after a full-order tick. */
 void cm__rom_resync(cm_rom *s, cm_flow *f);
 

@@ -206,6 +206,7 @@ static int get_table(rbuf *r, cm_rom_basis *b)
 {
     int bad = 0;
     for (int j = 0; j < b->nj; j++) {
+        memset(b->Jt[j], 0, sizeof b->Jt[j]); /* the stride's padding */
         for (int k = 0; k < b->r; k++) {
             bad |= get_real(r, &b->aj[j][k]);
         }

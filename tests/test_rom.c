@@ -1,0 +1,243 @@
+/* test_rom.c - the reduced tick (rom.c, rom_io.c) and its trainer
+ * (tools/rom_train.c): the model file's checks, the reduced Jacobian
+ * against finite differences, the reduced run against the full-order run
+ * that trained it (outputs and pressure field), and the certificate on
+ * inputs outside the training envelope. */
+#include <string.h>
+
+#include "rom_int.h"
+#include "rom_train.h"
+#include "test_util.h"
+
+static cm_model g_m, g_full;
+static cm_rom_basis g_b, g_b2;
+static unsigned char g_buf[1 << 22];
+
+/* A small scene: 8 x 4, the reference stroke, 6 strokes of training. */
+static cm_model_params scene(void)
+{
+    cm_model_params prm;
+    cm_model_default_params(&prm);
+    prm.flow.nx = 8;
+    prm.flow.ny = 4;
+    return prm;
+}
+
+static void train(const cm_model_params *prm, cm_rom_basis *b,
+                  ct_rom_report *rep)
+{
+    ct_rom_opts o;
+    ct_rom_default_opts(prm, 1.0, &o);
+    o.strokes = 6;
+    assert_int_equal(ct_rom_train(prm, 0.7, 1.2, &o, b, rep), CM_OK);
+}
+
+static int setup(void **state)
+{
+    ct_rom_report rep;
+    cm_model_params prm = scene();
+    (void)state;
+    train(&prm, &g_b, &rep);
+    return 0;
+}
+
+/* ---- the byte image ------------------------------------------------------- */
+static void test_bytes_round_trip(void **state)
+{
+    (void)state;
+    const long n = cm_rom_to_bytes(&g_b, NULL, 0);
+    assert_true(n > 0 && n <= (long)sizeof g_buf);
+    assert_int_equal(cm_rom_to_bytes(&g_b, g_buf, n), n);
+    assert_int_equal(cm_rom_to_bytes(&g_b, g_buf, n - 1), CM_ERR_CAPACITY);
+    memset(&g_b2, 0x5a, sizeof g_b2);
+    assert_int_equal(cm_rom_from_bytes(g_buf, n, &g_b2), CM_OK);
+    assert_int_equal(g_b2.r, g_b.r);
+    assert_int_equal(g_b2.ns, g_b.ns);
+    assert_int_equal(g_b2.nj, g_b.nj);
+    assert_memory_equal(g_b2.zbar, g_b.zbar, sizeof(real_t) * (size_t)g_b.nz);
+    assert_memory_equal(g_b2.se, g_b.se, sizeof(int) * (size_t)g_b.ns);
+    assert_memory_equal(g_b2.Jt[g_b.nj - 1], g_b.Jt[g_b.nj - 1],
+                        sizeof g_b.Jt[0]);
+    for (int i = 0; i < g_b.nz; i++) {
+        assert_memory_equal(g_b2.V[i], g_b.V[i], sizeof(real_t) * (size_t)g_b.r);
+        assert_memory_equal(g_b2.P[i], g_b.P[i],
+                            sizeof(real_t) * (size_t)g_b.nt);
+    }
+}
+
+static void test_bytes_refused(void **state)
+{
+    (void)state;
+    const long n = cm_rom_to_bytes(&g_b, g_buf, (long)sizeof g_buf);
+    assert_true(n > 0);
+    /* every truncation and a byte flipped anywhere is refused */
+    for (long cut = 0; cut < n; cut += n / 97 + 1) {
+        assert_int_not_equal(cm_rom_from_bytes(g_buf, cut, &g_b2), CM_OK);
+    }
+    for (long k = 0; k < n; k += n / 89 + 1) {
+        g_buf[k] ^= 0x10u;
+        assert_int_not_equal(cm_rom_from_bytes(g_buf, n, &g_b2), CM_OK);
+        g_buf[k] ^= 0x10u;
+    }
+    g_buf[n / 2] ^= 1u; /* inside the arrays: only the checksum sees it */
+    assert_int_equal(cm_rom_from_bytes(g_buf, n, &g_b2), CM_ERR_ROM_CHECKSUM);
+    g_buf[n / 2] ^= 1u;
+    g_buf[0] ^= 1u;
+    assert_int_equal(cm_rom_from_bytes(g_buf, n, &g_b2), CM_ERR_ROM_FORMAT);
+    g_buf[0] ^= 1u;
+    g_buf[4] = (unsigned char)(CM_ROM_VERSION + 1u); /* checked first */
+    assert_int_equal(cm_rom_from_bytes(g_buf, n, &g_b2), CM_ERR_ROM_VERSION);
+    g_buf[4] = (unsigned char)CM_ROM_VERSION;
+    g_buf[8] = (unsigned char)(sizeof(real_t) == 8 ? 4 : 8);
+    assert_int_equal(cm_rom_from_bytes(g_buf, n, &g_b2), CM_ERR_ROM_CONFIG);
+    g_buf[8] = (unsigned char)sizeof(real_t);
+    assert_int_equal(cm_rom_from_bytes(g_buf, n, &g_b2), CM_OK);
+}
+
+/* Another channel: refused by the model, which keeps its tick. */
+static void test_other_scene_refused(void **state)
+{
+    (void)state;
+    cm_model_params prm = scene();
+    prm.flow.theta += CM_R(0.01);
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_ERR_ROM_SCENE);
+    assert_null(g_m.rom.b);
+    prm = scene();
+    prm.flow.ny = 2;
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_ERR_ROM_SCENE);
+    assert_int_equal(cm_model_set_rom(NULL, &g_b), CM_ERR_ARG);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 0, 1), CM_ERR_ARG);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 2), CM_ERR_ARG);
+}
+
+/* ---- the reduced Jacobian ---------------------------------------------------- */
+/* Jr (exact, hyper-reduced) against central differences of rho in each
+ * reduced coordinate at the projected init state. */
+static void test_jacobian_fd(void **state)
+{
+    static cm_rom s;
+    real_t a[CM_ROM_MAX_MODES], rp[CM_ROM_MAX_TEST], J[CM_ROM_MAX_TEST];
+    int clamp = 0;
+    cm_model_params prm = scene();
+    (void)state;
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(1.0)), CM_OK);
+    memset(&s, 0, sizeof s);
+    s.b = &g_b;
+    cm__rom_project(&g_b, &g_m.flow, a);
+    for (int k = 0; k < g_b.r; k++) {
+        const real_t h = CM_R(1e-5) * (CM_R(1.0) + CM_FABS(a[k]));
+        cm__rom_expand(&g_b, a, &g_m.flow);
+        cm__rom_system(&s, &g_m.flow, 1, &clamp);
+        for (int i = 0; i < g_b.nt; i++) {
+            J[i] = s.Jr[i * CM_ROM_MAX_MODES + k];
+        }
+        a[k] += h;
+        cm__rom_expand(&g_b, a, &g_m.flow);
+        cm__rom_system(&s, &g_m.flow, 0, &clamp);
+        memcpy(rp, s.rho, sizeof rp);
+        a[k] -= CM_R(2.0) * h;
+        cm__rom_expand(&g_b, a, &g_m.flow);
+        cm__rom_system(&s, &g_m.flow, 0, &clamp);
+        a[k] += h;
+        double num = 0.0, den = 0.0;
+        for (int i = 0; i < g_b.nt; i++) {
+            const double fd = (double)(rp[i] - s.rho[i]) / (2.0 * (double)h);
+            num += (fd - (double)J[i]) * (fd - (double)J[i]);
+            den += (double)J[i] * (double)J[i];
+        }
+        if (!(sqrt(num) <= TOL(1e-5, 5e-2) * sqrt(den))) {
+            print_error("column %d: |fd - J| %.3g, |J| %.3g\n", k, sqrt(num),
+                        sqrt(den));
+            fail();
+        }
+    }
+}
+
+/* ---- the reduced run against its trainer ---------------------------------- */
+static void run_both(int ticks, double *err_q, double *err_p, int *not_ok)
+{
+    cm_model_params prm = scene();
+    cm_outputs o, of;
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
+    *err_q = 0.0;
+    *err_p = 0.0;
+    *not_ok = 0;
+    for (int k = 1; k <= ticks; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
+        assert_int_equal(o.tick_kind, CM_TICK_REDUCED);
+        *not_ok += o.status != CM_STEP_OK;
+        *err_q = fmax(*err_q, fabs((double)(o.Q_out / of.Q_out) - 1.0));
+        /* the reduced pressure at every node, not only the flux */
+        for (int n = 0; n < g_m.flow.mesh.nnode; n++) {
+            const double p = (double)g_m.flow.st.q[3 * n + 2];
+            const double pf = (double)g_full.flow.st.q[3 * n + 2];
+            *err_p = fmax(*err_p, fabs(p - pf) / (double)of.ph);
+        }
+    }
+}
+
+static void test_tracks_trainer(void **state)
+{
+    double eq, ep;
+    int bad;
+    (void)state;
+    run_both(120, &eq, &ep, &bad);
+    /* six strokes of the trained stroke: every tick certified, Q_out and
+     * the nodal pressures within 2 % of the full-order ticks */
+    assert_int_equal(bad, 0);
+    assert_true(eq < 0.02);
+    assert_true(ep < 0.02);
+}
+
+/* ---- the certificate -------------------------------------------------------- */
+/* A feed size and a stroke far outside the trained envelope: the reduced
+ * state's full residual fails its certificate (the tick is degraded),
+ * and with the fallback the full-order tick replaces it. */
+static void test_certificate_outside_envelope(void **state)
+{
+    cm_model_params prm = scene();
+    cm_outputs o;
+    real_t lo, hi;
+    int flagged = 0, fallbacks = 0;
+    (void)state;
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
+    assert_int_equal(cm_model_sample_bounds(&g_m, &lo, &hi), CM_OK);
+    const real_t far = CM_R(0.95) * hi; /* trained up to 1.75 */
+    assert_true(far > CM_R(1.25) * g_b.ph_hi);
+    for (int k = 1; k <= 10; k++) {
+        assert_int_equal(cm_model_step(&g_m, far, &o), CM_OK);
+        flagged += o.status == CM_STEP_DEGRADED;
+        assert_true(isfinite((double)o.Q_out));
+    }
+    assert_true(flagged >= 5);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 1), CM_OK);
+    for (int k = 1; k <= 5; k++) {
+        assert_int_equal(cm_model_step(&g_m, far, &o), CM_OK);
+        fallbacks += o.tick_kind == CM_TICK_FALLBACK;
+    }
+    assert_true(fallbacks >= 1);
+    assert_int_equal(o.status, CM_STEP_OK);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_bytes_round_trip),
+        cmocka_unit_test(test_bytes_refused),
+        cmocka_unit_test(test_other_scene_refused),
+        cmocka_unit_test(test_jacobian_fd),
+        cmocka_unit_test(test_tracks_trainer),
+        cmocka_unit_test(test_certificate_outside_envelope),
+    };
+    return cmocka_run_group_tests(tests, setup, NULL);
+}
