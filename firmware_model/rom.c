@@ -510,6 +510,8 @@ static int rom_newton(cm_rom *s, cm_flow *f, real_t *a, int *iters)
 {
     const int r = s->b->r;
     real_t da[CM_ROM_MAX_MODES], rho0[CM_ROM_MAX_TEST];
+    cm__zero(da, (size_t)CM_ROM_MAX_MODES);
+    cm__zero(rho0, (size_t)CM_ROM_MAX_TEST);
     *iters = 0;
     for (int it = 0; it < s->iters && it < CM_ROM_MAX_ITERS; it++) {
         rom_eval(s, f, a, it, da, rho0);

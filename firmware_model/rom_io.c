@@ -86,9 +86,10 @@ static long image_size(const cm_rom_basis *b)
 {
     const long rs = (long)sizeof(real_t), nz = b->nz, r = b->r, nt = b->nt;
     const long ns = b->ns, nj = b->nj;
-    return 4 * HDR_WORDS +
-           rs * (HDR_REALS + nz + nz * (r + nt) + ns + nj * r * (1 + nt)) +
-           4 * ns + 4;
+    return 4L * HDR_WORDS +
+           rs * ((long)HDR_REALS + nz + nz * (r + nt) + ns +
+                 nj * r * (1 + nt)) +
+           4L * ns + 4L;
 }
 
 static void put_header(wbuf *w, const cm_rom_basis *b)

@@ -57,35 +57,42 @@ static int parse_list(const char *s, double *v, int cap)
     return n;
 }
 
+/* An option's value into *v when given: 0, or -1 when it is not a
+ * number (ct_parse_int, ct_parse_real). */
+static int opt_int(const ct_args *a, int opt, int *v)
+{
+    return a->given[opt] ? ct_parse_int(a->value[opt], v) : 0;
+}
+
+static int opt_real(const ct_args *a, int opt, double *v)
+{
+    return a->given[opt] ? ct_parse_real(a->value[opt], v) : 0;
+}
+
 static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
 {
-    if (a->given[OPT_MODES])
-        o->modes = atoi(a->value[OPT_MODES]);
+    int bad = opt_int(a, OPT_MODES, &o->modes);
     o->test = 2 * o->modes;
-    if (a->given[OPT_TEST])
-        o->test = atoi(a->value[OPT_TEST]);
-    if (a->given[OPT_STROKES])
-        o->strokes = atoi(a->value[OPT_STROKES]);
-    if (a->given[OPT_MARGIN])
-        o->ph_margin = atof(a->value[OPT_MARGIN]);
-    if (a->given[OPT_TOL])
-        o->ecsw_tol = atof(a->value[OPT_TOL]);
-    if (a->given[OPT_PERTURB])
-        o->perturb = atoi(a->value[OPT_PERTURB]);
-    if (a->given[OPT_JAC])
-        o->jacobians = atoi(a->value[OPT_JAC]);
+    bad |= opt_int(a, OPT_TEST, &o->test);
+    bad |= opt_int(a, OPT_STROKES, &o->strokes);
+    bad |= opt_real(a, OPT_MARGIN, &o->ph_margin);
+    bad |= opt_real(a, OPT_TOL, &o->ecsw_tol);
+    bad |= opt_int(a, OPT_PERTURB, &o->perturb);
+    bad |= opt_int(a, OPT_JAC, &o->jacobians);
     if (a->given[OPT_R])
         o->n_R = parse_list(a->value[OPT_R], o->R, CT_ROM_MAX_TRAJ);
     if (a->given[OPT_LAM])
         o->n_lam = parse_list(a->value[OPT_LAM], o->lam, CT_ROM_MAX_TRAJ);
-    if (o->modes < 1 || o->modes > CM_ROM_MAX_MODES || o->test < o->modes ||
-        o->test > CM_ROM_MAX_TEST || o->strokes < 1 || o->perturb < 0 ||
-        o->perturb > 8 || o->jacobians < 0 || o->jacobians > CM_ROM_MAX_JAC ||
+    if (bad || o->modes < 1 || o->modes > CM_ROM_MAX_MODES ||
+        o->test < o->modes || o->test > CM_ROM_MAX_TEST || o->strokes < 1 ||
+        o->perturb < 0 || o->perturb > 8 || o->jacobians < 0 ||
+        o->jacobians > CM_ROM_MAX_JAC ||
         !(o->ph_margin >= 0.0 && o->ph_margin <= 1.0) || o->n_R < 1 ||
         o->n_lam < 1 || !(o->ecsw_tol > 0.0 && o->ecsw_tol < 1.0)) {
-        ct_errorf(io, "bad training option (modes 1..%d, strokes >= 1, "
-                      "margin in [0, 1], positive lists, ecsw-tol in (0, 1))",
-                  CM_ROM_MAX_MODES);
+        ct_errorf(io, "bad training option (modes 1..%d, test modes..%d, "
+                      "strokes >= 1, perturb 0..8, jacobians 0..%d, margin "
+                      "in [0, 1], positive lists, ecsw-tol in (0, 1))",
+                  CM_ROM_MAX_MODES, CM_ROM_MAX_TEST, CM_ROM_MAX_JAC);
         return CT_EXIT_USAGE;
     }
     return 0;

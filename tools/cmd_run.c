@@ -1,6 +1,5 @@
 /* cmd_run.c - `crusher run`: the soft-sensor model over t in [0, t_end]. */
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
@@ -305,15 +304,15 @@ static int attach_rom(const ct_io *io, const ct_args *a, cm_model *m)
                   cm_strerror(rc));
         return CT_EXIT_USAGE;
     }
-    const int it = a->given[OPT_ROM_ITERS] ? atoi(a->value[OPT_ROM_ITERS])
-                                           : m->rom.iters;
-    const int fb = a->given[OPT_ROM_FALLBACK]
-                       ? atoi(a->value[OPT_ROM_FALLBACK])
-                       : m->rom.fallback;
-    const int br = a->given[OPT_ROM_BROYDEN]
-                       ? atoi(a->value[OPT_ROM_BROYDEN])
-                       : m->rom.broyden;
-    if (cm_model_set_rom_options(m, it, fb) != CM_OK ||
+    int it = m->rom.iters, fb = m->rom.fallback, br = m->rom.broyden;
+    int bad = 0;
+    if (a->given[OPT_ROM_ITERS])
+        bad |= ct_parse_int(a->value[OPT_ROM_ITERS], &it);
+    if (a->given[OPT_ROM_FALLBACK])
+        bad |= ct_parse_int(a->value[OPT_ROM_FALLBACK], &fb);
+    if (a->given[OPT_ROM_BROYDEN])
+        bad |= ct_parse_int(a->value[OPT_ROM_BROYDEN], &br);
+    if (bad || cm_model_set_rom_options(m, it, fb) != CM_OK ||
         cm_model_set_rom_broyden(m, br) != CM_OK) {
         ct_errorf(io, "bad value for '--rom-iters', '--rom-fallback' or "
                       "'--rom-broyden' (1..%d, 0 or 1)",

@@ -346,6 +346,8 @@ static int test_basis(const snapset *s, const ct_rom_opts *o,
     for (int k = 0; k < s->m; k += every)
         nsub++;
     const int ncol = nsub * b->r;
+    if (ncol < 1 || b->nz < 1)
+        return CM_ERR_SINGULAR;
     double *Y = calloc((size_t)ncol * (size_t)b->nz, sizeof(double));
     if (Y == NULL)
         return CM_ERR_CAPACITY;
@@ -450,6 +452,9 @@ typedef struct {
 
 static int ecsw_alloc(ecsw_sys *e, int rows, int n)
 {
+    memset(e, 0, sizeof *e);
+    if (rows < 1 || n < 1)
+        return -1;
     e->rows = rows;
     e->n = n;
     e->G = calloc((size_t)rows * (size_t)n, sizeof(double));
