@@ -432,6 +432,12 @@ qemu: qemu-images qemu-tools
 	  echo "== $$t: the worst case, every tick on its longest path (WCET probe image)"; \
 	  tools/qemu/count.sh -W -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
 	    $$t $(QEMU_ARGS) || exit 1; \
+	  echo "== $$t: the reduced tick of the trained reference model ($(ROM_C))"; \
+	  tools/qemu/count.sh -B -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
+	    $$t $(QEMU_ARGS) rom=1 || exit 1; \
+	  echo "== $$t: the reduced tick without fallback, the sample jumping between the stroke's ends"; \
+	  tools/qemu/count.sh -B -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
+	    $$t $(QEMU_ARGS) rom=1 rom_fallback=0 jump=1 || exit 1; \
 	done
 
 # ---- install (GNU conventions: PREFIX or prefix, DESTDIR) ------------------

@@ -127,7 +127,9 @@ static void test_jacobian_fd(void **state)
     s.b = &g_b;
     cm__rom_project(&g_b, &g_m.flow, a);
     for (int k = 0; k < g_b.r; k++) {
-        const real_t h = CM_R(1e-5) * (CM_R(1.0) + CM_FABS(a[k]));
+        /* the step: truncation O(h^2) against round-off eps |r_e| / h
+         * (the element contributions, O(r_scale), cancel to rho) */
+        const real_t h = (real_t)TOL(1e-5, 1e-3) * (CM_R(1.0) + CM_FABS(a[k]));
         cm__rom_expand(&g_b, a, &g_m.flow);
         cm__rom_system(&s, &g_m.flow, 1, &clamp);
         for (int i = 0; i < g_b.nt; i++) {

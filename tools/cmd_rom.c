@@ -19,7 +19,7 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--margin", "F", "build: stroke range widened by F at both ends (0.05)"},
     {"--R", "LIST", "build: stroke rates to train at (default: the scene's)"},
     {"--lambda-in", "LIST", "build: feed sizes to train at (the scene's)"},
-    {"--ecsw-tol", "F", "build: ECSW fit tolerance (1e-3)"},
+    {"--ecsw-tol", "F", "build: ECSW fit tolerance (1e-2)"},
     {"--perturb", "N", "build: perturbed states per ECSW snapshot (1)"},
     {"--jacobians", "N", "build: tabulated reduced Jacobians (32; 0: none)"},
     {"--c", "FILE", "build: also write the model as C source of const tables"},

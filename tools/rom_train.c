@@ -32,7 +32,7 @@ void ct_rom_default_opts(const cm_model_params *prm, double R,
     o->R[0] = R;
     o->n_lam = 1;
     o->lam[0] = (double)prm->crush.lambda_in;
-    o->ecsw_tol = 3e-2;
+    o->ecsw_tol = 1e-2;
     o->ecsw_every = 4;
     o->perturb = 1;
     o->test = 24;

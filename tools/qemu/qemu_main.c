@@ -352,9 +352,10 @@ static void run(const cm_model_params *prm, const qm_stroke *s, qm_result *r)
     r->out = model.out;
     if (r->rc == CM_OK && s->rom) {
         r->rom_rc = cm_model_set_rom(&model, &cm_rom_trained);
-        if (r->rom_rc == CM_OK && s->rom_iters > 0) {
-            r->rom_rc = cm_model_set_rom_options(&model, s->rom_iters,
-                                                 s->rom_fallback);
+        if (r->rom_rc == CM_OK) {
+            r->rom_rc = cm_model_set_rom_options(
+                &model, s->rom_iters > 0 ? s->rom_iters : model.rom.iters,
+                s->rom_fallback);
         }
     }
     if (r->rc != CM_OK || r->rom_rc != CM_OK) {
