@@ -48,7 +48,8 @@ static const char *const param_msg[CM_PAR_COUNT] = {
     PM("tau_omega_top"), PM("u_omega_top"), PM("avg_from"),
     PM("ref_points"), PM("consistency"), PM("grading"), PM("wall_grading"),
     PM("predictor"), PM("tick_tol"), PM("rescue_iters"),
-    PM("quad")};
+    PM("quad"), PM("feed_K"), PM("feed_sieve"), PM("feed_frac"),
+    PM("breakage"), PM("t10")};
 
 const char *cm_strerror(int code)
 {
@@ -156,6 +157,25 @@ int cm_model_set_crush(cm_model *m, const cm_crush *crush)
     return rc;
 }
 
+int cm_model_set_feed(cm_model *m, const cm_grading *feed)
+{
+    int rc = feed == NULL ? CM_ERR_ARG : usable(m);
+    if (rc != CM_OK) {
+        return rc;
+    }
+    cm_model_params trial = m->prm;
+    trial.feed = *feed;
+    rc = cm_model_check(&trial);
+    if (rc == CM_OK && feed->K != m->prm.feed.K) {
+        rc = CM_ERR_PARAM_BASE - CM_PAR_FEED_K; /* the fields' layout */
+    }
+    if (rc == CM_OK) {
+        m->prm.feed = *feed;
+        cm__classes_setup(m); /* inlet values, progeny, F80 */
+    }
+    return rc;
+}
+
 int cm_model_set_lambda_in(cm_model *m, real_t lambda_in)
 {
     int rc = usable(m);
@@ -207,6 +227,8 @@ int cm_model_set_window(cm_model *m, real_t avg_from, real_t avg_to)
     m->out.m2_Q_out = m->out.m2_mean_speed = CM_R(0.0);
     m->out.m2_speed_consistency = m->out.m2_lambda_out = CM_R(0.0);
     m->out.m2_lambda_out_consistency = m->out.m2_lambda_out_flux = CM_R(0.0);
+    m->out.m2_P10 = m->out.m2_P50 = m->out.m2_P80 = CM_R(0.0);
+    m->out.m2_reduction_ratio = CM_R(0.0);
     return CM_OK;
 }
 
@@ -287,6 +309,15 @@ int cm_to_plant(const cm_plant *pl, const cm_outputs *o, cm_plant_outputs *po)
     po->t_s = o->t * CM_SQRT(pl->h / pl->g);
     po->m2_throughput_tph = m2 ? o->m2_Q_out * tph : CM_R(0.0);
     po->m2_size_mm = m2 ? o->m2_lambda_out_flux * mm : CM_R(0.0);
+    po->p10_mm = o->P10 * mm;
+    po->p50_mm = o->P50 * mm;
+    po->p80_mm = o->P80 * mm;
+    po->f80_mm = o->F80 * mm;
+    po->reduction_ratio = o->reduction_ratio;
+    po->m2_p10_mm = m2 ? o->m2_P10 * mm : CM_R(0.0);
+    po->m2_p50_mm = m2 ? o->m2_P50 * mm : CM_R(0.0);
+    po->m2_p80_mm = m2 ? o->m2_P80 * mm : CM_R(0.0);
+    po->m2_reduction_ratio = m2 ? o->m2_reduction_ratio : CM_R(0.0);
     return CM_OK;
 }
 

@@ -24,6 +24,7 @@ typedef float real_t;
 #define CM_LOG logf
 #define CM_LOG1P log1pf
 #define CM_EXP expf
+#define CM_EXPM1 expm1f
 #define CM_POW powf
 #define CM_SIN sinf
 #define CM_COS cosf
@@ -41,6 +42,7 @@ typedef double real_t;
 #define CM_LOG log
 #define CM_LOG1P log1p
 #define CM_EXP exp
+#define CM_EXPM1 expm1
 #define CM_POW pow
 #define CM_SIN sin
 #define CM_COS cos
@@ -239,6 +241,21 @@ typedef double real_t;
  * at 1.37e-2, the worst of 300 two-iteration ticks; docs/flow2d.md), so an
  * ok tick is within about 1 %, half the product's 2 % target. */
 #define CM_MODEL_DEFAULT_TICK_TOL CM_R(1e-2)
+
+/* ---- feed and product grading (grading.c, docs/grading.md) ------------
+ * Size classes of a feed grading, at most (cm_grading.K); the product
+ * grading is reported on CM_GRADING_NSIEVE sieves of the sqrt(2) series
+ * that ends at the feed's top sieve (a size range of 2^15.5 = 46341). */
+#ifndef CM_GRADING_MAX_K
+#define CM_GRADING_MAX_K 16
+#endif
+#define CM_GRADING_NSIEVE 32
+/* Class fractions must sum to 1 within this (they are then normalised). */
+#ifdef CM_USE_FLOAT
+#define CM_GRADING_SUM_TOL CM_R(1e-5)
+#else
+#define CM_GRADING_SUM_TOL CM_R(1e-6)
+#endif
 
 /* ---- sample guard (guard.h) -------------------------------------------
  * Longest stroke period, in ticks, that the guard's level detector keeps

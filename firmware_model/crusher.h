@@ -299,6 +299,95 @@ real_t cm_size_eval(const cm_size_grid *g, const real_t *lam, real_t x,
                     real_t y);
 
 /* ===================================================================== */
+/* Size classes: a feed grading carried along the flow (grading.c,       */
+/* size_field.c; docs/grading.md)                                        */
+/* ===================================================================== */
+/* A feed grading: K classes between the sieves d_0 < d_1 < ... < d_K
+ * (model units, lengths by h); class k holds the mass fraction frac[k] of
+ * the sizes in (d_k, d_{k+1}], spread log-uniformly, with representative
+ * size lambda_k = sqrt(d_k d_{k+1}) (cm_grading_size).  K = 0: no grading
+ * (the paper's one size lambda_in). */
+typedef struct {
+    int K;
+    real_t sieve[CM_GRADING_MAX_K + 1];
+    real_t frac[CM_GRADING_MAX_K];
+} cm_grading;
+
+/* cm_model_params.breakage: how a class crushes. */
+enum {
+    CM_BREAKAGE_PAPER = 0, /* each class's size follows eq. (26) with its
+                            * own p_crush(lambda_k) (eq. 27), its mass
+                            * fraction is carried unchanged              */
+    CM_BREAKAGE_T10 = 1    /* population balance: fixed class sizes, the
+                            * crushing switch of eq. (26) is the selection
+                            * rate, the progeny follows the t10 breakage
+                            * function (cm_breakage_B)                  */
+};
+
+/* CM_OK, or CM_ERR_PARAM_BASE - CM_PAR_FEED_K (K outside
+ * 0..CM_GRADING_MAX_K), - CM_PAR_FEED_SIEVE (a sieve outside
+ * lambda_in's range or not increasing), - CM_PAR_FEED_FRAC (a fraction
+ * outside [0, 1], or their sum off 1 by more than CM_GRADING_SUM_TOL). */
+int cm_grading_check(const cm_grading *g);
+
+/* Build a grading; each returns cm_grading_check of the result (g is
+ * written in every case).
+ *   from_table: n sieves (2 <= n <= CM_GRADING_MAX_K + 1, increasing) and
+ *     their cumulative % passing (non-decreasing, the last 100); the mass
+ *     passing the smallest sieve joins the finest class.
+ *   rosin_rammler: P(d) = 1 - exp(-(d/x63)^n_rr), on K classes of the
+ *     series d_k = d_top ratio^(k-K); the mass below d_0 joins the finest
+ *     class, the mass above d_top the coarsest.
+ *   ggs (Gates-Gaudin-Schuhmann): P(d) = min(1, (d/d_max)^m), likewise. */
+int cm_grading_from_table(cm_grading *g, int n, const real_t *sieve,
+                          const real_t *passing_pct);
+int cm_grading_rosin_rammler(cm_grading *g, int K, real_t d_top,
+                             real_t ratio, real_t x63, real_t n_rr);
+int cm_grading_ggs(cm_grading *g, int K, real_t d_top, real_t ratio,
+                   real_t d_max, real_t m);
+
+/* lambda_k = sqrt(d_k d_{k+1}), the representative size of class k. */
+real_t cm_grading_size(const cm_grading *g, int k);
+
+/* The product sieves: s_i = d_K 2^(-(CM_GRADING_NSIEVE - 1 - i)/2). */
+void cm_grading_sieves(const cm_grading *g, real_t s[CM_GRADING_NSIEVE]);
+
+/* The feed's cumulative % passing at n sieves s (log-uniform in each
+ * class, so exact at the feed's own sieves). */
+void cm_grading_feed_passing(const cm_grading *g, const real_t *s, int n,
+                             real_t *pct);
+
+/* The size that q % passes, log-linear between the sieves s[0..n) of the
+ * non-decreasing cumulative curve pct (sieve practice); clipped to s[0]
+ * below the curve and to s[n-1] above it. */
+real_t cm_grading_pvalue(const real_t *s, const real_t *pct, int n,
+                         real_t q);
+
+/* Cumulative breakage function of the t10 family: the mass fraction of
+ * the progeny of a broken grain that passes xi times its size,
+ * B(xi) = xi^gamma with gamma = -log10(t10), so B(1/10) = t10
+ * (docs/grading.md); 0 <= xi <= 1, 0 < t10 < 1. */
+real_t cm_breakage_B(real_t xi, real_t t10);
+
+/* One semi-Lagrangian step of the K classes (eq. 26 per class) sharing
+ * one foot per node: the arrays hold class k's nodal values at k * ld.
+ * fixed_sizes = 1 transports the fractions only (the sizes stay at
+ * lam_in: the population balance). */
+typedef struct {
+    int K, ld, fixed_sizes;
+    const real_t *lam_in, *w_in;   /* K inlet sizes and mass fractions */
+    /* NULL, or the progeny matrix b_ij at brk[i * CM_GRADING_MAX_K + j]
+     * (with fixed_sizes): after the transport a node's class j loses
+     * beta_j = w_j (1 - exp(-S_j dt)), S_j the rate of eq. (26) at
+     * lambda_j, and class i gains b_ij beta_j: one breakage step */
+    const real_t *brk;
+    const real_t *lam_old, *w_old; /* K x ld nodal values              */
+    real_t *lam_new, *w_new;       /* K x ld, distinct from the old    */
+} cm_class_step;
+int cm_size_step_classes(const cm_size_grid *g, const cm_crush *cp,
+                         const real_t *uvp, real_t dt, const cm_class_step *cs);
+
+/* ===================================================================== */
 /* 2D quasi-steady channel flow (paper sections 3.1, 3.2 and 4)        */
 /* ===================================================================== */
 /*
@@ -562,7 +651,8 @@ enum {
     CM_PAR_TAU_OMEGA_TOP, CM_PAR_U_OMEGA_TOP, CM_PAR_AVG_FROM,
     CM_PAR_REF_POINTS, CM_PAR_CONSISTENCY, CM_PAR_GRADING,
     CM_PAR_WALL_GRADING, CM_PAR_PREDICTOR, CM_PAR_TICK_TOL, CM_PAR_RESCUE_ITERS,
-    CM_PAR_QUAD, CM_PAR_COUNT
+    CM_PAR_QUAD, CM_PAR_FEED_K, CM_PAR_FEED_SIEVE, CM_PAR_FEED_FRAC,
+    CM_PAR_BREAKAGE, CM_PAR_T10, CM_PAR_COUNT
 };
 #define CM_PAR_TAU_OMEGA_BASE CM_PAR_TAU_OMEGA
 #define CM_PAR_U_OMEGA_BASE CM_PAR_U_OMEGA
@@ -577,6 +667,9 @@ typedef struct {
     real_t cfl_max;      /* reject dt with Courant number above this    */
     int ref_points;      /* 1: p and lambda at the 7 reference points   */
     int consistency;     /* 1: the consistencies (standard deviations)  */
+    cm_grading feed;     /* feed grading; K = 0: one size, lambda_in    */
+    int breakage;        /* CM_BREAKAGE_PAPER or CM_BREAKAGE_T10        */
+    real_t t10;          /* t10 of the breakage function (T10 mode)     */
 } cm_model_params;
 
 /* Outputs after each step (non-dimensional; see cm_to_plant). */
@@ -614,7 +707,26 @@ typedef struct {
     int m2_count;
     real_t m2_Q_out, m2_mean_speed, m2_speed_consistency;
     real_t m2_lambda_out, m2_lambda_out_consistency, m2_lambda_out_flux;
+    /* the product grading at the outlet (feed.K > 0, else all 0):
+     * flux-weighted cumulative % passing at the product sieves, P-values
+     * (log-linear), F80 of the feed and the reduction ratio F80/P80 */
+    int grading_k;
+    real_t sieve[CM_GRADING_NSIEVE];
+    real_t passing_pct[CM_GRADING_NSIEVE];
+    real_t P10, P50, P80, F80, reduction_ratio;
+    real_t m2_P10, m2_P50, m2_P80, m2_reduction_ratio;
 } cm_outputs;
+
+/* The class fields (feed.K > 0): sizes and mass fractions of each class
+ * at each node, double-buffered (cur is the current half). */
+typedef struct {
+    real_t lam[2][CM_GRADING_MAX_K][CM_FLOW_MAX_NODE];
+    real_t w[2][CM_GRADING_MAX_K][CM_FLOW_MAX_NODE];
+    real_t lam_in[CM_GRADING_MAX_K], w_in[CM_GRADING_MAX_K];
+    real_t brk[CM_GRADING_MAX_K][CM_GRADING_MAX_K]; /* b_ij, i <= j       */
+    real_t F80;                       /* of the feed, on its own sieves    */
+    int cur;
+} cm_classes;
 
 typedef struct {
     cm_model_params prm;
@@ -626,7 +738,8 @@ typedef struct {
     int lam_changed;                  /* lambda moved in the last step   */
     int ready;
     cm_outputs out;                   /* last accepted outputs           */
-    real_t m2_sum[6];                 /* window sums of the M_2 fields  */
+    real_t m2_sum[10];                /* window sums of the M_2 fields  */
+    cm_classes cls;                   /* the size classes (feed.K > 0)   */
     real_t t_origin;                  /* t = t_origin + (ticks -         */
     unsigned tick_origin;             /*     tick_origin) dt             */
 } cm_model;
@@ -659,6 +772,13 @@ int cm_model_step(cm_model *m, real_t ph, cm_outputs *out);
  * at t = 50, sec. 5).  Validated like init; the model is untouched on
  * error (CM_ERR_PARAM_BASE - id). */
 int cm_model_set_crush(cm_model *m, const cm_crush *crush);
+
+/* A new feed grading between ticks (a belt camera): checked like init
+ * (cm_grading_check; its K must be the model's, the class fields' layout
+ * is fixed at init: CM_PAR_FEED_K), stored with its fractions normalised
+ * to sum 1; it enters at the inlet from the next tick.  The model is
+ * untouched on error (CM_ERR_PARAM_BASE - id). */
+int cm_model_set_feed(cm_model *m, const cm_grading *feed);
 
 /* ===================================================================== */
 /* Live use: messages, parameter table, getters, updaters (api.c)       */
@@ -771,6 +891,9 @@ typedef struct {
     real_t t_s;             /* model time, s                              */
     real_t m2_throughput_tph; /* the M_2 mean of Q_out, t/h (0: empty)    */
     real_t m2_size_mm;      /* the M_2 flux-weighted size, mm (0: empty)  */
+    /* product grading (0 without a feed grading or before the window) */
+    real_t p10_mm, p50_mm, p80_mm, f80_mm, reduction_ratio;
+    real_t m2_p10_mm, m2_p50_mm, m2_p80_mm, m2_reduction_ratio;
 } cm_plant_outputs;
 
 /* Outputs to plant units.  CM_ERR_ARG for NULL or a plant value that is
@@ -829,7 +952,7 @@ int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
  * the size check returns CM_ERR_ABI before anything is written.
  * Capacities given with -D must be plain integer literals.
  */
-#define CM_ABI_VERSION 5
+#define CM_ABI_VERSION 6
 #ifdef CM_USE_FLOAT
 #define CM__ABI_PREC float
 #else

@@ -26,4 +26,20 @@ static inline real_t cm__clip(real_t v, real_t lo, real_t hi)
  * targets stores 4 bytes at a time). */
 void cm__zero(real_t *p, size_t n);
 
+/* grading.c: the share of a class band (log-centre ln_c, log-width dl)
+ * passing the sieve at ln_s; the progeny matrix b_ij (column j: where a
+ * broken grain of class j goes, sums to 1). */
+real_t cm__band_passing(real_t ln_s, real_t ln_c, real_t dl);
+void cm__breakage_matrix(const cm_grading *g, real_t t10,
+                         real_t brk[CM_GRADING_MAX_K][CM_GRADING_MAX_K]);
+
+/* classes.c: the model's size classes (feed.K > 0).  setup: inlet values
+ * and progeny matrix from prm.feed; fill: every node at the feed, and the
+ * mean size into lam; step: one tick (transport, eq. 26 or breakage) and
+ * the mean size into lam; outputs: the outlet grading into o. */
+void cm__classes_setup(cm_model *m);
+void cm__classes_fill(cm_model *m, real_t *lam);
+void cm__classes_step(cm_model *m, real_t *lam);
+void cm__classes_outputs(const cm_model *m, cm_outputs *o);
+
 #endif /* CM_LIB_INT_H */

@@ -29,6 +29,9 @@ void cm_model_default_params(cm_model_params *prm)
     prm->cfl_max = CM_R(1.0);
     prm->ref_points = 1;
     prm->consistency = 1;
+    prm->feed.K = 0;              /* one size, lambda_in (docs/grading.md) */
+    prm->breakage = CM_BREAKAGE_PAPER;
+    prm->t10 = CM_R(0.2);         /* docs/grading.md "Breakage" */
 }
 
 /* Every parameter against the table (param_table.c), then the sample. */
@@ -120,20 +123,23 @@ static void flow_outputs(const cm_model *m, const cm_flow_info *info,
 /* Running time means M_2 over [avg_from, avg_to] (rectangle rule). */
 static void m2_update(cm_model *m, cm_outputs *o)
 {
-    const real_t v[6] = {o->Q_out, o->mean_speed, o->speed_consistency,
-                         o->lambda_out, o->lambda_out_consistency,
-                         o->lambda_out_flux};
-    real_t *dst[6] = {&o->m2_Q_out, &o->m2_mean_speed,
-                      &o->m2_speed_consistency, &o->m2_lambda_out,
-                      &o->m2_lambda_out_consistency, &o->m2_lambda_out_flux};
+    const real_t v[10] = {o->Q_out, o->mean_speed, o->speed_consistency,
+                          o->lambda_out, o->lambda_out_consistency,
+                          o->lambda_out_flux, o->P10, o->P50, o->P80,
+                          o->reduction_ratio};
+    real_t *dst[10] = {&o->m2_Q_out, &o->m2_mean_speed,
+                       &o->m2_speed_consistency, &o->m2_lambda_out,
+                       &o->m2_lambda_out_consistency, &o->m2_lambda_out_flux,
+                       &o->m2_P10, &o->m2_P50, &o->m2_P80,
+                       &o->m2_reduction_ratio};
     real_t eps_t = CM_R(1e-3) * m->prm.dt;
     if (o->t >= m->prm.avg_from - eps_t && o->t <= m->prm.avg_to + eps_t) {
         o->m2_count++;
-        for (int k = 0; k < 6; k++) {
+        for (int k = 0; k < 10; k++) {
             m->m2_sum[k] += v[k];
         }
     }
-    for (int k = 0; k < 6; k++) {
+    for (int k = 0; k < 10; k++) {
         *dst[k] = o->m2_count > 0 ? m->m2_sum[k] / (real_t)o->m2_count
                                   : CM_R(0.0);
     }
@@ -168,6 +174,13 @@ static void sanitize(const cm_outputs *prev, cm_outputs *o)
         fix_value(&o->p_ref[i], prev->p_ref[i], &bad);
         fix_value(&o->lambda_ref[i], prev->lambda_ref[i], &bad);
     }
+    for (int i = 0; i < CM_GRADING_NSIEVE; i++) {
+        fix_value(&o->passing_pct[i], prev->passing_pct[i], &bad);
+    }
+    fix_value(&o->P10, prev->P10, &bad);
+    fix_value(&o->P50, prev->P50, &bad);
+    fix_value(&o->P80, prev->P80, &bad);
+    fix_value(&o->reduction_ratio, prev->reduction_ratio, &bad);
     if (bad) {
         o->status = CM_STEP_DEGRADED;
     }
@@ -176,6 +189,9 @@ static void sanitize(const cm_outputs *prev, cm_outputs *o)
 static void size_outputs(const cm_model *m, cm_outputs *o)
 {
     cm__outlet_stats(&m->flow, o, m->prm.consistency);
+    if (m->prm.feed.K > 0) {
+        cm__classes_outputs(m, o); /* the product grading */
+    }
     if (m->prm.ref_points) {
         ref_points(m, o);
     }
@@ -235,7 +251,13 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
                               &prm->flow.channel, prm->flow.grading,
                               prm->flow.wall_grading);
     m->ready = 0;
-    rc = (cm_flow_init)(&m->flow, &prm->flow, ph0, NULL, &info); /* h_out */
+    if (prm->feed.K > 0) { /* the chamber starts full of feed */
+        cm__classes_setup(m);
+        cm__classes_fill(m, m->lam_new);
+    }
+    rc = (cm_flow_init)(&m->flow, &prm->flow, ph0,
+                        prm->feed.K > 0 ? m->lam_new : NULL, /* NULL: h_out */
+                        &info);
     if (rc == CM_ERR_NO_CONVERGENCE || rc == CM_ERR_NO_STEADY_FLOW) {
         return rc; /* no steady flow reached: not a parameter error */
     }
@@ -282,13 +304,17 @@ static int size_is_static(const cm_model *m)
 static void size_update(cm_model *m, cm_outputs *o)
 {
     const int n = m->flow.mesh.nnode;
-    o->size_skipped = size_is_static(m);
+    o->size_skipped = m->prm.feed.K == 0 && size_is_static(m);
     m->lam_changed = 0;
     if (o->size_skipped) {
         return;
     }
-    (void)cm_size_step(&m->grid, &m->prm.crush, m->flow.st.q, m->prm.dt,
-                       m->flow.lambda, m->lam_new);
+    if (m->prm.feed.K > 0) { /* the classes, and their mean size */
+        cm__classes_step(m, m->lam_new);
+    } else {
+        (void)cm_size_step(&m->grid, &m->prm.crush, m->flow.st.q,
+                           m->prm.dt, m->flow.lambda, m->lam_new);
+    }
     m->lam_changed = memcmp(m->lam_new, m->flow.lambda,
                             sizeof(real_t) * (size_t)n) != 0;
     (void)cm_flow_set_lambda(&m->flow, m->lam_new, n);

@@ -152,6 +152,20 @@ static const row rows[CM_PAR_COUNT - 1] = {
     FI(QUAD, "quad", quad, 2, 3,
        "Gauss points per direction in an element and on an edge",
        "3 with bubbles = 3"),
+    ROW(FEED_K, "feed_K", "count",
+        "classes of the feed grading (0: one size, lambda_in)", "", 1,
+        CM_R(0.0), CM_R(CM_GRADING_MAX_K), SC_MODEL,
+        offsetof(cm_model_params, feed.K)),
+    ROW(FEED_SIEVE, "feed_sieve", "h", "a sieve size of the feed grading",
+        "d_0 < d_1 < ... < d_K", 0, CM_R(1e-6), CM_R(1.0), SC_NONE, 0),
+    ROW(FEED_FRAC, "feed_frac", "1", "a class's mass fraction in the feed",
+        "the K fractions sum to 1 within CM_GRADING_SUM_TOL", 0, CM_R(0.0),
+        CM_R(1.0), SC_NONE, 0),
+    MI(BREAKAGE, "breakage", breakage, 0, 1,
+       "0: eq. (26) per class, 1: t10 population balance"),
+    MR(T10, "t10", t10, "1", CM_R(0.01), CM_R(0.99),
+       "t10 of the breakage function (mode 1): progeny share passing "
+       "1/10 of the parent size", ""),
 };
 
 const cm_param_info *cm_param_get(int id)
@@ -261,6 +275,9 @@ int cm_model_check(const cm_model_params *prm)
     id = id ? id : flow_rules(&prm->flow);
     if (!id && !(prm->avg_to >= prm->avg_from)) {
         id = CM_PAR_AVG_TO;
+    }
+    if (!id && cm_grading_check(&prm->feed) != CM_OK) {
+        id = CM_ERR_PARAM_BASE - cm_grading_check(&prm->feed);
     }
     return id ? err(id) : CM_OK;
 }

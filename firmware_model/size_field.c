@@ -21,13 +21,27 @@
 
 #include <stddef.h>
 
-/* Reaction rate r of eq. (26): D lambda/Dt = -r lambda. */
-real_t cm_size_rate(const cm_crush *cp, real_t x, real_t p, real_t lambda)
+/* The position switch 1 - tanh(psi (x - x_crush)) of eq. (26). */
+static real_t switch_x(const cm_crush *cp, real_t x)
+{
+    return CM_R(1.0) - CM_TANH(cp->psi * (x - cp->x_crush));
+}
+
+/* Eq. (26)'s rate with the position switch sw_x given (one per node,
+ * shared by the classes); the same operations, in the same order, as the
+ * one-size rate. */
+static real_t rate_sw(const cm_crush *cp, real_t sw_x, real_t p,
+                      real_t lambda)
 {
     real_t pc = cm_p_crush(cp->c, cp->E_e, cp->s_c, lambda); /* eq. (27) */
     real_t sw_p = CM_R(1.0) + CM_TANH(cp->upsilon * (p - pc));
-    real_t sw_x = CM_R(1.0) - CM_TANH(cp->psi * (x - cp->x_crush));
     return cp->delta / (CM_R(4.0) * cp->T_c) * sw_p * sw_x;
+}
+
+/* Reaction rate r of eq. (26): D lambda/Dt = -r lambda. */
+real_t cm_size_rate(const cm_crush *cp, real_t x, real_t p, real_t lambda)
+{
+    return rate_sw(cp, switch_x(cp, x), p, lambda);
 }
 
 int (cm_size_grid_init)(cm_size_grid *g, int nx, int ny,
@@ -154,6 +168,93 @@ int cm_size_step(const cm_size_grid *g, const cm_crush *cp,
             lam = c.inflow ? cp->lambda_in : interp(g, lam_old, 1, c);
             real_t r = cm_size_rate(cp, x, uvp[(size_t)3 * (size_t)k + 2], lam);
             lam_new[k] = lam * CM_EXP(-r * dt); /* exact for frozen r */
+        }
+    }
+    return CM_OK;
+}
+
+/* ---- K size classes sharing the feet -------------------------------- */
+static int classes_ok(const cm_size_grid *g, const cm_class_step *cs)
+{
+    return cs != NULL && cs->K >= 1 && cs->K <= CM_GRADING_MAX_K &&
+           cs->ld >= (g->nx + 1) * (g->ny + 1) && cs->lam_in != NULL &&
+           cs->w_in != NULL && cs->lam_old != NULL && cs->w_old != NULL &&
+           cs->lam_new != NULL && cs->w_new != NULL &&
+           cs->lam_old != cs->lam_new && cs->w_old != cs->w_new;
+}
+
+/* Class k at node k0 from the foot c: eq. (26) with its own p_crush
+ * (eq. 27) for the size; the mass fraction is carried unchanged. */
+static void class_node(const cm_size_grid *g, const cm_crush *cp,
+                       const cm_class_step *cs, cm_loc c, real_t sw_x,
+                       real_t p, real_t dt, size_t at, int k)
+{
+    size_t off = (size_t)k * (size_t)cs->ld;
+    real_t lam = c.inflow ? cs->lam_in[k] : interp(g, cs->lam_old + off, 1, c);
+    real_t w = c.inflow ? cs->w_in[k] : interp(g, cs->w_old + off, 1, c);
+    if (!cs->fixed_sizes) {
+        lam *= CM_EXP(-rate_sw(cp, sw_x, p, lam) * dt); /* exact, frozen r */
+    }
+    cs->lam_new[off + at] = cs->fixed_sizes ? cs->lam_in[k] : lam;
+    cs->w_new[off + at] = w;
+}
+
+/* One breakage step at a node (population balance, docs/grading.md):
+ * class j loses beta_j = w_j (1 - exp(-S_j dt)) with the selection rate
+ * S_j = r(lambda_j) of eq. (26), class i <= j gains b_ij beta_j; the
+ * columns of b sum to 1, so sum_i w_i is kept to round-off. */
+static void breakage_node(const cm_crush *cp, const cm_class_step *cs,
+                          real_t sw_x, real_t p, real_t dt, size_t at)
+{
+    real_t beta[CM_GRADING_MAX_K];
+    for (int j = 0; j < cs->K; j++) {
+        real_t S = rate_sw(cp, sw_x, p, cs->lam_in[j]);
+        beta[j] = cs->w_new[(size_t)j * (size_t)cs->ld + at] *
+                  -CM_EXPM1(-S * dt);
+    }
+    for (int i = 0; i < cs->K; i++) {
+        real_t gain = CM_R(0.0);
+        for (int j = i; j < cs->K; j++) {
+            gain += cs->brk[(size_t)i * CM_GRADING_MAX_K + (size_t)j] * beta[j];
+        }
+        cs->w_new[(size_t)i * (size_t)cs->ld + at] += gain - beta[i];
+    }
+}
+
+static void inlet_node(const cm_class_step *cs, size_t at)
+{
+    for (int k = 0; k < cs->K; k++) {
+        size_t off = (size_t)k * (size_t)cs->ld;
+        cs->lam_new[off + at] = cs->lam_in[k]; /* inlet condition */
+        cs->w_new[off + at] = cs->w_in[k];
+    }
+}
+
+int cm_size_step_classes(const cm_size_grid *g, const cm_crush *cp,
+                         const real_t *uvp, real_t dt, const cm_class_step *cs)
+{
+    if (g == NULL || cp == NULL || uvp == NULL || !classes_ok(g, cs) ||
+        !(dt > CM_R(0.0))) {
+        return CM_ERR_ARG;
+    }
+    for (int i = 0; i <= g->nx; i++) {
+        for (int j = 0; j <= g->ny; j++) {
+            int n = i * (g->ny + 1) + j;
+            real_t x, y;
+            if (i == g->nx) {
+                inlet_node(cs, (size_t)n);
+                continue;
+            }
+            cm_size_node_xy(g, i, j, &x, &y);
+            cm_loc c = foot(g, uvp, i, j, dt); /* one foot for all classes */
+            real_t sw_x = switch_x(cp, x);
+            real_t p = uvp[(size_t)3 * (size_t)n + 2];
+            for (int k = 0; k < cs->K; k++) {
+                class_node(g, cp, cs, c, sw_x, p, dt, (size_t)n, k);
+            }
+            if (cs->brk != NULL) {
+                breakage_node(cp, cs, sw_x, p, dt, (size_t)n);
+            }
         }
     }
     return CM_OK;
