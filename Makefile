@@ -241,6 +241,8 @@ memcheck: cmocka
 # ---- products ------------------------------------------------------------
 run: $(CLI)
 	$(CLI) run docs/scenes/reference.ini
+	@$(CLI) run docs/scenes/reference.ini --set feed=rosin_rammler \
+	  2>/dev/null | grep '^M_2 product grading'
 
 # 1D figures, the reference run's figures 17-22, the sweeps of figures 23
 # and 24, a steady field plot (docs/cli.md) and the 2D solver's Pareto plot

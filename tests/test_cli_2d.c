@@ -464,6 +464,61 @@ static void test_run_csv_and_means(void **state)
                         TOL(1e-8, 1e-5), 1e-12);
 }
 
+/* A feed grading: the JSON's M2_P10/P50/P80 are the window means of the
+ * CSV's per-tick P-values (model units) times the gap in mm, the
+ * reduction ratio the mean of F80/P80; without a feed there are none; a
+ * bad table is refused naming its key (docs/grading.md). */
+static void test_run_feed_grading(void **state)
+{
+    static const char *const m2[4] = {"M2_P10", "M2_P50", "M2_P80",
+                                      "M2_reduction_ratio"};
+    double sum[4] = {0};
+    char csv[600], line[8192];
+    const char *c = g_text;
+    int inwin = 0;
+    (void)state;
+    path_in_dir(csv, sizeof csv, "feed.csv");
+    assert_int_equal(RUN("run", SMALL, "--set", "avg_from=0.5", "--set",
+                         "avg_to=1", "--set", "feed=rosin_rammler", "--set",
+                         "gap_mm=150", "--csv", csv, "--json"),
+                     0);
+    slurp(csv, g_text, sizeof g_text);
+    assert_non_null(strstr(next_line(&c, line, sizeof line),
+                           ",tension,P10,P50,P80,F80,reduction_ratio,sieve0,"));
+    for (int rows = 1; *c; rows++) {
+        (void)next_line(&c, line, sizeof line);
+        double t = 0.05 * rows, prev = -1.0;
+        for (int i = 0; i < CM_GRADING_NSIEVE; i++) { /* monotone curve */
+            double v = csv_col(line, 36 + CM_GRADING_NSIEVE + i);
+            assert_true(v >= prev);
+            prev = v;
+        }
+        if (t >= 0.5 - 1e-9 && t <= 1.0 + 1e-9) {
+            inwin++;
+            for (int k = 0; k < 4; k++)
+                sum[k] += csv_col(line, 31 + (k < 3 ? k : 4));
+        }
+    }
+    assert_int_equal(inwin, 11);
+    assert_int_equal((int)json_number(g_out, "grading_classes"), 8);
+    for (int k = 0; k < 4; k++)
+        assert_rel_near(json_number(g_out, m2[k]),
+                        (k < 3 ? 150.0 : 1.0) * sum[k] / inwin,
+                        TOL(1e-8, 1e-5), 1e-12);
+    assert_true(json_number(g_out, "M2_P80") < json_number(g_out, "F80"));
+    assert_int_equal(RUN("run", SMALL, "--json"), 0);
+    assert_null(strstr(g_out, "M2_P80"));
+    assert_int_equal(RUN("run", SMALL, "--set", "feed=table", "--set",
+                         "feed_sieves=0.01,0.02,0.04", "--set",
+                         "feed_passing=10,5,100"),
+                     CT_EXIT_USAGE);
+    assert_non_null(strstr(g_err, "'feed_passing'"));
+    assert_int_equal(count_char(g_err, '\n'), 1);
+    assert_int_equal(RUN("run", SMALL, "--set", "feed_sieves=0.01,x"),
+                     CT_EXIT_USAGE);
+    assert_non_null(strstr(g_err, "'feed_sieves'"));
+}
+
 /* The defaults are the reference scene: the same run with the table-3
  * values written out here gives the same JSON; so does the repository's
  * docs/scenes/reference.ini when the test can find it. */
@@ -785,6 +840,7 @@ int main(void)
         cmocka_unit_test(test_run_json_short),
         cmocka_unit_test(test_run_csv_and_means),
         cmocka_unit_test(test_run_defaults_are_reference),
+        cmocka_unit_test(test_run_feed_grading),
         cmocka_unit_test(test_run_trace),
         cmocka_unit_test(test_run_trace_errors),
         cmocka_unit_test(test_run_bad_parameters),

@@ -15,7 +15,8 @@ static const ct_opt k_opts[N_OPTS] = {
      "p_h samples, one per tick (CSV, first field; '-' = stdin) instead of "
      "the stroke generator"},
     {"--csv", "FILE", "one row of outputs per tick (hal_host_csv_row)"},
-    {"--svg", "DIR", "write figures 17-22 of the run into DIR"},
+    {"--svg", "DIR", "write figures 17-22 of the run into DIR (and "
+                     "grading_curves.svg with a feed grading)"},
     {"--json", NULL,
      "print only the final JSON line on stdout (stroke lines go to stderr)"},
 };
@@ -45,7 +46,9 @@ static void help_text(FILE *f, const ct_params *ps)
         "docs/model.md).  lambda_in follows h_out unless set.  The keys ph and\n"
         "lambda (steady's) and top, n (profile1d's) are accepted and ignored.\n"
         "JSON: {M2_lambda_out, M2_lambda_out_consistency, M2_lambda_out_flux,\n"
-        "M2_mean_speed, M2_speed_consistency, M2_Q_out, ticks, rejected,\n"
+        "M2_mean_speed, M2_speed_consistency, M2_Q_out, [grading_classes,\n"
+        "M2_P10, M2_P50, M2_P80, F80 (mm), M2_reduction_ratio: with a feed\n"
+        "grading], ticks, rejected,\n"
         "degraded, tension, not_ok_flow, status}; M2_* are time means over\n"
         "[avg_from, avg_to]\n"
         "(null when no tick fell in the window); status is \"rejected\" if a\n"
@@ -210,6 +213,20 @@ static void summary_lines(const run_job *j, const ct_runner *r)
                   (double)o->m2_lambda_out_consistency,
                   (double)o->m2_lambda_out_flux, (double)o->m2_mean_speed,
                   (double)o->m2_speed_consistency, (double)o->m2_Q_out);
+    if (o->grading_k > 0) {
+        cm_plant_outputs po;
+        ct_run_plant(r, o, &po);
+        (void)fprintf(j->lines,
+                      "M_2 product grading (%d classes, %s, h = %g mm): P80 "
+                      "%.2f mm  P50 %.2f mm  P10 %.2f mm  F80 %.2f mm  "
+                      "reduction ratio F80/P80 %.2f\n",
+                      o->grading_k,
+                      j->prm.breakage == CM_BREAKAGE_T10 ? "t10 breakage"
+                                                         : "eq. (26) per class",
+                      j->k.feed.gap_mm, (double)po.m2_p80_mm,
+                      (double)po.m2_p50_mm, (double)po.m2_p10_mm,
+                      (double)po.f80_mm, (double)po.m2_reduction_ratio);
+    }
 }
 
 /* ---- the run ------------------------------------------------------------------ */
@@ -245,8 +262,12 @@ static int figures(const ct_io *io, const run_job *j, const ct_runner *r)
     info.avg_to = k->run.avg_to;
     info.zoom_span = 3.0 * (double)r->stroke_ticks * k->run.dt; /* 3 strokes */
     info.subtitle = sub;
-    return ct_runplot_all(io, r->ser, &info, j->a.value[OPT_SVG],
-                          j->a.given[OPT_JSON] ? io->err : io->out);
+    FILE *log = j->a.given[OPT_JSON] ? io->err : io->out;
+    int rc = ct_runplot_all(io, r->ser, &info, j->a.value[OPT_SVG], log);
+    if (rc == 0 && j->prm.feed.K > 0)
+        rc = ct_runplot_grading(io, r->m, k->feed.gap_mm, j->a.value[OPT_SVG],
+                                log);
+    return rc;
 }
 
 static int open_outputs(const ct_io *io, run_job *j, ct_runner *r,
@@ -262,7 +283,7 @@ static int open_outputs(const ct_io *io, run_job *j, ct_runner *r,
         r->csv = ct_out_open(io, j->a.value[OPT_CSV]);
         if (!r->csv)
             return CT_EXIT_FAIL;
-        hal_host_csv_header(r->csv);
+        hal_host_csv_header_grading(r->csv, j->prm.feed.K);
     }
     return 0;
 }
@@ -306,6 +327,7 @@ int ct_cmd_run(const ct_io *io, int argc, char **argv)
                   j.k.run.t_end, j.nticks);
     j.lines = j.a.given[OPT_JSON] ? io->err : io->out;
     r.lines = j.lines;
+    r.gap_m = j.k.feed.gap_mm * 1e-3;
     r.stroke_ticks = ct_keys_stroke_ticks(&j.k.run);
     r.total = j.nticks;
     r.progress = 1;

@@ -276,6 +276,52 @@ const ct_key_group ct_group_run = {
     "Stroke, crushing and time keys", k_run,
     (int)(sizeof k_run / sizeof k_run[0])};
 
+#define FDK(field, kind, def, lo, hi, help)                               \
+    {"feed_" #field, kind, (double)(def), INC, lo, INC, hi, NULL,         \
+     offsetof(ct_feed_keys, field), help, 0, CT_CONV_NONE}
+static const char *const k_feed_laws[] = {"none", "table", "rosin_rammler",
+                                          "ggs", NULL};
+static const char *const k_breakage[] = {"paper", "t10", NULL};
+
+static const ct_key k_feed[] = {
+    {"feed", CT_KEY_CHOICE, 0.0, NON, 0.0, NON, 0.0, k_feed_laws,
+     offsetof(ct_feed_keys, law),
+     "feed grading: none (one size lambda_in), table (feed_sieves and "
+     "feed_passing), rosin_rammler or ggs on feed_classes sieves",
+     0, CT_CONV_NONE},
+    FDK(classes, CT_KEY_INT, 8, 1.0, (double)CM_GRADING_MAX_K,
+        "size classes of a law (capacity CM_GRADING_MAX_K)"),
+    FDK(top, CT_KEY_REAL, 0.2, 1e-6, 1.0,
+        "top sieve of a law's series d_k = top ratio^(k - K) [h]"),
+    FDK(ratio, CT_KEY_REAL, 1.4142135623730951, 1.0001, 16.0,
+        "sieve ratio of a law's series (sqrt 2)"),
+    FDK(x63, CT_KEY_REAL, 0.1, 1e-6, 1.0,
+        "Rosin-Rammler size x63: P(d) = 1 - exp(-(d/x63)^n) [h]"),
+    FDK(n_rr, CT_KEY_REAL, 2.0, 0.01, 100.0, "Rosin-Rammler uniformity n"),
+    FDK(dmax, CT_KEY_REAL, 0.2, 1e-6, 1.0,
+        "Gates-Gaudin-Schuhmann size: P(d) = (d/dmax)^m [h]"),
+    FDK(m, CT_KEY_REAL, 1.0, 0.01, 100.0, "Gates-Gaudin-Schuhmann slope m"),
+    FDK(sieves, CT_KEY_LIST, 0, 1e-6, 1.0,
+        "table: increasing sieve sizes d_0..d_K [h]"),
+    FDK(passing, CT_KEY_LIST, 0, 0.0, 100.0,
+        "table: cumulative % passing each sieve (the last 100)"),
+    {"breakage", CT_KEY_CHOICE, 0.0, NON, 0.0, NON, 0.0, k_breakage,
+     offsetof(ct_feed_keys, breakage),
+     "paper: each class follows eq. (26); t10: population balance", 0,
+     CT_CONV_NONE},
+    {"t10", CT_KEY_REAL, 0.2, NON, 0.0, NON, 0.0, NULL,
+     offsetof(ct_feed_keys, t10),
+     "t10 of the breakage function (breakage = t10)", CM_PAR_T10,
+     CT_CONV_NONE},
+    {"gap_mm", CT_KEY_REAL, 200.0, INC, 1e-3, INC, 1e5, NULL,
+     offsetof(ct_feed_keys, gap_mm),
+     "the inlet gap h in mm: the grading outputs in mm", 0, CT_CONV_NONE},
+};
+
+const ct_key_group ct_group_feed = {
+    "Feed grading keys (docs/grading.md)", k_feed,
+    (int)(sizeof k_feed / sizeof k_feed[0])};
+
 /* Table 3 of the paper for the material keys shared with profile1d. */
 static void reference_defaults(ct_params *ps)
 {
@@ -295,8 +341,10 @@ void ct_keys_bind_2d(ct_keyset *k, const ct_io *io, int with_run)
     ct_params_init(&k->ps, io);
     (void)ct_params_add(&k->ps, &ct_group_phys, &k->phys);
     (void)ct_params_add(&k->ps, &ct_group_flow, &k->flow);
-    if (with_run)
+    if (with_run) {
         (void)ct_params_add(&k->ps, &ct_group_run, &k->run);
+        (void)ct_params_add(&k->ps, &ct_group_feed, &k->feed);
+    }
     (void)ct_params_add(&k->ps, &ct_group_oned, &k->oned);
     k->with_run = with_run;
     reference_defaults(&k->ps);
@@ -373,10 +421,67 @@ static int check_run(const ct_keyset *k)
     return 0;
 }
 
+int ct_keys_feed(const ct_keyset *k, cm_grading *g)
+{
+    const ct_feed_keys *f = &k->feed;
+    real_t s[CT_LIST_MAX], p[CT_LIST_MAX];
+    memset(g, 0, sizeof *g);
+    switch (f->law) {
+    case CT_FEED_TABLE:
+        if (f->sieves.n != f->passing.n)
+            return CM_ERR_PARAM_BASE - CM_PAR_FEED_K;
+        for (int i = 0; i < f->sieves.n; i++) {
+            s[i] = (real_t)f->sieves.v[i];
+            p[i] = (real_t)f->passing.v[i];
+        }
+        return cm_grading_from_table(g, f->sieves.n, s, p);
+    case CT_FEED_RR:
+        return cm_grading_rosin_rammler(g, f->classes, (real_t)f->top,
+                                        (real_t)f->ratio, (real_t)f->x63,
+                                        (real_t)f->n_rr);
+    case CT_FEED_GGS:
+        return cm_grading_ggs(g, f->classes, (real_t)f->top, (real_t)f->ratio,
+                              (real_t)f->dmax, (real_t)f->m);
+    default: return CM_OK;
+    }
+}
+
+/* The feed's refusal, named by the keys behind it. */
+static int check_feed(const ct_keyset *k)
+{
+    cm_grading g;
+    int rc = ct_keys_feed(k, &g);
+    const int table = k->feed.law == CT_FEED_TABLE;
+    const char *key = NULL;
+    char v[40];
+    if (rc == CM_OK)
+        return 0;
+    if (rc == CM_ERR_PARAM_BASE - CM_PAR_FEED_K) {
+        key = table ? "feed_sieves" : "feed_classes";
+        (void)snprintf(v, sizeof v, "%d values", table ? k->feed.sieves.n
+                                                       : k->feed.classes);
+        return ct_params_reject(&k->ps, key, v,
+                                table ? "feed_sieves and feed_passing "
+                                        "need 2 to 17 values each, as many"
+                                      : "must be in [1, 16]");
+    }
+    key = rc == CM_ERR_PARAM_BASE - CM_PAR_FEED_SIEVE
+              ? (table ? "feed_sieves" : "feed_top")
+              : (table ? "feed_passing" : "feed");
+    (void)snprintf(v, sizeof v, "%s", table ? "(list)" : "(law)");
+    return ct_params_reject(&k->ps, key, v,
+                            rc == CM_ERR_PARAM_BASE - CM_PAR_FEED_SIEVE
+                                ? "sieves must increase, within [1e-6, 1]"
+                                : "cumulative % passing must not decrease "
+                                  "and must end at 100");
+}
+
 int ct_keys_check_2d(const ct_keyset *k)
 {
     cm_model_params prm;
     int rc = 0;
+    if (k->with_run && check_feed(k) != 0)
+        return CT_EXIT_USAGE;
     if (k->with_run) {
         ct_keys_fill_model(k, &prm);
         rc = cm_model_check(&prm);
@@ -451,6 +556,9 @@ void ct_keys_fill_model(const ct_keyset *k, cm_model_params *prm)
     prm->cfl_max = (real_t)r->cfl_max;
     prm->avg_from = (real_t)r->avg_from;
     prm->avg_to = (real_t)r->avg_to;
+    (void)ct_keys_feed(k, &prm->feed); /* checked by ct_keys_check_2d */
+    prm->breakage = k->feed.breakage;
+    prm->t10 = (real_t)k->feed.t10;
 }
 
 const char *ct_keys_cli_name(const char *fw_name)

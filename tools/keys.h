@@ -95,8 +95,24 @@ typedef struct {
     double cfl_max;              /* Courant limit of the init's dt check */
 } ct_run_keys;
 
+/* Feed grading, breakage and plant length keys (run, sweep;
+ * docs/grading.md). */
+enum { CT_FEED_NONE = 0, CT_FEED_TABLE, CT_FEED_RR, CT_FEED_GGS };
+typedef struct {
+    int law;                 /* CT_FEED_*                                */
+    int classes;             /* K of a law                               */
+    double top, ratio;       /* the law's series d_k = top ratio^(k-K)   */
+    double x63, n_rr;        /* Rosin-Rammler                            */
+    double dmax, m;          /* Gates-Gaudin-Schuhmann                   */
+    ct_list sieves, passing; /* a table: sieves and cumulative % passing */
+    int breakage;            /* 0 paper (eq. 26 per class), 1 t10        */
+    double t10;              /* t10 of the breakage function             */
+    double gap_mm;           /* the inlet gap h in mm (plant units)      */
+} ct_feed_keys;
+
 extern const ct_key_group ct_group_flow;
 extern const ct_key_group ct_group_run;
+extern const ct_key_group ct_group_feed;
 
 /* Longest run the CLI keeps in memory (time series of `run --svg`, trace
  * samples): round(t_end / dt) must not exceed it. */
@@ -109,6 +125,7 @@ typedef struct {
     ct_oned_keys oned; /* accepted for script compatibility, ignored */
     ct_flow_keys flow;
     ct_run_keys run;
+    ct_feed_keys feed;
     int with_run;      /* 1: the run group is bound (run, sweep)      */
 } ct_keyset;
 
@@ -139,6 +156,10 @@ double ct_keys_lambda_in(const ct_keyset *k);
  * has no key: bubbles, continuation_iters, tol, cfl_max, switches). */
 void ct_keys_fill_flow(const ct_keyset *k, cm_flow_params *prm);
 void ct_keys_fill_model(const ct_keyset *k, cm_model_params *prm);
+
+/* The feed grading of the feed keys into g (K = 0 for feed = none):
+ * CM_OK or the library's code (cm_grading_*). */
+int ct_keys_feed(const ct_keyset *k, cm_grading *g);
 
 /* The CLI key behind a library parameter name (cm_param_name) in the 2D
  * commands, e.g. "zeta_s" -> "phi_s_deg"; the name itself when there is

@@ -56,7 +56,9 @@ const char *ct_key_choice_name(const ct_key *k, int i)
 static void store(void *base, const ct_key *k, double v)
 {
     char *p = (char *)base + k->offset;
-    if (k->kind == CT_KEY_REAL) {
+    if (k->kind == CT_KEY_LIST) {
+        memset(p, 0, sizeof(ct_list)); /* the default: empty */
+    } else if (k->kind == CT_KEY_REAL) {
         memcpy(p, &v, sizeof v);
     } else {
         int iv = (int)v;
@@ -148,6 +150,9 @@ void ct_key_describe_range(const ct_key *k, char *buf, size_t size)
     size_t len = 0;
     if (k->lib > 0) {
         describe_lib(k, buf, size);
+    } else if (k->kind == CT_KEY_LIST) {
+        (void)snprintf(buf, size, "up to %d numbers in [%.6g, %.6g]",
+                       CT_LIST_MAX, k->lo, k->hi);
     } else if (k->kind == CT_KEY_CHOICE) {
         len = (size_t)snprintf(buf, size, "one of:");
         for (int c = 0; k->choices[c] && len < size; c++)
@@ -183,6 +188,11 @@ double ct_params_value(const ct_params *ps, const char *name)
         double v = 0.0;
         memcpy(&v, p, sizeof v);
         return v;
+    }
+    if (k->kind == CT_KEY_LIST) {
+        ct_list l;
+        memcpy(&l, p, sizeof l);
+        return (double)l.n;
     }
     int iv = 0;
     memcpy(&iv, p, sizeof iv);
@@ -263,6 +273,56 @@ static int check_origin(const ct_params *ps, int i, int origin,
     return 0;
 }
 
+/* "0.01, 0.02 0.04" into l: 0, or -1 with *why set. */
+static int parse_list(const ct_key *k, const char *s, ct_list *l,
+                      const char **why)
+{
+    char item[64];
+    l->n = 0;
+    while (*s) {
+        size_t len = strcspn(s, ", \t");
+        if (len == 0) {
+            s++;
+            continue;
+        }
+        *why = "too many numbers or one too long";
+        if (l->n >= CT_LIST_MAX || len >= sizeof item)
+            return -1;
+        memcpy(item, s, len);
+        item[len] = '\0';
+        *why = "not a list of finite decimal numbers";
+        if (ct_parse_real(item, &l->v[l->n]) != 0)
+            return -1;
+        *why = "a number outside the range";
+        if (!(l->v[l->n] >= k->lo && l->v[l->n] <= k->hi))
+            return -1;
+        l->n++;
+        s += len;
+    }
+    *why = "empty list";
+    return l->n > 0 ? 0 : -1;
+}
+
+static int assign_list(ct_params *ps, int g, int i, const char *value,
+                       const char *where, int origin)
+{
+    const ct_key *k = &ps->group[g]->keys[i - ps->first[g]];
+    const char *why = NULL;
+    char range[160], msg[240];
+    ct_list l;
+    if (parse_list(k, value, &l, &why) != 0) {
+        ct_key_describe_range(k, range, sizeof range);
+        (void)snprintf(msg, sizeof msg, "%s, must be %s", why, range);
+        error_at(ps, where, k->name, value, msg);
+        return CT_EXIT_USAGE;
+    }
+    if (check_origin(ps, i, origin, where, k->name) != 0)
+        return CT_EXIT_USAGE;
+    memcpy((char *)ps->base[g] + k->offset, &l, sizeof l);
+    ps->origin[i] = (unsigned char)origin;
+    return 0;
+}
+
 int ct_params_assign(ct_params *ps, const char *key, const char *value,
                      const char *where, int origin)
 {
@@ -277,6 +337,8 @@ int ct_params_assign(ct_params *ps, const char *key, const char *value,
         return CT_EXIT_USAGE;
     }
     k = &ps->group[g]->keys[i - ps->first[g]];
+    if (k->kind == CT_KEY_LIST)
+        return assign_list(ps, g, i, value, where, origin);
     ct_key_describe_range(k, range, sizeof range);
     if (parse_value(k, value, &v, &why) != 0) {
         char msg[200];
@@ -335,6 +397,8 @@ static void default_text(const ct_key *k, double def, char *buf, size_t size)
 {
     if (k->kind == CT_KEY_CHOICE)
         (void)snprintf(buf, size, "%s", ct_key_choice_name(k, (int)def));
+    else if (k->kind == CT_KEY_LIST)
+        (void)snprintf(buf, size, "empty");
     else
         (void)snprintf(buf, size, "%.10g", def);
 }
@@ -347,9 +411,10 @@ static void help_key(const ct_key *k, double def, FILE *f)
     default_text(k, def, dtext, sizeof dtext);
     (void)fprintf(f, "  %-15s %s\n  %-15s   %s %s, default %s\n", k->name,
                   k->help, "",
-                  k->kind == CT_KEY_REAL  ? "real"
-                  : k->kind == CT_KEY_INT ? "integer"
-                                          : "choice",
+                  k->kind == CT_KEY_REAL    ? "real"
+                  : k->kind == CT_KEY_INT   ? "integer"
+                  : k->kind == CT_KEY_LIST  ? "list"
+                                            : "choice",
                   range, dtext);
 }
 

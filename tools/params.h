@@ -18,7 +18,15 @@
 
 #include "util.h"
 
-typedef enum { CT_KEY_REAL, CT_KEY_INT, CT_KEY_CHOICE } ct_key_kind;
+typedef enum { CT_KEY_REAL, CT_KEY_INT, CT_KEY_CHOICE, CT_KEY_LIST } ct_key_kind;
+
+/* The value of a LIST key: up to CT_LIST_MAX numbers, each in the key's
+ * own range (lo/hi), separated by commas or blanks; default empty. */
+#define CT_LIST_MAX 17
+typedef struct {
+    int n;
+    double v[CT_LIST_MAX];
+} ct_list;
 typedef enum { CT_LIM_NONE, CT_LIM_INCL, CT_LIM_EXCL } ct_lim;
 
 /* A key backed by a library parameter takes its range from the library's
@@ -43,7 +51,8 @@ typedef struct {
     ct_lim hi_kind;
     double hi;
     const char *const *choices; /* CHOICE: NULL-terminated names        */
-    size_t offset;              /* REAL: double, INT/CHOICE: int, here  */
+    size_t offset;              /* REAL: double, INT/CHOICE: int, LIST:
+                                   ct_list, here                        */
     const char *help;
     int lib;                    /* CM_PAR_* giving the range (lo/hi and
                                    their kinds unused), or 0            */
@@ -110,7 +119,8 @@ int ct_key_in_range(const ct_key *k, double v);
  * of key k in its own units, for messages and --help. */
 void ct_key_describe_range(const ct_key *k, char *buf, size_t size);
 
-/* The current value of a REAL or INT key (0 if unknown). */
+/* The current value of a REAL or INT key, a LIST key's count (0 if
+ * unknown). */
 double ct_params_value(const ct_params *ps, const char *name);
 
 /* List every key: name, kind and range, default, help. */

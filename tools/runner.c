@@ -222,7 +222,7 @@ void ct_run_tick(ct_runner *r, int k, double ph)
         r->st.halvings_max = o.halvings;
     stroke_add(&r->st, &o);
     if (r->csv)
-        hal_host_csv_row(r->csv, &o);
+        hal_host_csv_row_grading(r->csv, &o);
     if (r->ser)
         series_add(r->ser, r->m, (double)k * r->dt, ph, &o);
     if (r->stroke_ticks > 0 && k % r->stroke_ticks == 0)
@@ -243,11 +243,22 @@ const char *ct_run_status(const ct_run_stats *st)
     return st->degraded > 0 ? "degraded" : "ok";
 }
 
+void ct_run_plant(const ct_runner *r, const cm_outputs *o,
+                  cm_plant_outputs *po)
+{
+    const cm_plant pl = {(real_t)(r->gap_m > 0.0 ? r->gap_m : 0.2),
+                         (real_t)1600.0, (real_t)1.0, (real_t)9.81};
+    memset(po, 0, sizeof *po);
+    (void)cm_to_plant(&pl, o, po);
+}
+
 void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
 {
     const cm_outputs *o = &r->m->out;
     const int empty = o->m2_count <= 0;
+    cm_plant_outputs po;
     ct_json j;
+    ct_run_plant(r, o, &po);
     ct_json_begin(&j, f);
     if (key) {
         ct_json_str(&j, "key", key);
@@ -262,6 +273,15 @@ void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
     ct_json_num(&j, "M2_speed_consistency",
                 empty ? NAN : (double)o->m2_speed_consistency);
     ct_json_num(&j, "M2_Q_out", empty ? NAN : (double)o->m2_Q_out);
+    if (o->grading_k > 0) { /* the product grading, in mm (docs/grading.md) */
+        ct_json_int(&j, "grading_classes", (long)o->grading_k);
+        ct_json_num(&j, "M2_P10", empty ? NAN : (double)po.m2_p10_mm);
+        ct_json_num(&j, "M2_P50", empty ? NAN : (double)po.m2_p50_mm);
+        ct_json_num(&j, "M2_P80", empty ? NAN : (double)po.m2_p80_mm);
+        ct_json_num(&j, "F80", (double)po.f80_mm);
+        ct_json_num(&j, "M2_reduction_ratio",
+                    empty ? NAN : (double)po.m2_reduction_ratio);
+    }
     ct_json_int(&j, "ticks", (long)r->st.ticks);
     ct_json_int(&j, "rejected", (long)r->st.rejected);
     ct_json_int(&j, "degraded", (long)r->st.degraded);

@@ -80,7 +80,13 @@ typedef struct {
     uint64_t t0_us;     /* wall clock at the end of the init          */
     uint64_t init_us;   /* duration of cm_model_init                  */
     int next_pct;
+    double gap_m;       /* inlet gap h [m] for the mm outputs (0: 0.2)  */
 } ct_runner;
+
+/* The plant-unit outputs of o for the runner's gap (cm_to_plant; only
+ * the length scale matters for the sizes in mm). */
+void ct_run_plant(const ct_runner *r, const cm_outputs *o,
+                  cm_plant_outputs *po);
 
 /* Set up the runner around the static model and run cm_model_init at
  * ph0; the init state is series sample 0.  Returns the cm_model_init

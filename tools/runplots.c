@@ -548,3 +548,51 @@ int ct_sweep_figure(const ct_io *io, const char *path, const char *key,
     ct_svg_end(&s);
     return ct_out_close(io, f, path, 0) == 0 ? 0 : CT_EXIT_FAIL;
 }
+
+/* ---- grading curves (docs/grading.md) ------------------------------------ */
+int ct_runplot_grading(const ct_io *io, const cm_model *m, double gap_mm,
+                       const char *dir, FILE *log)
+{
+    static ct_plot p;
+    static double x[CM_GRADING_NSIEVE], feed[CM_GRADING_NSIEVE],
+        prod[CM_GRADING_NSIEVE], p80x[2], p80y[2];
+    static char sub[200];
+    real_t fp[CM_GRADING_NSIEVE];
+    char path[PATH_LEN];
+    const cm_outputs *o = &m->out;
+    cm_grading_feed_passing(&m->prm.feed, o->sieve, CM_GRADING_NSIEVE, fp);
+    for (int i = 0; i < CM_GRADING_NSIEVE; i++) {
+        x[i] = (double)o->sieve[i] * gap_mm;
+        feed[i] = (double)fp[i];
+        prod[i] = (double)o->passing_pct[i];
+    }
+    ct_plot_init(&p);
+    p.title = "Feed and product grading (cumulative % passing)";
+    p.xlabel = "sieve size [mm]";
+    p.ylabel = "passing [%]";
+    p.logx = 1;
+    p.fix_y = 1;
+    p.ymin = 0.0;
+    p.ymax = 100.0;
+    p.grid = 1;
+    p.legend = CT_LEGEND_BOTTOM_RIGHT;
+    (void)snprintf(sub, sizeof sub,
+                   "%d classes, t = %.4g; F80 %.3g mm, P80 %.3g mm, "
+                   "F80/P80 %.3g (last tick)",
+                   o->grading_k, (double)o->t, (double)o->F80 * gap_mm,
+                   (double)o->P80 * gap_mm, (double)o->reduction_ratio);
+    p.subtitle = sub;
+    (void)ct_plot_add(&p, x, feed, CM_GRADING_NSIEVE, "feed");
+    (void)ct_plot_add(&p, x, prod, CM_GRADING_NSIEVE, "product at the outlet");
+    p80x[0] = x[0];
+    p80x[1] = x[CM_GRADING_NSIEVE - 1];
+    p80y[0] = p80y[1] = 80.0;
+    (void)ct_plot_add_ref(&p, p80x, p80y, "80 % passing");
+    if (ct_path_join(io, path, sizeof path, dir, "grading_curves.svg"))
+        return CT_EXIT_FAIL;
+    if (ct_plot_write(&p, path, 720.0, 480.0, io) != 0)
+        return CT_EXIT_FAIL;
+    if (log)
+        (void)fprintf(log, "wrote %s\n", path);
+    return 0;
+}

@@ -35,6 +35,12 @@ typedef struct {
 int ct_runplot_all(const ct_io *io, const ct_run_series *s,
                    const ct_runplot_info *info, const char *dir, FILE *log);
 
+/* grading_curves.svg in dir: the feed's and the last tick's product
+ * cumulative % passing against the sieve size in mm (log axis), with the
+ * 80 % line (feed.K > 0; docs/grading.md).  0 or CT_EXIT_FAIL. */
+int ct_runplot_grading(const ct_io *io, const cm_model *m, double gap_mm,
+                       const char *dir, FILE *log);
+
 #define CT_SWEEP_MAX 32 /* values per sweep */
 
 typedef struct {

@@ -191,7 +191,7 @@ int hal_read_sample(real_t *ph)
     return hal_host_read_trace(host_in, &host_line, ph);
 }
 
-void hal_host_csv_header(FILE *out)
+static void csv_header_common(FILE *out)
 {
     (void)fputs("tick,t,ph,status,flow_status,newton_iters,residual,Q_out,"
                 "mean_speed,speed_consistency,outlet_mean_speed,lambda_out,"
@@ -203,10 +203,30 @@ void hal_host_csv_header(FILE *out)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",lambda_ref%d", i);
     }
-    (void)fputs(",tension\n", out);
+    (void)fputs(",tension", out);
 }
 
-void hal_host_csv_row(FILE *out, const cm_outputs *o)
+void hal_host_csv_header(FILE *out)
+{
+    hal_host_csv_header_grading(out, 0);
+}
+
+void hal_host_csv_header_grading(FILE *out, int grading_k)
+{
+    csv_header_common(out);
+    if (grading_k > 0) {
+        (void)fputs(",P10,P50,P80,F80,reduction_ratio", out);
+        for (int i = 0; i < CM_GRADING_NSIEVE; i++) {
+            (void)fprintf(out, ",sieve%d", i);
+        }
+        for (int i = 0; i < CM_GRADING_NSIEVE; i++) {
+            (void)fprintf(out, ",passing_pct%d", i);
+        }
+    }
+    (void)fputc('\n', out);
+}
+
+static void csv_row_common(FILE *out, const cm_outputs *o)
 {
     const double v[] = {(double)o->residual, (double)o->Q_out,
                         (double)o->mean_speed, (double)o->speed_consistency,
@@ -225,7 +245,30 @@ void hal_host_csv_row(FILE *out, const cm_outputs *o)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",%.10g", (double)o->lambda_ref[i]);
     }
-    (void)fprintf(out, ",%d\n", o->tension);
+    (void)fprintf(out, ",%d", o->tension);
+}
+
+void hal_host_csv_row(FILE *out, const cm_outputs *o)
+{
+    csv_row_common(out, o);
+    (void)fputc('\n', out);
+}
+
+void hal_host_csv_row_grading(FILE *out, const cm_outputs *o)
+{
+    const double v[] = {(double)o->P10, (double)o->P50, (double)o->P80,
+                        (double)o->F80, (double)o->reduction_ratio};
+    csv_row_common(out, o);
+    for (int i = 0; o->grading_k > 0 && i < 5; i++) {
+        (void)fprintf(out, ",%.10g", v[i]);
+    }
+    for (int i = 0; o->grading_k > 0 && i < CM_GRADING_NSIEVE; i++) {
+        (void)fprintf(out, ",%.10g", (double)o->sieve[i]);
+    }
+    for (int i = 0; o->grading_k > 0 && i < CM_GRADING_NSIEVE; i++) {
+        (void)fprintf(out, ",%.10g", (double)o->passing_pct[i]);
+    }
+    (void)fputc('\n', out);
 }
 
 int hal_publish(const cm_outputs *out)

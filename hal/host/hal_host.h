@@ -32,5 +32,10 @@ int hal_host_read_trace_why(FILE *in, int *line, real_t *ph,
 /* The output CSV: header and one row per tick. */
 void hal_host_csv_header(FILE *out);
 void hal_host_csv_row(FILE *out, const cm_outputs *o);
+/* The same, with the product grading's columns after `tension` when
+ * grading_k (o->grading_k) > 0: P10, P50, P80, F80, reduction_ratio (model
+ * units), sieve0..31 and passing_pct0..31 (docs/grading.md). */
+void hal_host_csv_header_grading(FILE *out, int grading_k);
+void hal_host_csv_row_grading(FILE *out, const cm_outputs *o);
 
 #endif /* CM_HAL_HOST_H */
