@@ -299,6 +299,7 @@ static int sweep(const ct_io *io, sweep_job *j)
     if (rc != CM_OK)
         return ct_run_init_error(io, rc, &j->prm, "ph_low", rk->ph_low,
                                  (double)r.m->flow.ph_reached);
+    r.gap_m = j->k.feed.gap_mm * 1e-3; /* the grading outputs in mm */
     (void)fprintf(j->info,
                   "sweep: %s over %d values; t = 0..%g with the scene, "
                   "then each value to t = %g; M_2 over [%g, %g]\n",
