@@ -68,7 +68,7 @@ static void test_builders_and_check(void **state)
                      CM_OK);
     assert_int_equal(g.K, 8);
     assert_double_near(frac_sum(&g), 1.0, TOL(1e-14, 1e-6));
-    assert_double_near(g.sieve[8], 0.2, 0.0);
+    assert_double_near(g.sieve[8], (real_t)0.2, 0.0);
     assert_double_near(g.sieve[0], 0.2 / 16.0, TOL(1e-15, 1e-8));
     /* class 3 of Rosin-Rammler: P(d_4) - P(d_3), d_k = 0.2 2^((k-8)/2) */
     double d3 = 0.2 * pow(2.0, -2.5), d4 = 0.2 * pow(2.0, -2.0);

@@ -58,6 +58,8 @@ extern uint32_t __bss_start[], __bss_end[]; /* qemu.ld */
 typedef struct {
     double ph_low, ph_high, R, dt; /* the stroke, in double as on the host */
     int ticks;
+    int feed_classes; /* > 0: the CLI's default Rosin-Rammler feed on this
+                       * many classes (docs/grading.md)               */
 } qm_stroke;
 
 typedef enum { QM_INT, QM_REAL_T, QM_DOUBLE } qm_kind;
@@ -69,7 +71,7 @@ typedef struct {
     int set;
 } qm_key;
 
-enum { QM_NKEYS = 33 };
+enum { QM_NKEYS = 35 };
 
 /* The keys: run length, mesh and Newton counts, the stroke (names of
  * `crusher run`), and model parameters under their firmware names
@@ -111,6 +113,8 @@ static void bind_keys(qm_key k[QM_NKEYS], cm_model_params *m, qm_stroke *s)
         {"delta", QM_REAL_T, &m->crush.delta, 0},
         {"T_c", QM_REAL_T, &m->crush.T_c, 0},
         {"lambda_in", QM_REAL_T, &m->crush.lambda_in, 0},
+        {"feed_classes", QM_INT, &s->feed_classes, 0},
+        {"breakage", QM_INT, &m->breakage, 0},
     };
     memcpy(k, t, sizeof t);
 }
@@ -437,7 +441,7 @@ int main(void)
     static cm_model_params prm;
     static qm_key keys[QM_NKEYS];
     static qm_result res;
-    qm_stroke s = {0.7, 1.2, 1.0, 0.05, 40}; /* the reference stroke */
+    qm_stroke s = {0.7, 1.2, 1.0, 0.05, 40, 0}; /* the reference stroke */
 
     qm_timer_start();
     cm_model_default_params(&prm);
@@ -460,6 +464,13 @@ int main(void)
     prm.flow.slip_top.tau_omega = prm.flow.slip_base.tau_omega;
     prm.flow.slip_top.u_omega = prm.flow.slip_base.u_omega;
     prm.dt = (real_t)s.dt;
+    if (s.feed_classes != 0 &&
+        cm_grading_rosin_rammler(&prm.feed, s.feed_classes, CM_R(0.2),
+                                 CM_SQRT(CM_R(2.0)), CM_R(0.1),
+                                 CM_R(2.0)) != CM_OK) {
+        say("QEMU: feed_classes must be in [1, 16]\n");
+        return QM_EXIT_USAGE;
+    }
 
     res.check = timer_check();
     run(&prm, &s, &res);
