@@ -25,6 +25,13 @@ void cm__classes_setup(cm_model *m)
         c->w_in[k] = g->frac[k] / sum; /* checked: sum within 1e-6 of 1 */
     }
     cm__breakage_matrix(g, m->prm.t10, c->brk);
+    cm_grading_sieves(g, c->sieve); /* once per feed, not per tick */
+    for (int i = 0; i < CM_GRADING_NSIEVE; i++) {
+        c->ln_sieve[i] = CM_LOG(c->sieve[i]);
+    }
+    for (int k = 0; k < g->K; k++) {
+        c->inv_dl[k] = CM_R(1.0) / CM_LOG(g->sieve[k + 1] / g->sieve[k]);
+    }
     cm_grading_feed_passing(g, g->sieve, g->K + 1, pct);
     c->F80 = cm_grading_pvalue(g->sieve, pct, g->K + 1, CM_R(80.0));
 }
@@ -109,22 +116,20 @@ static void product_curve(const cm_model *m, const real_t *W, real_t tot,
                           cm_outputs *o)
 {
     const cm_classes *c = &m->cls;
-    const cm_grading *g = &m->prm.feed;
-    const int ny = m->flow.mesh.ny, K = g->K;
-    real_t ln_l[CM_GRADING_MAX_K][CM_MAX_NY + 1], dl[CM_GRADING_MAX_K];
+    const int ny = m->flow.mesh.ny, K = m->prm.feed.K;
+    real_t ln_l[CM_GRADING_MAX_K][CM_MAX_NY + 1];
     for (int k = 0; k < K; k++) {
-        dl[k] = CM_LOG(g->sieve[k + 1] / g->sieve[k]);
         for (int j = 0; j <= ny; j++) {
             ln_l[k][j] = CM_LOG(c->lam[c->cur][k][j]);
         }
     }
     for (int i = 0; i < CM_GRADING_NSIEVE; i++) {
-        real_t ln_s = CM_LOG(o->sieve[i]), sum = CM_R(0.0);
+        real_t ln_s = c->ln_sieve[i], sum = CM_R(0.0);
         for (int j = 0; j <= ny; j++) {
             real_t pj = CM_R(0.0);
             for (int k = 0; k < K; k++) {
                 pj += c->w[c->cur][k][j] *
-                      cm__band_passing(ln_s, ln_l[k][j], dl[k]);
+                      cm__band_passing(ln_s, ln_l[k][j], c->inv_dl[k]);
             }
             sum += W[j] * pj;
         }
@@ -137,7 +142,9 @@ void cm__classes_outputs(const cm_model *m, cm_outputs *o)
 {
     real_t W[CM_MAX_NY + 1];
     o->grading_k = m->prm.feed.K;
-    cm_grading_sieves(&m->prm.feed, o->sieve);
+    for (int i = 0; i < CM_GRADING_NSIEVE; i++) {
+        o->sieve[i] = m->cls.sieve[i];
+    }
     real_t tot = outlet_weights(&m->flow, W);
     product_curve(m, W, tot, o);
     o->P10 = cm_grading_pvalue(o->sieve, o->passing_pct, CM_GRADING_NSIEVE,

@@ -725,6 +725,9 @@ typedef struct {
     real_t lam_in[CM_GRADING_MAX_K], w_in[CM_GRADING_MAX_K];
     real_t brk[CM_GRADING_MAX_K][CM_GRADING_MAX_K]; /* b_ij, i <= j       */
     real_t F80;                       /* of the feed, on its own sieves    */
+    real_t sieve[CM_GRADING_NSIEVE];  /* the product sieves and their logs */
+    real_t ln_sieve[CM_GRADING_NSIEVE];
+    real_t inv_dl[CM_GRADING_MAX_K];  /* 1 / ln(d_{k+1} / d_k)             */
     int cur;
 } cm_classes;
 

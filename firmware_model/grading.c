@@ -190,11 +190,12 @@ void cm_grading_sieves(const cm_grading *g, real_t s[CM_GRADING_NSIEVE])
     s[CM_GRADING_NSIEVE - 1] = top;
 }
 
-/* Share of a class band whose log-centre is ln_c and log-width dl that
- * passes a sieve at ln_s: log-uniform in the band. */
-real_t cm__band_passing(real_t ln_s, real_t ln_c, real_t dl)
+/* Share of a class band whose log-centre is ln_c and log-width 1/inv_dl
+ * that passes a sieve at ln_s: log-uniform in the band. */
+real_t cm__band_passing(real_t ln_s, real_t ln_c, real_t inv_dl)
 {
-    return cm__clip((ln_s - ln_c) / dl + CM_R(0.5), CM_R(0.0), CM_R(1.0));
+    return cm__clip((ln_s - ln_c) * inv_dl + CM_R(0.5), CM_R(0.0),
+                    CM_R(1.0));
 }
 
 void cm_grading_feed_passing(const cm_grading *g, const real_t *s, int n,
@@ -204,8 +205,9 @@ void cm_grading_feed_passing(const cm_grading *g, const real_t *s, int n,
         real_t ln_s = CM_LOG(s[i]), sum = CM_R(0.0);
         for (int k = 0; k < g->K; k++) {
             real_t dl = CM_LOG(g->sieve[k + 1] / g->sieve[k]);
-            sum += g->frac[k] *
-                   cm__band_passing(ln_s, CM_LOG(cm_grading_size(g, k)), dl);
+            sum += g->frac[k] * cm__band_passing(
+                                    ln_s, CM_LOG(cm_grading_size(g, k)),
+                                    CM_R(1.0) / dl);
         }
         pct[i] = CM_R(100.0) * sum;
     }

@@ -26,10 +26,10 @@ static inline real_t cm__clip(real_t v, real_t lo, real_t hi)
  * targets stores 4 bytes at a time). */
 void cm__zero(real_t *p, size_t n);
 
-/* grading.c: the share of a class band (log-centre ln_c, log-width dl)
- * passing the sieve at ln_s; the progeny matrix b_ij (column j: where a
+/* grading.c: the share of a class band (log-centre ln_c, log-width
+ * 1/inv_dl) passing the sieve at ln_s; the progeny matrix b_ij (column j: where a
  * broken grain of class j goes, sums to 1). */
-real_t cm__band_passing(real_t ln_s, real_t ln_c, real_t dl);
+real_t cm__band_passing(real_t ln_s, real_t ln_c, real_t inv_dl);
 void cm__breakage_matrix(const cm_grading *g, real_t t10,
                          real_t brk[CM_GRADING_MAX_K][CM_GRADING_MAX_K]);
 

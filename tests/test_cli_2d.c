@@ -506,6 +506,17 @@ static void test_run_feed_grading(void **state)
                         (k < 3 ? 150.0 : 1.0) * sum[k] / inwin,
                         TOL(1e-8, 1e-5), 1e-12);
     assert_true(json_number(g_out, "M2_P80") < json_number(g_out, "F80"));
+    char dir[600], svg[700];
+    path_in_dir(dir, sizeof dir, "feedsvg");
+    (void)snprintf(svg, sizeof svg, "%s/grading_curves.svg", dir);
+    assert_int_equal(RUN("run", SMALL, "--set", "feed=ggs", "--set",
+                         "breakage=t10", "--set", "avg_from=0.5", "--svg",
+                         dir),
+                     0);
+    slurp(svg, g_text, sizeof g_text);
+    assert_non_null(strstr(g_text, "<svg"));
+    assert_non_null(strstr(g_text, "product at the outlet"));
+    assert_non_null(strstr(g_out, "M_2 product grading (8 classes, t10"));
     assert_int_equal(RUN("run", SMALL, "--json"), 0);
     assert_null(strstr(g_out, "M2_P80"));
     assert_int_equal(RUN("run", SMALL, "--set", "feed=table", "--set",
