@@ -61,6 +61,8 @@ typedef struct {
     int jump;      /* 1: the sample jumps between the stroke's ends     */
     int rom;       /* 1: the reduced tick of the trained reference model */
     int rom_iters, rom_fallback;
+    int feed_classes; /* > 0: the CLI's default Rosin-Rammler feed on this
+                       * many classes (docs/grading.md)               */
 } qm_stroke;
 
 /* The reduced model of the reference scene, written by `crusher rom build
@@ -76,7 +78,7 @@ typedef struct {
     int set;
 } qm_key;
 
-enum { QM_NKEYS = 37 };
+enum { QM_NKEYS = 39 };
 
 /* The keys: run length, mesh and Newton counts, the stroke (names of
  * `crusher run`), and model parameters under their firmware names
@@ -122,6 +124,8 @@ static void bind_keys(qm_key k[QM_NKEYS], cm_model_params *m, qm_stroke *s)
         {"rom", QM_INT, &s->rom, 0},
         {"rom_iters", QM_INT, &s->rom_iters, 0},
         {"rom_fallback", QM_INT, &s->rom_fallback, 0},
+        {"feed_classes", QM_INT, &s->feed_classes, 0},
+        {"breakage", QM_INT, &m->breakage, 0},
     };
     memcpy(k, t, sizeof t);
 }
@@ -468,7 +472,7 @@ int main(void)
     static cm_model_params prm;
     static qm_key keys[QM_NKEYS];
     static qm_result res;
-    qm_stroke s = {0.7, 1.2, 1.0, 0.05, 40, 0, 0, 0, 1}; /* the reference stroke */
+    qm_stroke s = {0.7, 1.2, 1.0, 0.05, 40, 0, 0, 0, 1, 0}; /* the reference stroke */
 
     qm_timer_start();
     cm_model_default_params(&prm);
@@ -491,6 +495,13 @@ int main(void)
     prm.flow.slip_top.tau_omega = prm.flow.slip_base.tau_omega;
     prm.flow.slip_top.u_omega = prm.flow.slip_base.u_omega;
     prm.dt = (real_t)s.dt;
+    if (s.feed_classes != 0 &&
+        cm_grading_rosin_rammler(&prm.feed, s.feed_classes, CM_R(0.2),
+                                 CM_SQRT(CM_R(2.0)), CM_R(0.1),
+                                 CM_R(2.0)) != CM_OK) {
+        say("QEMU: feed_classes must be in [1, 16]\n");
+        return QM_EXIT_USAGE;
+    }
 
     res.check = timer_check();
     run(&prm, &s, &res);
