@@ -1,0 +1,223 @@
+/*
+ * test_ref_th.c - the Taylor-Hood Q2/Q1 reference solver (tools/ref_th.c,
+ * docs/reference.md) on manufactured solutions: its L2 orders of
+ * convergence on three meshes, for constant-viscosity Stokes with linear
+ * slip and for the regularised mu(I) law with the shipped slip law.
+ *
+ * Exact field, written here independently of both solvers: stream function
+ * psi = Psi(s), s = y / h(x), Psi'(s) = -Q (0.6 + 2.4 s (1 - s)), so u is
+ * tangent to both walls, slips on both, and v = 0 at the ends (h' = 0
+ * there with alpha = beta = 0); p = 1.5 + 0.4 cos(pi x / L)(1 + y) - 0.3 y.
+ * Body force f = -div tau + grad p and the tractions g (walls: t (tau_nt +
+ * k u_t); ends: sigma n) from 4th-order central differences.
+ */
+#include <string.h>
+
+#include "test_util.h"
+#include "ref_th.h"
+
+#define PI_D 3.14159265358979323846
+
+typedef struct {
+    double L, hout, Q;
+    int law;           /* 0: mu = 1, k = 1; 1: cm_phi and cm_slip_coef */
+    cm_flow_params prm;
+    double lambda;
+} mms;
+
+static void mms_h(const mms *m, double x, double *h, double *hp)
+{
+    /* eq. (22) with alpha = beta = 0, written out */
+    double t = x / m->L, d = 1.0 - m->hout;
+    *h = m->hout + d * (3 * t * t - 2 * t * t * t);
+    *hp = d * (6 * t - 6 * t * t) / m->L;
+}
+
+static void mms_uvp(const void *ctx, double x, double y, double o[3])
+{
+    const mms *m = ctx;
+    double h, hp;
+    mms_h(m, x, &h, &hp);
+    double s = y / h;
+    double P1 = -m->Q * (0.6 + 2.4 * s * (1.0 - s)); /* Psi'(s) */
+    o[0] = P1 / h;
+    o[1] = P1 * s * hp / h;
+    o[2] = 1.5 + 0.4 * cos(PI_D * x / m->L) * (1.0 + y) - 0.3 * y;
+}
+
+static const double k_w4[4] = {1.0, -8.0, 8.0, -1.0};
+static const double k_o4[4] = {-2.0, -1.0, 1.0, 2.0};
+
+/* g[c][d] = d u_c / d x_d, step 1e-4. */
+static void mms_grad(const mms *m, double x, double y, double g[2][2])
+{
+    const double H = 1e-4;
+    memset(g, 0, 4 * sizeof(double));
+    for (int k = 0; k < 4; k++) {
+        double a[3], b[3];
+        mms_uvp(m, x + k_o4[k] * H, y, a);
+        mms_uvp(m, x, y + k_o4[k] * H, b);
+        for (int c = 0; c < 2; c++) {
+            g[c][0] += k_w4[k] * a[c] / (12 * H);
+            g[c][1] += k_w4[k] * b[c] / (12 * H);
+        }
+    }
+}
+
+static double mms_phi(const mms *m, double x, double y)
+{
+    if (!m->law) {
+        return 1.0;
+    }
+    double g[2][2], o[3];
+    mms_grad(m, x, y, g);
+    mms_uvp(m, x, y, o);
+    double e12 = g[0][1] + g[1][0];
+    double gd = sqrt(2 * g[0][0] * g[0][0] + 2 * g[1][1] * g[1][1] + e12 * e12);
+    return (double)cm_phi(&m->prm.rheo, (real_t)gd, (real_t)o[2],
+                          (real_t)m->lambda);
+}
+
+/* tau = phi gdot at (x, y): t[0] = tau_xx, t[1] = tau_xy, t[2] = tau_yy. */
+static void mms_tau(const mms *m, double x, double y, double t[3])
+{
+    double g[2][2];
+    mms_grad(m, x, y, g);
+    double phi = mms_phi(m, x, y);
+    t[0] = phi * 2 * g[0][0];
+    t[1] = phi * (g[0][1] + g[1][0]);
+    t[2] = phi * 2 * g[1][1];
+}
+
+/* f = -div tau + grad p, step 1e-3. */
+static void mms_body(const void *ctx, double x, double y, double f[2])
+{
+    const mms *m = ctx;
+    const double H = 1e-3;
+    f[0] = f[1] = 0.0;
+    for (int k = 0; k < 4; k++) {
+        double ta[3], tb[3], pa[3], pb[3];
+        mms_tau(m, x + k_o4[k] * H, y, ta);
+        mms_tau(m, x, y + k_o4[k] * H, tb);
+        mms_uvp(m, x + k_o4[k] * H, y, pa);
+        mms_uvp(m, x, y + k_o4[k] * H, pb);
+        double c = k_w4[k] / (12 * H);
+        f[0] += c * (-(ta[0] + tb[1]) + pa[2]);
+        f[1] += c * (-(ta[1] + tb[2]) + pb[2]);
+    }
+}
+
+static void mms_traction(const void *ctx, int part, double x, double y,
+                         const double n[2], double g[2])
+{
+    const mms *m = ctx;
+    double t[3], o[3];
+    mms_tau(m, x, y, t);
+    mms_uvp(m, x, y, o);
+    double tn[2] = {t[0] * n[0] + t[1] * n[1], t[1] * n[0] + t[2] * n[1]};
+    if (part == CM_FLOW_OUTLET || part == CM_FLOW_INLET) {
+        g[0] = tn[0] - o[2] * n[0]; /* sigma n */
+        g[1] = tn[1] - o[2] * n[1];
+        return;
+    }
+    double tt[2] = {n[1], -n[0]};
+    double ut = o[0] * tt[0] + o[1] * tt[1], k = 1.0;
+    if (m->law) {
+        real_t kr;
+        const cm_slip *s = part == CM_FLOW_BASE ? &m->prm.slip_base
+                                                : &m->prm.slip_top;
+        cm_slip_coef(s, (real_t)fabs(ut), (real_t)o[2], &kr, NULL, NULL);
+        k = (double)kr;
+    }
+    double tnt = tn[0] * tt[0] + tn[1] * tt[1];
+    g[0] = tt[0] * (tnt + k * ut);
+    g[1] = tt[1] * (tnt + k * ut);
+}
+
+static ct_th g_th;
+
+/* Solve on nx x ny from the exact interpolant (plus a perturbation of the
+ * velocity, so that Newton has work to do); L2 errors. */
+static void solve_mms(mms *m, int nx, int ny, double *eu, double *ep)
+{
+    ct_th_hook hook = {1.0, 1.0, m->law, mms_body, mms_traction, m};
+    ct_th_params p;
+    memset(&p, 0, sizeof p);
+    cm_flow_default_params(&p.prm);
+    p.prm.channel.L = (real_t)m->L;
+    p.prm.channel.h_out = (real_t)m->hout;
+    p.prm.channel.tan_alpha = 0;
+    p.prm.channel.tan_beta = 0;
+    m->prm = p.prm;
+    p.lambda = m->lambda;
+    p.nx = nx;
+    p.ny = ny;
+    p.grading = 0.5;
+    p.wall_grading = 0.3;
+    p.hook = &hook;
+    assert_int_equal(ct_th_setup(&g_th, &p), 0);
+    ct_th_set_guess(&g_th, mms_uvp, m);
+    for (int i = 0; i < g_th.ndof; i++) {
+        g_th.q[i] *= 0.9;
+    }
+    ct_th_info info;
+    int rc = ct_th_solve(&g_th, 20, 1e-11, &info);
+    print_message("  %s %3d x %2d: status %d after %d iterations, |r| %.2e "
+                  "-> %.2e\n",
+                  m->law ? "mu(I)" : "Stokes", nx, ny, rc, info.iters,
+                  info.residual0, info.residual);
+    assert_int_equal(rc, 0);
+    ct_th_errors(&g_th, mms_uvp, m, eu, ep);
+}
+
+static void run_orders(int law)
+{
+    static mms m;
+    memset(&m, 0, sizeof m);
+    m.L = 2.0;
+    m.hout = 0.5;
+    m.Q = 0.5;
+    m.law = law;
+    m.lambda = 0.1;
+    const int nx[3] = {4, 8, 16}, ny[3] = {2, 4, 8};
+    double eu[3], ep[3];
+    for (int k = 0; k < 3; k++) {
+        solve_mms(&m, nx[k], ny[k], &eu[k], &ep[k]);
+    }
+    double ou1 = log(eu[0] / eu[1]) / log(2.0);
+    double ou2 = log(eu[1] / eu[2]) / log(2.0);
+    double op1 = log(ep[0] / ep[1]) / log(2.0);
+    double op2 = log(ep[1] / ep[2]) / log(2.0);
+    print_message("  |u - u_h|: %.3e %.3e %.3e (orders %.2f %.2f)\n", eu[0],
+                  eu[1], eu[2], ou1, ou2);
+    print_message("  |p - p_h|: %.3e %.3e %.3e (orders %.2f %.2f)\n", ep[0],
+                  ep[1], ep[2], op1, op2);
+    assert_true(ou2 > 2.7);
+    assert_true(op2 > 1.7);
+}
+
+static void test_mms_stokes(void **state)
+{
+    (void)state;
+    run_orders(0);
+}
+
+static void test_mms_mu_i(void **state)
+{
+    (void)state;
+    run_orders(1);
+}
+
+int main(void)
+{
+    if (IS_FLOAT_BUILD) {
+        print_message("test_ref_th: skipped in the float build (the "
+                      "reference solver is a double-precision host tool)\n");
+        return 0;
+    }
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_mms_stokes),
+        cmocka_unit_test(test_mms_mu_i),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
