@@ -18,6 +18,8 @@ static const ct_command k_commands[] = {
      "write the paper's 1D figures 6, 7, 9, 10, 12, 13 as SVG"},
     {"steady", ct_cmd_steady, ct_help_steady,
      "one quasi-steady 2D channel solve (paper sections 3-4)"},
+    {"refsteady", ct_cmd_refsteady, ct_help_refsteady,
+     "the steady solve with the Taylor-Hood Q2/Q1 reference discretisation"},
     {"run", ct_cmd_run, ct_help_run,
      "the soft-sensor model over t in [0, t_end] (figures 17-22)"},
     {"sweep", ct_cmd_sweep, ct_help_sweep,

@@ -149,12 +149,13 @@ static void build_columns(ct_th *t)
             s++;
         }
         double f = (target - cum[s]) / (cum[s + 1] - cum[s]);
-        t->xc[2 * i] = L * (s + f) / NS;
+        const int c = 2 * i;
+        t->xc[c] = L * (s + f) / NS;
     }
     t->xc[0] = 0.0;
-    t->xc[2 * t->p.nx] = L;
-    for (int i = 0; i < t->p.nx; i++) {
-        t->xc[2 * i + 1] = 0.5 * (t->xc[2 * i] + t->xc[2 * i + 2]);
+    t->xc[t->nvc - 1] = L;
+    for (int c = 1; c < t->nvc; c += 2) {
+        t->xc[c] = 0.5 * (t->xc[c - 1] + t->xc[c + 1]);
     }
 }
 
@@ -164,10 +165,11 @@ static void build_rows(ct_th *t)
     const double w = t->p.wall_grading, pi = 3.14159265358979323846;
     for (int j = 0; j <= ny; j++) {
         double s = (double)j / ny;
-        t->eta[2 * j] = (1.0 - w) * s + w * 0.5 * (1.0 - cos(pi * s));
+        const int r = 2 * j;
+        t->eta[r] = (1.0 - w) * s + w * 0.5 * (1.0 - cos(pi * s));
     }
-    for (int j = 0; j < ny; j++) {
-        t->eta[2 * j + 1] = 0.5 * (t->eta[2 * j] + t->eta[2 * j + 2]);
+    for (int r = 1; r < 2 * ny; r += 2) {
+        t->eta[r] = 0.5 * (t->eta[r - 1] + t->eta[r + 1]);
     }
 }
 
@@ -193,8 +195,9 @@ static void elem_dofs(const ct_th *t, int ie, int je, int dof[NLOC])
         for (int ja = 0; ja < 3; ja++) {
             int a = ia * 3 + ja;
             int k = t->iu[(2 * ie + ia) * t->nvr + 2 * je + ja];
-            dof[2 * a] = k;
-            dof[2 * a + 1] = k + 1;
+            const int du = 2 * a;
+            dof[du] = k;
+            dof[du + 1] = k + 1;
         }
     }
     for (int ib = 0; ib < 2; ib++) {
@@ -209,9 +212,9 @@ static int band_width(const ct_th *t)
     int kl = 0;
     for (int ie = 0; ie < t->p.nx; ie++) {
         for (int je = 0; je < t->p.ny; je++) {
-            int dof[NLOC], lo = dof[0], hi = dof[0];
+            int dof[NLOC];
             elem_dofs(t, ie, je, dof);
-            lo = hi = dof[0];
+            int lo = dof[0], hi = dof[0];
             for (int a = 1; a < NLOC; a++) {
                 lo = dof[a] < lo ? dof[a] : lo;
                 hi = dof[a] > hi ? dof[a] : hi;
@@ -246,7 +249,7 @@ int ct_th_setup(ct_th *t, const ct_th_params *p)
     }
     number_dofs(t);
     t->kl = band_width(t);
-    size_t ldab = (size_t)(3 * t->kl + 1);
+    size_t ldab = 3u * (size_t)t->kl + 1u;
     if (ldab * (size_t)t->ndof > CT_TH_MAX_AB) {
         return CM_ERR_CAPACITY;
     }
@@ -353,12 +356,13 @@ static void kin(const th_pt *p, const double q[NLOC], th_kin *k)
 {
     memset(k, 0, sizeof *k);
     for (int a = 0; a < 9; a++) {
-        k->u += p->N[a] * q[2 * a];
-        k->v += p->N[a] * q[2 * a + 1];
-        k->ux += p->Nx[a] * q[2 * a];
-        k->uy += p->Ny[a] * q[2 * a];
-        k->vx += p->Nx[a] * q[2 * a + 1];
-        k->vy += p->Ny[a] * q[2 * a + 1];
+        const double qu = q[a + a], qv = q[a + a + 1];
+        k->u += p->N[a] * qu;
+        k->v += p->N[a] * qv;
+        k->ux += p->Nx[a] * qu;
+        k->uy += p->Ny[a] * qu;
+        k->vx += p->Nx[a] * qv;
+        k->vy += p->Ny[a] * qv;
     }
     for (int b = 0; b < 4; b++) {
         k->p += p->M[b] * q[18 + b];
@@ -397,9 +401,9 @@ static void vol_res(const ct_th *t, const th_pt *p, const double q[NLOC],
     const double w = p->w, divu = k.ux + k.vy;
     for (int a = 0; a < 9; a++) {
         /* (28b): tau:grad w - p div w - F.w, tau = phi gdot */
-        r[2 * a] += w * (phi * (e11 * p->Nx[a] + e12 * p->Ny[a]) -
+        r[a + a] += w * (phi * (e11 * p->Nx[a] + e12 * p->Ny[a]) -
                          k.p * p->Nx[a] - f[0] * p->N[a]);
-        r[2 * a + 1] += w * (phi * (e12 * p->Nx[a] + e22 * p->Ny[a]) -
+        r[a + a + 1] += w * (phi * (e12 * p->Nx[a] + e22 * p->Ny[a]) -
                              k.p * p->Ny[a] - f[1] * p->N[a]);
     }
     for (int b = 0; b < 4; b++) {
@@ -705,7 +709,7 @@ static int interval_even(const double *z, int n, double v)
     int lo = 0, hi = n;
     while (hi - lo > 1) {
         int mid = (lo + hi) / 2;
-        if (z[2 * mid] <= v) {
+        if (z[mid + mid] <= v) {
             lo = mid;
         } else {
             hi = mid;
@@ -719,16 +723,18 @@ void ct_th_eval(const ct_th *t, double x, double y, double out[3])
     const double L = t->xc[t->nvc - 1];
     x = x < 0.0 ? 0.0 : (x > L ? L : x);
     int ie = interval_even(t->xc, t->p.nx, x);
-    double x0 = t->xc[2 * ie], x2 = t->xc[2 * ie + 2];
+    const int c0 = 2 * ie, r0 = 0;
+    double x0 = t->xc[c0], x2 = t->xc[c0 + 2];
     double xi = 2.0 * (x - x0) / (x2 - x0) - 1.0, l[3], d[3];
     lag2(xi, l, d);
     /* the map is x(xi), y = H(xi) E(eta) (ref_th.c header) */
-    double H = l[0] * t->hx[2 * ie] + l[1] * t->hx[2 * ie + 1] +
-               l[2] * t->hx[2 * ie + 2];
+    double H = l[0] * t->hx[c0] + l[1] * t->hx[c0 + 1] +
+               l[2] * t->hx[c0 + 2];
     double s = y / H;
     s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
     int je = interval_even(t->eta, t->p.ny, s);
-    double e0 = t->eta[2 * je], e2 = t->eta[2 * je + 2];
+    const int rj = 2 * je + r0;
+    double e0 = t->eta[rj], e2 = t->eta[rj + 2];
     double eta = 2.0 * (s - e0) / (e2 - e0) - 1.0;
     th_pt p;
     double X[9], Y[9], det, a1[2], a2[2], ql[NLOC];
