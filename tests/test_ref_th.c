@@ -13,7 +13,8 @@
  */
 #include <string.h>
 
-#include "test_util.h"
+#define CLI_HARNESS_NAME "test_ref_th"
+#include "cli_harness.h"
 #include "ref_th.h"
 
 #define PI_D 3.14159265358979323846
@@ -154,6 +155,7 @@ static void solve_mms(mms *m, int nx, int ny, double *eu, double *ep)
     p.ny = ny;
     p.grading = 0.5;
     p.wall_grading = 0.3;
+    p.corner_grading = 1.0;
     p.hook = &hook;
     assert_int_equal(ct_th_setup(&g_th, &p), 0);
     ct_th_set_guess(&g_th, mms_uvp, m);
@@ -208,6 +210,33 @@ static void test_mms_mu_i(void **state)
     run_orders(1);
 }
 
+/* `crusher refsteady` against `crusher steady` where both converge: the
+ * reference scene (alpha = beta = 0) at p_h = 0.7.  Measured: TH 30 x 6
+ * Q_out 0.0140027, shipped 48 x 16 0.0140013 (docs/reference.md). */
+static void test_cli_refsteady(void **state)
+{
+    (void)state;
+    assert_int_equal(RUN("steady", "--set", "ph=0.7", "--set", "nx=48",
+                         "--set", "ny=16", "--json"),
+                     0);
+    double q_shipped = json_number(g_out, "Q_out");
+    assert_int_equal(RUN("refsteady", "--set", "ph=0.7", "--mesh",
+                         "15x3,30x6", "--json"),
+                     0);
+    assert_int_equal(count_char(g_out, '\n'), 2);
+    const char *second = strchr(g_out, '\n') + 1;
+    assert_non_null(strstr(second, "\"mesh\":\"30x6\""));
+    assert_non_null(strstr(second, "\"status\":\"converged\""));
+    double q_th = json_number(second, "Q_out");
+    print_message("  Q_out: shipped 48 x 16 %.7g, Taylor-Hood 30 x 6 %.7g\n",
+                  q_shipped, q_th);
+    assert_rel_near(q_th, q_shipped, 2e-3, 1e-9);
+    /* bad meshes are refused before any solve */
+    assert_int_equal(RUN("refsteady", "--mesh", "30x"), 2);
+    assert_int_equal(RUN("refsteady", "--mesh", "300x6"), 2);
+    assert_int_equal(RUN("refsteady", "--corner-grading", "0.5"), 2);
+}
+
 int main(void)
 {
     if (IS_FLOAT_BUILD) {
@@ -218,6 +247,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_mms_stokes),
         cmocka_unit_test(test_mms_mu_i),
+        cmocka_unit_test(test_cli_refsteady),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -11,8 +11,8 @@
 #include "ref_th.h"
 #include "runner.h"
 
-enum { OPT_JSON, OPT_MESH, OPT_GRADING, OPT_CLUSTER, OPT_WALL, OPT_CORNER,
-       N_OPTS };
+enum { OPT_JSON, OPT_MESH, OPT_GRADING, OPT_CLUSTER, OPT_WALL, OPT_CGRADE,
+       OPT_CORNER, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--json", NULL,
@@ -27,6 +27,10 @@ static const ct_opt k_opts[N_OPTS] = {
                        "the shipped CM_MESH_OUTLET_CLUSTER)"},
     {"--wall-grading", "W", "row clustering at the walls (default: the "
                             "scene's wall_grading)"},
+    {"--corner-grading", "GAMMA",
+     "columns and rows graded toward the outlet's top corner: column i at "
+     "the cumulative density (i/nx)^GAMMA, row j at 1 - (1 - j/ny)^GAMMA "
+     "(default 1: off)"},
     {"--corner", NULL,
      "after the last mesh, print u, v, p near the outlet's top corner"},
 };
@@ -128,6 +132,8 @@ static void write_result(FILE *f, int json, const ct_th *t,
     ct_json_num(&j, "outlet_mean_speed",
                 in->Q_out / (double)t->p.prm.channel.h_out);
     ct_json_num(&j, "p_min", in->p_min);
+    ct_json_num(&j, "p_min_x", in->p_min_x);
+    ct_json_num(&j, "p_min_y", in->p_min_y);
     ct_json_num(&j, "p_mean", in->p_mean);
     ct_json_int(&j, "newton_iters", in->iters);
     ct_json_num(&j, "residual", in->residual);
@@ -158,7 +164,7 @@ static void corner_probe(FILE *f, const ct_th *t)
 
 typedef struct {
     int n, nx[16], ny[16];
-    double grading, cluster, wall;
+    double grading, cluster, wall, cgrade;
 } mesh_opts;
 
 static int read_opts(const ct_io *io, const ct_args *a,
@@ -170,6 +176,7 @@ static int read_opts(const ct_io *io, const ct_args *a,
     m->grading = (double)prm->grading;
     m->wall = (double)prm->wall_grading;
     m->cluster = (double)CM_MESH_OUTLET_CLUSTER;
+    m->cgrade = 1.0;
     if (a->given[OPT_MESH]) {
         m->n = parse_meshes(a->value[OPT_MESH], m->nx, m->ny, 16);
         if (m->n < 1) {
@@ -184,6 +191,8 @@ static int read_opts(const ct_io *io, const ct_args *a,
         rc = opt_double(io, a, OPT_CLUSTER, 0.0, 1e4, &m->cluster);
     if (rc == 0)
         rc = opt_double(io, a, OPT_WALL, 0.0, 1.0, &m->wall);
+    if (rc == 0)
+        rc = opt_double(io, a, OPT_CGRADE, 1.0, 8.0, &m->cgrade);
     return rc;
 }
 
@@ -198,6 +207,7 @@ static int run_meshes(const ct_io *io, const ct_args *a, const ct_keyset *k,
     tp.grading = m->grading;
     tp.cluster = m->cluster;
     tp.wall_grading = m->wall;
+    tp.corner_grading = m->cgrade;
     int cur = 0, fail = 0;
     for (int s = 0; s < m->n; s++) {
         ct_th_info info;

@@ -144,7 +144,7 @@ static void build_columns(ct_th *t)
     }
     int s = 0;
     for (int i = 0; i <= t->p.nx; i++) {
-        double target = cum[NS] * i / t->p.nx;
+        double target = cum[NS] * pow((double)i / t->p.nx, t->p.corner_grading);
         while (s < NS - 1 && cum[s + 1] < target) {
             s++;
         }
@@ -164,7 +164,8 @@ static void build_rows(ct_th *t)
     const int ny = t->p.ny;
     const double w = t->p.wall_grading, pi = 3.14159265358979323846;
     for (int j = 0; j <= ny; j++) {
-        double s = (double)j / ny;
+        /* toward the top wall with the corner grading gamma */
+        double s = 1.0 - pow(1.0 - (double)j / ny, t->p.corner_grading);
         const int r = 2 * j;
         t->eta[r] = (1.0 - w) * s + w * 0.5 * (1.0 - cos(pi * s));
     }
@@ -233,6 +234,7 @@ int ct_th_setup(ct_th *t, const ct_th_params *p)
     }
     if (!(p->grading >= 0.0 && p->grading <= 1.0 && p->cluster >= 0.0 &&
           p->wall_grading >= 0.0 && p->wall_grading <= 1.0 &&
+          p->corner_grading >= 1.0 && p->corner_grading <= 8.0 &&
           p->lambda > 0.0)) {
         return CM_ERR_ARG;
     }
@@ -786,8 +788,13 @@ void ct_th_diagnostics(const ct_th *t, ct_th_info *info)
                     qi -= g.edge[CM_FLOW_INLET][m].w * k.u;
                 }
             }
-            for (int b = 18; b < NLOC; b++) {
-                info->p_min = ql[b] < info->p_min ? ql[b] : info->p_min;
+            for (int b = 0; b < 4; b++) {
+                if (ql[18 + b] < info->p_min) {
+                    const int c = 2 * (ie + b / 2), r = 2 * (je + b % 2);
+                    info->p_min = ql[18 + b];
+                    info->p_min_x = t->xc[c];
+                    info->p_min_y = t->eta[r] * t->hx[c];
+                }
             }
         }
     }

@@ -45,7 +45,8 @@ typedef struct {
     int nx, ny;           /* elements                                     */
     double grading;       /* columns: density h^-g (cm_mesh_columns' law) */
     double cluster;       /* x 1 + A |tan alpha| exp(-x/h_out)            */
-    double corner_ratio;  /* > 1: geometric columns toward x = 0 (0 off)  */
+    double corner_grading; /* gamma >= 1: columns and rows graded toward
+                            * the outlet's top corner (docs/reference.md) */
     double wall_grading;  /* rows, cm_mesh_rows' law                      */
     const ct_th_hook *hook;
 } ct_th_params;
@@ -67,6 +68,7 @@ typedef struct {
     int iters;
     double residual, residual0, step;
     double Q_in, Q_out, mean_speed, p_min, p_mean, area;
+    double p_min_x, p_min_y; /* where p_min is (a vertex)              */
 } ct_th_info;
 
 /* Build the mesh and numbering; q = 0.  0 or CM_ERR_ARG / CAPACITY. */
