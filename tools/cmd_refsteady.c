@@ -12,11 +12,12 @@
 #include "runner.h"
 
 enum { OPT_JSON, OPT_MESH, OPT_GRADING, OPT_CLUSTER, OPT_WALL, OPT_CGRADE,
-       OPT_CORNER, N_OPTS };
+       OPT_CORNER, OPT_FREEV, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--json", NULL,
-     "one JSON line per mesh {mesh,Q_in,Q_out,mean_speed,p_min,p_mean,"
+     "one JSON line per mesh {mesh,Q_in,Q_out,mean_speed,"
+     "outlet_mean_speed,p_min,p_min_x,p_min_y,p_mean,corner_dx,corner_dy,"
      "newton_iters,residual,status}"},
     {"--mesh", "NXxNY,..",
      "Taylor-Hood meshes (elements), each started from the one before; "
@@ -33,6 +34,9 @@ static const ct_opt k_opts[N_OPTS] = {
      "(default 1: off)"},
     {"--corner", NULL,
      "after the last mesh, print u, v, p near the outlet's top corner"},
+    {"--outlet-free-v", NULL,
+     "a model variant, not the shipped problem: no v = 0 at the outlet "
+     "(tau_xy = 0 there instead)"},
 };
 
 static cm_flow g_flow;
@@ -135,6 +139,8 @@ static void write_result(FILE *f, int json, const ct_th *t,
     ct_json_num(&j, "p_min_x", in->p_min_x);
     ct_json_num(&j, "p_min_y", in->p_min_y);
     ct_json_num(&j, "p_mean", in->p_mean);
+    ct_json_num(&j, "corner_dx", in->corner_dx);
+    ct_json_num(&j, "corner_dy", in->corner_dy);
     ct_json_int(&j, "newton_iters", in->iters);
     ct_json_num(&j, "residual", in->residual);
     ct_json_str(&j, "status", st);
@@ -208,6 +214,7 @@ static int run_meshes(const ct_io *io, const ct_args *a, const ct_keyset *k,
     tp.cluster = m->cluster;
     tp.wall_grading = m->wall;
     tp.corner_grading = m->cgrade;
+    tp.outlet_free_v = a->given[OPT_FREEV];
     int cur = 0, fail = 0;
     for (int s = 0; s < m->n; s++) {
         ct_th_info info;

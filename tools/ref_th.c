@@ -499,7 +499,8 @@ static int is_dirichlet(const ct_th *t, int ie, int a_loc)
         return 0;
     }
     int ia = (a_loc / 2) / 3;
-    return (ie == 0 && ia == 0) || (ie == t->p.nx - 1 && ia == 2);
+    return (ie == 0 && ia == 0 && !t->p.outlet_free_v) ||
+           (ie == t->p.nx - 1 && ia == 2);
 }
 
 static void band_add(const ct_th *t, int i, int j, double v)
@@ -561,7 +562,9 @@ static void assemble(const ct_th *t, const double *q, int jac)
     }
     if (jac) {
         for (int r = 0; r < t->nvr; r++) {
-            band_add(t, t->iu[r] + 1, t->iu[r] + 1, 1.0);
+            if (!t->p.outlet_free_v) {
+                band_add(t, t->iu[r] + 1, t->iu[r] + 1, 1.0);
+            }
             int k = t->iu[(t->nvc - 1) * t->nvr + r] + 1;
             band_add(t, k, k, 1.0);
         }
@@ -589,7 +592,9 @@ static double norm_inf(const double *v, int n)
 static void zero_end_v(ct_th *t)
 {
     for (int r = 0; r < t->nvr; r++) {
-        t->q[t->iu[r] + 1] = 0.0;
+        if (!t->p.outlet_free_v) {
+            t->q[t->iu[r] + 1] = 0.0;
+        }
         t->q[t->iu[(t->nvc - 1) * t->nvr + r] + 1] = 0.0;
     }
 }
@@ -798,6 +803,8 @@ void ct_th_diagnostics(const ct_th *t, ct_th_info *info)
             }
         }
     }
+    info->corner_dx = t->xc[2] - t->xc[0];
+    info->corner_dy = (1.0 - t->eta[t->nvr - 3]) * t->hx[0];
     info->area = area;
     info->mean_speed = sp / area;
     info->p_mean = pm / area;

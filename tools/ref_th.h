@@ -48,6 +48,9 @@ typedef struct {
     double corner_grading; /* gamma >= 1: columns and rows graded toward
                             * the outlet's top corner (docs/reference.md) */
     double wall_grading;  /* rows, cm_mesh_rows' law                      */
+    int outlet_free_v;    /* 1: a model variant, NOT the shipped problem:
+                           * no v = 0 at the outlet, tau_xy = 0 there
+                           * instead (docs/reference.md, the corner)     */
     const ct_th_hook *hook;
 } ct_th_params;
 
@@ -69,6 +72,7 @@ typedef struct {
     double residual, residual0, step;
     double Q_in, Q_out, mean_speed, p_min, p_mean, area;
     double p_min_x, p_min_y; /* where p_min is (a vertex)              */
+    double corner_dx, corner_dy; /* the element at the outlet's top corner */
 } ct_th_info;
 
 /* Build the mesh and numbering; q = 0.  0 or CM_ERR_ARG / CAPACITY. */
