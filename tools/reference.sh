@@ -17,7 +17,7 @@ field() { # field NAME JSON-LINE (the first number or string after "NAME":)
 rel() { awk -v a="$1" -v b="$2" 'BEGIN { if (a == "" || b == "" || b == 0) print "-"; else printf "%+.2f%%", 100 * (a - b) / b }'; }
 printf '| seed | p_h | alpha | shipped default | shipped 48x16 |'
 echo "$meshes" | tr ',' '\n' | while read -r m; do printf ' TH %s |' "$m"; done
-printf ' err default | err 48x16 | TH last two | p_min shipped / TH |\n'
+printf ' err default | err 48x16 | TH last two | p_min shipped / TH | TH status |\n'
 for seed in "$@"; do
     line=$("$cli" stress --scene-seed "$seed" --strokes 1)
     set_words=$(field set "$line")
@@ -42,6 +42,8 @@ for seed in "$@"; do
         row="| $seed | $ph | $alpha | ${qd:--} | ${q48:--} |"
         prev=""
         last=""
+        pth=""
+        sth=""
         for m in $(echo "$meshes" | tr ',' ' '); do
             l=$(printf '%s\n' "$th" | grep "\"mesh\":\"$m\"")
             q=$(field Q_out "$l")
@@ -49,8 +51,9 @@ for seed in "$@"; do
             prev=$last
             last=$q
             pth=$(field p_min "$l")
+            sth=$(field status "$l")
         done
-        row="$row $(rel "$qd" "$last") | $(rel "$q48" "$last") | $(rel "$prev" "$last") | $(field p_min "$sd") / ${pth:--} |"
+        row="$row $(rel "$qd" "$last") | $(rel "$q48" "$last") | $(rel "$prev" "$last") | $(field p_min "$sd") / ${pth:--} | ${sth:--} |"
         echo "$row"
     done
 done
