@@ -12,13 +12,14 @@
 #include "runner.h"
 
 enum { OPT_JSON, OPT_MESH, OPT_GRADING, OPT_CLUSTER, OPT_WALL, OPT_CGRADE,
-       OPT_CORNER, OPT_FREEV, N_OPTS };
+       OPT_CORNER, OPT_FREEV, OPT_SHIPPED, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--json", NULL,
      "one JSON line per mesh {mesh,Q_in,Q_out,mean_speed,"
-     "outlet_mean_speed,p_min,p_min_x,p_min_y,p_mean,corner_dx,corner_dy,"
-     "newton_iters,residual,status}"},
+     "outlet_mean_speed,p_min,p_min_x,p_min_y,p_min_far,p_mean,corner_dx,"
+     "corner_dy,newton_iters,residual,status}; with --shipped a first "
+     "line for the shipped start"},
     {"--mesh", "NXxNY,..",
      "Taylor-Hood meshes (elements), each started from the one before; "
      "default 60x12"},
@@ -37,6 +38,9 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--outlet-free-v", NULL,
      "a model variant, not the shipped problem: no v = 0 at the outlet "
      "(tau_xy = 0 there instead)"},
+    {"--shipped", NULL,
+     "first print the shipped start's Q_out, mean_speed, p_min and p_min_far "
+     "(its nodes farther than 0.25 h_out from both top corners)"},
 };
 
 static cm_flow g_flow;
@@ -138,6 +142,7 @@ static void write_result(FILE *f, int json, const ct_th *t,
     ct_json_num(&j, "p_min", in->p_min);
     ct_json_num(&j, "p_min_x", in->p_min_x);
     ct_json_num(&j, "p_min_y", in->p_min_y);
+    ct_json_num(&j, "p_min_far", in->p_min_far);
     ct_json_num(&j, "p_mean", in->p_mean);
     ct_json_num(&j, "corner_dx", in->corner_dx);
     ct_json_num(&j, "corner_dy", in->corner_dy);
@@ -200,6 +205,41 @@ static int read_opts(const ct_io *io, const ct_args *a,
     if (rc == 0)
         rc = opt_double(io, a, OPT_CGRADE, 1.0, 8.0, &m->cgrade);
     return rc;
+}
+
+/* The shipped start (cm_flow_init on the scene's mesh): its outputs and
+ * the smallest nodal pressure away from the top corners. */
+static void write_shipped(FILE *f, int json, const cm_flow_info *in)
+{
+    double pfar = 1e300;
+    const cm_channel *g = &g_flow.prm.channel;
+    for (int k = 0; k < cm_flow_node_count(&g_flow); k++) {
+        real_t x, y, u, v, p;
+        cm_flow_node(&g_flow, k, &x, &y, &u, &v, &p);
+        if ((double)p < pfar && !ct_th_near_corner(g, (double)x, (double)y)) {
+            pfar = (double)p;
+        }
+    }
+    char mesh[48];
+    (void)snprintf(mesh, sizeof mesh, "shipped %dx%d", g_flow.mesh.nx,
+                   g_flow.mesh.ny);
+    if (!json) {
+        (void)fprintf(f,
+                      "refsteady start, %s: Q_out %.8g  mean_speed %.6g  "
+                      "p_min %.6g  p_min_far %.6g\n",
+                      mesh, (double)in->Q_out, (double)in->mean_speed,
+                      (double)in->p_min, pfar);
+        return;
+    }
+    ct_json j;
+    ct_json_begin(&j, f);
+    ct_json_str(&j, "mesh", mesh);
+    ct_json_num(&j, "Q_out", (double)in->Q_out);
+    ct_json_num(&j, "mean_speed", (double)in->mean_speed);
+    ct_json_num(&j, "p_min", (double)in->p_min);
+    ct_json_num(&j, "p_min_far", pfar);
+    ct_json_str(&j, "status", ct_flow_status_name(in->status));
+    ct_json_end(&j);
 }
 
 static int run_meshes(const ct_io *io, const ct_args *a, const ct_keyset *k,
@@ -280,5 +320,7 @@ int ct_cmd_refsteady(const ct_io *io, int argc, char **argv)
         ct_errorf(io, "2D solver refused the parameter set");
         return CT_EXIT_USAGE;
     }
+    if (a.given[OPT_SHIPPED])
+        write_shipped(io->out, a.given[OPT_JSON], &info);
     return run_meshes(io, &a, &k, &prm, &m);
 }

@@ -760,12 +760,21 @@ void ct_th_eval(const ct_th *t, double x, double y, double out[3])
 }
 
 /* ---- diagnostics ------------------------------------------------------- */
+int ct_th_near_corner(const cm_channel *g, double x, double y)
+{
+    const double ho = (double)g->h_out, L = (double)g->L;
+    const double r = CT_TH_CORNER_R * ho;
+    double d0 = hypot(x, y - ho), d1 = hypot(x - L, y - 1.0);
+    return d0 < r || d1 < r;
+}
+
 void ct_th_diagnostics(const ct_th *t, ct_th_info *info)
 {
     static th_geo g;
     double area = 0.0, sp = 0.0, pm = 0.0, qo = 0.0, qi = 0.0;
     memset(info, 0, sizeof *info);
     info->p_min = 1e300;
+    info->p_min_far = 1e300;
     for (int ie = 0; ie < t->p.nx; ie++) {
         for (int je = 0; je < t->p.ny; je++) {
             int dof[NLOC];
@@ -794,11 +803,16 @@ void ct_th_diagnostics(const ct_th *t, ct_th_info *info)
                 }
             }
             for (int b = 0; b < 4; b++) {
+                const int c = 2 * (ie + b / 2), r = 2 * (je + b % 2);
+                const double xv = t->xc[c], yv = t->eta[r] * t->hx[c];
+                if (ql[18 + b] < info->p_min_far &&
+                    !ct_th_near_corner(&t->p.prm.channel, xv, yv)) {
+                    info->p_min_far = ql[18 + b];
+                }
                 if (ql[18 + b] < info->p_min) {
-                    const int c = 2 * (ie + b / 2), r = 2 * (je + b % 2);
                     info->p_min = ql[18 + b];
-                    info->p_min_x = t->xc[c];
-                    info->p_min_y = t->eta[r] * t->hx[c];
+                    info->p_min_x = xv;
+                    info->p_min_y = yv;
                 }
             }
         }

@@ -66,6 +66,13 @@ typedef struct {
     double q[CT_TH_MAX_DOF];
 } ct_th;
 
+/* The radius, in units of h_out, around the top corners (0, h_out) and
+ * (L, 1) that p_min_far leaves out (docs/reference.md). */
+#define CT_TH_CORNER_R 0.25
+
+/* 1 when (x, y) lies within CT_TH_CORNER_R h_out of a top corner of g. */
+int ct_th_near_corner(const cm_channel *g, double x, double y);
+
 typedef struct {
     int status;           /* 0 converged, 1 max iterations, 2 failed      */
     int iters;
@@ -73,6 +80,8 @@ typedef struct {
     double Q_in, Q_out, mean_speed, p_min, p_mean, area;
     double p_min_x, p_min_y; /* where p_min is (a vertex)              */
     double corner_dx, corner_dy; /* the element at the outlet's top corner */
+    double p_min_far;     /* p_min over the vertices farther than
+                           * CT_TH_CORNER_R h_out from both top corners */
 } ct_th_info;
 
 /* Build the mesh and numbering; q = 0.  0 or CM_ERR_ARG / CAPACITY. */
