@@ -624,7 +624,9 @@ static int newton_step(ct_th *t, double *rn, double *step)
         }
         assemble(t, t->q, 0);
         double r1 = norm2(g_res, n);
-        if (isfinite(r1) && r1 <= (1.0 - 1e-4 * alpha) * *rn) {
+        /* sufficient decrease, or already at round-off (no decrease is
+         * possible there) */
+        if (isfinite(r1) && (r1 <= (1.0 - 1e-4 * alpha) * *rn || r1 <= 1e-13)) {
             *step *= alpha;
             return 0;
         }
