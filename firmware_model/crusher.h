@@ -654,6 +654,13 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
  * within this relative tolerance (a float build's parameters differ from
  * the double trainer's in the last digits). */
 #define CM_ROM_SCENE_RTOL CM_R(1e-5)
+/* A reduced tick is certified when its full residual is within tick_tol
+ * r_scale and its estimated relative Q_out error |psi^T R| / Q_out within
+ * this (docs/rom.md "Certificate": calibrated so that the ticks more than
+ * 2 % off their trainer's are flagged). */
+#ifndef CM_ROM_QERR_TOL
+#define CM_ROM_QERR_TOL CM_R(0.01)
+#endif
 #define CM_ROM_MAGIC 0x4d4f5243u /* "CROM" */
 
 /* Errors of the reduced model (cm_rom_check, cm_rom_from_bytes,
@@ -685,6 +692,10 @@ typedef struct {
     real_t Jt[CM_ROM_MAX_JAC][CM_ROM_MAX_TEST * CM_ROM_MAX_MODES]; /* their
                                 * hyper-reduced Jr (nt x r, stride
                                 * CM_ROM_MAX_MODES)                     */
+    real_t psi[CM_ROM_MAX_JAC][CM_ROM_MAX_Z]; /* at each tabulated state
+                                * the adjoint J^T psi = dQ_out/dz: the
+                                * first-order Q_out error of a state is
+                                * psi^T R (the certificate)             */
     int se[CM_ROM_MAX_SAMPLE]; /* sampled elements, e = i ny + j         */
     real_t we[CM_ROM_MAX_SAMPLE]; /* their weights, > 0                  */
 } cm_rom_basis;
@@ -705,6 +716,10 @@ typedef struct {
     real_t a_held[CM_ROM_MAX_MODES]; /* the tick's start (fallback)      */
     real_t ph_a, ph_prev, ph_held;
     int have_prev;
+    int jsel;                  /* the tabulated state of this tick       */
+    real_t q_err;              /* psi^T R / Q_out of the published state:
+                                * its estimated relative Q_out error     */
+    int certified;             /* the last reduced tick's certificate    */
     real_t rho[CM_ROM_MAX_TEST];     /* Psi^T R, hyper-reduced            */
     real_t Jr[CM_ROM_MAX_TEST * CM_ROM_MAX_MODES]; /* its Jacobian, nt x r */
     real_t J[CM_ROM_MAX_MODES * CM_ROM_MAX_MODES]; /* Jr^T Jr            */
@@ -840,6 +855,9 @@ typedef struct {
     real_t slip_base, slip_top; /* mean tangential speed on each wall   */
     /* running time means M_2 over the window (0 before it starts) */
     int tick_kind;           /* CM_TICK_FULL / REDUCED / FALLBACK        */
+    real_t q_err_est;        /* reduced tick: its estimated relative Q_out
+                              * error psi^T R / Q_out (dual-weighted
+                              * residual, docs/rom.md); 0 for a full tick */
     int m2_count;
     real_t m2_Q_out, m2_mean_speed, m2_speed_consistency;
     real_t m2_lambda_out, m2_lambda_out_consistency, m2_lambda_out_flux;

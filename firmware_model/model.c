@@ -388,14 +388,20 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
 {
     cm_rom *s = &m->rom;
     o->tick_kind = CM_TICK_FULL;
+    o->q_err_est = CM_R(0.0);
     if (s->b == NULL) {
         (void)cm_flow_solve(&m->flow, ph, info);
         return;
     }
     (void)cm__rom_solve(s, &m->flow, ph, info);
     o->tick_kind = CM_TICK_REDUCED;
+    o->q_err_est = s->q_err;
+    /* the certificate: the full residual within tick_tol, as a full tick,
+     * and the dual-weighted estimate of the Q_out error */
     const int ok = !info->held && !info->clamp_active &&
-                   info->residual <= m->prm.flow.tick_tol * info->r_scale;
+                   info->residual <= m->prm.flow.tick_tol * info->r_scale &&
+                   CM_FABS(s->q_err) <= CM_ROM_QERR_TOL;
+    s->certified = ok;
     if (ok || !s->fallback) {
         return;
     }
@@ -405,6 +411,7 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
     (void)cm_flow_solve(&m->flow, ph, info);
     cm__rom_resync(s, &m->flow);
     o->tick_kind = CM_TICK_FALLBACK;
+    o->q_err_est = CM_R(0.0);
 }
 
 static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
@@ -421,7 +428,8 @@ static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
         o->tension = info.clamp_active;
     }
     o->flow_ok = !info.held &&
-                 info.residual <= m->prm.flow.tick_tol * info.r_scale;
+                 info.residual <= m->prm.flow.tick_tol * info.r_scale &&
+                 (o->tick_kind != CM_TICK_REDUCED || m->rom.certified);
 }
 
 int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)

@@ -95,7 +95,7 @@ static int values_ok(const cm_rom_basis *b)
         ok &= s == CM_R(0.0); /* all finite */
     }
     for (int j = 0; j < b->nj && ok; j++) {
-        ok &= all_finite(b->aj[j], b->r);
+        ok &= all_finite(b->aj[j], b->r) && all_finite(b->psi[j], b->nz);
         for (int i = 0; i < b->nt && ok; i++) {
             ok &= all_finite(b->Jt[j] + (size_t)i * CM_ROM_MAX_MODES, b->r);
         }
@@ -458,11 +458,10 @@ static void broyden(cm_rom *s, const real_t *da, const real_t *rho0)
     }
 }
 
-/* The tabulated Jacobian whose state is nearest a (Euclidean in the
- * reduced coordinates, which are W-orthonormal) into s->Jr. */
-static void nearest_jacobian(cm_rom *s, const real_t *a)
+/* The tabulated state nearest a (Euclidean in the reduced coordinates,
+ * which are W-orthonormal): its Jacobian and adjoint serve the tick. */
+static int nearest_state(const cm_rom_basis *b, const real_t *a)
 {
-    const cm_rom_basis *b = s->b;
     int best = 0;
     real_t dbest = CM_REAL_MAX;
     for (int j = 0; j < b->nj; j++) {
@@ -476,9 +475,16 @@ static void nearest_jacobian(cm_rom *s, const real_t *a)
             best = j;
         }
     }
+    return best;
+}
+
+/* The tabulated Jacobian of state j into s->Jr. */
+static void table_jacobian(cm_rom *s, int j)
+{
+    const cm_rom_basis *b = s->b;
     for (int i = 0; i < b->nt; i++) {
         memcpy(s->Jr + (size_t)i * CM_ROM_MAX_MODES,
-               b->Jt[best] + (size_t)i * CM_ROM_MAX_MODES,
+               b->Jt[j] + (size_t)i * CM_ROM_MAX_MODES,
                sizeof(real_t) * (size_t)b->r);
     }
 }
@@ -494,11 +500,14 @@ static void rom_eval(cm_rom *s, cm_flow *f, const real_t *a, int it,
     expand_sampled(s, a, f);
     memcpy(rho0, s->rho, sizeof(real_t) * (size_t)s->b->nt);
     cm__rom_system(s, f, exact, &clamp);
+    if (it == 0) {
+        s->jsel = nearest_state(s->b, a);
+    }
     if (exact) {
         return;
     }
     if (it == 0) {
-        nearest_jacobian(s, a);
+        table_jacobian(s, s->jsel);
     } else {
         broyden(s, da, rho0);
     }
@@ -532,10 +541,59 @@ static int rom_newton(cm_rom *s, cm_flow *f, real_t *a, int *iters)
     return CM_OK;
 }
 
-/* The certificate and the diagnostics of the reconstructed state. */
-static void rom_finish(cm_flow *f, cm_flow_info *info, int iters)
+/* The full residual R of the flow's state, as cm__assemble defines it
+ * (the nodal rows assembled, v's rows at the inlet and outlet replaced by
+ * v, each element's bubble rows), reduced to ||R||_2 and psi^T R. */
+void cm__rom_residual(cm_flow *f, const real_t *psi, real_t *norm,
+                      real_t *dot, int *clamp)
 {
-    const real_t rn = cm__assemble(f, f->st.q, f->st.qb, 0);
+    const cm_flow_mesh *m = &f->mesh;
+    real_t *res = f->w.res; /* nodal scratch */
+    real_t sb = CM_R(0.0), d = CM_R(0.0);
+    int g[ROM_NE];
+    cm__ctx c;
+    cm__ctx_make(f, &c);
+    cm__zero(res, (size_t)m->ndof);
+    for (int e = 0; e < m->nelem; e++) {
+        real_t re[CM__NE];
+        cm__elem_dofs(m, e / m->ny, e % m->ny, g);
+        cm__elem_local(f, &c, f->st.q, f->st.qb, e / m->ny, e % m->ny, re,
+                       NULL, clamp);
+        for (int l = 0; l < CM__NN; l++) {
+            res[g[l]] += re[l];
+        }
+        for (int l = CM__NN; l < CM__NN + m->nb && l < ROM_NE; l++) {
+            sb += re[l] * re[l];
+            d += psi[g[l]] * re[l];
+        }
+    }
+    for (int s = 0; s < 2; s++) {
+        const int i = s == 0 ? 0 : m->nx;
+        for (int j = 0; j <= m->ny; j++) {
+            const int dv = 3 * CM_FLOW_NODE(m->ny, i, j) + 1;
+            res[dv] = f->st.q[dv];
+        }
+    }
+    for (int k = 0; k < m->ndof; k++) {
+        sb += res[k] * res[k];
+        d += psi[k] * res[k];
+    }
+    *norm = CM_SQRT(sb);
+    *dot = d;
+}
+
+/* The certificate and the diagnostics of the reconstructed state: the
+ * full residual, and its dual weight with the adjoint of the tick's
+ * tabulated state (the first-order Q_out error, s->q_err relative). */
+static void rom_finish(cm_rom *s, cm_flow *f, cm_flow_info *info,
+                       int iters)
+{
+    real_t rn = CM_R(0.0), dq = CM_R(0.0);
+    int clamp = 0;
+    cm__rom_residual(f, s->b->psi[s->b->nj > 0 ? s->jsel : 0], &rn, &dq,
+                     &clamp);
+    dq = s->b->nj > 0 ? dq : CM_R(0.0); /* no table: no adjoint */
+    f->w.clamp = clamp;
     real_t pmin = f->st.q[2];
     for (int k = 1; k < f->mesh.nnode; k++) {
         pmin = f->st.q[3 * k + 2] < pmin ? f->st.q[3 * k + 2] : pmin;
@@ -547,6 +605,7 @@ static void rom_finish(cm_flow *f, cm_flow_info *info, int iters)
     info->status = rn <= f->prm.tol * f->mesh.r_scale ? CM_FLOW_CONVERGED
                                                        : CM_FLOW_MAX_ITERS;
     cm_flow_diagnostics(f, info);
+    s->q_err = info->Q_out > CM_R(0.0) ? dq / info->Q_out : CM_R(0.0);
 }
 
 int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
@@ -563,13 +622,13 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
         /* no reduced solution: the last one is kept, the tick held */
         f->st.ph = s->ph_a;
         cm__rom_expand(s->b, s->a, f);
-        rom_finish(f, info, iters);
+        rom_finish(s, f, info, iters);
         info->held = 1;
         info->status = CM_FLOW_DIVERGED;
         return CM_OK;
     }
     cm__rom_expand(s->b, a, f);
-    rom_finish(f, info, iters);
+    rom_finish(s, f, info, iters);
     memcpy(s->a_prev, s->a, sizeof(real_t) * (size_t)r);
     s->ph_prev = s->ph_a;
     s->have_prev = 1;

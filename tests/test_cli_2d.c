@@ -485,19 +485,19 @@ static void test_run_feed_grading(void **state)
                      0);
     slurp(csv, g_text, sizeof g_text);
     assert_non_null(strstr(next_line(&c, line, sizeof line),
-                           ",tension,tick_kind,P10,P50,P80,F80,reduction_ratio,sieve0,"));
+                           ",tension,tick_kind,q_err_est,P10,P50,P80,F80,reduction_ratio,sieve0,"));
     for (int rows = 1; *c; rows++) {
         (void)next_line(&c, line, sizeof line);
         double t = 0.05 * rows, prev = -1.0;
         for (int i = 0; i < CM_GRADING_NSIEVE; i++) { /* monotone curve */
-            double v = csv_col(line, 37 + CM_GRADING_NSIEVE + i);
+            double v = csv_col(line, 38 + CM_GRADING_NSIEVE + i);
             assert_true(v >= prev);
             prev = v;
         }
         if (t >= 0.5 - 1e-9 && t <= 1.0 + 1e-9) {
             inwin++;
             for (int k = 0; k < 4; k++)
-                sum[k] += csv_col(line, 32 + (k < 3 ? k : 4));
+                sum[k] += csv_col(line, 33 + (k < 3 ? k : 4));
         }
     }
     assert_int_equal(inwin, 11);

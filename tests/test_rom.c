@@ -200,6 +200,41 @@ static void test_tracks_trainer(void **state)
 }
 
 /* ---- the certificate -------------------------------------------------------- */
+/* A stroke twice as fast as the trained one, without fallback: every
+ * tick whose reduced Q_out is more than 2 % off the full-order tick's on
+ * the same samples is flagged (the dual-weighted residual), and the
+ * estimate has the sign of the error where it is large. */
+static void test_certificate_flags_errors(void **state)
+{
+    cm_model_params prm = scene();
+    cm_outputs o, of;
+    int big = 0, missed = 0, sign_ok = 0, large = 0;
+    (void)state;
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
+    for (int k = 1; k <= 200; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(2.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
+        const double e = (double)(o.Q_out / of.Q_out) - 1.0;
+        big += fabs(e) > 0.02;
+        missed += fabs(e) > 0.02 && o.status == CM_STEP_OK;
+        if (fabs(e) > 0.01) {
+            large++;
+            sign_ok += e * (double)o.q_err_est > 0.0;
+        }
+    }
+    print_message("R = 2: %d ticks > 2 %% off, %d not flagged; sign of the "
+                  "estimate right in %d of %d ticks > 1 %% off\n",
+                  big, missed, sign_ok, large);
+    assert_int_equal(missed, 0);
+    assert_true(sign_ok * 10 >= large * 8);
+}
+
+
 /* A feed size and a stroke far outside the trained envelope: the reduced
  * state's full residual fails its certificate (the tick is degraded),
  * and with the fallback the full-order tick replaces it. */
@@ -239,6 +274,7 @@ int main(void)
         cmocka_unit_test(test_other_scene_refused),
         cmocka_unit_test(test_jacobian_fd),
         cmocka_unit_test(test_tracks_trainer),
+        cmocka_unit_test(test_certificate_flags_errors),
         cmocka_unit_test(test_certificate_outside_envelope),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

@@ -138,6 +138,12 @@ int ct_rom_write_c(const ct_io *io, const char *path, const cm_rom_basis *b)
         (void)fputs("}", f);
     }
     (void)fputs("},\n  {", f);
+    for (int j = 0; j < b->nj; j++) {
+        (void)fputs(j > 0 ? ",\n   {" : "\n   {", f);
+        c_reals(f, b->psi[j], b->nz);
+        (void)fputs("}", f);
+    }
+    (void)fputs("},\n  {", f);
     for (int s = 0; s < b->ns; s++)
         (void)fprintf(f, "%s%d", s > 0 ? ", " : "", b->se[s]);
     (void)fputs("},\n  {", f);

@@ -533,26 +533,107 @@ static int ecsw(const snapset *s, const ct_rom_opts *o, cm_rom_basis *b,
     return rc;
 }
 
+/* dQ_out/dz: Q_out is linear in the state (the outlet integral of u.n,
+ * cm_flow_diagnostics), so g_i = Q(e_i) - Q(0), once per basis. */
+static void q_gradient(cm_flow *f, int nz, double *g)
+{
+    static cm_flow_state keep;
+    cm_flow_info info;
+    const int nd = f->mesh.ndof;
+    keep = f->st;
+    memset(f->st.q, 0, sizeof(real_t) * (size_t)nd);
+    memset(f->st.qb, 0, sizeof(real_t) * (size_t)(nz - nd));
+    cm_flow_diagnostics(f, &info);
+    const double q0 = (double)info.Q_out;
+    for (int i = 0; i < nz; i++) {
+        real_t *zi = i < nd ? &f->st.q[i] : &f->st.qb[i - nd];
+        *zi = CM_R(1.0);
+        cm_flow_diagnostics(f, &info);
+        g[i] = (double)info.Q_out - q0;
+        *zi = CM_R(0.0);
+    }
+    f->st = keep;
+}
+
+/* J^T (nz x nz, row-major) of the full residual at the flow's state:
+ * the element Jacobians, and the identity rows of the fixed v. */
+static void dense_jt(cm_flow *f, int nz, double *JT)
+{
+    static cm_rom st; /* element scratch only */
+    cm__ctx c;
+    int g[CM__NN + CM_ROM_MAX_BUB], clamp = 0;
+    real_t re[CM__NE];
+    const int ne = CM__NN + f->mesh.nb;
+    memset(JT, 0, sizeof(double) * (size_t)nz * (size_t)nz);
+    cm__ctx_make(f, &c);
+    for (int e = 0; e < f->mesh.nelem; e++) {
+        cm__elem_dofs(&f->mesh, e / f->mesh.ny, e % f->mesh.ny, g);
+        cm__elem_local(f, &c, f->st.q, f->st.qb, e / f->mesh.ny,
+                       e % f->mesh.ny, re, st.Ke, &clamp);
+        for (int l = 0; l < ne; l++) {
+            if (is_fixed(&f->mesh, g[l]))
+                continue; /* row g[l] of J is the identity's */
+            for (int m = 0; m < ne; m++)
+                JT[(size_t)g[m] * (size_t)nz + (size_t)g[l]] +=
+                    (double)st.Ke[l * ne + m];
+        }
+    }
+    for (int d = 0; d < f->mesh.ndof; d++)
+        if (is_fixed(&f->mesh, d))
+            JT[(size_t)d * (size_t)nz + (size_t)d] = 1.0;
+}
+
+/* psi = J^-T g at the flow's state (dense LU: a trainer-side cost, nz^3/3
+ * per tabulated state). */
+static int adjoint(cm_flow *f, int nz, const double *g, real_t *psi)
+{
+    double *JT = malloc(sizeof(double) * (size_t)nz * (size_t)nz);
+    double *x = malloc(sizeof(double) * (size_t)nz);
+    int *piv = malloc(sizeof(int) * (size_t)nz);
+    int rc = JT && x && piv ? CM_OK : CM_ERR_CAPACITY;
+    if (rc == CM_OK) {
+        dense_jt(f, nz, JT);
+        rc = rl_lu(nz, JT, piv) == 0 ? CM_OK : CM_ERR_SINGULAR;
+    }
+    if (rc == CM_OK) {
+        memcpy(x, g, sizeof(double) * (size_t)nz);
+        rl_lu_solve(nz, JT, piv, x);
+        for (int i = 0; i < nz; i++)
+            psi[i] = (real_t)x[i];
+    }
+    free(JT);
+    free(x);
+    free(piv);
+    return rc;
+}
+
 /* The Jacobian table: the hyper-reduced Jr (the online one, sampled
  * elements and weights) at nj projected snapshots spread evenly over the
  * set, so that every trajectory and stroke phase has entries. */
-static void jacobian_table(const snapset *s, int nj, cm_rom_basis *b,
-                           cm_flow *f)
+static int jacobian_table(const snapset *s, int nj, cm_rom_basis *b,
+                          cm_flow *f)
 {
     static cm_rom st;
     real_t a[CM_ROM_MAX_MODES];
-    int clamp = 0;
+    int clamp = 0, rc = CM_OK;
+    double *g = malloc(sizeof(double) * (size_t)b->nz);
+    if (g == NULL)
+        return CM_ERR_CAPACITY;
     memset(&st, 0, sizeof st);
     st.b = b;
+    q_gradient(f, b->nz, g);
     b->nj = nj < s->m ? nj : s->m;
-    for (int j = 0; j < b->nj; j++) {
+    for (int j = 0; j < b->nj && rc == CM_OK; j++) {
         const int k = (int)(((long)j * (long)s->m) / (long)b->nj);
         load_snapshot(s, k, b, f, a);
         cm__rom_expand(b, a, f);
         cm__rom_system(&st, f, 1, &clamp);
         memcpy(b->aj[j], a, sizeof(real_t) * (size_t)b->r);
         memcpy(b->Jt[j], st.Jr, sizeof st.Jr);
+        rc = adjoint(f, b->nz, g, b->psi[j]);
     }
+    free(g);
+    return rc;
 }
 
 /* The basis' own error: Q_out of each projected snapshot. */
@@ -603,10 +684,10 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
         rc = test_basis(&s, o, b, f);
     if (rc == CM_OK)
         rc = ecsw(&s, o, b, f, rep);
-    if (rc == CM_OK) {
-        jacobian_table(&s, o->jacobians, b, f);
+    if (rc == CM_OK)
+        rc = jacobian_table(&s, o->jacobians, b, f);
+    if (rc == CM_OK)
         projection_error(&s, b, f, rep);
-    }
     snap_free(&s);
     rep->seconds = (double)(hal_time_us() - t0) * 1e-6;
     return rc == CM_OK ? cm_rom_check(b) : rc;
