@@ -661,6 +661,10 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #ifndef CM_ROM_QERR_TOL
 #define CM_ROM_QERR_TOL CM_R(0.01)
 #endif
+/* ... and its full residual within this times tick_tol r_scale. */
+#ifndef CM_ROM_RES_FACTOR
+#define CM_ROM_RES_FACTOR CM_R(1.0)
+#endif
 #define CM_ROM_MAGIC 0x4d4f5243u /* "CROM" */
 
 /* Errors of the reduced model (cm_rom_check, cm_rom_from_bytes,

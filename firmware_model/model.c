@@ -399,7 +399,8 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
     /* the certificate: the full residual within tick_tol, as a full tick,
      * and the dual-weighted estimate of the Q_out error */
     const int ok = !info->held && !info->clamp_active &&
-                   info->residual <= m->prm.flow.tick_tol * info->r_scale &&
+                   info->residual <= CM_ROM_RES_FACTOR *
+                                         m->prm.flow.tick_tol * info->r_scale &&
                    CM_FABS(s->q_err) <= CM_ROM_QERR_TOL;
     s->certified = ok;
     if (ok || !s->fallback) {
@@ -428,8 +429,9 @@ static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
         o->tension = info.clamp_active;
     }
     o->flow_ok = !info.held &&
-                 info.residual <= m->prm.flow.tick_tol * info.r_scale &&
-                 (o->tick_kind != CM_TICK_REDUCED || m->rom.certified);
+                 (o->tick_kind == CM_TICK_REDUCED
+                      ? m->rom.certified
+                      : info.residual <= m->prm.flow.tick_tol * info.r_scale);
 }
 
 int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)

@@ -629,6 +629,15 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
     }
     cm__rom_expand(s->b, a, f);
     rom_finish(s, f, info, iters);
+    if (!(info->residual <= CM_FLOW_HOLD_TOL * info->r_scale)) {
+        /* no defensible reduced state (as a full solve that ends there):
+         * the last one is kept and the tick held */
+        f->st.ph = s->ph_a;
+        cm__rom_expand(s->b, s->a, f);
+        info->held = 1;
+        info->status = CM_FLOW_DIVERGED;
+        return CM_OK;
+    }
     memcpy(s->a_prev, s->a, sizeof(real_t) * (size_t)r);
     s->ph_prev = s->ph_a;
     s->have_prev = 1;

@@ -9,7 +9,8 @@
 #include "rom_train.h"
 
 enum { OPT_OUT, OPT_MODES, OPT_TEST, OPT_STROKES, OPT_MARGIN, OPT_R,
-       OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC, OPT_C, OPT_JSON, N_OPTS };
+       OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC, OPT_ETEST, OPT_C, OPT_JSON,
+       N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"-o", "FILE", "build: write the reduced model to FILE"},
@@ -22,6 +23,8 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--ecsw-tol", "F", "build: ECSW fit tolerance (1e-2)"},
     {"--perturb", "N", "build: perturbed states per ECSW snapshot (1)"},
     {"--jacobians", "N", "build: tabulated reduced Jacobians (32; 0: none)"},
+    {"--test-space", "error|residual",
+     "build: test vectors spanning J V (residual, default) or J^-T W V"},
     {"--c", "FILE", "build: also write the model as C source of const tables"},
     {"--json", NULL, "print the training report as one JSON line"},
 };
@@ -79,6 +82,11 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
     bad |= opt_real(a, OPT_TOL, &o->ecsw_tol);
     bad |= opt_int(a, OPT_PERTURB, &o->perturb);
     bad |= opt_int(a, OPT_JAC, &o->jacobians);
+    if (a->given[OPT_ETEST]) {
+        const char *v = a->value[OPT_ETEST];
+        bad |= strcmp(v, "error") != 0 && strcmp(v, "residual") != 0;
+        o->error_test = strcmp(v, "error") == 0;
+    }
     if (a->given[OPT_R])
         o->n_R = parse_list(a->value[OPT_R], o->R, CT_ROM_MAX_TRAJ);
     if (a->given[OPT_LAM])

@@ -17,7 +17,7 @@ while [ $# -gt 0 ]; do
     build_opts="$build_opts $1"; shift
 done
 mkdir -p "$out" || exit 1
-bin=$root/build/crusher
+bin=${CRUSHER:-$root/build/crusher}
 scenes="reference: ph10:ph_high=1.0 ph14:ph_high=1.4 R05:R=0.5 R2:R=2"
 printf '| scene | tick | sampled | M2 Q_out | M2 M(|u|) | M2 lam_flux | not ok | fallbacks | train s |\n'
 printf '|---|---|---|---|---|---|---|---|---|\n'

@@ -11,7 +11,7 @@ set -u
 root=$(cd "$(dirname "$0")/.." && pwd)
 [ $# -eq 1 ] || { sed -n '2,10p' "$0" >&2; exit 2; }
 out=$1
-bin=$root/build/crusher
+bin=${CRUSHER:-$root/build/crusher}
 scenes="reference: ph10:ph_high=1.0 ph14:ph_high=1.4 R05:R=0.5 R2:R=2"
 printf '| scene | ticks | largest Q_out error | ticks > 2 %% off | of them flagged | flagged in all | M2 Q_out vs trainer |\n'
 printf '|---|---|---|---|---|---|---|\n'

@@ -36,6 +36,7 @@ void ct_rom_default_opts(const cm_model_params *prm, double R,
     o->ecsw_every = 4;
     o->perturb = 1;
     o->test = 24;
+    o->error_test = 0;
     o->jacobians = CM_ROM_MAX_JAC < 32 ? CM_ROM_MAX_JAC : 32;
 }
 
@@ -336,6 +337,31 @@ static int left_vectors(const double *Y, int nz, int ncol, int nt,
     return rc;
 }
 
+static void dense_jt(cm_flow *f, int nz, double *JT);
+
+/* Y[:, c0 .. c0 + r) = J^-T W V at the flow's state (the fixed v rows
+ * zeroed: their equation is v = 0, which every basis state meets): the
+ * test space whose projection Psi^T R ~ V^T W J^-1 R ~ V^T W (z - z*)
+ * makes the reduced solution the W-projection of the full one. */
+static int error_columns(const cm_rom_basis *b, cm_flow *f, int c0,
+                         double *Y, double *JT, int *piv)
+{
+    const int nz = b->nz, nd = f->mesh.ndof;
+    dense_jt(f, nz, JT);
+    if (rl_lu(nz, JT, piv) != 0)
+        return CM_ERR_SINGULAR;
+    for (int k = 0; k < b->r; k++) {
+        double *y = Y + (size_t)(c0 + k) * (size_t)nz;
+        for (int i = 0; i < nz; i++)
+            y[i] = (double)b->wq[unknown_class(i, nd)] * (double)b->V[i][k];
+        rl_lu_solve(nz, JT, piv, y);
+        for (int i = 0; i < nd; i++)
+            if (is_fixed(&f->mesh, i))
+                y[i] = 0.0;
+    }
+    return CM_OK;
+}
+
 static int test_basis(const snapset *s, const ct_rom_opts *o,
                       cm_rom_basis *b, cm_flow *f)
 {
@@ -353,15 +379,25 @@ static int test_basis(const snapset *s, const ct_rom_opts *o,
         return CM_ERR_CAPACITY;
     memset(&st, 0, sizeof st);
     st.b = b;
-    int c0 = 0;
-    for (int k = 0; k < s->m; k += every, c0 += b->r) {
+    double *JT = o->error_test
+                     ? malloc(sizeof(double) * (size_t)b->nz * (size_t)b->nz)
+                     : NULL;
+    int *piv = o->error_test ? malloc(sizeof(int) * (size_t)b->nz) : NULL;
+    int c0 = 0, rc = o->error_test && !(JT && piv) ? CM_ERR_CAPACITY : CM_OK;
+    for (int k = 0; k < s->m && rc == CM_OK; k += every, c0 += b->r) {
         load_snapshot(s, k, b, f, a);
         cm__rom_expand(b, a, f);
-        jv_columns(&st, f, c0, ncol, Y);
+        if (o->error_test)
+            rc = error_columns(b, f, c0, Y, JT, piv);
+        else
+            jv_columns(&st, f, c0, ncol, Y);
     }
     b->nt = o->test < ncol ? o->test : ncol;
-    const int rc = left_vectors(Y, b->nz, ncol, b->nt, b);
+    if (rc == CM_OK)
+        rc = left_vectors(Y, b->nz, ncol, b->nt, b);
     free(Y);
+    free(JT);
+    free(piv);
     return rc;
 }
 

@@ -34,6 +34,8 @@ typedef struct {
     int perturb;        /* perturbed states per training snapshot          */
     int test;           /* test vectors nt (>= modes, <= CM_ROM_MAX_TEST)   */
     int jacobians;      /* tabulated reduced Jacobians (<= CM_ROM_MAX_JAC)  */
+    int error_test;     /* 1: test space spanned by J^-T W V (the reduced
+                         * solution ~ the W-projection), 0: by J V (LSPG) */
 } ct_rom_opts;
 
 typedef struct {
