@@ -16,20 +16,6 @@ static real_t uvp[3 * NN];
 static real_t lam_a[KT * NN], lam_b[KT * NN], w_a[KT * NN], w_b[KT * NN];
 static real_t one_a[NN], one_b[NN];
 
-static cm_crush ref_crush(void)
-{
-    cm_crush c;
-    c.delta = (real_t)4.5;
-    c.T_c = (real_t)7.0;
-    c.upsilon = (real_t)10.0;
-    c.psi = (real_t)pow(10.0, -0.2);
-    c.x_crush = (real_t)2.0;
-    c.c = (real_t)0.0278;
-    c.E_e = (real_t)1e5;
-    c.s_c = (real_t)1e-4;
-    c.lambda_in = (real_t)0.1;
-    return c;
-}
 
 static cm_size_grid straight(int nx, int ny)
 {

@@ -18,18 +18,6 @@
 #define NMAX 300
 
 /* ---- deterministic PRNG (xorshift64*) --------------------------------- */
-static uint64_t rng_state = 1u;
-
-static void rng_seed(uint64_t s) { rng_state = s ? s : 1u; }
-
-static double rng_unit(void) /* uniform in [0, 1) */
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    uint64_t r = rng_state * 0x2545F4914F6CDD1Du;
-    return (double)(r >> 11) * (1.0 / 9007199254740992.0);
-}
 
 static double rng_sym(void) { return 2.0 * rng_unit() - 1.0; }
 

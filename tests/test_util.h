@@ -47,4 +47,36 @@ static inline cm_model_params small_params(void)
         assert_double_near((a), b__, (double)(tol) * s__);                   \
     } while (0)
 
+/* The crushing constants of table 3 (and docs/model.md), written out as
+ * the tests' own literals rather than read from the library's defaults. */
+static inline cm_crush ref_crush(void)
+{
+    cm_crush c;
+    c.delta = (real_t)4.5;
+    c.T_c = (real_t)7.0;
+    c.upsilon = (real_t)10.0;
+    c.psi = (real_t)pow(10.0, -0.2);
+    c.x_crush = (real_t)2.0;
+    c.c = (real_t)0.0278;
+    c.E_e = (real_t)1e5;
+    c.s_c = (real_t)1e-4;
+    c.lambda_in = (real_t)0.1;
+    return c;
+}
+
+/* A deterministic xorshift* generator for test data (one state per test
+ * program; rng_seed(0) seeds 1). */
+static uint64_t rng_state = 1u;
+
+static inline void rng_seed(uint64_t s) { rng_state = s ? s : 1u; }
+
+static inline double rng_unit(void) /* uniform in [0, 1) */
+{
+    rng_state ^= rng_state >> 12;
+    rng_state ^= rng_state << 25;
+    rng_state ^= rng_state >> 27;
+    uint64_t r = rng_state * 0x2545F4914F6CDD1Du;
+    return (double)(r >> 11) * (1.0 / 9007199254740992.0);
+}
+
 #endif

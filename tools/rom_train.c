@@ -135,6 +135,12 @@ static int collect(const cm_model_params *prm, double ph_low,
             cm_model_params p = *prm;
             p.crush.lambda_in = (real_t)o->lam[j];
             int rc = trajectory(&p, lo, hi, o->R[i], o->strokes, s, rep);
+            if ((rc == CM_ERR_NO_STEADY_FLOW || rc == CM_ERR_NO_CONVERGENCE) &&
+                lo < ph_low) {
+                /* below the scene's stroke the flow runs away: the
+                 * envelope starts at the scene's own lowest sample */
+                rc = trajectory(&p, ph_low, hi, o->R[i], o->strokes, s, rep);
+            }
             if (rc != CM_OK)
                 return rc;
         }
