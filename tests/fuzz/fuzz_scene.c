@@ -48,6 +48,21 @@ static void fail(const char *what, const char *key, double v)
     abort();
 }
 
+/* A list key: at most CT_LIST_MAX numbers, each finite and inside the
+ * key's range. */
+static void check_list(const ct_key *key, const ct_list *l)
+{
+    if (l->n < 0 || l->n > CT_LIST_MAX)
+        fail("list length out of bounds", key->name, (double)l->n);
+    for (int i = 0; i < l->n; i++) {
+        if (!isfinite(l->v[i]))
+            fail("non-finite list value", key->name, l->v[i]);
+        if (!(lim_ok(key->lo_kind, key->lo, l->v[i], 0) &&
+              lim_ok(key->hi_kind, key->hi, l->v[i], 1)))
+            fail("list value outside its range", key->name, l->v[i]);
+    }
+}
+
 /* Every bound key is finite and inside its range. */
 static void check_keys(const ct_params *ps)
 {
@@ -58,6 +73,10 @@ static void check_keys(const ct_params *ps)
             const char *p = (const char *)ps->base[g] + key->offset;
             double v = 0.0;
             int iv = 0;
+            if (key->kind == CT_KEY_LIST) { /* each number in the range */
+                check_list(key, (const ct_list *)(const void *)p);
+                continue;
+            }
             if (key->kind == CT_KEY_REAL) {
                 memcpy(&v, p, sizeof v);
             } else {
