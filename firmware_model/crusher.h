@@ -724,6 +724,8 @@ typedef struct {
     real_t q_err;              /* psi^T R / Q_out of the published state:
                                 * its estimated relative Q_out error     */
     int certified;             /* the last reduced tick's certificate    */
+    int last_full;             /* the last tick was a full-order one     */
+    real_t qerr_tol;           /* the certificate's |psi^T R| / Q_out bound */
     real_t rho[CM_ROM_MAX_TEST];     /* Psi^T R, hyper-reduced            */
     real_t Jr[CM_ROM_MAX_TEST * CM_ROM_MAX_MODES]; /* its Jacobian, nt x r */
     real_t J[CM_ROM_MAX_MODES * CM_ROM_MAX_MODES]; /* Jr^T Jr            */
@@ -967,6 +969,12 @@ int cm_model_set_rom_options(cm_model *m, int iters, int fallback);
  * when the basis has a table); 0: the exact Gauss-Newton Jacobian in
  * every iteration.  CM_ERR_ARG for another value, or 1 without a table. */
 int cm_model_set_rom_broyden(cm_model *m, int broyden);
+
+/* The certificate's bound on the estimated relative Q_out error
+ * |psi^T R| / Q_out (default CM_ROM_QERR_TOL; 0 certifies no tick, so
+ * that with the fallback every tick is a full-order one).  CM_ERR_ARG
+ * unless 0 <= tol <= 1. */
+int cm_model_set_rom_qerr(cm_model *m, real_t tol);
 
 /* ===================================================================== */
 /* Live use: messages, parameter table, getters, updaters (api.c)       */

@@ -523,6 +523,11 @@ static void trend_push(cm_flow *f, real_t ph, real_t Q)
     f->trend_n = f->trend_n < 2 ? f->trend_n + 1 : 2;
 }
 
+void cm__flow_trend_push(cm_flow *f, real_t ph, real_t Q)
+{
+    trend_push(f, ph, Q);
+}
+
 int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
                    const real_t *lambda, cm_flow_info *info)
 {

@@ -124,6 +124,11 @@ real_t cm__assemble(cm_flow *f, const real_t *q, const real_t *qb,
  * bubble step in f->w.dqb.  CM_OK or CM_ERR_SINGULAR. */
 int cm__solve_step(cm_flow *f);
 
+/* Record a good solution (p_h, Q_out) for the throughput-trend predictor
+ * (predictor 2) of the next warm solve: a reduced tick keeps the full
+ * solver's trend current for its fallback (rom.c). */
+void cm__flow_trend_push(cm_flow *f, real_t ph, real_t Q);
+
 /* h(x) > 0 at every mesh column of every continuation stage (flow2d.c;
  * the shape rule of param_table.c).  nx and continuation_steps must
  * already be within their ranges. */

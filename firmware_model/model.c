@@ -308,11 +308,21 @@ int cm_model_set_rom(cm_model *m, const cm_rom_basis *b)
     if (m->rom.iters == 0) {
         m->rom.iters = CM_ROM_DEFAULT_ITERS;
         m->rom.fallback = CM_ROM_DEFAULT_FALLBACK;
+        m->rom.qerr_tol = CM_ROM_QERR_TOL;
     }
     m->rom.broyden = b->nj > 0 ? CM_ROM_DEFAULT_BROYDEN : 0;
     m->rom.b = b;
     cm__rom_index(&m->rom, &m->flow);
     cm__rom_resync(&m->rom, &m->flow);
+    return CM_OK;
+}
+
+int cm_model_set_rom_qerr(cm_model *m, real_t tol)
+{
+    if (m == NULL || !(tol >= CM_R(0.0) && tol <= CM_R(1.0))) {
+        return CM_ERR_ARG;
+    }
+    m->rom.qerr_tol = tol;
     return CM_OK;
 }
 
@@ -401,9 +411,13 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
     const int ok = !info->held && !info->clamp_active &&
                    info->residual <= CM_ROM_RES_FACTOR *
                                          m->prm.flow.tick_tol * info->r_scale &&
-                   CM_FABS(s->q_err) <= CM_ROM_QERR_TOL;
+                   CM_FABS(s->q_err) <= s->qerr_tol &&
+                   s->qerr_tol > CM_R(0.0);
     s->certified = ok;
     if (ok || !s->fallback) {
+        if (!info->held) {
+            cm__rom_publish(s, &m->flow, ph, info->Q_out);
+        }
         return;
     }
     /* from the last published state: an uncertified reduced state can be

@@ -141,6 +141,17 @@ int cm__rom_fits(const cm_rom_basis *b, const cm_flow *f)
 /* ---------------------------------------------------------------------- */
 /* State <-> reduced coordinates                                           */
 /* ---------------------------------------------------------------------- */
+/* The used part of a flow state from -> to (p_h, nodal, bubbles). */
+static void copy_state(const cm_flow *f, const cm_flow_state *from,
+                       cm_flow_state *to)
+{
+    const size_t nq = (size_t)f->mesh.ndof;
+    const size_t nb = (size_t)f->mesh.nelem * (size_t)f->mesh.nb;
+    to->ph = from->ph;
+    memcpy(to->q, from->q, nq * sizeof(real_t));
+    memcpy(to->qb, from->qb, nb * sizeof(real_t));
+}
+
 static real_t *z_at(cm_flow *f, int i)
 {
     const int nd = f->mesh.ndof;
@@ -614,6 +625,7 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
     const int r = s->b->r;
     int iters = 0;
     memset(info, 0, sizeof *info);
+    copy_state(f, &f->st, &f->w.base); /* the fallback's start */
     memcpy(s->a_held, s->a, sizeof(real_t) * (size_t)r);
     s->ph_held = s->ph_a;
     rom_predict(s, ph, a);
@@ -648,23 +660,32 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
 
 /* After a full-order tick from the reduced state: its state in reduced
  * coordinates, the predictor's history restarted. */
+void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out)
+{
+    cm__flow_trend_push(f, ph, Q_out); /* a later fallback's predictor */
+    s->last_full = 0;
+}
+
 void cm__rom_resync(cm_rom *s, cm_flow *f)
 {
+    s->last_full = 1;
     cm__rom_project(s->b, f, s->a);
     s->ph_a = f->st.ph;
     s->have_prev = 0;
 }
 
-/* Before the full-order tick of a failed certificate: the last reduced
- * solution (the tick's start) as the flow state, and a plain Newton run
- * (the full solver's predictor history belongs to its own earlier
- * ticks). */
+/* Before the full-order tick of a failed certificate: the state the
+ * tick started from (the last published one, kept in f->w.base by
+ * cm__rom_solve: after a fallback it is the full tick's, which the basis
+ * may not hold) back in f.  The full solver's throughput trend is kept
+ * current by the reduced ticks; its secant and resume states are its own
+ * only after a full tick, and are dropped after a reduced one. */
 void cm__rom_fallback_prepare(const cm_rom *s, cm_flow *f)
 {
-    cm__rom_expand(s->b, s->a_held, f);
-    f->st.ph = s->ph_held;
-    f->trend_n = 0;
-    f->have_prev = 0;
-    f->have_resume = 0;
-    f->held = 0;
+    copy_state(f, &f->w.base, &f->st);
+    if (!s->last_full) { /* after a reduced tick: stale */
+        f->have_prev = 0;
+        f->have_resume = 0;
+        f->held = 0;
+    }
 }

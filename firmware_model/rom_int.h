@@ -43,6 +43,11 @@ void cm__rom_residual(cm_flow *f, const real_t *psi, real_t *norm,
 /* The unknowns the sampled elements read, into s->idx (at attach). */
 void cm__rom_index(cm_rom *s, const cm_flow *f);
 
+/* A reduced state is published (certified, or without fallback): its
+ * (p_h, Q_out) goes into the full solver's throughput trend, which a
+ * later fallback tick's predictor reads. */
+void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out);
+
 /* Reduced coordinates of f's state after a full-order tick. */
 void cm__rom_resync(cm_rom *s, cm_flow *f);
 

@@ -199,6 +199,34 @@ static void test_tracks_trainer(void **state)
     assert_true(ep < 0.02);
 }
 
+/* ---- the fallback ----------------------------------------------------------- */
+/* A certificate that passes no tick: with the fallback every tick is the
+ * full-order tick, from the same state with the same predictor history,
+ * so the outputs are the full model's to the bit. */
+static void test_fallback_is_full_tick(void **state)
+{
+    cm_model_params prm = scene();
+    cm_outputs o, of;
+    (void)state;
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(cm_model_set_rom_qerr(&g_m, CM_R(0.0)), CM_OK);
+    assert_int_equal(cm_model_set_rom_qerr(&g_m, CM_R(-1.0)), CM_ERR_ARG);
+    for (int k = 1; k <= 60; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
+        assert_int_equal(o.tick_kind, CM_TICK_FALLBACK);
+        assert_memory_equal(&o.Q_out, &of.Q_out, sizeof o.Q_out);
+        assert_memory_equal(&o.mean_speed, &of.mean_speed, sizeof o.Q_out);
+        assert_memory_equal(&o.lambda_out_flux, &of.lambda_out_flux,
+                            sizeof o.Q_out);
+        assert_int_equal(o.status, of.status);
+    }
+}
+
 /* ---- the certificate -------------------------------------------------------- */
 /* A stroke twice as fast as the trained one, without fallback: every
  * tick whose reduced Q_out is more than 2 % off the full-order tick's on
@@ -274,6 +302,7 @@ int main(void)
         cmocka_unit_test(test_other_scene_refused),
         cmocka_unit_test(test_jacobian_fd),
         cmocka_unit_test(test_tracks_trainer),
+        cmocka_unit_test(test_fallback_is_full_tick),
         cmocka_unit_test(test_certificate_flags_errors),
         cmocka_unit_test(test_certificate_outside_envelope),
     };
