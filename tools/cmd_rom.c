@@ -149,8 +149,16 @@ static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
     if (rc != 0)
         return rc;
     rc = ct_rom_train(&prm, k->run.ph_low, k->run.ph_high, &o, &b, &rep);
+    if (rc == CT_ROM_ERR_FEW_SNAPSHOTS) {
+        ct_errorf(io, "training failed: %d of %d full-order ticks were ok, "
+                      "no more than the %d modes (more --strokes, or fewer "
+                      "--modes)",
+                  rep.snapshots, rep.ticks, o.modes);
+        return CT_EXIT_FAIL;
+    }
     if (rc != CM_OK) {
-        ct_errorf(io, "training failed: %s", cm_strerror(rc));
+        ct_errorf(io, "training failed in its %s step: %s",
+                  rep.stage ? rep.stage : "first", cm_strerror(rc));
         return CT_EXIT_FAIL;
     }
     report(io->out, &rep, &b, a->given[OPT_JSON]);

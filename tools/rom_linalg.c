@@ -386,8 +386,12 @@ int rl_sym_eig(int n, double *A, double *w, double *V, double *work)
     if (rb.cap < n) { /* n < 3: n^2 / 3 >= n - 1 rotations still fit */
         rb.cap = n * n / 3;
     }
-    /* e below ~eps^2 of ||A|| (scaled to ~1) is negligible in any test */
-    if (ql_implicit(n, w, e, &rb, DBL_EPSILON * DBL_EPSILON) != 0) {
+    /* e below eps ||A|| (A scaled to ~1) is negligible: dropping it moves
+     * an eigenvalue by no more than the round-off of the reduction itself
+     * (backward stable).  A relative test alone never ends on a cluster of
+     * eigenvalues at the round-off level (a rank-deficient snapshot set:
+     * measured, no convergence in RL_EIG_MAX_ITER on seed 48's POD). */
+    if (ql_implicit(n, w, e, &rb, DBL_EPSILON) != 0) {
         return -1;
     }
     sort_descending(n, w, V);

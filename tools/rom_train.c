@@ -145,7 +145,8 @@ static int collect(const cm_model_params *prm, double ph_low,
                 return rc;
         }
     }
-    return s->m >= 2 ? CM_OK : CM_ERR_SINGULAR;
+    /* fewer ok ticks than modes: the envelope gives no basis */
+    return s->m > o->modes ? CM_OK : CT_ROM_ERR_FEW_SNAPSHOTS;
 }
 
 /* ---- POD ------------------------------------------------------------------- */
@@ -201,9 +202,16 @@ static int modes(const snapset *s, int r, const double *w, const double *U,
     double total = 0.0, kept = 0.0;
     for (int k = 0; k < m; k++)
         total += w[k] > 0.0 ? w[k] : 0.0;
+    /* the snapshots' numerical rank caps the modes: a scene whose flow
+     * barely moves over its envelope has fewer than asked */
+    int rank = 0;
+    while (rank < r && w[rank] > 1e-12 * w[0])
+        rank++;
+    if (rank < 1)
+        return CM_ERR_SINGULAR;
+    r = rank;
+    b->r = rank;
     for (int k = 0; k < r; k++) {
-        if (!(w[k] > 1e-14 * w[0]))
-            return CM_ERR_SINGULAR;
         kept += w[k];
         rep->sigma[k] = sqrt(w[k] / w[0]);
         g_rms[k] = sqrt(w[k] / (double)m);
@@ -717,17 +725,25 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
         rc = collect(prm, ph_low, ph_high, o, &s, rep);
     rep->snapshots = s.m;
     cm_flow *f = &g_train.flow;
+    rep->stage = "snapshots";
     if (rc == CM_OK) {
         memset(b, 0, sizeof *b);
         basis_header(f, &s, o->modes < s.m ? o->modes : s.m - 1, b);
+        rep->stage = "POD";
         rc = pod(&s, b->r, f->mesh.ndof, b, rep);
     }
-    if (rc == CM_OK)
+    if (rc == CM_OK) {
+        rep->stage = "test basis";
         rc = test_basis(&s, o, b, f);
-    if (rc == CM_OK)
+    }
+    if (rc == CM_OK) {
+        rep->stage = "ECSW";
         rc = ecsw(&s, o, b, f, rep);
-    if (rc == CM_OK)
+    }
+    if (rc == CM_OK) {
+        rep->stage = "Jacobian table";
         rc = jacobian_table(&s, o->jacobians, b, f);
+    }
     if (rc == CM_OK)
         projection_error(&s, b, f, rep);
     snap_free(&s);

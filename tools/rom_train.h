@@ -20,6 +20,8 @@
 #include "crusher.h"
 
 #define CT_ROM_MAX_TRAJ 16
+/* ct_rom_train: no more ok full-order ticks in the envelope than modes. */
+#define CT_ROM_ERR_FEW_SNAPSHOTS (-201)
 
 typedef struct {
     int modes;          /* r, 1..CM_ROM_MAX_MODES                        */
@@ -49,6 +51,7 @@ typedef struct {
     double proj_q_err;   /* largest relative error of Q_out of the
                           * projected snapshots (the basis' own error)     */
     double seconds;      /* wall time of the training                      */
+    const char *stage;   /* the step that failed (or the last one run)       */
 } ct_rom_report;
 
 /* The scene's options (ph_margin 0.05, 10 strokes, its own R and
