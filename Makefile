@@ -258,6 +258,10 @@ figures: $(CLI)
 	$(CLI) sweep ph_high 1.0,1.1,1.2,1.3,1.4 docs/scenes/reference.ini \
 	  --svg docs/figures/fig24_sweep_ph_high.svg --json
 	$(CLI) steady --svg docs/figures/steady_field.svg
+	@mkdir -p $(BUILD)/rom
+	$(CLI) rom build docs/scenes/reference.ini -o $(BUILD)/rom/figures.rom > /dev/null
+	$(CLI) rom compare docs/scenes/reference.ini --set t_end=20 \
+	  --rom $(BUILD)/rom/figures.rom --svg docs/figures/rom_q_out.svg
 	$(CLI) bench flow2d --meshes 8x2,12x3,16x4,24x6,32x8,48x12,64x16 \
 	  --repeats 3 --svg docs/figures/pareto_flow2d.svg > /dev/null
 

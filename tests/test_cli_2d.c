@@ -838,6 +838,42 @@ static void test_ignored_keys(void **state)
     assert_int_equal(count_char(g_out, '\n'), 1);
 }
 
+/* crusher rom build, info, run --rom and compare (docs/rom.md), on an
+ * 8 x 4 scene; a damaged file and a model of another mesh are refused. */
+#define ROMSCENE "--set", "nx=8", "--set", "ny=4", "--set", "t_end=2"
+static void test_rom_commands(void **state)
+{
+    char rom[600], svg[600], bad[600];
+    (void)state;
+    path_in_dir(rom, sizeof rom, "m.rom");
+    path_in_dir(svg, sizeof svg, "cmp.svg");
+    path_in_dir(bad, sizeof bad, "bad.rom");
+    assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--strokes",
+                         "3", "--json"),
+                     0);
+    assert_non_null(strstr(g_out, "\"sampled_elements\":"));
+    assert_int_equal(RUN("rom", "info", rom), 0);
+    assert_non_null(strstr(g_out, "mesh 8 x 4"));
+    assert_int_equal(RUN("run", ROMSCENE, "--rom", rom, "--json"), 0);
+    assert_non_null(strstr(g_out, "\"tick\":\"reduced\""));
+    assert_int_equal(RUN("rom", "compare", ROMSCENE, "--rom", rom, "--svg",
+                         svg),
+                     0);
+    assert_true(file_exists(svg));
+    assert_non_null(strstr(g_out, "compare: 40 ticks"));
+    /* another mesh: refused before anything runs */
+    assert_int_equal(RUN("run", "--set", "nx=8", "--set", "ny=2", "--set",
+                         "t_end=2", "--rom", rom, "--json"),
+                     2);
+    assert_non_null(strstr(g_err, "refused"));
+    /* a damaged file */
+    write_text(bad, "CROM but not a model\n");
+    assert_int_equal(RUN("run", ROMSCENE, "--rom", bad), 2);
+    assert_non_null(strstr(g_err, "refused"));
+    assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--modes", "0"),
+                     2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -853,6 +889,7 @@ int main(void)
         cmocka_unit_test(test_run_csv_and_means),
         cmocka_unit_test(test_run_defaults_are_reference),
         cmocka_unit_test(test_run_feed_grading),
+        cmocka_unit_test(test_rom_commands),
         cmocka_unit_test(test_run_trace),
         cmocka_unit_test(test_run_trace_errors),
         cmocka_unit_test(test_run_bad_parameters),

@@ -1,16 +1,19 @@
 /* cmd_rom.c - `crusher rom build|info`: train, write and inspect reduced
  * models (docs/rom.md). */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
 #include "keys.h"
+#include "runner.h"
+#include "svg.h"
 #include "rom_file.h"
 #include "rom_train.h"
 
 enum { OPT_OUT, OPT_MODES, OPT_TEST, OPT_STROKES, OPT_MARGIN, OPT_R,
        OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC, OPT_ETEST, OPT_C, OPT_JSON,
-       N_OPTS };
+       OPT_ROM, OPT_SVG, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"-o", "FILE", "build: write the reduced model to FILE"},
@@ -27,6 +30,8 @@ static const ct_opt k_opts[N_OPTS] = {
      "build: test vectors spanning J V (residual, default) or J^-T W V"},
     {"--c", "FILE", "build: also write the model as C source of const tables"},
     {"--json", NULL, "print the training report as one JSON line"},
+    {"--rom", "FILE", "compare: the reduced model to run"},
+    {"--svg", "FILE", "compare: Q_out of both ticks over the run as SVG"},
 };
 
 void ct_help_rom(FILE *f)
@@ -36,13 +41,18 @@ void ct_help_rom(FILE *f)
         "                         [--modes N] [--strokes N] [--margin F]\n"
         "                         [--R r1,r2,..] [--lambda-in l1,l2,..]\n"
         "                         [--ecsw-tol F] [--c FILE.c] [--json]\n"
-        "       crusher rom info FILE [--json]\n\n"
+        "       crusher rom info FILE [--json]\n"
+        "       crusher rom compare [scene.ini] [--set key=value]... --rom FILE\n"
+        "                           --svg FILE.svg\n\n"
         "build trains the reduced tick of the scene from full-order ticks\n"
         "(docs/rom.md): snapshots over the stroke widened by --margin, from\n"
         "the init through the crushing transient, at each stroke rate and\n"
         "feed size; POD modes; ECSW sampled elements and weights.  It writes\n"
         "a versioned, checksummed model that `crusher run --rom FILE` and\n"
-        "cm_rom_from_bytes load.  info prints a model file's header.\n\n",
+        "cm_rom_from_bytes load.  info prints a model file's header.\n"
+        "compare runs the scene with the full-order tick and with the reduced\n"
+        "tick (no fallback) on the same samples, prints one line of counts and\n"
+        "draws Q_out of both, the flagged reduced ticks marked.\n\n",
         f);
     ct_opts_help(k_opts, N_OPTS, f);
 }
@@ -188,6 +198,105 @@ static int cmd_info(const ct_io *io, const ct_args *a)
     return 0;
 }
 
+/* ---- compare: both ticks on the same samples ------------------------------ */
+static cm_model g_full, g_red;
+
+typedef struct {
+    int n, flagged, big;
+    double t[CT_RUN_MAX_TICKS], qf[CT_RUN_MAX_TICKS], qr[CT_RUN_MAX_TICKS];
+    double tf[CT_RUN_MAX_TICKS], qflag[CT_RUN_MAX_TICKS];
+    double worst;
+} cmp_series;
+
+static int compare_init(const ct_io *io, const cm_model_params *prm,
+                        double ph0, const cm_rom_basis *b)
+{
+    int rc = cm_model_init(&g_full, prm, (real_t)ph0);
+    if (rc == CM_OK)
+        rc = cm_model_init(&g_red, prm, (real_t)ph0);
+    if (rc == CM_OK)
+        rc = cm_model_set_rom(&g_red, b);
+    if (rc == CM_OK)
+        rc = cm_model_set_rom_options(&g_red, g_red.rom.iters, 0);
+    if (rc != CM_OK)
+        ct_errorf(io, "compare: %s", cm_strerror(rc));
+    return rc == CM_OK ? 0 : CT_EXIT_USAGE;
+}
+
+static void compare_run(const ct_keyset *k, cmp_series *c)
+{
+    const int n = ct_keys_ticks(&k->run);
+    const ct_stroke_gen gen = {k->run.ph_low, k->run.ph_high, k->run.R, 0.0};
+    cm_outputs of, orr;
+    memset(c, 0, sizeof *c);
+    for (int i = 1; i <= n && i <= CT_RUN_MAX_TICKS; i++) {
+        const double t = (double)i * k->run.dt;
+        const real_t ph = (real_t)ct_stroke_at(&gen, t);
+        (void)cm_model_step(&g_full, ph, &of);
+        (void)cm_model_step(&g_red, ph, &orr);
+        const double e = fabs((double)(orr.Q_out / of.Q_out) - 1.0);
+        c->t[c->n] = t;
+        c->qf[c->n] = (double)of.Q_out;
+        c->qr[c->n] = (double)orr.Q_out;
+        if (orr.status != CM_STEP_OK) {
+            c->tf[c->flagged] = t;
+            c->qflag[c->flagged++] = (double)orr.Q_out;
+        }
+        c->big += e > 0.02;
+        c->worst = e > c->worst ? e : c->worst;
+        c->n++;
+    }
+}
+
+static int compare_plot(const ct_io *io, const char *path, const cmp_series *c)
+{
+    static ct_plot p;
+    ct_plot_init(&p);
+    p.title = "Q_out: the full-order and the reduced tick on the same samples";
+    p.subtitle = "reduced tick without fallback; markers: ticks its certificate "
+                 "flags (docs/rom.md)";
+    p.xlabel = "t";
+    p.ylabel = "Q_out";
+    p.legend = CT_LEGEND_TOP_LEFT;
+    p.grid = 1;
+    (void)ct_plot_add(&p, c->t, c->qf, c->n, "full-order tick");
+    ct_series *r = ct_plot_add(&p, c->t, c->qr, c->n, "reduced tick");
+    if (r != NULL)
+        r->dash = CT_DASH_DASHED;
+    ct_series *m = ct_plot_add(&p, c->tf, c->qflag, c->flagged,
+                               "flagged (uncertified)");
+    if (m != NULL) {
+        m->marker = CT_MARK_CIRCLE;
+        m->no_line = 1;
+    }
+    return ct_plot_write(&p, path, 900.0, 480.0, io);
+}
+
+static int cmd_compare(const ct_io *io, const ct_args *a, ct_keyset *k)
+{
+    static cm_rom_basis b;
+    static cmp_series c;
+    cm_model_params prm;
+    if (!a->given[OPT_ROM] || !a->given[OPT_SVG]) {
+        ct_errorf(io, "rom compare needs --rom FILE and --svg FILE");
+        return CT_EXIT_USAGE;
+    }
+    int rc = ct_rom_read(io, a->value[OPT_ROM], &b);
+    if (rc != 0)
+        return rc;
+    ct_keys_fill_model(k, &prm);
+    const ct_stroke_gen gen = {k->run.ph_low, k->run.ph_high, k->run.R, 0.0};
+    rc = compare_init(io, &prm, ct_stroke_at(&gen, 0.0), &b);
+    if (rc != 0)
+        return rc;
+    compare_run(k, &c);
+    (void)fprintf(io->out,
+                  "compare: %d ticks, %d flagged, %d more than 2 %% off the "
+                  "full tick, largest Q_out difference %.3g %%\n",
+                  c.n, c.flagged, c.big, 100.0 * c.worst);
+    return compare_plot(io, a->value[OPT_SVG], &c);
+}
+
 int ct_cmd_rom(const ct_io *io, int argc, char **argv)
 {
     static ct_keyset k;
@@ -202,8 +311,8 @@ int ct_cmd_rom(const ct_io *io, int argc, char **argv)
     const char *sub = a.npos > 0 ? a.pos[0] : "";
     if (strcmp(sub, "info") == 0)
         return cmd_info(io, &a);
-    if (strcmp(sub, "build") != 0) {
-        ct_errorf(io, "rom: expected 'build' or 'info'");
+    if (strcmp(sub, "build") != 0 && strcmp(sub, "compare") != 0) {
+        ct_errorf(io, "rom: expected 'build', 'info' or 'compare'");
         return CT_EXIT_USAGE;
     }
     rc = ct_args_apply(&k.ps, &a, a.npos > 1 ? a.pos[1] : NULL);
@@ -212,5 +321,6 @@ int ct_cmd_rom(const ct_io *io, int argc, char **argv)
     if (rc != 0)
         return rc;
     ct_keys_note_ignored(&k);
-    return cmd_build(io, &a, &k);
+    return strcmp(sub, "compare") == 0 ? cmd_compare(io, &a, &k)
+                                       : cmd_build(io, &a, &k);
 }
