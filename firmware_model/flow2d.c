@@ -139,8 +139,8 @@ static void set_stage(cm_flow *f, const cont_path *c, real_t t)
     /* cannot fail: cm_flow_validate built these columns (channel_ok) */
 }
 
-static void copy_state(const cm_flow *f, const cm_flow_state *from,
-                       cm_flow_state *to)
+void cm__flow_copy_state(const cm_flow *f, const cm_flow_state *from,
+                         cm_flow_state *to)
 {
     const size_t nq = (size_t)f->mesh.ndof;
     const size_t nb = (size_t)f->mesh.nelem * (size_t)f->mesh.nb;
@@ -205,7 +205,7 @@ static real_t line_search(cm_flow *f, real_t rn, real_t tolabs, int last,
 {
     real_t alpha = CM_R(1.0);
     *nonfinite = 1;
-    copy_state(f, &f->st, &f->w.base);
+    cm__flow_copy_state(f, &f->st, &f->w.base);
     for (int t = 0; t < CM_FLOW_LS_TRIALS; t++) {
         take_step(f, alpha);
         real_t rt = cm__assemble(f, f->st.q, f->st.qb, !last && t == 0);
@@ -225,7 +225,7 @@ static real_t line_search(cm_flow *f, real_t rn, real_t tolabs, int last,
         info->halvings++;
         alpha *= CM_R(0.5);
     }
-    copy_state(f, &f->w.base, &f->st);
+    cm__flow_copy_state(f, &f->w.base, &f->st);
     return CM_R(-1.0);
 }
 
@@ -448,7 +448,7 @@ static real_t follow(cm_flow *f, const cont_path *c, real_t t,
     int streak = 0;
     for (int a = 1; a < budget && t < CM_R(1.0); a++) {
         real_t tn = t + d > CM_R(1.0) - CM_R(1e-6) * dmax ? CM_R(1.0) : t + d;
-        copy_state(f, &f->st, &f->w.saved);
+        cm__flow_copy_state(f, &f->st, &f->w.saved);
         set_stage(f, c, tn);
         newton(f, f->prm.continuation_iters, 0, LS_UNCAPPED, inf);
         f->cont_stages++;
@@ -459,7 +459,7 @@ static real_t follow(cm_flow *f, const cont_path *c, real_t t,
             d = d > dmax ? dmax : d;
             streak = streak >= 2 ? 0 : streak;
         } else {
-            copy_state(f, &f->w.saved, &f->st);
+            cm__flow_copy_state(f, &f->w.saved, &f->st);
             set_stage(f, c, t);
             d *= CM_R(0.5);
             streak = 0;
@@ -654,7 +654,7 @@ static void solve_start(cm_flow *f, real_t ph)
 {
     const real_t dr = CM_FABS(ph - f->resume.ph), dg = CM_FABS(ph - f->st.ph);
     if (f->have_resume && dr <= dg) {
-        copy_state(f, &f->resume, &f->st);
+        cm__flow_copy_state(f, &f->resume, &f->st);
     } else if (f->prm.predictor == 2) {
         predict_trend(f, ph);
     } else {
@@ -671,7 +671,7 @@ static void keep_resume(cm_flow *f, const cm_flow_info *inf)
     f->have_resume = inf->status != CM_FLOW_DIVERGED && inf->iters > 0 &&
                      inf->residual < inf->residual0;
     if (f->have_resume) {
-        copy_state(f, &f->st, &f->resume);
+        cm__flow_copy_state(f, &f->st, &f->resume);
     }
 }
 
@@ -683,7 +683,7 @@ int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
         return CM_ERR_ARG;
     }
     cm_flow_info *inf = info != NULL ? info : &local;
-    copy_state(f, &f->st, &f->w.saved);
+    cm__flow_copy_state(f, &f->st, &f->w.saved);
     solve_start(f, ph);
     probe_begin(f, 1);
     newton(f, f->prm.newton_iters, f->prm.rescue_iters,
@@ -700,12 +700,12 @@ int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
          * failure); the status says so.  The next tick resumes the
          * iteration, so that a run of held ticks still converges. */
         keep_resume(f, inf);
-        copy_state(f, &f->w.saved, &f->st);
+        cm__flow_copy_state(f, &f->w.saved, &f->st);
         inf->status = CM_FLOW_DIVERGED;
     } else {
         f->have_resume = 0;
         if (f->prm.predictor == 1) {
-            copy_state(f, &f->w.saved, &f->prev); /* only the secant */
+            cm__flow_copy_state(f, &f->w.saved, &f->prev); /* only the secant */
             f->have_prev = 1;
         }
     }

@@ -124,6 +124,11 @@ real_t cm__assemble(cm_flow *f, const real_t *q, const real_t *qb,
  * bubble step in f->w.dqb.  CM_OK or CM_ERR_SINGULAR. */
 int cm__solve_step(cm_flow *f);
 
+/* The used part of a flow state from -> to: p_h, the nodal unknowns and
+ * the bubbles of the mesh. */
+void cm__flow_copy_state(const cm_flow *f, const cm_flow_state *from,
+                         cm_flow_state *to);
+
 /* Record a good solution (p_h, Q_out) for the throughput-trend predictor
  * (predictor 2) of the next warm solve: a reduced tick keeps the full
  * solver's trend current for its fallback (rom.c). */

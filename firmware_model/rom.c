@@ -141,17 +141,6 @@ int cm__rom_fits(const cm_rom_basis *b, const cm_flow *f)
 /* ---------------------------------------------------------------------- */
 /* State <-> reduced coordinates                                           */
 /* ---------------------------------------------------------------------- */
-/* The used part of a flow state from -> to (p_h, nodal, bubbles). */
-static void copy_state(const cm_flow *f, const cm_flow_state *from,
-                       cm_flow_state *to)
-{
-    const size_t nq = (size_t)f->mesh.ndof;
-    const size_t nb = (size_t)f->mesh.nelem * (size_t)f->mesh.nb;
-    to->ph = from->ph;
-    memcpy(to->q, from->q, nq * sizeof(real_t));
-    memcpy(to->qb, from->qb, nb * sizeof(real_t));
-}
-
 static real_t *z_at(cm_flow *f, int i)
 {
     const int nd = f->mesh.ndof;
@@ -625,7 +614,7 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
     const int r = s->b->r;
     int iters = 0;
     memset(info, 0, sizeof *info);
-    copy_state(f, &f->st, &f->w.base); /* the fallback's start */
+    cm__flow_copy_state(f, &f->st, &f->w.base); /* the fallback's start */
     memcpy(s->a_held, s->a, sizeof(real_t) * (size_t)r);
     s->ph_held = s->ph_a;
     rom_predict(s, ph, a);
@@ -682,7 +671,7 @@ void cm__rom_resync(cm_rom *s, cm_flow *f)
  * only after a full tick, and are dropped after a reduced one. */
 void cm__rom_fallback_prepare(const cm_rom *s, cm_flow *f)
 {
-    copy_state(f, &f->w.base, &f->st);
+    cm__flow_copy_state(f, &f->w.base, &f->st);
     if (!s->last_full) { /* after a reduced tick: stale */
         f->have_prev = 0;
         f->have_resume = 0;

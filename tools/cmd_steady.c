@@ -213,7 +213,6 @@ int ct_cmd_steady(const ct_io *io, int argc, char **argv)
 {
     static ct_keyset k;
     static ct_args a;
-    static real_t lam[CM_FLOW_MAX_NODE];
     cm_flow_params prm;
     cm_flow_info info;
     int rc = 0;
@@ -228,17 +227,8 @@ int ct_cmd_steady(const ct_io *io, int argc, char **argv)
     rc = read_params(&k, &a, &prm);
     if (rc != 0)
         return rc;
-    for (int i = 0; i < CM_FLOW_MAX_NODE; i++)
-        lam[i] = (real_t)ct_keys_lambda(&k);
-    memset(&info, 0, sizeof info);
-    rc = cm_flow_init(&g_flow, &prm, (real_t)k.phys.ph, lam, &info);
-    if (rc == CM_ERR_NO_CONVERGENCE || rc == CM_ERR_NO_STEADY_FLOW) {
-        ct_run_flow_error(io, rc, k.phys.ph, (double)g_flow.ph_reached);
-        return CT_EXIT_FAIL;
-    }
-    if (rc != CM_OK) {
-        ct_errorf(io, "2D solver refused the parameter set");
-        return CT_EXIT_USAGE;
-    }
+    rc = ct_steady_init(io, &k, &prm, &g_flow, &info);
+    if (rc != 0)
+        return rc;
     return write_outputs(io, &a, &k, &prm, &info);
 }

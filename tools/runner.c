@@ -118,6 +118,25 @@ void ct_run_flow_error(const ct_io *io, int code, double ph,
     }
 }
 
+int ct_steady_init(const ct_io *io, const ct_keyset *k,
+                   const cm_flow_params *prm, cm_flow *f, cm_flow_info *info)
+{
+    static real_t lam[CM_FLOW_MAX_NODE];
+    for (int i = 0; i < CM_FLOW_MAX_NODE; i++)
+        lam[i] = (real_t)ct_keys_lambda(k);
+    memset(info, 0, sizeof *info);
+    int rc = cm_flow_init(f, prm, (real_t)k->phys.ph, lam, info);
+    if (rc == CM_ERR_NO_CONVERGENCE || rc == CM_ERR_NO_STEADY_FLOW) {
+        ct_run_flow_error(io, rc, k->phys.ph, (double)f->ph_reached);
+        return CT_EXIT_FAIL;
+    }
+    if (rc != CM_OK) {
+        ct_errorf(io, "2D solver refused the parameter set");
+        return CT_EXIT_USAGE;
+    }
+    return 0;
+}
+
 int ct_run_init_error(const ct_io *io, int code, const cm_model_params *prm,
                       const char *ph0_key, double ph0, double ph_reached)
 {

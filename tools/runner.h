@@ -107,6 +107,13 @@ int ct_run_init_error(const ct_io *io, int code, const cm_model_params *prm,
 void ct_run_flow_error(const ct_io *io, int code, double ph,
                        double ph_reached);
 
+/* A steady 2D solve for `steady` and `refsteady`: cm_flow_init at the
+ * keys' p_h with the uniform lambda of the keys.  0, or the command's exit
+ * status with the error line printed (no steady flow: CT_EXIT_FAIL; a
+ * refused parameter set: CT_EXIT_USAGE). */
+int ct_steady_init(const ct_io *io, const ct_keyset *k,
+                   const cm_flow_params *prm, cm_flow *f, cm_flow_info *info);
+
 /* Tick k (1-based) with sample ph. */
 void ct_run_tick(ct_runner *r, int k, double ph);
 
