@@ -717,8 +717,7 @@ typedef struct {
     real_t cert_tol;           /* certified at ||R(z)|| <= this r_scale  */
     real_t a[CM_ROM_MAX_MODES];      /* reduced coordinates of the state */
     real_t a_prev[CM_ROM_MAX_MODES]; /* those of the solution before     */
-    real_t a_held[CM_ROM_MAX_MODES]; /* the tick's start (fallback)      */
-    real_t ph_a, ph_prev, ph_held;
+    real_t ph_a, ph_prev;
     int have_prev;
     int jsel;                  /* the tabulated state of this tick       */
     real_t q_err;              /* psi^T R / Q_out of the published state:

@@ -608,35 +608,36 @@ static void rom_finish(cm_rom *s, cm_flow *f, cm_flow_info *info,
     s->q_err = info->Q_out > CM_R(0.0) ? dq / info->Q_out : CM_R(0.0);
 }
 
+/* No defensible reduced state (no solution, or a residual beyond
+ * CM_FLOW_HOLD_TOL r_scale, where a full solve would hold too): the state
+ * the tick started from is kept, the tick held (its outputs are the last
+ * ones, model.c). */
+static void rom_hold(cm_flow *f, cm_flow_info *info)
+{
+    cm__flow_copy_state(f, &f->w.base, &f->st);
+    info->held = 1;
+    info->status = CM_FLOW_DIVERGED;
+}
+
 int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
 {
     real_t a[CM_ROM_MAX_MODES];
     const int r = s->b->r;
     int iters = 0;
     memset(info, 0, sizeof *info);
-    cm__flow_copy_state(f, &f->st, &f->w.base); /* the fallback's start */
-    memcpy(s->a_held, s->a, sizeof(real_t) * (size_t)r);
-    s->ph_held = s->ph_a;
+    /* the tick's start: kept for a hold and for the fallback */
+    cm__flow_copy_state(f, &f->st, &f->w.base);
     rom_predict(s, ph, a);
     f->st.ph = ph; /* eq. (25a), (25b): the kernel's applied pressure */
     if (rom_newton(s, f, a, &iters) != CM_OK) {
-        /* no reduced solution: the last one is kept, the tick held */
-        f->st.ph = s->ph_a;
-        cm__rom_expand(s->b, s->a, f);
-        rom_finish(s, f, info, iters);
-        info->held = 1;
-        info->status = CM_FLOW_DIVERGED;
+        info->iters = iters;
+        rom_hold(f, info);
         return CM_OK;
     }
     cm__rom_expand(s->b, a, f);
     rom_finish(s, f, info, iters);
     if (!(info->residual <= CM_FLOW_HOLD_TOL * info->r_scale)) {
-        /* no defensible reduced state (as a full solve that ends there):
-         * the last one is kept and the tick held */
-        f->st.ph = s->ph_a;
-        cm__rom_expand(s->b, s->a, f);
-        info->held = 1;
-        info->status = CM_FLOW_DIVERGED;
+        rom_hold(f, info);
         return CM_OK;
     }
     memcpy(s->a_prev, s->a, sizeof(real_t) * (size_t)r);
@@ -647,14 +648,14 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
     return CM_OK;
 }
 
-/* After a full-order tick from the reduced state: its state in reduced
- * coordinates, the predictor's history restarted. */
 void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out)
 {
     cm__flow_trend_push(f, ph, Q_out); /* a later fallback's predictor */
     s->last_full = 0;
 }
 
+/* After a full-order tick from the reduced state: its state in reduced
+ * coordinates, the predictor's history restarted. */
 void cm__rom_resync(cm_rom *s, cm_flow *f)
 {
     s->last_full = 1;
