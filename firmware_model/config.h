@@ -58,6 +58,15 @@ typedef double real_t;
 #define CM_P_FLOOR CM_R(1e-9)
 #endif
 
+/* Radius, in local gaps, of the stagnating top corner of a sloped end
+ * that the tension verdict leaves out (cm_singular_corner, docs/model.md
+ * "Tension"): 0.25 is where the smallest pressure away from the corner
+ * settles to 3 digits under refinement in both discretisations
+ * (docs/reference.md "Tension"). */
+#ifndef CM_CORNER_R
+#define CM_CORNER_R CM_R(0.25)
+#endif
+
 /* ---- capacities --------------------------------------------------------
  * CM_FIRMWARE selects the small target capacities; the host tools and the
  * tests use the large ones (reference meshes).  Override with -D.        */

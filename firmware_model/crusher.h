@@ -145,6 +145,10 @@ typedef struct {
 } cm_channel;
 real_t cm_h(const cm_channel *g, real_t x);
 real_t cm_dh(const cm_channel *g, real_t x);
+/* 1: (x, y) lies within CM_CORNER_R local gaps of the top corner of a
+ * sloped end, where the continuous flow stagnates (docs/model.md
+ * "Tension"); 0 otherwise. */
+int cm_singular_corner(const cm_channel *g, real_t x, real_t y);
 
 /* Mesh columns graded to the gap (docs/flow2d.md section 1):
  * 0 = xc[0] < xc[1] < ... < xc[nx] = L with dx/ds proportional to
@@ -465,9 +469,12 @@ typedef struct {
     real_t r_scale;        /* ||gravity load||_2, scale of tol           */
     real_t history[CM_FLOW_MAX_NEWTON + CM_FLOW_MAX_RESCUE + 1]; /* [0]: start,
                                      [k]: after iteration k */
-    int clamp_active;      /* tension: p < CM_P_FLOOR at a node (the
-                            * bilinear field's minimum) or at a
-                            * quadrature point                         */
+    int clamp_active;      /* the solver's clamp: p < CM_P_FLOOR at a
+                            * node (the bilinear field's minimum) or at
+                            * a quadrature point                       */
+    int tension;           /* outside the model: p < CM_P_FLOOR at a node
+                            * away from a sloped end's top corner
+                            * (cm_singular_corner, docs/model.md)      */
     int held;              /* solve failed: the state before it was kept */
     real_t Q_in;           /* inflow at x = L, -int u.n ds (> 0)           */
     real_t Q_out;          /* outflow at x = 0, int u.n ds (> 0)           */
@@ -480,6 +487,7 @@ typedef struct {
     real_t slip_base, slip_top; /* mean |u.t| on each wall (edge integral) */
     real_t outlet_mean_speed; /* Q_out / h_out                             */
     real_t p_min;          /* smallest nodal pressure                      */
+    real_t p_min_far;      /* the same away from sloped ends' top corners  */
     real_t p_mean;         /* int p dx / |Omega_h|                         */
 } cm_flow_info;
 
@@ -491,6 +499,7 @@ typedef struct {
     real_t p_step, Lambda; /* current p_step and Lambda                  */
     real_t r_scale;        /* ||gravity load||_2                         */
     real_t x[CM_FLOW_MAX_NODE], y[CM_FLOW_MAX_NODE];
+    unsigned char corner[CM_FLOW_MAX_NODE]; /* 1: cm_singular_corner */
     real_t xc[CM_MAX_NX + 1];    /* column positions (cm_mesh_columns)  */
     real_t eta[CM_MAX_NY + 1];   /* row fractions (cm_mesh_rows)        */
     real_t he[CM_FLOW_MAX_ELEM]; /* element diameter (longer diagonal)   */
@@ -1147,7 +1156,7 @@ int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
  * the size check returns CM_ERR_ABI before anything is written.
  * Capacities given with -D must be plain integer literals.
  */
-#define CM_ABI_VERSION 6
+#define CM_ABI_VERSION 7
 #ifdef CM_USE_FLOAT
 #define CM__ABI_PREC float
 #else

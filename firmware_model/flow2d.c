@@ -270,6 +270,24 @@ static real_t p_nodal_min(const cm_flow *f)
     return pmin;
 }
 
+/* The smallest nodal pressure away from the stagnating top corners of
+ * sloped ends (cm_singular_corner): the tension verdict's field.  Every
+ * mesh has nodes outside the corner discs (the base row), so the
+ * minimum is a node's value. */
+static real_t p_far_min(const cm_flow *f)
+{
+    real_t pmin = CM_R(0.0);
+    int any = 0;
+    for (int k = 0; k < f->mesh.nnode; k++) {
+        const real_t p = f->st.q[3 * k + 2];
+        if (!f->mesh.corner[k] && (!any || p < pmin)) {
+            pmin = p;
+            any = 1;
+        }
+    }
+    return pmin;
+}
+
 static void newton_end(cm_flow *f, cm_flow_info *info, real_t rn,
                        int diverged)
 {
@@ -751,6 +769,8 @@ void cm_flow_diagnostics(const cm_flow *f, cm_flow_info *info)
     info->slip_top = acc[CM__D_SLIP_TOP] / acc[CM__D_LEN_TOP];
     info->p_mean = acc[CM__D_P] / acc[CM__D_AREA];
     info->p_min = pmin;
+    info->p_min_far = p_far_min(f);
+    info->tension = info->p_min_far < CM_P_FLOOR; /* docs/model.md */
     info->Q_out = acc[CM__D_QOUT];
     info->Q_in = acc[CM__D_QIN];
     info->Q_wall_exact = acc[CM__D_QW_EXACT];

@@ -117,6 +117,8 @@ int cm__mesh_build(cm_flow_mesh *m, const cm_channel *geo,
             int k = node_of(m, i, j);
             m->x[k] = x;
             m->y[k] = h * m->eta[j];
+            m->corner[k] = (unsigned char)cm_singular_corner(geo, x,
+                                                             m->y[k]);
         }
     }
     const int cached = prm->quad * prm->quad <= CM_FLOW_GP_MAX;

@@ -47,6 +47,22 @@ real_t cm_dh(const cm_channel *g, real_t x)
     return c.c1 + x * (CM_R(2.0) * c.c2 + x * CM_R(3.0) * c.c3);
 }
 
+/* A point within CM_CORNER_R gaps of a top corner whose end wall is
+ * sloped.  There v = 0 on the end (eq. 25) and u.n = 0 on the wall
+ * (sec. 3.1, model-notes) leave u = 0: a stagnation point where |u| ~ r^0.3 and the
+ * continuous pressure is compressive and singular (docs/reference.md
+ * "The outlet corner").  A negative discrete p there is the bilinear
+ * field's overshoot next to it, not tension (docs/model.md "Tension").
+ * A flat end (tan alpha or tan beta = 0) has no such corner. */
+int cm_singular_corner(const cm_channel *g, real_t x, real_t y)
+{
+    const real_t ho = g->h_out, hl = cm_h(g, g->L);
+    const real_t d0 = CM_SQRT(x * x + (y - ho) * (y - ho));
+    const real_t d1 = CM_SQRT((x - g->L) * (x - g->L) + (y - hl) * (y - hl));
+    return (g->tan_alpha != CM_R(0.0) && d0 < CM_CORNER_R * ho) ||
+           (g->tan_beta != CM_R(0.0) && d1 < CM_CORNER_R * hl);
+}
+
 real_t cm_stroke_ph(real_t p_low, real_t p_high, real_t R, real_t t)
 {
     /* eq. (25c) as printed: range [p_low, 2 p_high - p_low], period 1/R */

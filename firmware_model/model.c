@@ -275,7 +275,7 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
     m->lam_changed = 0;
     m->out.ph = ph0;
     m->out.flow_ok = info.status == CM_FLOW_CONVERGED;
-    m->out.tension = info.clamp_active;
+    m->out.tension = info.tension;
     m->out.status = tick_status(&m->out);
     flow_outputs(m, &info, &m->out);
     size_outputs(m, &m->out);
@@ -408,7 +408,7 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
     o->q_err_est = s->q_err;
     /* the certificate: the full residual within tick_tol, as a full tick,
      * and the dual-weighted estimate of the Q_out error */
-    const int ok = !info->held && !info->clamp_active &&
+    const int ok = !info->held && !info->tension &&
                    info->residual <= CM_ROM_RES_FACTOR *
                                          m->prm.flow.tick_tol * info->r_scale &&
                    CM_FABS(s->q_err) <= s->qerr_tol &&
@@ -440,7 +440,7 @@ static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
         o->newton_iters = info.iters;
     } else {
         flow_outputs(m, &info, o);
-        o->tension = info.clamp_active;
+        o->tension = info.tension;
     }
     o->flow_ok = !info.held &&
                  (o->tick_kind == CM_TICK_REDUCED

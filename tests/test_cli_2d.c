@@ -46,8 +46,8 @@ static void check_json_line(const char *line, const char *const *fields,
 
 static const char *const k_steady_fields[] = {
     "Q_in",   "Q_out",        "Q_wall",   "mean_speed", "outlet_mean_speed",
-    "p_min",  "p_mean",       "newton_iters", "residual", "cont_lift",
-    "cont_stages", "status"};
+    "p_min",  "p_min_far",    "tension",  "p_mean",     "newton_iters",
+    "residual", "cont_lift",  "cont_stages", "status"};
 static const char *const k_steady_words[] = {
     "\"converged\"", "\"max_iters\"", "\"diverged\"", NULL};
 static const char *const k_run_fields[] = {
@@ -102,7 +102,7 @@ static void test_steady_json(void **state)
     double qin, qout, qwall;
     (void)state;
     assert_int_equal(RUN("steady", "--json"), 0);
-    check_json_line(g_out, k_steady_fields, 12, k_steady_words);
+    check_json_line(g_out, k_steady_fields, 14, k_steady_words);
     qin = json_number(g_out, "Q_in");
     qout = json_number(g_out, "Q_out");
     qwall = json_number(g_out, "Q_wall");

@@ -1306,6 +1306,62 @@ static void test_outlet_cluster(void **state)
     assert_true(e < 0.03);
 }
 
+/* The stagnating top corner of a sloped outlet (cm_singular_corner):
+ * the disc is CM_CORNER_R gaps around (0, h_out) and (L, h(L)), only at
+ * a sloped end. */
+static void test_singular_corner_disc(void **state)
+{
+    (void)state;
+    cm_channel g = {(real_t)3.0, (real_t)0.2, (real_t)0.1, (real_t)0.0};
+    const double r = (double)CM_CORNER_R * 0.2;
+    assert_int_equal(cm_singular_corner(&g, (real_t)(0.6 * r), (real_t)(0.2 - 0.6 * r)), 1);
+    assert_int_equal(cm_singular_corner(&g, (real_t)0.0, (real_t)(0.2 - 0.99 * r)), 1);
+    assert_int_equal(cm_singular_corner(&g, (real_t)0.0, (real_t)(0.2 - 1.01 * r)), 0);
+    assert_int_equal(cm_singular_corner(&g, (real_t)0.0, (real_t)0.0), 0);
+    /* a flat inlet has no singular corner; a sloped one has, in its gap 1 */
+    assert_int_equal(cm_singular_corner(&g, (real_t)2.99, (real_t)0.99), 0);
+    g.tan_beta = (real_t)0.1;
+    assert_int_equal(cm_singular_corner(&g, (real_t)2.99, (real_t)0.99), 1);
+    assert_int_equal(cm_singular_corner(&g, (real_t)(3.0 - 0.26), (real_t)1.0), 0);
+    g.tan_alpha = (real_t)0.0;
+    assert_int_equal(cm_singular_corner(&g, (real_t)0.0, (real_t)0.2), 0);
+}
+
+/* Tension is the physics' verdict, not the mesh's (issue 21 item 3).  At
+ * a sloped outlet the continuous pressure is compressive and singular at
+ * the top corner (docs/reference.md); the bilinear pressure next to it
+ * overshoots below 0 on a fine enough mesh.  That is not tension: the
+ * smallest pressure away from the corner is positive and the same on two
+ * meshes, while the corner value changes sign between them. */
+static void test_corner_not_tension(void **state)
+{
+    (void)state;
+    cm_flow_params p;
+    cm_flow_info coarse, fine;
+    cm_flow_default_params(&p);
+    p.theta = (real_t)(60.8 * DEG);
+    p.rheo.eps = (real_t)0.36;
+    p.channel.h_out = (real_t)0.285;
+    p.channel.tan_alpha = (real_t)tan(8.0 * DEG);
+    p.channel.tan_beta = (real_t)tan(5.6 * DEG);
+    p.nx = 24;
+    p.ny = 16;
+    assert_int_equal(cm_flow_init(&flow, &p, (real_t)0.564, NULL, &coarse), CM_OK);
+    p.nx = 48;
+    assert_int_equal(cm_flow_init(&flow, &p, (real_t)0.564, NULL, &fine), CM_OK);
+    print_message("alpha 8 deg: p_min %.4f / %.4f, p_min_far %.4f / %.4f "
+                  "(24x16 / 48x16)\n", (double)coarse.p_min, (double)fine.p_min,
+                  (double)coarse.p_min_far, (double)fine.p_min_far);
+    assert_int_equal(fine.status, CM_FLOW_CONVERGED);
+    assert_true(coarse.p_min > (real_t)0.0 && fine.p_min < (real_t)0.0);
+    assert_int_equal(fine.clamp_active, 1); /* the solver did clamp */
+    assert_int_equal(coarse.tension, 0);
+    assert_int_equal(fine.tension, 0);
+    assert_true(fine.p_min_far > (real_t)0.1);
+    assert_double_near((double)fine.p_min_far, (double)coarse.p_min_far,
+                       0.03 * (double)fine.p_min_far);
+}
+
 /* Larger grains are more viscous in the mu(I) term: less flow.  The mesh
  * geometry and the field accessors agree with the node formula. */
 static void test_lambda_and_accessors(void **state)
@@ -1374,6 +1430,8 @@ int main(void)
         cmocka_unit_test(test_lambda_and_accessors),
         cmocka_unit_test(test_mesh_refinement),
         cmocka_unit_test(test_outlet_cluster),
+        cmocka_unit_test(test_singular_corner_disc),
+        cmocka_unit_test(test_corner_not_tension),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

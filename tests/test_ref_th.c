@@ -210,6 +210,71 @@ static void test_mms_mu_i(void **state)
     run_orders(1);
 }
 
+/* The reference with a size field (the path of `crusher refrun`) against
+ * the shipped solver with the same nodal field, lambda = 0.05 + 0.05 x/L
+ * on the shipped 48 x 16 nodes, reference scene at p_h 0.7: the two
+ * discretisations agree on Q_out, and on how much the smaller grains
+ * near the outlet raise it against the uniform lambda = h_out = 0.1. */
+static cm_flow g_sf;
+static cm_size_grid g_sg;
+static real_t g_lam[(CM_MAX_NX + 1) * (CM_MAX_NY + 1)];
+
+static void test_th_size_field(void **state)
+{
+    (void)state;
+    cm_flow_params prm;
+    cm_flow_info fi;
+    cm_flow_default_params(&prm);
+    prm.nx = 48;
+    prm.ny = 16;
+    assert_int_equal(cm_flow_init(&g_sf, &prm, (real_t)0.7, NULL, &fi), CM_OK);
+    const double q_ship0 = (double)fi.Q_out;
+    assert_int_equal(cm_size_grid_init(&g_sg, prm.nx, prm.ny, &prm.channel,
+                                       prm.grading, prm.wall_grading),
+                     CM_OK);
+    for (int i = 0; i <= prm.nx; i++) {
+        for (int j = 0; j <= prm.ny; j++) {
+            real_t x, y;
+            cm_size_node_xy(&g_sg, i, j, &x, &y);
+            g_lam[CM_FLOW_NODE(prm.ny, i, j)] =
+                (real_t)(0.05 + 0.05 * (double)x / (double)prm.channel.L);
+        }
+    }
+    const int n = (prm.nx + 1) * (prm.ny + 1);
+    assert_int_equal(cm_flow_set_lambda(&g_sf, g_lam, n), CM_OK);
+    for (int k = 0; k < 4; k++) {
+        assert_int_equal(cm_flow_solve(&g_sf, (real_t)0.7, &fi), CM_OK);
+    }
+    assert_int_equal(fi.status, CM_FLOW_CONVERGED);
+    const double q_ship = (double)fi.Q_out;
+    ct_th_params tp;
+    memset(&tp, 0, sizeof tp);
+    tp.prm = prm;
+    tp.ph = 0.7;
+    tp.lambda = 0.1;
+    tp.nx = 30;
+    tp.ny = 6;
+    tp.grading = (double)prm.grading;
+    tp.cluster = (double)CM_MESH_OUTLET_CLUSTER;
+    tp.wall_grading = (double)prm.wall_grading;
+    tp.corner_grading = 1.0;
+    ct_th_info info;
+    assert_int_equal(ct_th_setup(&g_th, &tp), 0);
+    ct_th_guess_flow(&g_th, &g_sf);
+    assert_int_equal(ct_th_solve(&g_th, 40, 1e-10, &info), 0);
+    const double q_th0 = info.Q_out;
+    g_th.p.lam_grid = &g_sg;
+    g_th.p.lam = g_lam;
+    assert_int_equal(ct_th_solve(&g_th, 40, 1e-10, &info), 0);
+    const double q_th = info.Q_out;
+    print_message("  Q_out, lambda = 0.1 / the field: shipped 48 x 16 %.7g / "
+                  "%.7g, Taylor-Hood 30 x 6 %.7g / %.7g\n",
+                  q_ship0, q_ship, q_th0, q_th);
+    assert_true(q_ship > 1.1 * q_ship0); /* the field matters: +19 % */
+    assert_rel_near(q_th, q_ship, 3e-3, 1e-9);
+    assert_rel_near(q_th - q_th0, q_ship - q_ship0, 2e-2, 1e-12);
+}
+
 /* `crusher refsteady` against `crusher steady` where both converge: the
  * reference scene (alpha = beta = 0) at p_h = 0.7.  Measured: TH 30 x 6
  * Q_out 0.0140027, shipped 48 x 16 0.0140013 (docs/reference.md). */
@@ -237,6 +302,32 @@ static void test_cli_refsteady(void **state)
     assert_int_equal(RUN("refsteady", "--corner-grading", "0.5"), 2);
 }
 
+/* `crusher refrun`: the reference scene's first second (the crushing
+ * transient) with TH 16 x 4 against `crusher run` at 48 x 16: the M_2
+ * means agree where both discretisations converge; bad options exit 2. */
+static void test_cli_refrun(void **state)
+{
+    (void)state;
+    assert_int_equal(RUN("run", "--set", "t_end=1", "--set", "avg_from=0.5",
+                         "--set", "nx=48", "--set", "ny=16", "--json"),
+                     0);
+    const double q = json_number(g_out, "M2_Q_out");
+    const double lf = json_number(g_out, "M2_lambda_out_flux");
+    assert_int_equal(RUN("refrun", "--set", "t_end=1", "--set", "avg_from=0.5",
+                         "--mesh", "16x4", "--json"),
+                     0);
+    assert_non_null(strstr(g_out, "\"status\":\"ok\""));
+    const double q_th = json_number(g_out, "M2_Q_out");
+    const double lf_th = json_number(g_out, "M2_lambda_out_flux");
+    print_message("  M2 Q_out: shipped 48 x 16 %.7g, TH 16 x 4 %.7g; "
+                  "lambda_flux %.7g, %.7g\n", q, q_th, lf, lf_th);
+    assert_rel_near(q_th, q, 5e-3, 1e-9);
+    assert_rel_near(lf_th, lf, 5e-3, 1e-9);
+    assert_int_equal(RUN("refrun", "--mesh", "0x4"), 2);
+    assert_int_equal(RUN("refrun", "--lambda-grid", "999x4"), 2);
+    assert_int_equal(RUN("refrun", "--substeps", "0"), 2);
+}
+
 int main(void)
 {
     if (IS_FLOAT_BUILD) {
@@ -247,7 +338,9 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_mms_stokes),
         cmocka_unit_test(test_mms_mu_i),
+        cmocka_unit_test(test_th_size_field),
         cmocka_unit_test(test_cli_refsteady),
+        cmocka_unit_test(test_cli_refrun),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -20,6 +20,8 @@ static const ct_command k_commands[] = {
      "one quasi-steady 2D channel solve (paper sections 3-4)"},
     {"refsteady", ct_cmd_refsteady, ct_help_refsteady,
      "the steady solve with the Taylor-Hood Q2/Q1 reference discretisation"},
+    {"refrun", ct_cmd_refrun, ct_help_refrun,
+     "the time-dependent scene with the Taylor-Hood flow (slow reference)"},
     {"run", ct_cmd_run, ct_help_run,
      "the soft-sensor model over t in [0, t_end] (figures 17-22)"},
     {"sweep", ct_cmd_sweep, ct_help_sweep,

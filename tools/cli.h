@@ -69,6 +69,8 @@ int ct_cmd_steady(const ct_io *io, int argc, char **argv);
 void ct_help_steady(FILE *f);
 int ct_cmd_refsteady(const ct_io *io, int argc, char **argv);
 void ct_help_refsteady(FILE *f);
+int ct_cmd_refrun(const ct_io *io, int argc, char **argv);
+void ct_help_refrun(FILE *f);
 int ct_cmd_run(const ct_io *io, int argc, char **argv);
 void ct_help_run(FILE *f);
 int ct_cmd_sweep(const ct_io *io, int argc, char **argv);

@@ -40,7 +40,7 @@ static const ct_opt k_opts[N_OPTS] = {
      "(tau_xy = 0 there instead)"},
     {"--shipped", NULL,
      "first print the shipped start's Q_out, mean_speed, p_min and p_min_far "
-     "(its nodes farther than 0.25 h_out from both top corners)"},
+     "(its nodes outside the sloped ends' corner discs, cm_singular_corner)"},
 };
 
 static cm_flow g_flow;
@@ -208,18 +208,10 @@ static int read_opts(const ct_io *io, const ct_args *a,
 }
 
 /* The shipped start (cm_flow_init on the scene's mesh): its outputs and
- * the smallest nodal pressure away from the top corners. */
+ * the smallest nodal pressure away from the sloped ends' top corners. */
 static void write_shipped(FILE *f, int json, const cm_flow_info *in)
 {
-    double pfar = 1e300;
-    const cm_channel *g = &g_flow.prm.channel;
-    for (int k = 0; k < cm_flow_node_count(&g_flow); k++) {
-        real_t x, y, u, v, p;
-        cm_flow_node(&g_flow, k, &x, &y, &u, &v, &p);
-        if ((double)p < pfar && !ct_th_near_corner(g, (double)x, (double)y)) {
-            pfar = (double)p;
-        }
-    }
+    const double pfar = (double)in->p_min_far;
     char mesh[48];
     (void)snprintf(mesh, sizeof mesh, "shipped %dx%d", g_flow.mesh.nx,
                    g_flow.mesh.ny);

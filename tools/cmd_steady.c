@@ -14,7 +14,7 @@ enum { OPT_JSON, OPT_SVG, OPT_VTK, N_OPTS };
 static const ct_opt k_opts[N_OPTS] = {
     {"--json", NULL,
      "print one JSON line {Q_in,Q_out,Q_wall,mean_speed,outlet_mean_speed,"
-     "p_min,p_mean,newton_iters,residual,cont_lift,cont_stages,status}"},
+     "p_min,p_min_far,tension,p_mean,newton_iters,residual,cont_lift,cont_stages,status}"},
     {"--svg", "FILE",
      "draw the channel: speed colour, velocity arrows, pressure contours"},
     {"--vtk", "FILE",
@@ -80,6 +80,8 @@ static void write_json(FILE *f, const cm_flow_info *in)
     ct_json_num(&j, "mean_speed", (double)in->mean_speed);
     ct_json_num(&j, "outlet_mean_speed", (double)in->outlet_mean_speed);
     ct_json_num(&j, "p_min", (double)in->p_min);
+    ct_json_num(&j, "p_min_far", (double)in->p_min_far);
+    ct_json_int(&j, "tension", in->tension);
     ct_json_num(&j, "p_mean", (double)in->p_mean);
     ct_json_int(&j, "newton_iters", in->iters);
     ct_json_num(&j, "residual", (double)in->residual);
@@ -106,18 +108,22 @@ static void summary(FILE *f, const ct_keyset *k, const cm_flow_params *prm,
                   ct_keys_lambda(k), prm->nx, prm->ny);
     (void)fprintf(f,
                   "Newton: %s after %d iterations, residual %.3g (reduction "
-                  "%.3g), pressure floor clamp %s\n",
+                  "%.3g), pressure floor clamp %s, tension %s\n",
                   ct_flow_status_name(in->status), in->iters,
                   (double)in->residual, (double)in->reduction,
-                  in->clamp_active ? "ACTIVE (p < 0 somewhere: outside the "
-                                     "model, docs/model.md \"Tension\")"
-                                   : "inactive");
+                  in->clamp_active ? "active" : "inactive",
+                  in->tension ? "YES (p < 0 away from a sloped end's top "
+                                "corner: outside the model, docs/model.md "
+                                "\"Tension\")"
+                              : "no");
     (void)fprintf(f,
                   "Q_in %.8g  Q_out %.8g  Q_wall %.3g  mean_speed %.6g  "
-                  "outlet_mean_speed %.6g  p_min %.6g  p_mean %.6g\n",
+                  "outlet_mean_speed %.6g  p_min %.6g  p_min_far %.6g  "
+                  "p_mean %.6g\n",
                   (double)in->Q_in, (double)in->Q_out, (double)in->Q_wall,
                   (double)in->mean_speed, (double)in->outlet_mean_speed,
-                  (double)in->p_min, (double)in->p_mean);
+                  (double)in->p_min, (double)in->p_min_far,
+                  (double)in->p_mean);
 }
 
 /* Nodal fields in VTK order (i fastest). */

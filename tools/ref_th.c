@@ -371,8 +371,19 @@ static void kin(const th_pt *p, const double q[NLOC], th_kin *k)
     }
 }
 
+/* The particle size at a point: the nodal field of the time-dependent
+ * reference (cmd_refrun.c), bilinear on its grid, or the uniform value. */
+static double size_at(const ct_th *t, const th_pt *pt)
+{
+    if (t->p.lam == NULL) {
+        return t->p.lambda;
+    }
+    return (double)cm_size_eval(t->p.lam_grid, t->p.lam, (real_t)pt->x,
+                                (real_t)pt->y);
+}
+
 /* phi(|gdot|, p, lambda) of sec. 3.1 (cm_phi), or the test's constant. */
-static double visc(const ct_th *t, const th_kin *k)
+static double visc(const ct_th *t, const th_pt *pt, const th_kin *k)
 {
     double e12 = k->uy + k->vx;
     /* |gdot| = sqrt(gdot:gdot / 2) (model-notes) */
@@ -382,7 +393,7 @@ static double visc(const ct_th *t, const th_kin *k)
         return h->mu_const;
     }
     return (double)cm_phi(&t->p.prm.rheo, (real_t)g, (real_t)k->p,
-                          (real_t)t->p.lambda);
+                          (real_t)size_at(t, pt));
 }
 
 static void vol_res(const ct_th *t, const th_pt *p, const double q[NLOC],
@@ -390,7 +401,7 @@ static void vol_res(const ct_th *t, const th_pt *p, const double q[NLOC],
 {
     th_kin k;
     kin(p, q, &k);
-    const double phi = visc(t, &k), th = (double)t->p.prm.theta;
+    const double phi = visc(t, p, &k), th = (double)t->p.prm.theta;
     double f[2] = {0.0, 0.0};
     const ct_th_hook *h = t->p.hook;
     if (h == NULL) {
@@ -429,7 +440,7 @@ static void wall_res(const ct_th *t, int part, const th_pt *p, double xi,
     double g[2], kk;
     kin(p, q, &k);
     hook_g(t, part, p, g);
-    const double phi = visc(t, &k);
+    const double phi = visc(t, p, &k);
     const double *n = p->n, *tt = p->t;
     const double e11 = 2.0 * k.ux, e22 = 2.0 * k.vy, e12 = k.uy + k.vx;
     const double gnn = n[0] * (e11 * n[0] + e12 * n[1]) +
@@ -762,14 +773,6 @@ void ct_th_eval(const ct_th *t, double x, double y, double out[3])
 }
 
 /* ---- diagnostics ------------------------------------------------------- */
-int ct_th_near_corner(const cm_channel *g, double x, double y)
-{
-    const double ho = (double)g->h_out, L = (double)g->L;
-    const double r = CT_TH_CORNER_R * ho;
-    double d0 = hypot(x, y - ho), d1 = hypot(x - L, y - 1.0);
-    return d0 < r || d1 < r;
-}
-
 void ct_th_diagnostics(const ct_th *t, ct_th_info *info)
 {
     static th_geo g;
@@ -808,7 +811,7 @@ void ct_th_diagnostics(const ct_th *t, ct_th_info *info)
                 const int c = 2 * (ie + b / 2), r = 2 * (je + b % 2);
                 const double xv = t->xc[c], yv = t->eta[r] * t->hx[c];
                 if (ql[18 + b] < info->p_min_far &&
-                    !ct_th_near_corner(&t->p.prm.channel, xv, yv)) {
+                    !cm_singular_corner(&t->p.prm.channel, xv, yv)) {
                     info->p_min_far = ql[18 + b];
                 }
                 if (ql[18 + b] < info->p_min) {

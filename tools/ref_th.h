@@ -42,6 +42,8 @@ typedef struct {
     cm_flow_params prm;   /* physics: theta, rheo, slips, channel, p_step */
     double ph;            /* applied pressure p_h (eq. 25a, b)            */
     double lambda;        /* uniform particle size                        */
+    const cm_size_grid *lam_grid; /* with lam: a nodal size field on this */
+    const real_t *lam;    /* grid (bilinear), instead of lambda; NULL: off */
     int nx, ny;           /* elements                                     */
     double grading;       /* columns: density h^-g (cm_mesh_columns' law) */
     double cluster;       /* x 1 + A |tan alpha| exp(-x/h_out)            */
@@ -66,13 +68,6 @@ typedef struct {
     double q[CT_TH_MAX_DOF];
 } ct_th;
 
-/* The radius, in units of h_out, around the top corners (0, h_out) and
- * (L, 1) that p_min_far leaves out (docs/reference.md). */
-#define CT_TH_CORNER_R 0.25
-
-/* 1 when (x, y) lies within CT_TH_CORNER_R h_out of a top corner of g. */
-int ct_th_near_corner(const cm_channel *g, double x, double y);
-
 typedef struct {
     int status;           /* 0 converged, 1 max iterations, 2 failed      */
     int iters;
@@ -80,8 +75,8 @@ typedef struct {
     double Q_in, Q_out, mean_speed, p_min, p_mean, area;
     double p_min_x, p_min_y; /* where p_min is (a vertex)              */
     double corner_dx, corner_dy; /* the element at the outlet's top corner */
-    double p_min_far;     /* p_min over the vertices farther than
-                           * CT_TH_CORNER_R h_out from both top corners */
+    double p_min_far;     /* p_min over the vertices outside the sloped
+                           * ends' corner discs (cm_singular_corner)  */
 } ct_th_info;
 
 /* Build the mesh and numbering; q = 0.  0 or CM_ERR_ARG / CAPACITY. */
