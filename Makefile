@@ -59,7 +59,8 @@ FLAGLINE := $(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS)
 .PHONY: all run test check figures bench frontier clean cmocka run-tests \
         lint tidy cppcheck heapcheck sanitize firmware arm-tools \
         qemu qemu-images qemu-tools fuzz fuzz-build fuzz-runtime stress \
-        soak memcheck fwlib pkgfiles install uninstall install-test FORCE
+        soak memcheck fwlib pkgfiles install uninstall install-test \
+        accuracy-ref FORCE
 
 all: $(LIB) $(CLI)
 
@@ -281,6 +282,26 @@ frontier: $(CLI)
 	@$(MAKE) --no-print-directory BUILD=build/f32 FLOAT=1 build/f32/crusher
 	tools/frontier.sh -j 2 docs/frontier_candidates.txt build/frontier
 	cp build/frontier/pareto_tick.svg docs/figures/pareto_tick.svg
+# Accuracy over the typical ranges against the Taylor-Hood reference run
+# (issue 21, docs/reference.md "The time-dependent reference"): the first
+# REF_N typical scenes (even seeds), the shipped run against `crusher
+# refrun` on TH REF_MESH with REF_SUB size sub-steps, REF_J scenes at a
+# time; the references are kept in REF_DIR and reused, so REF_CAND (e.g.
+# "nx=48 ny=16") compares a candidate at the cost of its own runs.
+# About 30 s per scene at 30x6 on one core.
+REF_N    ?= 100
+REF_J    ?= 2
+REF_MESH ?= 30x6
+REF_SUB  ?= 2
+REF_DIR  ?= build/accuracy_ref
+REF_CAND ?=
+accuracy-ref: $(CLI)
+	@mkdir -p $(REF_DIR)/json
+	seq 0 2 $$((2 * $(REF_N) - 2)) | xargs -P $(REF_J) -n 1 \
+	  tools/accuracy_ref.sh -m $(REF_MESH) -k $(REF_SUB) -d $(REF_DIR)/json \
+	  -s "$(REF_CAND)" $(CLI) | sort -n > $(REF_DIR)/lines.txt
+	tools/accuracy_ref_summary.sh $(REF_DIR)/lines.txt
+
 # Scene-level stress (docs/reliability.md): STRESS_N random scenes (even
 # seeds over issue 8's typical ranges, odd seeds over their edges), each
 # `crusher stress --scene-seed K` in its own process, STRESS_J at a time

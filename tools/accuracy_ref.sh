@@ -45,9 +45,11 @@ for seed in "$@"; do
     t_end=$(printf '%s\n' "$words" | tr ' ' '\n' | sed -n 's/^t_end=//p')
     from=$(awk -v t="$t_end" 'BEGIN { printf "%.10g", t / 3 }')
     args="--set avg_from=$from"
-    for w in $words $cand; do args="$args --set $w"; done
+    for w in $words; do args="$args --set $w"; done
+    cargs=""
+    for w in $cand; do cargs="$cargs --set $w"; done
     # shellcheck disable=SC2086
-    sh=$("$cli" run $args --json 2>/dev/null | tail -n 1)
+    sh=$("$cli" run $args $cargs --json 2>/dev/null | tail -n 1)
     if [ -z "$(field M2_Q_out "$sh")" ]; then
         echo "$seed refused - - - - - -"
         continue
