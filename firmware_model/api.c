@@ -22,7 +22,7 @@ static const char *const generic_msg[] = {
     "singular matrix: an exactly zero pivot",                 /* -3 */
     "sample refused: NaN, inf, negative or at/above the flow bound (19); "
     "state unchanged",                                        /* -4 */
-    "dt too long: the Courant number exceeds cfl_max",        /* -5 */
+    "dt too long: Courant number above cfl_max x CM_SIZE_MAX_SUBSTEPS", /* -5 */
     "model not initialised: call cm_model_init first",        /* -6 */
     "the solver found no steady flow: the continuation from the parallel "
     "channel did not converge within its bounded budget",     /* -7 */
@@ -203,7 +203,7 @@ int cm_model_set_dt(cm_model *m, real_t dt)
     cm_model_params trial = m->prm;
     trial.dt = dt;
     rc = cm_model_check(&trial);
-    if (rc == CM_OK && cm__paper_courant(&m->flow, dt) > m->prm.cfl_max) {
+    if (rc == CM_OK && cm__dt_too_long(&m->flow, dt, m->prm.cfl_max)) {
         rc = CM_ERR_DT;
     }
     if (rc == CM_OK) {

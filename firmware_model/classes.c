@@ -70,7 +70,7 @@ void cm__classes_fill(cm_model *m, real_t *lam)
     }
 }
 
-void cm__classes_step(cm_model *m, real_t *lam)
+void cm__classes_step(cm_model *m, int nsub, real_t *lam)
 {
     cm_classes *c = &m->cls;
     const int t10 = m->prm.breakage == CM_BREAKAGE_T10;
@@ -80,8 +80,8 @@ void cm__classes_step(cm_model *m, real_t *lam)
                         t10 ? &c->brk[0][0] : NULL,
                         &c->lam[c->cur][0][0], &c->w[c->cur][0][0],
                         &c->lam[nxt][0][0],    &c->w[nxt][0][0]};
-    (void)cm_size_step_classes(&m->grid, &m->prm.crush, m->flow.st.q,
-                               m->prm.dt, &cs);
+    (void)cm_size_step_classes_sub(&m->grid, &m->prm.crush, m->flow.st.q,
+                                   m->prm.dt, nsub, &cs);
     c->cur = nxt;
     mean_size(m, lam);
 }

@@ -257,6 +257,18 @@ typedef double real_t;
  * ok tick is within about 1 %, half the product's 2 % target. */
 #define CM_MODEL_DEFAULT_TICK_TOL CM_R(1e-2)
 
+/* ---- particle size transport (size_field.c, docs/model.md) ------------
+ * The lambda update of a tick traces each characteristic in n sub-steps of
+ * dt/n, n = ceil(Courant / cfl_max) at the tick's flow state, so a sub-step
+ * moves material at most cfl_max mean element diameters; n is at most this.
+ * cm_model_init and cm_model_set_dt refuse (CM_ERR_DT) a dt whose Courant
+ * number exceeds cfl_max times it; a later tick beyond it runs this many
+ * and is flagged (cm_outputs.size_clipped, status DEGRADED).  Each extra
+ * sub-step costs one more midpoint step and rate per node. */
+#ifndef CM_SIZE_MAX_SUBSTEPS
+#define CM_SIZE_MAX_SUBSTEPS 8
+#endif
+
 /* ---- feed and product grading (grading.c, docs/grading.md) ------------
  * Size classes of a feed grading, at most (cm_grading.K); the product
  * grading is reported on CM_GRADING_NSIEVE sieves of the sqrt(2) series

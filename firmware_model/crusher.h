@@ -294,6 +294,14 @@ int cm_size_step(const cm_size_grid *g, const cm_crush *cp,
                  const real_t *uvp, real_t dt, const real_t *lam_old,
                  real_t *lam_new);
 
+/* The same step with the characteristics traced in n sub-steps of dt/n
+ * (1 <= n <= CM_SIZE_MAX_SUBSTEPS, else CM_ERR_ARG), the reaction of
+ * eq. (26) integrated along the path with the rate frozen over each
+ * sub-step at its arrival point; n = 1 is cm_size_step to the bit. */
+int cm_size_step_sub(const cm_size_grid *g, const cm_crush *cp,
+                     const real_t *uvp, real_t dt, int n,
+                     const real_t *lam_old, real_t *lam_new);
+
 /* Bilinear value of a nodal field lam at (x, y) (clipped to the mesh). */
 real_t cm_size_eval(const cm_size_grid *g, const real_t *lam, real_t x,
                     real_t y);
@@ -386,6 +394,11 @@ typedef struct {
 } cm_class_step;
 int cm_size_step_classes(const cm_size_grid *g, const cm_crush *cp,
                          const real_t *uvp, real_t dt, const cm_class_step *cs);
+/* The same with n sub-steps (as cm_size_step_sub); the breakage step runs
+ * once per sub-step with dt/n at the sub-step's arrival point. */
+int cm_size_step_classes_sub(const cm_size_grid *g, const cm_crush *cp,
+                             const real_t *uvp, real_t dt, int n,
+                             const cm_class_step *cs);
 
 /* ===================================================================== */
 /* 2D quasi-steady channel flow (paper sections 3.1, 3.2 and 4)        */
@@ -836,6 +849,10 @@ typedef struct {
                               * solve, 0..CM_FLOW_TICK_HALVINGS           */
     int flow_skipped;        /* 1: same sample, same lambda: no re-solve */
     int size_skipped;        /* 1: delta = 0: no lambda update           */
+    int size_substeps;       /* sub-steps of the lambda update, 1..
+                              * CM_SIZE_MAX_SUBSTEPS (0: none ran)       */
+    int size_clipped;        /* 1: the Courant number needed more than
+                              * CM_SIZE_MAX_SUBSTEPS: the tick is not ok */
     int flow_ok;             /* flow residual within flow.tick_tol       */
     int flow_held;           /* 1: the solve failed, last good flow kept */
     int tension;             /* 1: p < CM_P_FLOOR somewhere in the state:
@@ -1147,7 +1164,7 @@ int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
  * the size check returns CM_ERR_ABI before anything is written.
  * Capacities given with -D must be plain integer literals.
  */
-#define CM_ABI_VERSION 6
+#define CM_ABI_VERSION 7
 #ifdef CM_USE_FLOAT
 #define CM__ABI_PREC float
 #else

@@ -12,6 +12,16 @@
  * (model.c; cm_model_init and cm_model_set_dt compare it with cfl_max). */
 real_t cm__paper_courant(const cm_flow *f, real_t dt);
 
+/* Sub-steps of a tick's lambda update at Courant number C: the least n
+ * with C / n <= cfl_max, at most CM_SIZE_MAX_SUBSTEPS; *clipped = 1 when
+ * even that many leave C / n above cfl_max (model.c). */
+int cm__size_substeps(real_t courant, real_t cfl_max, int *clipped);
+
+/* dt beyond what the sub-stepped lambda update covers at the flow state:
+ * Courant number above cfl_max CM_SIZE_MAX_SUBSTEPS (init and set_dt
+ * refuse it with CM_ERR_DT). */
+int cm__dt_too_long(const cm_flow *f, real_t dt, real_t cfl_max);
+
 /* Outlet functionals of the current state into o (model.c, sec. 5):
  * lambda_out, its consistency (when want_sd) and the flux-weighted size. */
 void cm__outlet_stats(const cm_flow *f, cm_outputs *o, int want_sd);
@@ -35,11 +45,11 @@ void cm__breakage_matrix(const cm_grading *g, real_t t10,
 
 /* classes.c: the model's size classes (feed.K > 0).  setup: inlet values
  * and progeny matrix from prm.feed; fill: every node at the feed, and the
- * mean size into lam; step: one tick (transport, eq. 26 or breakage) and
+ * mean size into lam; step: one tick (transport in nsub sub-steps, eq. 26 or breakage) and
  * the mean size into lam; outputs: the outlet grading into o. */
 void cm__classes_setup(cm_model *m);
 void cm__classes_fill(cm_model *m, real_t *lam);
-void cm__classes_step(cm_model *m, real_t *lam);
+void cm__classes_step(cm_model *m, int nsub, real_t *lam);
 void cm__classes_outputs(const cm_model *m, cm_outputs *o);
 
 #endif /* CM_LIB_INT_H */

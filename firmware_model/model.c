@@ -203,21 +203,38 @@ static void size_outputs(const cm_model *m, cm_outputs *o)
 /* ---------------------------------------------------------------------- */
 
 /* The paper's step criterion (sec. 4): material should not travel more
- * than a mean element diameter in one step. */
+ * than a mean element diameter in one step.  The largest squared speed
+ * first, then one root (the same value: sqrt is monotone and correctly
+ * rounded). */
 real_t cm__paper_courant(const cm_flow *f, real_t dt)
 {
-    real_t umax = 0, hmean = 0;
+    real_t umax2 = 0, hmean = 0;
     for (int k = 0; k < f->mesh.nnode; k++) {
         real_t u = f->st.q[(size_t)3 * (size_t)k];
         real_t v = f->st.q[(size_t)3 * (size_t)k + 1];
-        real_t s = CM_SQRT(u * u + v * v);
-        umax = s > umax ? s : umax;
+        real_t s2 = u * u + v * v;
+        umax2 = s2 > umax2 ? s2 : umax2;
     }
     for (int e = 0; e < f->mesh.nelem; e++) {
         hmean += f->mesh.he[e];
     }
     hmean /= (real_t)f->mesh.nelem;
-    return umax * dt / hmean;
+    return CM_SQRT(umax2) * dt / hmean;
+}
+
+int cm__size_substeps(real_t courant, real_t cfl_max, int *clipped)
+{
+    int n = 1;
+    while (n < CM_SIZE_MAX_SUBSTEPS && courant > cfl_max * (real_t)n) {
+        n++; /* at most CM_SIZE_MAX_SUBSTEPS - 1 times */
+    }
+    *clipped = courant > cfl_max * (real_t)CM_SIZE_MAX_SUBSTEPS;
+    return n;
+}
+
+int cm__dt_too_long(const cm_flow *f, real_t dt, real_t cfl_max)
+{
+    return cm__paper_courant(f, dt) > cfl_max * (real_t)CM_SIZE_MAX_SUBSTEPS;
 }
 
 /* A tick is ok when its flow solve is (flow_ok) and its state lies
@@ -266,7 +283,7 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
     if (rc != CM_OK) {
         return CM_ERR_PARAM_BASE - CM_PAR_FLOW;
     }
-    if (cm__paper_courant(&m->flow, prm->dt) > prm->cfl_max) {
+    if (cm__dt_too_long(&m->flow, prm->dt, prm->cfl_max)) {
         return CM_ERR_DT;
     }
     m->last_ph = ph0;
@@ -367,19 +384,30 @@ static int size_is_static(const cm_model *m)
     return 1;
 }
 
+/* The lambda update of a tick, its characteristics in n sub-steps chosen
+ * from the Courant number of the tick's flow state (docs/model.md); a
+ * tick beyond CM_SIZE_MAX_SUBSTEPS is flagged and not ok. */
 static void size_update(cm_model *m, cm_outputs *o)
 {
     const int n = m->flow.mesh.nnode;
     o->size_skipped = m->prm.feed.K == 0 && size_is_static(m);
+    o->size_substeps = 0;
+    o->size_clipped = 0;
     m->lam_changed = 0;
     if (o->size_skipped) {
         return;
     }
+    const int ns = cm__size_substeps(cm__paper_courant(&m->flow, m->prm.dt),
+                                     m->prm.cfl_max, &o->size_clipped);
+    o->size_substeps = ns;
+    if (o->size_clipped) {
+        o->status = CM_STEP_DEGRADED;
+    }
     if (m->prm.feed.K > 0) { /* the classes, and their mean size */
-        cm__classes_step(m, m->lam_new);
+        cm__classes_step(m, ns, m->lam_new);
     } else {
-        (void)cm_size_step(&m->grid, &m->prm.crush, m->flow.st.q,
-                           m->prm.dt, m->flow.lambda, m->lam_new);
+        (void)cm_size_step_sub(&m->grid, &m->prm.crush, m->flow.st.q,
+                               m->prm.dt, ns, m->flow.lambda, m->lam_new);
     }
     m->lam_changed = memcmp(m->lam_new, m->flow.lambda,
                             sizeof(real_t) * (size_t)n) != 0;

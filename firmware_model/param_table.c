@@ -108,7 +108,8 @@ static const row rows[CM_PAR_COUNT - 1] = {
        "particle size at the inlet (grain diameter / inlet gap)", ""),
     MR(DT, "dt", dt, "sqrt(h/g)", CM_R(1e-6), CM_R(1e3),
        "sample period, one tick",
-       "Courant number <= cfl_max at the state (init: CM_ERR_DT)"),
+       "Courant number <= cfl_max x CM_SIZE_MAX_SUBSTEPS at the state "
+       "(init, set_dt: CM_ERR_DT)"),
     MR(AVG_WINDOW, "avg_to", avg_to, "sqrt(h/g)", CM_R(-1e9), CM_R(1e9),
        "end of the M_2 window", "avg_to >= avg_from"),
     ROW(PH0, "ph0", "rho_b g h",
@@ -118,7 +119,8 @@ static const row rows[CM_PAR_COUNT - 1] = {
     ROW(FLOW, "flow", "", "the 2D parameter set as a whole",
         "accepted by the 2D solver", 0, CM_R(0.0), CM_R(0.0), SC_NONE, 0),
     MR(CFL_MAX, "cfl_max", cfl_max, "1", CM_R(1e-3), CM_R(1e3),
-       "largest Courant number (mean element diameters per step)", ""),
+       "largest Courant number of one lambda sub-step (mean element "
+       "diameters; a tick takes ceil(Courant / cfl_max) sub-steps)", ""),
     FR(TOL, "tol", tol, "1", CM_R(1e-16), CM_R(1.0),
        "Newton tolerance relative to the gravity load", ""),
     FI(BUBBLES, "bubbles", bubbles, 1, 3,

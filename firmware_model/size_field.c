@@ -6,14 +6,18 @@
  *
  * lambda is bilinear on the flow mesh (nodal values).  Scheme: semi-
  * Lagrangian.  For each node X the characteristic is traced back over dt
- * with a midpoint rule, lambda_old is interpolated bilinearly at the foot
- * X*, and the reaction is integrated exactly for a rate frozen at the
- * arrival node:
- *     lambda_new(X) = lambda_old(X*) exp(-r dt),   r >= 0.
- * Bilinear interpolation is a convex combination and exp(-r dt) is in
- * (0, 1], so lambda stays positive and never exceeds the largest inflow or
- * initial value (discrete maximum principle), for any dt.  Feet beyond the
- * inlet x = L take lambda_in; feet outside the walls are clamped to them.
+ * in n sub-steps of dt/n, each with a midpoint rule (n = 1: one step),
+ * lambda_old is interpolated bilinearly once, at the foot X*, and the
+ * reaction is integrated forward along the path, exactly for the rate
+ * frozen over each sub-step at its arrival point:
+ *     lambda_new(X) = lambda_old(X*) prod_k exp(-r_k dt/n),   r_k >= 0.
+ * The model chooses n per tick from the Courant number (model.c,
+ * docs/model.md), so each sub-step moves material at most about a cell.
+ * Bilinear interpolation is a convex combination and each exp(-r dt/n) is
+ * in (0, 1], so lambda stays positive and never exceeds the largest inflow
+ * or initial value (discrete maximum principle), for any dt and n.  Feet
+ * beyond the inlet x = L take lambda_in (the path starts at the sub-step
+ * that crossed it); feet outside the walls are clamped to them.
  * Order: first in time (frozen reaction), first to second in space
  * (interpolation error O(h^2/dt)); see docs/model.md.
  */
@@ -133,44 +137,132 @@ void cm_size_node_xy(const cm_size_grid *g, int i, int j, real_t *x,
     *y = cm_h(&g->chan, *x) * g->eta[j];
 }
 
-/* Foot of the characteristic through node (i, j), midpoint rule. */
-static cm_loc foot(const cm_size_grid *g, const real_t *uvp, int i, int j,
-                   real_t dt)
+/* Physical point of a location (the inverse of locate inside the mesh). */
+static void loc_xy(const cm_size_grid *g, cm_loc c, real_t *x, real_t *y)
 {
-    real_t x, y;
-    int k = i * (g->ny + 1) + j;
-    cm_size_node_xy(g, i, j, &x, &y);
-    real_t u = uvp[(size_t)3 * (size_t)k];
-    real_t v = uvp[(size_t)3 * (size_t)k + 1];
+    real_t x0 = g->xc[c.i], x1 = g->xc[c.i + 1];
+    real_t H = (CM_R(1.0) - c.s) * cm_h(&g->chan, x0) + c.s * cm_h(&g->chan, x1);
+    *x = x0 + c.s * (x1 - x0);
+    *y = lerp(g->eta[c.j], g->eta[c.j + 1], c.t) * H;
+}
+
+/* One midpoint step of the characteristic back over dt from (x, y) with
+ * velocity (u, v) there (eq. 26's D/Dt: dX/dt = u(X)):
+ * X_half = X - dt/2 u(X), X* = X - dt u(X_half); *xs = x of X* before
+ * it is located (beyond the inlet when the path leaves through it). */
+static cm_loc back_step(const cm_size_grid *g, const real_t *uvp, real_t x,
+                        real_t y, real_t u, real_t v, real_t dt, real_t *xs)
+{
     cm_loc m = locate(g, x - CM_R(0.5) * dt * u, y - CM_R(0.5) * dt * v);
     real_t um = interp(g, uvp, 3, m), vm = interp(g, uvp + 1, 3, m);
-    return locate(g, x - dt * um, y - dt * vm);
+    *xs = x - dt * um;
+    return locate(g, *xs, y - dt * vm);
+}
+
+/* The share of the step from x (inside) to xs (beyond the inlet x = L)
+ * that lies inside: the time inflow material has spent in the chamber. */
+static real_t inside_share(const cm_size_grid *g, real_t x, real_t xs)
+{
+    real_t th = xs > x ? (g->chan.L - x) / (xs - x) : CM_R(1.0);
+    return th < CM_R(0.0) ? CM_R(0.0) : (th > CM_R(1.0) ? CM_R(1.0) : th);
+}
+
+/* The characteristic through a node in n sub-steps of dt/n: its foot and,
+ * for each sub-step k = first .. n-1, the position switch and the pressure
+ * at the sub-step's arrival point (the node for k = n-1), where eq. (26)'s
+ * rate is frozen over that sub-step.  A path that leaves through the inlet
+ * x = L starts there with lambda_in, at sub-step `first`, which then lasts
+ * dt_first, its share inside the chamber (else dt_first = dts). */
+typedef struct {
+    cm_loc foot;
+    int n, first;
+    real_t dts, dt_first;
+    real_t sw[CM_SIZE_MAX_SUBSTEPS], p[CM_SIZE_MAX_SUBSTEPS];
+} cm_path;
+
+static void trace(const cm_size_grid *g, const cm_crush *cp,
+                  const real_t *uvp, int i, int j, real_t dt, int n,
+                  cm_path *pa)
+{
+    real_t x, y, xs;
+    size_t k3 = (size_t)3 * (size_t)(i * (g->ny + 1) + j);
+    real_t u = uvp[k3], v = uvp[k3 + 1];
+    cm_size_node_xy(g, i, j, &x, &y);
+    pa->n = n;
+    pa->first = 0;
+    pa->dts = dt / (real_t)n;
+    pa->dt_first = pa->dts;
+    pa->sw[n - 1] = switch_x(cp, x);
+    pa->p[n - 1] = uvp[k3 + 2];
+    for (int k = n - 1; k >= 0; k--) { /* at most CM_SIZE_MAX_SUBSTEPS */
+        pa->foot = back_step(g, uvp, x, y, u, v, pa->dts, &xs);
+        if (pa->foot.inflow) {
+            pa->dt_first = inside_share(g, x, xs) * pa->dts;
+        }
+        if (pa->foot.inflow || k == 0) {
+            pa->first = k;
+            break;
+        }
+        loc_xy(g, pa->foot, &x, &y);
+        u = interp(g, uvp, 3, pa->foot);
+        v = interp(g, uvp + 1, 3, pa->foot);
+        pa->sw[k - 1] = switch_x(cp, x);
+        pa->p[k - 1] = interp(g, uvp + 2, 3, pa->foot);
+    }
+}
+
+/* Eq. (26) along the path from the foot value lam: over each sub-step
+ * lambda *= exp(-r dts), exact for r frozen at the sub-step's arrival
+ * point with the size it starts with (n = 1: the node, the foot's size). */
+static real_t sub_dt(const cm_path *pa, int k)
+{
+    return k == pa->first ? pa->dt_first : pa->dts;
+}
+
+static real_t react(const cm_crush *cp, const cm_path *pa, real_t lam)
+{
+    for (int k = pa->first; k < pa->n; k++) {
+        lam *= CM_EXP(-rate_sw(cp, pa->sw[k], pa->p[k], lam) * sub_dt(pa, k));
+    }
+    return lam;
+}
+
+static int substeps_ok(int n)
+{
+    return n >= 1 && n <= CM_SIZE_MAX_SUBSTEPS;
+}
+
+int cm_size_step_sub(const cm_size_grid *g, const cm_crush *cp,
+                     const real_t *uvp, real_t dt, int n,
+                     const real_t *lam_old, real_t *lam_new)
+{
+    if (g == NULL || cp == NULL || uvp == NULL || lam_old == NULL ||
+        lam_new == NULL || lam_old == lam_new || !(dt > CM_R(0.0)) ||
+        !substeps_ok(n)) {
+        return CM_ERR_ARG;
+    }
+    for (int i = 0; i <= g->nx; i++) {
+        for (int j = 0; j <= g->ny; j++) {
+            int k = i * (g->ny + 1) + j;
+            cm_path pa;
+            if (i == g->nx) {
+                lam_new[k] = cp->lambda_in; /* inlet condition */
+                continue;
+            }
+            trace(g, cp, uvp, i, j, dt, n, &pa);
+            real_t lam = pa.foot.inflow ? cp->lambda_in
+                                        : interp(g, lam_old, 1, pa.foot);
+            lam_new[k] = react(cp, &pa, lam);
+        }
+    }
+    return CM_OK;
 }
 
 int cm_size_step(const cm_size_grid *g, const cm_crush *cp,
                  const real_t *uvp, real_t dt, const real_t *lam_old,
                  real_t *lam_new)
 {
-    if (g == NULL || cp == NULL || uvp == NULL || lam_old == NULL ||
-        lam_new == NULL || lam_old == lam_new || !(dt > CM_R(0.0))) {
-        return CM_ERR_ARG;
-    }
-    for (int i = 0; i <= g->nx; i++) {
-        for (int j = 0; j <= g->ny; j++) {
-            int k = i * (g->ny + 1) + j;
-            real_t x, y, lam;
-            cm_size_node_xy(g, i, j, &x, &y);
-            if (i == g->nx) {
-                lam_new[k] = cp->lambda_in; /* inlet condition */
-                continue;
-            }
-            cm_loc c = foot(g, uvp, i, j, dt);
-            lam = c.inflow ? cp->lambda_in : interp(g, lam_old, 1, c);
-            real_t r = cm_size_rate(cp, x, uvp[(size_t)3 * (size_t)k + 2], lam);
-            lam_new[k] = lam * CM_EXP(-r * dt); /* exact for frozen r */
-        }
-    }
-    return CM_OK;
+    return cm_size_step_sub(g, cp, uvp, dt, 1, lam_old, lam_new);
 }
 
 /* ---- K size classes sharing the feet -------------------------------- */
@@ -183,17 +275,19 @@ static int classes_ok(const cm_size_grid *g, const cm_class_step *cs)
            cs->lam_old != cs->lam_new && cs->w_old != cs->w_new;
 }
 
-/* Class k at node k0 from the foot c: eq. (26) with its own p_crush
- * (eq. 27) for the size; the mass fraction is carried unchanged. */
+/* Class k at node `at` from the path's foot: eq. (26) with its own
+ * p_crush (eq. 27) for the size along the path; the mass fraction is
+ * carried unchanged. */
 static void class_node(const cm_size_grid *g, const cm_crush *cp,
-                       const cm_class_step *cs, cm_loc c, real_t sw_x,
-                       real_t p, real_t dt, size_t at, int k)
+                       const cm_class_step *cs, const cm_path *pa, size_t at,
+                       int k)
 {
     size_t off = (size_t)k * (size_t)cs->ld;
+    cm_loc c = pa->foot;
     real_t lam = c.inflow ? cs->lam_in[k] : interp(g, cs->lam_old + off, 1, c);
     real_t w = c.inflow ? cs->w_in[k] : interp(g, cs->w_old + off, 1, c);
     if (!cs->fixed_sizes) {
-        lam *= CM_EXP(-rate_sw(cp, sw_x, p, lam) * dt); /* exact, frozen r */
+        lam = react(cp, pa, lam); /* exact for r frozen per sub-step */
     }
     cs->lam_new[off + at] = cs->fixed_sizes ? cs->lam_in[k] : lam;
     cs->w_new[off + at] = w;
@@ -230,32 +324,36 @@ static void inlet_node(const cm_class_step *cs, size_t at)
     }
 }
 
-int cm_size_step_classes(const cm_size_grid *g, const cm_crush *cp,
-                         const real_t *uvp, real_t dt, const cm_class_step *cs)
+int cm_size_step_classes_sub(const cm_size_grid *g, const cm_crush *cp,
+                             const real_t *uvp, real_t dt, int n,
+                             const cm_class_step *cs)
 {
     if (g == NULL || cp == NULL || uvp == NULL || !classes_ok(g, cs) ||
-        !(dt > CM_R(0.0))) {
+        !(dt > CM_R(0.0)) || !substeps_ok(n)) {
         return CM_ERR_ARG;
     }
     for (int i = 0; i <= g->nx; i++) {
         for (int j = 0; j <= g->ny; j++) {
-            int n = i * (g->ny + 1) + j;
-            real_t x, y;
+            size_t at = (size_t)(i * (g->ny + 1) + j);
+            cm_path pa;
             if (i == g->nx) {
-                inlet_node(cs, (size_t)n);
+                inlet_node(cs, at);
                 continue;
             }
-            cm_size_node_xy(g, i, j, &x, &y);
-            cm_loc c = foot(g, uvp, i, j, dt); /* one foot for all classes */
-            real_t sw_x = switch_x(cp, x);
-            real_t p = uvp[(size_t)3 * (size_t)n + 2];
+            trace(g, cp, uvp, i, j, dt, n, &pa); /* one path for all classes */
             for (int k = 0; k < cs->K; k++) {
-                class_node(g, cp, cs, c, sw_x, p, dt, (size_t)n, k);
+                class_node(g, cp, cs, &pa, at, k);
             }
-            if (cs->brk != NULL) {
-                breakage_node(cp, cs, sw_x, p, dt, (size_t)n);
+            for (int k = pa.first; cs->brk != NULL && k < pa.n; k++) {
+                breakage_node(cp, cs, pa.sw[k], pa.p[k], sub_dt(&pa, k), at);
             }
         }
     }
     return CM_OK;
+}
+
+int cm_size_step_classes(const cm_size_grid *g, const cm_crush *cp,
+                         const real_t *uvp, real_t dt, const cm_class_step *cs)
+{
+    return cm_size_step_classes_sub(g, cp, uvp, dt, 1, cs);
 }

@@ -56,7 +56,8 @@ static const char *const k_run_fields[] = {
     "ticks",                "rejected",                  "degraded",
     "tension",              "not_ok_flow",               "halved_ticks",
     "halvings_max",         "tick",                      "reduced_ticks",
-    "fallback_ticks",       "status"};
+    "fallback_ticks",       "substeps_max",              "clipped_ticks",
+    "status"};
 #define N_RUN_FIELDS ((int)(sizeof k_run_fields / sizeof k_run_fields[0]))
 static const char *const k_run_words[] = {"\"ok\"", "\"degraded\"",
                                           "\"rejected\"", NULL};
@@ -628,7 +629,7 @@ static void test_run_bad_parameters(void **state)
     char csv[600];
     (void)state;
     path_in_dir(csv, sizeof csv, "never2.csv");
-    assert_int_equal(RUN("run", SMALL, "--set", "dt=20", "--set", "t_end=40",
+    assert_int_equal(RUN("run", SMALL, "--set", "dt=200", "--set", "t_end=400",
                          "--csv", csv),
                      CT_EXIT_USAGE);
     assert_non_null(strstr(g_err, "'dt'"));

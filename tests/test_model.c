@@ -360,6 +360,59 @@ static void test_skips_leave_results_unchanged(void **state)
     assert_true(o2.speed_consistency == 0 && o2.lambda_out_consistency == 0);
 }
 
+/* The lambda update's sub-steps: n = ceil(C / cfl_max) from the Courant
+ * number C of the tick's own flow state, recomputed here from the nodal
+ * speeds; beyond CM_SIZE_MAX_SUBSTEPS the init refuses (CM_ERR_DT) and a
+ * tick runs the capacity, flagged and not ok. */
+static double courant_of(const cm_model *m)
+{
+    double umax = 0.0, hm = 0.0;
+    for (int k = 0; k < m->flow.mesh.nnode; k++) {
+        double u = (double)m->flow.st.q[3 * k], v = (double)m->flow.st.q[3 * k + 1];
+        umax = fmax(umax, sqrt(u * u + v * v));
+    }
+    for (int e = 0; e < m->flow.mesh.nelem; e++) {
+        hm += (double)m->flow.mesh.he[e];
+    }
+    return umax * (double)m->prm.dt / (hm / m->flow.mesh.nelem);
+}
+
+static void test_size_substeps(void **state)
+{
+    (void)state;
+    cm_model_params prm = small_params();
+    cm_outputs o;
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
+    const double c0 = courant_of(&model);
+    assert_true(c0 > 0.0 && c0 < 1.0);
+    assert_int_equal(cm_model_step(&model, (real_t)0.7, &o), CM_OK);
+    assert_int_equal(o.size_substeps, 1); /* the default scene: one step */
+    /* cfl_max = C0 / 2.5: three sub-steps of Courant C0 / 3 */
+    prm.cfl_max = (real_t)(c0 / 2.5);
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
+    assert_int_equal(cm_model_step(&model, (real_t)0.7, &o), CM_OK);
+    double c1 = courant_of(&model);
+    assert_int_equal(o.size_substeps, (int)ceil(c1 / (double)prm.cfl_max));
+    assert_int_equal(o.size_clipped, 0);
+    assert_int_equal(o.status, CM_STEP_OK);
+    /* beyond the capacity at the initial state: refused */
+    prm.cfl_max = (real_t)(c0 / (CM_SIZE_MAX_SUBSTEPS + 0.5));
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_ERR_DT);
+    /* just within it at init, beyond it once p_h falls (faster flow) */
+    prm.cfl_max = (real_t)(c0 / (CM_SIZE_MAX_SUBSTEPS - 0.25));
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
+    assert_int_equal(cm_model_step(&model, (real_t)0.5, &o), CM_OK);
+    c1 = courant_of(&model);
+    assert_true(c1 > CM_SIZE_MAX_SUBSTEPS * (double)prm.cfl_max);
+    assert_int_equal(o.size_substeps, CM_SIZE_MAX_SUBSTEPS);
+    assert_int_equal(o.size_clipped, 1);
+    assert_int_equal(o.status, CM_STEP_DEGRADED);
+    assert_true(o.fail_run == 1u);
+    /* and set_dt checks the same bound at the current state */
+    assert_int_equal(cm_model_set_dt(&model, (real_t)(2.0 * (double)prm.dt)),
+                     CM_ERR_DT);
+}
+
 static void test_bad_init_names_parameter(void **state)
 {
     (void)state;
@@ -481,6 +534,7 @@ int main(void)
         cmocka_unit_test(test_held_ticks_resume),
         cmocka_unit_test(test_flux_weighted_size_bounded),
         cmocka_unit_test(test_tension_flagged),
+        cmocka_unit_test(test_size_substeps),
         cmocka_unit_test(test_bad_init_names_parameter),
         cmocka_unit_test(test_plant_units),
         cmocka_unit_test(test_reference_run_and_ph_high_trend),

@@ -61,8 +61,9 @@ static double ode_lambda(const cm_crush *c, double U, double p, double L,
     return lam;
 }
 
-/* Run to a steady state and return the max nodal error along the base. */
-static double steady_error(int nx, double cfl)
+/* Run to a steady state with nsub sub-steps per step and return the max
+ * nodal error along the base. */
+static double steady_error_sub(int nx, double cfl, int nsub)
 {
     cm_size_grid g = straight(nx, 2);
     cm_crush c = ref_crush();
@@ -75,7 +76,9 @@ static double steady_error(int nx, double cfl)
         lam_a[k] = c.lambda_in;
     }
     for (int s = 0; s < nsteps; s++) {
-        assert_int_equal(cm_size_step(&g, &c, uvp, (real_t)dt, lam_a, lam_b), CM_OK);
+        assert_int_equal(cm_size_step_sub(&g, &c, uvp, (real_t)dt, nsub,
+                                          lam_a, lam_b),
+                         CM_OK);
         memcpy(lam_a, lam_b, sizeof(real_t) * (size_t)nn);
     }
     double err = 0.0;
@@ -85,6 +88,11 @@ static double steady_error(int nx, double cfl)
         err = e > err ? e : err;
     }
     return err;
+}
+
+static double steady_error(int nx, double cfl)
+{
+    return steady_error_sub(nx, cfl, 1);
 }
 
 static void test_steady_streamline_ode(void **state)
@@ -97,6 +105,132 @@ static void test_steady_streamline_ode(void **state)
     assert_true(e3 < 2e-3);
     assert_true(e2 < e1 && e3 < e2);
     assert_true(log(e2 / e3) / log(2.0) > 0.8); /* at least first order */
+}
+
+/* The reaction along a streamline at Courant number 3.2 against the same
+ * streamline ODE: one step per tick freezes the rate at the arrival node
+ * over 3.2 cells; 4 sub-steps of Courant 0.8 keep the error of the
+ * Courant 0.8 run (the same mesh). */
+static void test_substeps_reaction_streamline(void **state)
+{
+    (void)state;
+    double e_small = steady_error_sub(64, 0.8, 1);
+    double e_one = steady_error_sub(64, 3.2, 1);
+    double e_sub = steady_error_sub(64, 3.2, 4);
+    print_message("steady streamline nx=64: C 0.8 %.3e, C 3.2 one step "
+                  "%.3e, C 3.2 4 sub-steps %.3e\n",
+                  e_small, e_one, e_sub);
+    assert_true(e_one > 2.0 * e_small); /* a single step degrades */
+    assert_true(e_sub < 1.5 * e_small); /* the sub-steps do not */
+}
+
+/* Accelerating flow u = -(u0 + k (L - x)), v = 0 (a speed s = -u growing
+ * toward the outlet, ds/dt = k s along a path): the exact foot after time
+ * T has s* = s exp(-k T), so a size linear in x stays linear, and the
+ * bilinear interpolation of u and lambda is exact.  What is left is the
+ * error of the characteristics alone: the midpoint rule gives
+ * s (1 - z + z^2/2) per step, z = k dt, against s exp(-z). */
+static double accel_error(int nsteps, double dt, int nsub, int nx)
+{
+    cm_size_grid g = straight(nx, 2);
+    cm_crush c = ref_crush();
+    const double u0 = 0.2, k = 4.0, L = 3.0, a = 0.05, b = 0.02;
+    const double T = nsteps * dt;
+    int nn = (g.nx + 1) * (g.ny + 1);
+    c.delta = 0; /* pure transport */
+    c.lambda_in = (real_t)(a + b * L);
+    for (int i = 0; i <= g.nx; i++) {
+        for (int j = 0; j <= g.ny; j++) {
+            double x = L * i / g.nx;
+            int n = i * (g.ny + 1) + j;
+            uvp[3 * n] = (real_t)(-(u0 + k * (L - x)));
+            uvp[3 * n + 1] = 0;
+            uvp[3 * n + 2] = 1;
+            lam_a[n] = (real_t)(a + b * x);
+        }
+    }
+    for (int s = 0; s < nsteps; s++) {
+        assert_int_equal(cm_size_step_sub(&g, &c, uvp, (real_t)dt, nsub,
+                                          lam_a, lam_b),
+                         CM_OK);
+        memcpy(lam_a, lam_b, sizeof(real_t) * (size_t)nn);
+    }
+    double err = 0.0;
+    for (int i = 0; i <= g.nx; i++) {
+        double x = L * i / g.nx;
+        double s_star = (u0 + k * (L - x)) * exp(-k * T);
+        double x_star = L - (s_star - u0) / k;
+        if (x > 2.0) {
+            continue; /* these feet (and their stencils) reach the inlet */
+        }
+        for (int j = 0; j <= g.ny; j++) {
+            double e = fabs((double)lam_a[i * (g.ny + 1) + j] - (a + b * x_star));
+            err = e > err ? e : err;
+        }
+    }
+    return err;
+}
+
+static void test_substeps_accelerating_characteristics(void **state)
+{
+    (void)state;
+    /* nx = 32: cells of 3/32; speed 12.2 at the outlet, dt = 0.025:
+     * Courant 3.25 there; z = k dt = 0.1; T = 0.25 */
+    double e_one = accel_error(10, 0.025, 1, 32);
+    double e_sub = accel_error(10, 0.025, 4, 32);
+    double e_fine = accel_error(40, 0.025 / 4.0, 1, 32); /* Courant 0.81 */
+    double e_half = accel_error(20, 0.025 / 2.0, 1, 32); /* Courant 1.63 */
+    print_message("accelerating flow, max error: C 3.25 one step %.3e, "
+                  "4 sub-steps %.3e; dt/4 one step %.3e; dt/2 one step "
+                  "%.3e\n", e_one, e_sub, e_fine, e_half);
+    /* the midpoint rule's global error z^2/6 k T s per unit: n sub-steps
+     * of z/n divide it by n^2 (4: 16), as the run at dt/4 does */
+    assert_true(e_one > 10.0 * e_sub);
+    assert_double_near(e_sub, e_fine, 1e-3 * e_fine + TOL(1e-15, 1e-6));
+    assert_double_near(e_half / e_sub, 4.0, 0.2); /* second order: (2)^2 */
+}
+
+/* n = 1 is the one-step scheme to the bit; n outside 1..capacity is an
+ * argument error. */
+static void test_substeps_one_is_the_step(void **state)
+{
+    (void)state;
+    cm_size_grid g = straight(24, 4);
+    g.chan.h_out = (real_t)0.1;
+    cm_crush c = ref_crush();
+    int nn = (g.nx + 1) * (g.ny + 1);
+    static real_t lam_c[NN];
+    unsigned seed = 777u;
+    for (int k = 0; k < nn; k++) {
+        seed = seed * 1103515245u + 12345u;
+        double r = (double)(seed >> 8) / 16777216.0;
+        uvp[3 * k] = (real_t)(-1.5 + 2.0 * (r - 0.5));
+        uvp[3 * k + 1] = (real_t)(0.8 * (r - 0.3));
+        uvp[3 * k + 2] = (real_t)(3.0 * r);
+        lam_a[k] = (real_t)(0.02 + 0.3 * r);
+    }
+    assert_int_equal(cm_size_step(&g, &c, uvp, (real_t)0.2, lam_a, lam_b), CM_OK);
+    assert_int_equal(cm_size_step_sub(&g, &c, uvp, (real_t)0.2, 1, lam_a, lam_c),
+                     CM_OK);
+    assert_memory_equal(lam_b, lam_c, sizeof(real_t) * (size_t)nn);
+    assert_int_equal(cm_size_step_sub(&g, &c, uvp, (real_t)0.2, 0, lam_a, lam_c),
+                     CM_ERR_ARG);
+    assert_int_equal(cm_size_step_sub(&g, &c, uvp, (real_t)0.2,
+                                      CM_SIZE_MAX_SUBSTEPS + 1, lam_a, lam_c),
+                     CM_ERR_ARG);
+    /* every count keeps the discrete maximum principle */
+    double lmax = (double)c.lambda_in;
+    for (int k = 0; k < nn; k++) {
+        lmax = (double)lam_a[k] > lmax ? (double)lam_a[k] : lmax;
+    }
+    for (int n = 1; n <= CM_SIZE_MAX_SUBSTEPS; n++) {
+        assert_int_equal(cm_size_step_sub(&g, &c, uvp, (real_t)0.2, n, lam_a,
+                                          lam_c),
+                         CM_OK);
+        for (int k = 0; k < nn; k++) {
+            assert_true(lam_c[k] > 0 && (double)lam_c[k] <= lmax);
+        }
+    }
 }
 
 /* Discrete maximum principle on a curved channel with a swirling flow. */
@@ -179,6 +313,9 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_steady_streamline_ode),
+        cmocka_unit_test(test_substeps_reaction_streamline),
+        cmocka_unit_test(test_substeps_accelerating_characteristics),
+        cmocka_unit_test(test_substeps_one_is_the_step),
         cmocka_unit_test(test_positivity_and_bounds),
         cmocka_unit_test(test_no_crushing_is_pure_transport),
         cmocka_unit_test(test_rate_formula),

@@ -269,7 +269,8 @@ static const ct_key k_run[] = {
     RLIB(tick_tol, (double)CM_MODEL_DEFAULT_TICK_TOL, TICK_TOL,
          "a tick is ok when the flow residual <= tick_tol * r_scale"),
     RLIB(cfl_max, 1.0, CFL_MAX,
-         "the init refuses dt when the Courant number is above this"),
+         "largest Courant number of one lambda sub-step; the init "
+         "refuses dt beyond cfl_max x CM_SIZE_MAX_SUBSTEPS"),
 };
 
 const ct_key_group ct_group_run = {

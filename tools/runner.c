@@ -147,9 +147,11 @@ int ct_run_init_error(const ct_io *io, int code, const cm_model_params *prm,
     }
     if (code == CM_ERR_DT) {
         ct_errorf(io, "bad value for 'dt': '%.10g' (beyond the advective "
-                      "limit: Courant number above %.3g at the initial "
-                      "state)",
-                  (double)prm->dt, (double)prm->cfl_max);
+                      "limit: Courant number above %.3g = cfl_max x %d "
+                      "sub-steps of the size update at the initial state)",
+                  (double)prm->dt,
+                  (double)prm->cfl_max * CM_SIZE_MAX_SUBSTEPS,
+                  CM_SIZE_MAX_SUBSTEPS);
     } else if (strcmp(fw, "ph0") == 0) {
         ct_errorf(io, "bad value for '%s': '%.10g' (initial p_h must be in "
                       "[0, bound (19)) for these angles)",
@@ -243,6 +245,9 @@ void ct_run_tick(ct_runner *r, int k, double ph)
                       o.status != CM_STEP_REJECTED;
     if (o.halvings > r->st.halvings_max)
         r->st.halvings_max = o.halvings;
+    if (o.size_substeps > r->st.substeps_max)
+        r->st.substeps_max = o.size_substeps;
+    r->st.clipped += o.size_clipped != 0;
     stroke_add(&r->st, &o);
     if (r->csv)
         hal_host_csv_row_grading(r->csv, &o);
@@ -315,6 +320,8 @@ void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
     ct_json_str(&j, "tick", r->m->rom.b != NULL ? "reduced" : "full");
     ct_json_int(&j, "reduced_ticks", (long)r->st.reduced);
     ct_json_int(&j, "fallback_ticks", (long)r->st.fallback);
+    ct_json_int(&j, "substeps_max", (long)r->st.substeps_max);
+    ct_json_int(&j, "clipped_ticks", (long)r->st.clipped);
     ct_json_str(&j, "status", ct_run_status(&r->st));
     ct_json_end(&j);
 }

@@ -60,6 +60,8 @@ typedef struct {
     unsigned tension;                   /* degraded ones with p < 0       */
     unsigned halved;                    /* ticks whose line search halved */
     int halvings_max;                   /* most halvings in one tick      */
+    int substeps_max;                   /* most lambda sub-steps in one   */
+    unsigned clipped;                   /* ticks beyond them (size_clipped) */
     unsigned reduced, fallback;         /* reduced ticks, and those whose
                                          * certificate failed (full tick)  */
     int stroke;                         /* strokes reported so far       */
