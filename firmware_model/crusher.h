@@ -793,7 +793,8 @@ enum { CM_TICK_FULL = 0, CM_TICK_REDUCED = 1, CM_TICK_FALLBACK = 2 };
  * cm_strerror() gives a message for every code. */
 enum {
     CM_ERR_SAMPLE = -4,     /* p_h sample NaN, inf, negative or above (19) */
-    CM_ERR_DT = -5,         /* dt beyond the advective limit               */
+    CM_ERR_DT = -5,         /* dt beyond the advective limit: Courant number
+                             * above cfl_max x CM_SIZE_MAX_SUBSTEPS        */
     CM_ERR_NOT_READY = -6,  /* step before a successful init               */
     CM_ERR_ABI = -8,        /* client built with another configuration     */
     CM_ERR_PARAM_BASE = -100 /* -100 - id: parameter `id` is bad (below)   */
@@ -832,7 +833,9 @@ typedef struct {
     real_t dt;           /* sample period, non-dimensional              */
     real_t avg_from;     /* running means M_2 over t in [avg_from,      */
     real_t avg_to;       /*                            avg_to]           */
-    real_t cfl_max;      /* reject dt with Courant number above this    */
+    real_t cfl_max;      /* largest Courant number of one lambda sub-step:
+                          * a tick takes ceil(Courant / cfl_max) sub-steps,
+                          * at most CM_SIZE_MAX_SUBSTEPS               */
     int ref_points;      /* 1: p and lambda at the 7 reference points   */
     int consistency;     /* 1: the consistencies (standard deviations)  */
     cm_grading feed;     /* feed grading; K = 0: one size, lambda_in    */
@@ -935,7 +938,8 @@ void cm_model_default_params(cm_model_params *prm);
  *   CM_ERR_ARG (NULL), CM_ERR_ABI, CM_ERR_PARAM_BASE - id (cm_param_name
  *   names it; ph0 outside [0, bound (19)) is CM_PAR_PH0): *m is not
  *   written, so a running model keeps running.
- *   CM_ERR_DT (dt beyond cfl_max at the new first state) and
+ *   CM_ERR_DT (dt beyond cfl_max x CM_SIZE_MAX_SUBSTEPS at the new
+ *   first state) and
  *   CM_ERR_NO_CONVERGENCE (the continuation found no steady flow): *m
  *   now holds the new, refused state and is not ready (steps return
  *   CM_ERR_NOT_READY until an init succeeds); the previous state is lost.
@@ -1051,8 +1055,9 @@ int cm_model_ready(const cm_model *m);
 /* Validated live updaters, between ticks.  Each returns CM_OK, CM_ERR_ARG
  * (NULL), CM_ERR_NOT_READY, or CM_ERR_PARAM_BASE - id / CM_ERR_DT with
  * the model untouched.
- *   set_dt: a new sample period, checked against cfl_max at the current
- *     state (the init's rule); the clock continues from t.
+ *   set_dt: a new sample period, checked against cfl_max x
+ *     CM_SIZE_MAX_SUBSTEPS at the current state (the init's rule); the
+ *     clock continues from t.
  *   set_lambda_in: the feed size (crush.lambda_in) from the next tick.
  *   set_window: a new M_2 window; the running means restart (sums and
  *     count 0), the next ticks inside the window are averaged.

@@ -185,7 +185,8 @@ static void trace(const cm_size_grid *g, const cm_crush *cp,
                   cm_path *pa)
 {
     real_t x, y, xs;
-    size_t k3 = (size_t)3 * (size_t)(i * (g->ny + 1) + j);
+    int node = i * (g->ny + 1) + j;
+    size_t k3 = (size_t)3 * (size_t)node;
     real_t u = uvp[k3], v = uvp[k3 + 1];
     cm_size_node_xy(g, i, j, &x, &y);
     pa->n = n;
@@ -334,7 +335,8 @@ int cm_size_step_classes_sub(const cm_size_grid *g, const cm_crush *cp,
     }
     for (int i = 0; i <= g->nx; i++) {
         for (int j = 0; j <= g->ny; j++) {
-            size_t at = (size_t)(i * (g->ny + 1) + j);
+            int n_at = i * (g->ny + 1) + j;
+            size_t at = (size_t)n_at;
             cm_path pa;
             if (i == g->nx) {
                 inlet_node(cs, at);

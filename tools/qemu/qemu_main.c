@@ -63,6 +63,8 @@ typedef struct {
     int rom_iters, rom_fallback;
     int feed_classes; /* > 0: the CLI's default Rosin-Rammler feed on this
                        * many classes (docs/grading.md)               */
+    int size_bench;   /* 1: after the run, count cm_size_step_sub alone
+                       * at its last state for n = 1 .. capacity     */
 } qm_stroke;
 
 /* The reduced model of the reference scene, written by `crusher rom build
@@ -78,7 +80,7 @@ typedef struct {
     int set;
 } qm_key;
 
-enum { QM_NKEYS = 39 };
+enum { QM_NKEYS = 41 };
 
 /* The keys: run length, mesh and Newton counts, the stroke (names of
  * `crusher run`), and model parameters under their firmware names
@@ -126,6 +128,8 @@ static void bind_keys(qm_key k[QM_NKEYS], cm_model_params *m, qm_stroke *s)
         {"rom_fallback", QM_INT, &s->rom_fallback, 0},
         {"feed_classes", QM_INT, &s->feed_classes, 0},
         {"breakage", QM_INT, &m->breakage, 0},
+        {"cfl_max", QM_REAL_T, &m->cfl_max, 0},
+        {"size_bench", QM_INT, &s->size_bench, 0},
     };
     memcpy(k, t, sizeof t);
 }
@@ -330,6 +334,7 @@ typedef struct {
     uint64_t init, med, min, max, check;
     int ok, degraded, rejected, skipped, size_skipped, ticks;
     int hmin, hmax;           /* line-search halvings per tick          */
+    int smin, smax;           /* lambda sub-steps per tick              */
     int rom_rc;               /* cm_model_set_rom (0 without rom=1)     */
     int reduced, fallback;    /* reduced ticks, fallbacks among them    */
     cm_outputs out;
@@ -384,6 +389,9 @@ static void run(const cm_model_params *prm, const qm_stroke *s, qm_result *r)
         r->size_skipped += o.size_skipped != 0;
         r->hmin = k == 1 || o.halvings < r->hmin ? o.halvings : r->hmin;
         r->hmax = o.halvings > r->hmax ? o.halvings : r->hmax;
+        r->smin = k == 1 || o.size_substeps < r->smin ? o.size_substeps
+                                                      : r->smin;
+        r->smax = o.size_substeps > r->smax ? o.size_substeps : r->smax;
         r->reduced += o.tick_kind != CM_TICK_FULL;
         r->fallback += o.tick_kind == CM_TICK_FALLBACK;
         r->out = o;
@@ -394,6 +402,24 @@ static void run(const cm_model_params *prm, const qm_stroke *s, qm_result *r)
     r->min = (uint64_t)mn * QM_INSN_PER_COUNT;
     r->max = (uint64_t)mx * QM_INSN_PER_COUNT;
     r->med = med2 * QM_INSN_PER_COUNT / 2u;
+}
+
+/* The lambda update alone at the model's last state, n sub-steps for
+ * n = 1 .. CM_SIZE_MAX_SUBSTEPS (one size; the cost of a sub-step). */
+static void size_bench(void)
+{
+    static real_t lam[CM_FLOW_MAX_NODE];
+    char a[24];
+    for (int n = 1; n <= CM_SIZE_MAX_SUBSTEPS; n++) {
+        uint32_t t0 = qm_timer_now();
+        (void)cm_size_step_sub(&model.grid, &model.prm.crush, model.flow.st.q,
+                               model.prm.dt, n, model.flow.lambda, lam);
+        uint32_t t1 = qm_timer_now();
+        (void)snprintf(line, sizeof line,
+                       "QEMU %s size_step n=%d: %s instructions\n",
+                       QM_STR(QM_TARGET), n, u64(a, qm_timer_insn(t0, t1)));
+        say(line);
+    }
 }
 
 /* ---- report ------------------------------------------------------------- */
@@ -453,13 +479,15 @@ static void report(const cm_model_params *prm, const qm_stroke *s,
                    "\"ok\":%d,\"degraded\":%d,\"rejected\":%d,"
                    "\"flow_skipped\":%d,\"size_skipped\":%d,"
                    "\"halvings_min\":%d,\"halvings_max\":%d,\"wcet_probe\":%d,"
+                   "\"substeps_min\":%d,\"substeps_max\":%d,"
                    "\"rom\":%d,\"rom_rc\":%d,\"reduced\":%d,\"fallback\":%d,"
                    "\"jump\":%d,"
                    "\"Q_out\":%.*g,\"mean_speed\":%.*g,"
                    "\"lambda_out_flux\":%.*g,\"status\":\"%s\"}\n",
                    (unsigned long)sizeof model, (unsigned long)bss, r->ok,
                    r->degraded, r->rejected, r->skipped, r->size_skipped,
-                   r->hmin, r->hmax, CM_FLOW_WCET_PROBE, s->rom, r->rom_rc,
+                   r->hmin, r->hmax, CM_FLOW_WCET_PROBE, r->smin, r->smax,
+                   s->rom, r->rom_rc,
                    r->reduced, r->fallback, s->jump, QM_DIGITS,
                    (double)o->Q_out, QM_DIGITS,
                    (double)o->mean_speed, QM_DIGITS,
@@ -472,7 +500,7 @@ int main(void)
     static cm_model_params prm;
     static qm_key keys[QM_NKEYS];
     static qm_result res;
-    qm_stroke s = {0.7, 1.2, 1.0, 0.05, 40, 0, 0, 0, 1, 0}; /* the reference stroke */
+    qm_stroke s = {0.7, 1.2, 1.0, 0.05, 40, 0, 0, 0, 1, 0, 0}; /* the reference stroke */
 
     qm_timer_start();
     cm_model_default_params(&prm);
@@ -506,6 +534,9 @@ int main(void)
     res.check = timer_check();
     run(&prm, &s, &res);
     report(&prm, &s, &res);
+    if (s.size_bench && res.rc == CM_OK) {
+        size_bench();
+    }
     /* within one count of the loop's instructions (plus its set-up) */
     const uint64_t want = 2u * (uint64_t)QM_CHECK_ITERS;
     if (res.check + 2u * (uint64_t)QM_INSN_PER_COUNT < want ||
