@@ -212,14 +212,15 @@ static void trace(const cm_size_grid *g, const cm_crush *cp,
     }
 }
 
-/* Eq. (26) along the path from the foot value lam: over each sub-step
- * lambda *= exp(-r dts), exact for r frozen at the sub-step's arrival
- * point with the size it starts with (n = 1: the node, the foot's size). */
+/* The duration of sub-step k of the path. */
 static real_t sub_dt(const cm_path *pa, int k)
 {
     return k == pa->first ? pa->dt_first : pa->dts;
 }
 
+/* Eq. (26) along the path from the foot value lam: over each sub-step
+ * lambda *= exp(-r dts), exact for r frozen at the sub-step's arrival
+ * point with the size it starts with (n = 1: the node, the foot's size). */
 static real_t react(const cm_crush *cp, const cm_path *pa, real_t lam)
 {
     for (int k = pa->first; k < pa->n; k++) {
