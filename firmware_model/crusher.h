@@ -298,6 +298,14 @@ int cm_size_step(const cm_size_grid *g, const cm_crush *cp,
                  const real_t *uvp, real_t dt, const real_t *lam_old,
                  real_t *lam_new);
 
+/* The same step with the characteristics traced in n sub-steps of dt/n
+ * (1 <= n <= CM_SIZE_MAX_SUBSTEPS, else CM_ERR_ARG), the reaction of
+ * eq. (26) integrated along the path with the rate frozen over each
+ * sub-step at its arrival point; n = 1 is cm_size_step to the bit. */
+int cm_size_step_sub(const cm_size_grid *g, const cm_crush *cp,
+                     const real_t *uvp, real_t dt, int n,
+                     const real_t *lam_old, real_t *lam_new);
+
 /* Bilinear value of a nodal field lam at (x, y) (clipped to the mesh). */
 real_t cm_size_eval(const cm_size_grid *g, const real_t *lam, real_t x,
                     real_t y);
@@ -390,6 +398,11 @@ typedef struct {
 } cm_class_step;
 int cm_size_step_classes(const cm_size_grid *g, const cm_crush *cp,
                          const real_t *uvp, real_t dt, const cm_class_step *cs);
+/* The same with n sub-steps (as cm_size_step_sub); the breakage step runs
+ * once per sub-step with dt/n at the sub-step's arrival point. */
+int cm_size_step_classes_sub(const cm_size_grid *g, const cm_crush *cp,
+                             const real_t *uvp, real_t dt, int n,
+                             const cm_class_step *cs);
 
 /* ===================================================================== */
 /* 2D quasi-steady channel flow (paper sections 3.1, 3.2 and 4)        */
@@ -789,7 +802,8 @@ enum { CM_TICK_FULL = 0, CM_TICK_REDUCED = 1, CM_TICK_FALLBACK = 2 };
  * cm_strerror() gives a message for every code. */
 enum {
     CM_ERR_SAMPLE = -4,     /* p_h sample NaN, inf, negative or above (19) */
-    CM_ERR_DT = -5,         /* dt beyond the advective limit               */
+    CM_ERR_DT = -5,         /* dt beyond the advective limit: Courant number
+                             * above cfl_max x CM_SIZE_MAX_SUBSTEPS        */
     CM_ERR_NOT_READY = -6,  /* step before a successful init               */
     CM_ERR_ABI = -8,        /* client built with another configuration     */
     CM_ERR_PARAM_BASE = -100 /* -100 - id: parameter `id` is bad (below)   */
@@ -828,7 +842,9 @@ typedef struct {
     real_t dt;           /* sample period, non-dimensional              */
     real_t avg_from;     /* running means M_2 over t in [avg_from,      */
     real_t avg_to;       /*                            avg_to]           */
-    real_t cfl_max;      /* reject dt with Courant number above this    */
+    real_t cfl_max;      /* largest Courant number of one lambda sub-step:
+                          * a tick takes ceil(Courant / cfl_max) sub-steps,
+                          * at most CM_SIZE_MAX_SUBSTEPS               */
     int ref_points;      /* 1: p and lambda at the 7 reference points   */
     int consistency;     /* 1: the consistencies (standard deviations)  */
     cm_grading feed;     /* feed grading; K = 0: one size, lambda_in    */
@@ -845,6 +861,10 @@ typedef struct {
                               * solve, 0..CM_FLOW_TICK_HALVINGS           */
     int flow_skipped;        /* 1: same sample, same lambda: no re-solve */
     int size_skipped;        /* 1: delta = 0: no lambda update           */
+    int size_substeps;       /* sub-steps of the lambda update, 1..
+                              * CM_SIZE_MAX_SUBSTEPS (0: none ran)       */
+    int size_clipped;        /* 1: the Courant number needed more than
+                              * CM_SIZE_MAX_SUBSTEPS: the tick is not ok */
     int flow_ok;             /* flow residual within flow.tick_tol       */
     int flow_held;           /* 1: the solve failed, last good flow kept */
     int tension;             /* 1: p < CM_P_FLOOR somewhere in the state:
@@ -927,7 +947,8 @@ void cm_model_default_params(cm_model_params *prm);
  *   CM_ERR_ARG (NULL), CM_ERR_ABI, CM_ERR_PARAM_BASE - id (cm_param_name
  *   names it; ph0 outside [0, bound (19)) is CM_PAR_PH0): *m is not
  *   written, so a running model keeps running.
- *   CM_ERR_DT (dt beyond cfl_max at the new first state) and
+ *   CM_ERR_DT (dt beyond cfl_max x CM_SIZE_MAX_SUBSTEPS at the new
+ *   first state) and
  *   CM_ERR_NO_CONVERGENCE (the continuation found no steady flow): *m
  *   now holds the new, refused state and is not ready (steps return
  *   CM_ERR_NOT_READY until an init succeeds); the previous state is lost.
@@ -1043,8 +1064,9 @@ int cm_model_ready(const cm_model *m);
 /* Validated live updaters, between ticks.  Each returns CM_OK, CM_ERR_ARG
  * (NULL), CM_ERR_NOT_READY, or CM_ERR_PARAM_BASE - id / CM_ERR_DT with
  * the model untouched.
- *   set_dt: a new sample period, checked against cfl_max at the current
- *     state (the init's rule); the clock continues from t.
+ *   set_dt: a new sample period, checked against cfl_max x
+ *     CM_SIZE_MAX_SUBSTEPS at the current state (the init's rule); the
+ *     clock continues from t.
  *   set_lambda_in: the feed size (crush.lambda_in) from the next tick.
  *   set_window: a new M_2 window; the running means restart (sums and
  *     count 0), the next ticks inside the window are averaged.
