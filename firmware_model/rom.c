@@ -254,6 +254,45 @@ int cm__rom_elem_eval(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
     return ne;
 }
 
+/* rho += w Psi_e^T r_e: four test rows at a time, each P row of the
+ * element read once per four rows (the projection was a third of a
+ * chord iteration's cost on the M7 with one row at a time). */
+static void project_elem(const cm_rom_basis *b, const int *g,
+                         const real_t *re, int ne, real_t w, real_t *rho)
+{
+    const real_t *pl[ROM_NE];
+    real_t wr[ROM_NE];
+    const int nt = b->nt;
+    ne = ne < ROM_NE ? ne : ROM_NE;
+    for (int l = 0; l < ne; l++) {
+        pl[l] = b->P[g[l]];
+        wr[l] = w * re[l];
+    }
+    int i = 0;
+    for (; i + 4 <= nt; i += 4) {
+        real_t s0 = CM_R(0.0), s1 = CM_R(0.0), s2 = CM_R(0.0),
+               s3 = CM_R(0.0);
+        for (int l = 0; l < ne; l++) {
+            const real_t x = wr[l], *p = pl[l] + i;
+            s0 += x * p[0];
+            s1 += x * p[1];
+            s2 += x * p[2];
+            s3 += x * p[3];
+        }
+        rho[i] += s0;
+        rho[i + 1] += s1;
+        rho[i + 2] += s2;
+        rho[i + 3] += s3;
+    }
+    for (; i < nt; i++) {
+        real_t s0 = CM_R(0.0);
+        for (int l = 0; l < ne; l++) {
+            s0 += wr[l] * pl[l][i];
+        }
+        rho[i] += s0;
+    }
+}
+
 /* rho += w Psi_e^T r_e and, with the Jacobian, Jr += w Psi_e^T K_e V_e
  * for element e at the flow's current state. */
 static void add_elem(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
@@ -264,14 +303,11 @@ static void add_elem(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
     int g[ROM_NE];
     real_t re[CM__NE];
     const int ne = cm__rom_elem_eval(s, f, c, e, g, re, with_jac, clamp);
-    for (int l = 0; l < ne && l < ROM_NE; l++) {
+    project_elem(b, g, re, ne, w, s->rho);
+    for (int l = 0; with_jac && l < ne && l < ROM_NE; l++) {
         const real_t *pl = b->P[g[l]];
-        const real_t wr = w * re[l];
         const real_t *t = s->Kv + (size_t)l * CM_ROM_MAX_MODES;
         for (int i = 0; i < nt; i++) {
-            s->rho[i] += wr * pl[i];
-        }
-        for (int i = 0; with_jac && i < nt; i++) {
             real_t *ji = s->Jr + (size_t)i * CM_ROM_MAX_MODES;
             const real_t wp = w * pl[i];
             for (int k = 0; k < r; k++) {
