@@ -938,14 +938,35 @@ static void edge_diag(const cm__ctx *c, const cm__elem *e, int part,
     }
 }
 
+/* Shape values and det at volume point (gi, gj) of the element's rule:
+ * from the mesh's cache when it holds this rule (the same values,
+ * computed once at the build), else as basis_geo computes them. */
+static void diag_basis(const cm__ctx *c, const cm__elem *e, int gi, int gj,
+                       pt_basis *b)
+{
+    const real_t *gx = gauss_x[rule_row(c)];
+    if (e->gp == NULL) {
+        real_t dxi[NV_MAX], deta[NV_MAX];
+        basis_geo(c, e, gx[gi], gx[gj], b, dxi, deta);
+        return;
+    }
+    const int k = gi * rule_n(c) + gj;
+    const real_t *sh = e->shape + (size_t)k * CM_FLOW_SHAPE_N;
+    b->nv = 4 + c->nbub;
+    for (int m = 0; m < NV_MAX; m++) {
+        b->val[m] = sh[m];
+    }
+    b->det = e->gp[(size_t)k * CM_FLOW_GP_N + GP_DET];
+}
+
 void cm__elem_diag(const cm__ctx *c, const cm__elem *e, real_t *acc)
 {
-    const real_t *gx = gauss_x[rule_row(c)], *gw = gauss_w[rule_row(c)];
+    const real_t *gw = gauss_w[rule_row(c)];
     for (int gi = 0; gi < rule_n(c); gi++) {
         for (int gj = 0; gj < rule_n(c); gj++) {
             pt_basis b;
-            real_t dxi[NV_MAX], deta[NV_MAX], u, v, p;
-            basis_geo(c, e, gx[gi], gx[gj], &b, dxi, deta);
+            real_t u, v, p;
+            diag_basis(c, e, gi, gj, &b);
             kin_values(&b, e, &u, &v, &p);
             real_t w = gw[gi] * gw[gj] * b.det;
             acc[CM__D_AREA] += w;
