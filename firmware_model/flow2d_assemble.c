@@ -148,6 +148,7 @@ void cm__ctx_make(const cm_flow *f, cm__ctx *c)
     c->nbub = f->prm.bubbles == 1 ? 1 : 3;
     c->nq = f->prm.quad;
     c->rot = f->prm.bubbles == 2;
+    c->r_ref = 0;
 }
 
 void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,

@@ -534,6 +534,93 @@ static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     }
 }
 
+/* The fields at cached volume point k from the reference derivatives:
+ * u, v, p, lambda and d(u, v)/d(xi, eta) summed over the shapes, then the
+ * map's inverse applied to the four gradients only (kin_at applies it to
+ * every shape function first). */
+static void kin_ref(const cm__ctx *c, const cm__elem *e, const real_t *sh,
+                    const real_t *g, pt_kin *k)
+{
+    const real_t *dxi = sh + SH_DXI, *deta = sh + SH_DETA;
+    const int nv = 4 + c->nbub < NV_MAX ? 4 + c->nbub : NV_MAX;
+    real_t u = CM_R(0.0), v = CM_R(0.0), uxi = CM_R(0.0), ueta = CM_R(0.0);
+    real_t vxi = CM_R(0.0), veta = CM_R(0.0), p = CM_R(0.0), lam = CM_R(0.0);
+    for (int m = 0; m < nv; m++) {
+        const real_t *qm = e->q + vel_u[m];
+        const real_t um = qm[0], vm = qm[1];
+        u += sh[m] * um;
+        v += sh[m] * vm;
+        uxi += dxi[m] * um;
+        ueta += deta[m] * um;
+        vxi += dxi[m] * vm;
+        veta += deta[m] * vm;
+    }
+    for (int a = 0; a < 4; a++) {
+        p += sh[a] * e->q[3 * a + 2];
+        lam += sh[a] * e->lam[a];
+    }
+    const real_t id = g[GP_ID];
+    k->u = u;
+    k->v = v;
+    /* d/dx = (y_eta d/dxi - y_xi d/deta) / det, d/dy = (x_xi d/deta -
+     * x_eta d/dxi) / det (the isoparametric map) */
+    k->ux = (g[GP_YETA] * uxi - g[GP_YXI] * ueta) * id;
+    k->uy = (g[GP_XXI] * ueta - g[GP_XETA] * uxi) * id;
+    k->vx = (g[GP_YETA] * vxi - g[GP_YXI] * veta) * id;
+    k->vy = (g[GP_XXI] * veta - g[GP_XETA] * vxi) * id;
+    k->p = p;
+    k->lam = lam;
+}
+
+/* The residual of the volume terms of (28a), (28b) / [V] at cached volume
+ * point k, weight w, without the Jacobian: vol_point's sums with the test
+ * gradients in reference coordinates.  For the u test of shape m,
+ * tau:grad w - p div w = s0 N_m,x + s1 N_m,y with (s0, s1) = (phi e11 - p,
+ * phi e12), which is A N_m,xi + B N_m,eta with A = (s0 y_eta - s1 x_eta)
+ * / det, B = (s1 x_xi - s0 y_xi) / det (likewise for v with (phi e12,
+ * phi e22 - p)). */
+static void vol_residual_ref(const cm__ctx *c, const cm__elem *e, int k,
+                             real_t w, real_t *r, int *clamp)
+{
+    const real_t *sh = e->shape + (size_t)k * CM_FLOW_SHAPE_N;
+    const real_t *g = e->gp + (size_t)k * CM_FLOW_GP_N;
+    const real_t *dxi = sh + SH_DXI, *deta = sh + SH_DETA;
+    pt_kin kn;
+    pt_visc vs;
+    real_t f[2] = {CM_R(0.0), CM_R(0.0)};
+    const cm_flow_hook *h = c->prm->hook;
+    if (h != NULL && h->body != NULL) {
+        h->body(h->ctx, g[GP_X], g[GP_Y], f);
+    }
+    kin_ref(c, e, sh, g, &kn);
+    visc_at(c, &kn, &vs, clamp);
+    const real_t e12 = kn.uy + kn.vx, id = g[GP_ID];
+    const real_t su0 = vs.phi * CM_R(2.0) * kn.ux - kn.p, s12 = vs.phi * e12;
+    const real_t sv1 = vs.phi * CM_R(2.0) * kn.vy - kn.p;
+    const real_t Au = w * (su0 * g[GP_YETA] - s12 * g[GP_XETA]) * id;
+    const real_t Bu = w * (s12 * g[GP_XXI] - su0 * g[GP_YXI]) * id;
+    const real_t Av = w * (s12 * g[GP_YETA] - sv1 * g[GP_XETA]) * id;
+    const real_t Bv = w * (sv1 * g[GP_XXI] - s12 * g[GP_YXI]) * id;
+    const real_t wfu = w * (c->Fx + f[0]), wfv = w * (c->Fy + f[1]);
+    const real_t wdiv = w * (kn.ux + kn.vy);
+    const int nv = 4 + c->nbub < NV_MAX ? 4 + c->nbub : NV_MAX;
+    const int rot = c->rot && nv == NV_MAX;
+    const int nfull = rot ? 5 : nv;
+    for (int m = 0; m < nfull; m++) {
+        real_t *rm = r + vel_u[m];
+        /* [V]: tau:grad w - p div w - F.w, tau = phi gdot (sec. 3.1) */
+        rm[0] += Au * dxi[m] + Bu * deta[m] - wfu * sh[m];
+        rm[1] += Av * dxi[m] + Bv * deta[m] - wfv * sh[m];
+    }
+    if (rot) { /* v of xi b, u of eta b (vol_tangent_vv_rot) */
+        r[vel_u[5] + 1] += Av * dxi[5] + Bv * deta[5] - wfv * sh[5];
+        r[vel_u[6]] += Au * dxi[6] + Bu * deta[6] - wfu * sh[6];
+    }
+    for (int a = 0; a < 4; a++) {
+        r[3 * a + 2] -= wdiv * sh[a]; /* -q div u, (28a) */
+    }
+}
+
 /* gdot n (2-vector) and n.gdot n. */
 static void gdot_n(const pt_kin *k, const real_t n[2], real_t gn[2],
                    real_t *gnn)
@@ -849,6 +936,13 @@ void cm__elem_eval(const cm__ctx *c, const cm__elem *e, real_t *r,
         for (int gj = 0; gj < rule_n(c); gj++) {
             pt_basis b;
             pt_kin k;
+            if (e->gp != NULL && K == NULL && c->r_ref) {
+                const int kp = gi * rule_n(c) + gj;
+                vol_residual_ref(c, e, kp, gw[gi] * gw[gj] *
+                                 e->gp[(size_t)kp * CM_FLOW_GP_N + GP_DET],
+                                 r, clamp);
+                continue;
+            }
             if (e->gp != NULL) {
                 basis_cached(c, e, gi * rule_n(c) + gj, &b);
             } else {

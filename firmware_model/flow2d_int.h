@@ -30,6 +30,9 @@ typedef struct {
     int nq;                /* Gauss points per direction: 2 or 3     */
     int rot;               /* 1: the rotated pair, whose u of xi b and
                             * v of eta b the kernel skips (held at 0)  */
+    int r_ref;             /* 1: residual-only volume terms from the
+                            * reference derivatives (the reduced
+                            * tick, rom.c); 0: from the physical ones */
 } cm__ctx;
 
 /* One element: geometry, unknowns and which edges are boundary parts. */

@@ -324,6 +324,7 @@ void cm__rom_system(cm_rom *s, cm_flow *f, int with_jac, int *clamp)
     const cm_rom_basis *b = s->b;
     cm__ctx c;
     cm__ctx_make(f, &c);
+    c.r_ref = 1; /* residual-only kernel (flow2d_elem.c) */
     for (int i = 0; i < b->nt; i++) {
         s->rho[i] = CM_R(0.0);
         for (int k = 0; with_jac && k < b->r; k++) {
@@ -342,6 +343,7 @@ void cm__rom_elem_contrib(cm_rom *s, cm_flow *f, int e, real_t *out)
     cm__ctx c;
     int clamp = 0;
     cm__ctx_make(f, &c);
+    c.r_ref = 1; /* residual-only kernel (flow2d_elem.c) */
     for (int i = 0; i < s->b->nt; i++) {
         s->rho[i] = CM_R(0.0);
     }
@@ -589,6 +591,7 @@ void cm__rom_residual(cm_flow *f, const real_t *psi, real_t *norm,
     int g[ROM_NE];
     cm__ctx c;
     cm__ctx_make(f, &c);
+    c.r_ref = 1; /* residual-only kernel (flow2d_elem.c) */
     cm__zero(res, (size_t)m->ndof);
     for (int e = 0; e < m->nelem; e++) {
         real_t re[CM__NE];

@@ -467,6 +467,56 @@ static void test_element_jacobian(void **state)
  * the cache and without it (gp = NULL), for the rotated pair at 2 x 2
  * points.  The 3 x 3 rule has more points than the cache holds
  * (CM_FLOW_GP_MAX) and is gathered without it. */
+/* The reduced tick's residual-only volume terms (c.r_ref: the test
+ * gradients in reference coordinates, flow2d_elem.c) are the kernel's own
+ * residual to round-off: every element of a flowing state on a graded
+ * 12 x 4 mesh at 2 x 2 points (the cached rule), with one bubble and
+ * with the rotated pair. */
+static void check_residual_ref(int bubbles)
+{
+    cm_flow_params p;
+    cm_flow_info info;
+    cm_flow_default_params(&p);
+    pin_test_defaults(&p);
+    p.nx = 12;
+    p.ny = 4;
+    p.bubbles = bubbles;
+    p.quad = 2;
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &info), CM_OK);
+    cm__ctx c;
+    cm__ctx_make(&flow, &c);
+    const int ne = cm__elem_ne(&c);
+    double emax = 0.0, rmax = 0.0;
+    for (int i = 0; i < p.nx; i++) {
+        for (int j = 0; j < p.ny; j++) {
+            cm__elem e;
+            real_t r[2][CM__NE];
+            int clamp = 0;
+            cm__elem_gather(&flow, flow.st.q, flow.st.qb, i, j, &e);
+            assert_non_null(e.gp);
+            c.r_ref = 0;
+            cm__elem_eval(&c, &e, r[0], NULL, &clamp);
+            c.r_ref = 1;
+            cm__elem_eval(&c, &e, r[1], NULL, &clamp);
+            for (int l = 0; l < ne; l++) {
+                emax = fmax(emax, fabs((double)r[1][l] - (double)r[0][l]));
+                rmax = fmax(rmax, fabs((double)r[0][l]));
+            }
+        }
+    }
+    print_message("residual from reference derivatives (bubbles %d): "
+                  "max diff %.2e, max|r| %.2e\n", bubbles, emax, rmax);
+    assert_true(rmax > 0.0);
+    assert_true(emax <= TOL(1e-12, 1e-4) * rmax);
+}
+
+static void test_residual_ref(void **state)
+{
+    (void)state;
+    check_residual_ref(1);
+    check_residual_ref(2);
+}
+
 static real_t k_geo[2][CM__NE * CM__NE];
 static void test_geo_cache(void **state)
 {
@@ -1357,6 +1407,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_element_jacobian),
         cmocka_unit_test(test_geo_cache),
+        cmocka_unit_test(test_residual_ref),
         cmocka_unit_test(test_global_step),
         cmocka_unit_test(test_mms_orders),
         cmocka_unit_test(test_infsup),
