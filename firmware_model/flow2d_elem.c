@@ -534,42 +534,64 @@ static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     }
 }
 
+/* Shape m's terms of u, v and their reference gradients, its (u, v)
+ * unknowns at q + off (vel_u[m]): inlined with constant m and off. */
+static inline void kin_ref_add(const real_t *sh, const real_t *q, int m,
+                               int off, real_t t[6])
+{
+    const real_t um = q[off], vm = q[off + 1];
+    const real_t n = sh[m], nx = sh[SH_DXI + (size_t)m];
+    const real_t ne = sh[SH_DETA + (size_t)m];
+    t[0] += n * um;
+    t[1] += n * vm;
+    t[2] += nx * um;
+    t[3] += ne * um;
+    t[4] += nx * vm;
+    t[5] += ne * vm;
+}
+
 /* The fields at cached volume point k from the reference derivatives:
- * u, v, p, lambda and d(u, v)/d(xi, eta) summed over the shapes, then the
- * map's inverse applied to the four gradients only (kin_at applies it to
- * every shape function first). */
+ * u, v, p, lambda and d(u, v)/d(xi, eta) summed over the shapes (unrolled:
+ * the four nodes, the bubble, and the two higher bubbles when the element
+ * has them), then the map's inverse applied to the four gradients only
+ * (kin_at applies it to every shape function first). */
 static void kin_ref(const cm__ctx *c, const cm__elem *e, const real_t *sh,
                     const real_t *g, pt_kin *k)
 {
-    const real_t *dxi = sh + SH_DXI, *deta = sh + SH_DETA;
-    const int nv = 4 + c->nbub < NV_MAX ? 4 + c->nbub : NV_MAX;
-    real_t u = CM_R(0.0), v = CM_R(0.0), uxi = CM_R(0.0), ueta = CM_R(0.0);
-    real_t vxi = CM_R(0.0), veta = CM_R(0.0), p = CM_R(0.0), lam = CM_R(0.0);
-    for (int m = 0; m < nv; m++) {
-        const real_t *qm = e->q + vel_u[m];
-        const real_t um = qm[0], vm = qm[1];
-        u += sh[m] * um;
-        v += sh[m] * vm;
-        uxi += dxi[m] * um;
-        ueta += deta[m] * um;
-        vxi += dxi[m] * vm;
-        veta += deta[m] * vm;
+    const real_t *q = e->q;
+    real_t t[6] = {CM_R(0.0), CM_R(0.0), CM_R(0.0),
+                   CM_R(0.0), CM_R(0.0), CM_R(0.0)};
+    kin_ref_add(sh, q, 0, 0, t);
+    kin_ref_add(sh, q, 1, 3, t);
+    kin_ref_add(sh, q, 2, 6, t);
+    kin_ref_add(sh, q, 3, 9, t);
+    kin_ref_add(sh, q, 4, CM__NN, t);
+    if (c->nbub == 3) {
+        kin_ref_add(sh, q, 5, CM__NN + 2, t);
+        kin_ref_add(sh, q, 6, CM__NN + 4, t);
     }
-    for (int a = 0; a < 4; a++) {
-        p += sh[a] * e->q[3 * a + 2];
-        lam += sh[a] * e->lam[a];
-    }
+    const real_t p = sh[0] * q[2] + sh[1] * q[5] + sh[2] * q[8] +
+                     sh[3] * q[11];
+    const real_t lam = sh[0] * e->lam[0] + sh[1] * e->lam[1] +
+                       sh[2] * e->lam[2] + sh[3] * e->lam[3];
     const real_t id = g[GP_ID];
-    k->u = u;
-    k->v = v;
+    k->u = t[0];
+    k->v = t[1];
     /* d/dx = (y_eta d/dxi - y_xi d/deta) / det, d/dy = (x_xi d/deta -
      * x_eta d/dxi) / det (the isoparametric map) */
-    k->ux = (g[GP_YETA] * uxi - g[GP_YXI] * ueta) * id;
-    k->uy = (g[GP_XXI] * ueta - g[GP_XETA] * uxi) * id;
-    k->vx = (g[GP_YETA] * vxi - g[GP_YXI] * veta) * id;
-    k->vy = (g[GP_XXI] * veta - g[GP_XETA] * vxi) * id;
+    k->ux = (g[GP_YETA] * t[2] - g[GP_YXI] * t[3]) * id;
+    k->uy = (g[GP_XXI] * t[3] - g[GP_XETA] * t[2]) * id;
+    k->vx = (g[GP_YETA] * t[4] - g[GP_YXI] * t[5]) * id;
+    k->vy = (g[GP_XXI] * t[5] - g[GP_XETA] * t[4]) * id;
     k->p = p;
     k->lam = lam;
+}
+
+/* A dN_m/dxi + B dN_m/deta - f N_m at a cached point, c = (A, B, f). */
+static inline real_t test_ref(const real_t *sh, int m, const real_t c[3])
+{
+    return c[0] * sh[SH_DXI + (size_t)m] + c[1] * sh[SH_DETA + (size_t)m] -
+           c[2] * sh[m];
 }
 
 /* The residual of the volume terms of (28a), (28b) / [V] at cached volume
@@ -584,7 +606,6 @@ static void vol_residual_ref(const cm__ctx *c, const cm__elem *e, int k,
 {
     const real_t *sh = e->shape + (size_t)k * CM_FLOW_SHAPE_N;
     const real_t *g = e->gp + (size_t)k * CM_FLOW_GP_N;
-    const real_t *dxi = sh + SH_DXI, *deta = sh + SH_DETA;
     pt_kin kn;
     pt_visc vs;
     real_t f[2] = {CM_R(0.0), CM_R(0.0)};
@@ -603,21 +624,24 @@ static void vol_residual_ref(const cm__ctx *c, const cm__elem *e, int k,
     const real_t Bv = w * (sv1 * g[GP_XXI] - s12 * g[GP_YXI]) * id;
     const real_t wfu = w * (c->Fx + f[0]), wfv = w * (c->Fy + f[1]);
     const real_t wdiv = w * (kn.ux + kn.vy);
-    const int nv = 4 + c->nbub < NV_MAX ? 4 + c->nbub : NV_MAX;
-    const int rot = c->rot && nv == NV_MAX;
-    const int nfull = rot ? 5 : nv;
-    for (int m = 0; m < nfull; m++) {
-        real_t *rm = r + vel_u[m];
-        /* [V]: tau:grad w - p div w - F.w, tau = phi gdot (sec. 3.1) */
-        rm[0] += Au * dxi[m] + Bu * deta[m] - wfu * sh[m];
-        rm[1] += Av * dxi[m] + Bv * deta[m] - wfv * sh[m];
-    }
-    if (rot) { /* v of xi b, u of eta b (vol_tangent_vv_rot) */
-        r[vel_u[5] + 1] += Av * dxi[5] + Bv * deta[5] - wfv * sh[5];
-        r[vel_u[6]] += Au * dxi[6] + Bu * deta[6] - wfu * sh[6];
-    }
+    const real_t cu[3] = {Au, Bu, wfu}, cv[3] = {Av, Bv, wfv};
+    /* [V]: tau:grad w - p div w - F.w, tau = phi gdot (sec. 3.1); -q div
+     * u, (28a) */
     for (int a = 0; a < 4; a++) {
-        r[3 * a + 2] -= wdiv * sh[a]; /* -q div u, (28a) */
+        real_t *ra = r + 3 * a;
+        ra[0] += test_ref(sh, a, cu);
+        ra[1] += test_ref(sh, a, cv);
+        ra[2] -= wdiv * sh[a];
+    }
+    r[CM__NN] += test_ref(sh, 4, cu);
+    r[CM__NN + 1] += test_ref(sh, 4, cv);
+    if (c->nbub == 3 && !c->rot) {
+        r[vel_u[5]] += test_ref(sh, 5, cu);
+        r[vel_u[6] + 1] += test_ref(sh, 6, cv);
+    }
+    if (c->nbub == 3) { /* the rotated pair: v of xi b, u of eta b only */
+        r[vel_u[5] + 1] += test_ref(sh, 5, cv);
+        r[vel_u[6]] += test_ref(sh, 6, cu);
     }
 }
 

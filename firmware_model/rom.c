@@ -254,8 +254,8 @@ int cm__rom_elem_eval(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
     return ne;
 }
 
-/* rho += w Psi_e^T r_e: four test rows at a time, each P row of the
- * element read once per four rows (the projection was a third of a
+/* rho += w Psi_e^T r_e: eight test rows at a time, each P row of the
+ * element read once per eight rows (the projection was a third of a
  * chord iteration's cost on the M7 with one row at a time). */
 static void project_elem(const cm_rom_basis *b, const int *g,
                          const real_t *re, int ne, real_t w, real_t *rho)
@@ -269,20 +269,23 @@ static void project_elem(const cm_rom_basis *b, const int *g,
         wr[l] = w * re[l];
     }
     int i = 0;
-    for (; i + 4 <= nt; i += 4) {
-        real_t s0 = CM_R(0.0), s1 = CM_R(0.0), s2 = CM_R(0.0),
-               s3 = CM_R(0.0);
+    for (; i + 8 <= nt; i += 8) {
+        real_t t[8] = {CM_R(0.0), CM_R(0.0), CM_R(0.0), CM_R(0.0),
+                       CM_R(0.0), CM_R(0.0), CM_R(0.0), CM_R(0.0)};
         for (int l = 0; l < ne; l++) {
             const real_t x = wr[l], *p = pl[l] + i;
-            s0 += x * p[0];
-            s1 += x * p[1];
-            s2 += x * p[2];
-            s3 += x * p[3];
+            t[0] += x * p[0];
+            t[1] += x * p[1];
+            t[2] += x * p[2];
+            t[3] += x * p[3];
+            t[4] += x * p[4];
+            t[5] += x * p[5];
+            t[6] += x * p[6];
+            t[7] += x * p[7];
         }
-        rho[i] += s0;
-        rho[i + 1] += s1;
-        rho[i + 2] += s2;
-        rho[i + 3] += s3;
+        for (int q = 0; q < 8; q++) {
+            rho[i + q] += t[q];
+        }
     }
     for (; i < nt; i++) {
         real_t s0 = CM_R(0.0);
