@@ -730,20 +730,23 @@ static void wall_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     pt_vel pv;
     pt_visc vs;
     real_t gn[2], gnn, kk, kut, kp;
-    vel_at(b, k, &pv);
     visc_at(c, k, &vs, clamp);
     gdot_n(k, wp->n, gn, &gnn);
     real_t un = k->u * wp->n[0] + k->v * wp->n[1];
     real_t ut = k->u * wp->t[0] + k->v * wp->t[1];
     cm_slip_coef(wp->slip, CM_FABS(ut), k->p, &kk, &kut, &kp);
     real_t ds = wp->ds;
-    for (int a = 0; a < pv.n; a++) {
-        real_t wn = pv.val[a] * wp->n[pv.comp[a]];
-        real_t wt = pv.val[a] * wp->t[pv.comp[a]];
-        /* [V]: -(n.w)(-p + tau_nn) - (t.w) tau_slip + xi (u.n)(w.n),
-         * tau_slip = -k u_t (eq. 5, model-notes sign) */
-        r[pv.idx[a]] += ds * (wn * (k->p - vs.phi * gnn) + wt * kk * ut +
-                              wp->xi_pen * un * wn);
+    /* the nodal tests only: the bubbles vanish on the edge (their terms
+     * are exact zeros), in vel_at's order */
+    for (int a = 0; a < 4; a++) {
+        for (int cc = 0; cc < 2; cc++) {
+            real_t wn = b->val[a] * wp->n[cc];
+            real_t wt = b->val[a] * wp->t[cc];
+            /* [V]: -(n.w)(-p + tau_nn) - (t.w) tau_slip + xi (u.n)(w.n),
+             * tau_slip = -k u_t (eq. 5, model-notes sign) */
+            r[3 * a + cc] += ds * (wn * (k->p - vs.phi * gnn) +
+                                   wt * kk * ut + wp->xi_pen * un * wn);
+        }
     }
     for (int a = 0; a < 4; a++) {
         r[3 * a + 2] += ds * b->val[a] * un; /* [V]: + q (n.u) */
@@ -751,6 +754,7 @@ static void wall_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     if (K == NULL) {
         return;
     }
+    vel_at(b, k, &pv);
     real_t kt = kk + kut * CM_FABS(ut); /* d(k u_t)/d u_t */
     wall_tangent(b, &pv, &vs, wp, gnn, kt, ut, kp, ne, K);
 }
@@ -808,18 +812,21 @@ static void end_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     pt_vel pv;
     pt_visc vs;
     real_t gn[2], gnn;
-    vel_at(b, k, &pv);
     visc_at(c, k, &vs, clamp);
     gdot_n(k, n, gn, &gnn);
     const real_t L = c->Lambda;
-    for (int a = 0; a < pv.n; a++) {
-        int cc = pv.comp[a];
-        /* [V]: (n.w) p_bc - Lambda (tau n).w, p_bc of eq. (25a,b) */
-        r[pv.idx[a]] += ds * pv.val[a] * (n[cc] * pbc - L * vs.phi * gn[cc]);
+    /* the nodal tests only (the bubbles vanish on the edge) */
+    for (int a = 0; a < 4; a++) {
+        for (int cc = 0; cc < 2; cc++) {
+            /* [V]: (n.w) p_bc - Lambda (tau n).w, p_bc of eq. (25a,b) */
+            r[3 * a + cc] += ds * b->val[a] *
+                             (n[cc] * pbc - L * vs.phi * gn[cc]);
+        }
     }
     if (K == NULL || L == CM_R(0.0)) {
         return;
     }
+    vel_at(b, k, &pv);
     end_tangent(b, &pv, &vs, n, gn, ds * L, ne, K);
 }
 
