@@ -154,33 +154,58 @@ static real_t weight_of(const cm_rom_basis *b, int i, int ndof)
     return i < ndof ? b->wq[i % 3] : b->wq[3];
 }
 
+/* The unknown at position t of the list idx (NULL: t itself). */
+static int list_at(const int *idx, int t) { return idx != NULL ? idx[t] : t; }
+
+/* z_i = zbar_i + V_i a for the unknowns i of the list idx (n of them;
+ * NULL: 0..n-1), four unknowns at a time so that each a_k is loaded once
+ * for four rows of V (one at a time, the loads were most of the cost on
+ * the M7). */
+static void expand_list(const cm_rom_basis *b, const real_t *a, cm_flow *f,
+                        const int *idx, int n)
+{
+    const int r = b->r;
+    int t = 0;
+    for (; t + 4 <= n; t += 4) {
+        const int i0 = list_at(idx, t), i1 = list_at(idx, t + 1);
+        const int i2 = list_at(idx, t + 2), i3 = list_at(idx, t + 3);
+        const real_t *v0 = b->V[i0], *v1 = b->V[i1], *v2 = b->V[i2];
+        const real_t *v3 = b->V[i3];
+        real_t s0 = b->zbar[i0], s1 = b->zbar[i1], s2 = b->zbar[i2];
+        real_t s3 = b->zbar[i3];
+        for (int k = 0; k < r; k++) {
+            const real_t ak = a[k];
+            s0 += v0[k] * ak;
+            s1 += v1[k] * ak;
+            s2 += v2[k] * ak;
+            s3 += v3[k] * ak;
+        }
+        *z_at(f, i0) = s0;
+        *z_at(f, i1) = s1;
+        *z_at(f, i2) = s2;
+        *z_at(f, i3) = s3;
+    }
+    for (; t < n; t++) {
+        const int i = list_at(idx, t);
+        real_t v = b->zbar[i];
+        for (int k = 0; k < r; k++) {
+            v += b->V[i][k] * a[k];
+        }
+        *z_at(f, i) = v;
+    }
+}
+
 /* z = zbar + V a into the flow's state. */
 void cm__rom_expand(const cm_rom_basis *b, const real_t *a, cm_flow *f)
 {
-    for (int i = 0; i < b->nz; i++) {
-        real_t s = b->zbar[i];
-        const real_t *vi = b->V[i];
-        for (int k = 0; k < b->r; k++) {
-            s += vi[k] * a[k];
-        }
-        *z_at(f, i) = s;
-    }
+    expand_list(b, a, f, NULL, b->nz);
 }
 
 /* z = zbar + V a at the unknowns of the sampled elements only (the
  * iterations read nothing else). */
 static void expand_sampled(const cm_rom *s, const real_t *a, cm_flow *f)
 {
-    const cm_rom_basis *b = s->b;
-    for (int t = 0; t < s->nidx; t++) {
-        const int i = s->idx[t];
-        real_t v = b->zbar[i];
-        const real_t *vi = b->V[i];
-        for (int k = 0; k < b->r; k++) {
-            v += vi[k] * a[k];
-        }
-        *z_at(f, i) = v;
-    }
+    expand_list(s->b, a, f, s->idx, s->nidx);
 }
 
 static int listed(const cm_rom *s, int i)
