@@ -1008,19 +1008,34 @@ void cm__elem_point(const cm__ctx *c, const cm__elem *e, real_t xi,
     out[4] = k.p;
 }
 
-/* u, v and p at a point, as kin_at sums them (no derivatives). */
-static void kin_values(const pt_basis *b, const cm__elem *e, real_t *uo,
-                       real_t *vo, real_t *po)
+/* u, v and p at a point with shape values val, as kin_at sums them (no
+ * derivatives; unrolled, in kin_at's order: the same values to the bit):
+ * the nodes, the bubble, and the higher bubbles when nv is 7. */
+static void kin_values(const real_t *val, int nv, const cm__elem *e,
+                       real_t *uo, real_t *vo, real_t *po)
 {
-    real_t u = CM_R(0.0), v = CM_R(0.0), p = CM_R(0.0);
-    for (int m = 0; m < b->nv && m < NV_MAX; m++) {
-        const real_t *qm = e->q + vel_u[m];
-        u += b->val[m] * qm[0];
-        v += b->val[m] * qm[1];
+    const real_t *q = e->q;
+    real_t u = val[0] * q[0], v = val[0] * q[1];
+    u += val[1] * q[3];
+    v += val[1] * q[4];
+    u += val[2] * q[6];
+    v += val[2] * q[7];
+    u += val[3] * q[9];
+    v += val[3] * q[10];
+    if (nv > 4) {
+        u += val[4] * q[CM__NN];
+        v += val[4] * q[CM__NN + 1];
     }
-    for (int a = 0; a < 4; a++) {
-        p += b->val[a] * e->q[3 * a + 2];
+    if (nv > 5) {
+        u += val[5] * q[CM__NN + 2];
+        v += val[5] * q[CM__NN + 3];
+        u += val[6] * q[CM__NN + 4];
+        v += val[6] * q[CM__NN + 5];
     }
+    real_t p = val[0] * q[2];
+    p += val[1] * q[5];
+    p += val[2] * q[8];
+    p += val[3] * q[11];
     *uo = u;
     *vo = v;
     *po = p;
@@ -1035,9 +1050,10 @@ static void edge_diag(const cm__ctx *c, const cm__elem *e, int part,
         real_t xi, eta, n[2], nedge[2];
         pt_basis b;
         pt_kin k;
+        real_t dxi[NV_MAX], deta[NV_MAX];
         edge_ref(part, gx[g], &xi, &eta);
-        basis_at(c, e, xi, eta, &b);
-        kin_at(&b, e, &k);
+        basis_geo(c, e, xi, eta, &b, dxi, deta);
+        kin_values(b.val, b.nv, e, &k.u, &k.v, &k.p);
         real_t ds = gw[g] * edge_geom(part, &b, nedge);
         exact_normal(c, part, b.xq, n);
         const cm_flow_hook *h = c->prm->hook;
@@ -1092,7 +1108,7 @@ void cm__elem_diag(const cm__ctx *c, const cm__elem *e, real_t *acc)
             pt_basis b;
             real_t u, v, p;
             diag_basis(c, e, gi, gj, &b);
-            kin_values(&b, e, &u, &v, &p);
+            kin_values(b.val, b.nv, e, &u, &v, &p);
             real_t w = gw[gi] * gw[gj] * b.det;
             acc[CM__D_AREA] += w;
             real_t s2 = u * u + v * v;
