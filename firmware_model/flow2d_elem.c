@@ -534,14 +534,20 @@ static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     }
 }
 
+/* Shape values and reference derivatives at one point, and the map's
+ * derivatives and 1/det there: what kin_ref needs (cached or computed). */
+typedef struct {
+    const real_t *val, *dxi, *deta;
+    real_t x_xi, x_eta, y_xi, y_eta, id;
+} pt_ref;
+
 /* Shape m's terms of u, v and their reference gradients, its (u, v)
  * unknowns at q + off (vel_u[m]): inlined with constant m and off. */
-static inline void kin_ref_add(const real_t *sh, const real_t *q, int m,
+static inline void kin_ref_add(const pt_ref *pr, const real_t *q, int m,
                                int off, real_t t[6])
 {
     const real_t um = q[off], vm = q[off + 1];
-    const real_t n = sh[m], nx = sh[SH_DXI + (size_t)m];
-    const real_t ne = sh[SH_DETA + (size_t)m];
+    const real_t n = pr->val[m], nx = pr->dxi[m], ne = pr->deta[m];
     t[0] += n * um;
     t[1] += n * vm;
     t[2] += nx * um;
@@ -550,41 +556,54 @@ static inline void kin_ref_add(const real_t *sh, const real_t *q, int m,
     t[5] += ne * vm;
 }
 
-/* The fields at cached volume point k from the reference derivatives:
- * u, v, p, lambda and d(u, v)/d(xi, eta) summed over the shapes (unrolled:
- * the four nodes, the bubble, and the two higher bubbles when the element
- * has them), then the map's inverse applied to the four gradients only
+/* The fields at a point from the reference derivatives: u, v, p, lambda
+ * and d(u, v)/d(xi, eta) summed over the shapes (unrolled: the four
+ * nodes, the bubble, and the two higher bubbles when the element has
+ * them), then the map's inverse applied to the four gradients only
  * (kin_at applies it to every shape function first). */
-static void kin_ref(const cm__ctx *c, const cm__elem *e, const real_t *sh,
-                    const real_t *g, pt_kin *k)
+static void kin_ref(const cm__ctx *c, const cm__elem *e, const pt_ref *pr,
+                    pt_kin *k)
 {
-    const real_t *q = e->q;
+    const real_t *q = e->q, *sh = pr->val;
     real_t t[6] = {CM_R(0.0), CM_R(0.0), CM_R(0.0),
                    CM_R(0.0), CM_R(0.0), CM_R(0.0)};
-    kin_ref_add(sh, q, 0, 0, t);
-    kin_ref_add(sh, q, 1, 3, t);
-    kin_ref_add(sh, q, 2, 6, t);
-    kin_ref_add(sh, q, 3, 9, t);
-    kin_ref_add(sh, q, 4, CM__NN, t);
+    kin_ref_add(pr, q, 0, 0, t);
+    kin_ref_add(pr, q, 1, 3, t);
+    kin_ref_add(pr, q, 2, 6, t);
+    kin_ref_add(pr, q, 3, 9, t);
+    kin_ref_add(pr, q, 4, CM__NN, t);
     if (c->nbub == 3) {
-        kin_ref_add(sh, q, 5, CM__NN + 2, t);
-        kin_ref_add(sh, q, 6, CM__NN + 4, t);
+        kin_ref_add(pr, q, 5, CM__NN + 2, t);
+        kin_ref_add(pr, q, 6, CM__NN + 4, t);
     }
     const real_t p = sh[0] * q[2] + sh[1] * q[5] + sh[2] * q[8] +
                      sh[3] * q[11];
     const real_t lam = sh[0] * e->lam[0] + sh[1] * e->lam[1] +
                        sh[2] * e->lam[2] + sh[3] * e->lam[3];
-    const real_t id = g[GP_ID];
+    const real_t id = pr->id;
     k->u = t[0];
     k->v = t[1];
     /* d/dx = (y_eta d/dxi - y_xi d/deta) / det, d/dy = (x_xi d/deta -
      * x_eta d/dxi) / det (the isoparametric map) */
-    k->ux = (g[GP_YETA] * t[2] - g[GP_YXI] * t[3]) * id;
-    k->uy = (g[GP_XXI] * t[3] - g[GP_XETA] * t[2]) * id;
-    k->vx = (g[GP_YETA] * t[4] - g[GP_YXI] * t[5]) * id;
-    k->vy = (g[GP_XXI] * t[5] - g[GP_XETA] * t[4]) * id;
+    k->ux = (pr->y_eta * t[2] - pr->y_xi * t[3]) * id;
+    k->uy = (pr->x_xi * t[3] - pr->x_eta * t[2]) * id;
+    k->vx = (pr->y_eta * t[4] - pr->y_xi * t[5]) * id;
+    k->vy = (pr->x_xi * t[5] - pr->x_eta * t[4]) * id;
     k->p = p;
     k->lam = lam;
+}
+
+/* kin_ref's inputs at cached volume point (sh, g). */
+static void ref_cached(const real_t *sh, const real_t *g, pt_ref *pr)
+{
+    pr->val = sh;
+    pr->dxi = sh + SH_DXI;
+    pr->deta = sh + SH_DETA;
+    pr->x_xi = g[GP_XXI];
+    pr->x_eta = g[GP_XETA];
+    pr->y_xi = g[GP_YXI];
+    pr->y_eta = g[GP_YETA];
+    pr->id = g[GP_ID];
 }
 
 /* A dN_m/dxi + B dN_m/deta - f N_m at a cached point, c = (A, B, f). */
@@ -613,7 +632,9 @@ static void vol_residual_ref(const cm__ctx *c, const cm__elem *e, int k,
     if (h != NULL && h->body != NULL) {
         h->body(h->ctx, g[GP_X], g[GP_Y], f);
     }
-    kin_ref(c, e, sh, g, &kn);
+    pt_ref pr;
+    ref_cached(sh, g, &pr);
+    kin_ref(c, e, &pr, &kn);
     visc_at(c, &kn, &vs, clamp);
     const real_t e12 = kn.uy + kn.vx, id = g[GP_ID];
     const real_t su0 = vs.phi * CM_R(2.0) * kn.ux - kn.p, s12 = vs.phi * e12;
@@ -913,6 +934,32 @@ static real_t p_bc(const cm__ctx *c, int part, real_t y)
     return c->ph - c->p_step - c->Fy * (c->geo.h_out - y); /* eq. (25b) */
 }
 
+/* The basis and the fields at edge point (xi, eta): with ref (the
+ * residual-only reduced tick) from the reference derivatives, without
+ * the shapes' physical derivatives (b->dx, dy undefined); else
+ * basis_at and kin_at. */
+static void edge_kin(const cm__ctx *c, const cm__elem *e, real_t xi,
+                     real_t eta, int ref, pt_basis *b, pt_kin *k)
+{
+    if (!ref) {
+        basis_at(c, e, xi, eta, b);
+        kin_at(b, e, k);
+        return;
+    }
+    real_t dxi[NV_MAX], deta[NV_MAX];
+    pt_ref pr;
+    basis_geo(c, e, xi, eta, b, dxi, deta);
+    pr.val = b->val;
+    pr.dxi = dxi;
+    pr.deta = deta;
+    pr.x_xi = b->x_xi;
+    pr.x_eta = b->x_eta;
+    pr.y_xi = b->y_xi;
+    pr.y_eta = b->y_eta;
+    pr.id = CM_R(1.0) / b->det;
+    kin_ref(c, e, &pr, k);
+}
+
 static void edge_terms(const cm__ctx *c, const cm__elem *e, int part,
                        int ne, real_t *r, real_t *K, int *clamp)
 {
@@ -922,8 +969,7 @@ static void edge_terms(const cm__ctx *c, const cm__elem *e, int part,
         pt_basis b;
         pt_kin k;
         edge_ref(part, gx[g], &xi, &eta);
-        basis_at(c, e, xi, eta, &b);
-        kin_at(&b, e, &k);
+        edge_kin(c, e, xi, eta, K == NULL && c->r_ref, &b, &k);
         real_t ds = gw[g] * edge_geom(part, &b, nedge);
         exact_normal(c, part, b.xq, n);
         if (part == CM_FLOW_BASE || part == CM_FLOW_TOP) {
