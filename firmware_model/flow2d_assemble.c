@@ -484,9 +484,10 @@ void cm__elem_dofs(const cm_flow_mesh *m, int i, int j, int *g)
     const int nb = m->nb, e = i * m->ny + j;
     for (int a = 0; a < 4; a++) { /* global_dof of l = 3a, 3a+1, 3a+2 */
         const int k = 3 * elem_node(m, i, j, a);
-        g[3 * a] = k;
-        g[3 * a + 1] = k + 1;
-        g[3 * a + 2] = k + 2;
+        int *ga = g + (size_t)a * 3u;
+        ga[0] = k;
+        ga[1] = k + 1;
+        ga[2] = k + 2;
     }
     for (int l = 0; l < nb && l < NB_MAX; l++) {
         g[CM__NN + l] = m->ndof + e * nb + l;

@@ -649,7 +649,7 @@ static void vol_residual_ref(const cm__ctx *c, const cm__elem *e, int k,
     /* [V]: tau:grad w - p div w - F.w, tau = phi gdot (sec. 3.1); -q div
      * u, (28a) */
     for (int a = 0; a < 4; a++) {
-        real_t *ra = r + 3 * a;
+        real_t *ra = r + (size_t)a * 3u;
         ra[0] += test_ref(sh, a, cu);
         ra[1] += test_ref(sh, a, cv);
         ra[2] -= wdiv * sh[a];
