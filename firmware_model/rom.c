@@ -381,7 +381,16 @@ void cm__rom_elem_contrib(cm_rom *s, cm_flow *f, int e, real_t *out)
     }
 }
 
-/* The Gauss-Newton system J = Jr^T Jr, g = Jr^T rho (r x r). */
+/* Entries (k, k2) and (k2, k) of J = Jr^T Jr. */
+static void normal_set(cm_rom *s, int k, int k2, real_t a)
+{
+    s->J[k * CM_ROM_MAX_MODES + k2] = a;
+    s->J[k2 * CM_ROM_MAX_MODES + k] = a;
+}
+
+/* The Gauss-Newton system J = Jr^T Jr, g = Jr^T rho (r x r): column k
+ * of Jr against columns k2 and k2 + 1 at once (Jr[i][k] loaded once for
+ * both). */
 static void normal_equations(cm_rom *s)
 {
     const int r = s->b->r, nt = s->b->nt;
@@ -391,14 +400,24 @@ static void normal_equations(cm_rom *s)
             gk += s->Jr[i * CM_ROM_MAX_MODES + k] * s->rho[i];
         }
         s->g[k] = gk;
-        for (int k2 = 0; k2 <= k; k2++) {
+        int k2 = 0;
+        for (; k2 + 1 <= k; k2 += 2) {
+            real_t a0 = CM_R(0.0), a1 = CM_R(0.0);
+            for (int i = 0; i < nt; i++) {
+                const real_t *ji = s->Jr + (size_t)i * CM_ROM_MAX_MODES;
+                a0 += ji[k] * ji[k2];
+                a1 += ji[k] * ji[k2 + 1];
+            }
+            normal_set(s, k, k2, a0);
+            normal_set(s, k, k2 + 1, a1);
+        }
+        for (; k2 <= k; k2++) {
             real_t a = CM_R(0.0);
             for (int i = 0; i < nt; i++) {
                 const real_t *ji = s->Jr + (size_t)i * CM_ROM_MAX_MODES;
                 a += ji[k] * ji[k2];
             }
-            s->J[k * CM_ROM_MAX_MODES + k2] = a;
-            s->J[k2 * CM_ROM_MAX_MODES + k] = a;
+            normal_set(s, k, k2, a);
         }
     }
 }
