@@ -534,6 +534,138 @@ static void vol_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     }
 }
 
+/* Shape values and reference derivatives at one point, and the map's
+ * derivatives and 1/det there: what kin_ref needs (cached or computed). */
+typedef struct {
+    const real_t *val, *dxi, *deta;
+    real_t x_xi, x_eta, y_xi, y_eta, id;
+} pt_ref;
+
+/* Shape m's terms of u, v and their reference gradients, its (u, v)
+ * unknowns at q + off (vel_u[m]): inlined with constant m and off. */
+static inline void kin_ref_add(const pt_ref *pr, const real_t *q, int m,
+                               int off, real_t t[6])
+{
+    const real_t um = q[off], vm = q[off + 1];
+    const real_t n = pr->val[m], nx = pr->dxi[m], ne = pr->deta[m];
+    t[0] += n * um;
+    t[1] += n * vm;
+    t[2] += nx * um;
+    t[3] += ne * um;
+    t[4] += nx * vm;
+    t[5] += ne * vm;
+}
+
+/* The fields at a point from the reference derivatives: u, v, p, lambda
+ * and d(u, v)/d(xi, eta) summed over the shapes (unrolled: the four
+ * nodes, the bubble, and the two higher bubbles when the element has
+ * them), then the map's inverse applied to the four gradients only
+ * (kin_at applies it to every shape function first). */
+static void kin_ref(const cm__ctx *c, const cm__elem *e, const pt_ref *pr,
+                    pt_kin *k)
+{
+    const real_t *q = e->q, *sh = pr->val;
+    real_t t[6] = {CM_R(0.0), CM_R(0.0), CM_R(0.0),
+                   CM_R(0.0), CM_R(0.0), CM_R(0.0)};
+    kin_ref_add(pr, q, 0, 0, t);
+    kin_ref_add(pr, q, 1, 3, t);
+    kin_ref_add(pr, q, 2, 6, t);
+    kin_ref_add(pr, q, 3, 9, t);
+    kin_ref_add(pr, q, 4, CM__NN, t);
+    if (c->nbub == 3) {
+        kin_ref_add(pr, q, 5, CM__NN + 2, t);
+        kin_ref_add(pr, q, 6, CM__NN + 4, t);
+    }
+    const real_t p = sh[0] * q[2] + sh[1] * q[5] + sh[2] * q[8] +
+                     sh[3] * q[11];
+    const real_t lam = sh[0] * e->lam[0] + sh[1] * e->lam[1] +
+                       sh[2] * e->lam[2] + sh[3] * e->lam[3];
+    const real_t id = pr->id;
+    k->u = t[0];
+    k->v = t[1];
+    /* d/dx = (y_eta d/dxi - y_xi d/deta) / det, d/dy = (x_xi d/deta -
+     * x_eta d/dxi) / det (the isoparametric map) */
+    k->ux = (pr->y_eta * t[2] - pr->y_xi * t[3]) * id;
+    k->uy = (pr->x_xi * t[3] - pr->x_eta * t[2]) * id;
+    k->vx = (pr->y_eta * t[4] - pr->y_xi * t[5]) * id;
+    k->vy = (pr->x_xi * t[5] - pr->x_eta * t[4]) * id;
+    k->p = p;
+    k->lam = lam;
+}
+
+/* kin_ref's inputs at cached volume point (sh, g). */
+static void ref_cached(const real_t *sh, const real_t *g, pt_ref *pr)
+{
+    pr->val = sh;
+    pr->dxi = sh + SH_DXI;
+    pr->deta = sh + SH_DETA;
+    pr->x_xi = g[GP_XXI];
+    pr->x_eta = g[GP_XETA];
+    pr->y_xi = g[GP_YXI];
+    pr->y_eta = g[GP_YETA];
+    pr->id = g[GP_ID];
+}
+
+/* A dN_m/dxi + B dN_m/deta - f N_m at a cached point, c = (A, B, f). */
+static inline real_t test_ref(const real_t *sh, int m, const real_t c[3])
+{
+    return c[0] * sh[SH_DXI + (size_t)m] + c[1] * sh[SH_DETA + (size_t)m] -
+           c[2] * sh[m];
+}
+
+/* The residual of the volume terms of (28a), (28b) / [V] at cached volume
+ * point k, weight w, without the Jacobian: vol_point's sums with the test
+ * gradients in reference coordinates.  For the u test of shape m,
+ * tau:grad w - p div w = s0 N_m,x + s1 N_m,y with (s0, s1) = (phi e11 - p,
+ * phi e12), which is A N_m,xi + B N_m,eta with A = (s0 y_eta - s1 x_eta)
+ * / det, B = (s1 x_xi - s0 y_xi) / det (likewise for v with (phi e12,
+ * phi e22 - p)). */
+static void vol_residual_ref(const cm__ctx *c, const cm__elem *e, int k,
+                             real_t w, real_t *r, int *clamp)
+{
+    const real_t *sh = e->shape + (size_t)k * CM_FLOW_SHAPE_N;
+    const real_t *g = e->gp + (size_t)k * CM_FLOW_GP_N;
+    pt_kin kn;
+    pt_visc vs;
+    real_t f[2] = {CM_R(0.0), CM_R(0.0)};
+    const cm_flow_hook *h = c->prm->hook;
+    if (h != NULL && h->body != NULL) {
+        h->body(h->ctx, g[GP_X], g[GP_Y], f);
+    }
+    pt_ref pr;
+    ref_cached(sh, g, &pr);
+    kin_ref(c, e, &pr, &kn);
+    visc_at(c, &kn, &vs, clamp);
+    const real_t e12 = kn.uy + kn.vx, id = g[GP_ID];
+    const real_t su0 = vs.phi * CM_R(2.0) * kn.ux - kn.p, s12 = vs.phi * e12;
+    const real_t sv1 = vs.phi * CM_R(2.0) * kn.vy - kn.p;
+    const real_t Au = w * (su0 * g[GP_YETA] - s12 * g[GP_XETA]) * id;
+    const real_t Bu = w * (s12 * g[GP_XXI] - su0 * g[GP_YXI]) * id;
+    const real_t Av = w * (s12 * g[GP_YETA] - sv1 * g[GP_XETA]) * id;
+    const real_t Bv = w * (sv1 * g[GP_XXI] - s12 * g[GP_YXI]) * id;
+    const real_t wfu = w * (c->Fx + f[0]), wfv = w * (c->Fy + f[1]);
+    const real_t wdiv = w * (kn.ux + kn.vy);
+    const real_t cu[3] = {Au, Bu, wfu}, cv[3] = {Av, Bv, wfv};
+    /* [V]: tau:grad w - p div w - F.w, tau = phi gdot (sec. 3.1); -q div
+     * u, (28a) */
+    for (int a = 0; a < 4; a++) {
+        real_t *ra = r + (size_t)a * 3u;
+        ra[0] += test_ref(sh, a, cu);
+        ra[1] += test_ref(sh, a, cv);
+        ra[2] -= wdiv * sh[a];
+    }
+    r[CM__NN] += test_ref(sh, 4, cu);
+    r[CM__NN + 1] += test_ref(sh, 4, cv);
+    if (c->nbub == 3 && !c->rot) {
+        r[vel_u[5]] += test_ref(sh, 5, cu);
+        r[vel_u[6] + 1] += test_ref(sh, 6, cv);
+    }
+    if (c->nbub == 3) { /* the rotated pair: v of xi b, u of eta b only */
+        r[vel_u[5] + 1] += test_ref(sh, 5, cv);
+        r[vel_u[6]] += test_ref(sh, 6, cu);
+    }
+}
+
 /* gdot n (2-vector) and n.gdot n. */
 static void gdot_n(const pt_kin *k, const real_t n[2], real_t gn[2],
                    real_t *gnn)
@@ -619,20 +751,23 @@ static void wall_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     pt_vel pv;
     pt_visc vs;
     real_t gn[2], gnn, kk, kut, kp;
-    vel_at(b, k, &pv);
     visc_at(c, k, &vs, clamp);
     gdot_n(k, wp->n, gn, &gnn);
     real_t un = k->u * wp->n[0] + k->v * wp->n[1];
     real_t ut = k->u * wp->t[0] + k->v * wp->t[1];
     cm_slip_coef(wp->slip, CM_FABS(ut), k->p, &kk, &kut, &kp);
     real_t ds = wp->ds;
-    for (int a = 0; a < pv.n; a++) {
-        real_t wn = pv.val[a] * wp->n[pv.comp[a]];
-        real_t wt = pv.val[a] * wp->t[pv.comp[a]];
-        /* [V]: -(n.w)(-p + tau_nn) - (t.w) tau_slip + xi (u.n)(w.n),
-         * tau_slip = -k u_t (eq. 5, model-notes sign) */
-        r[pv.idx[a]] += ds * (wn * (k->p - vs.phi * gnn) + wt * kk * ut +
-                              wp->xi_pen * un * wn);
+    /* the nodal tests only: the bubbles vanish on the edge (their terms
+     * are exact zeros), in vel_at's order */
+    for (int a = 0; a < 4; a++) {
+        for (int cc = 0; cc < 2; cc++) {
+            real_t wn = b->val[a] * wp->n[cc];
+            real_t wt = b->val[a] * wp->t[cc];
+            /* [V]: -(n.w)(-p + tau_nn) - (t.w) tau_slip + xi (u.n)(w.n),
+             * tau_slip = -k u_t (eq. 5, model-notes sign) */
+            r[3 * a + cc] += ds * (wn * (k->p - vs.phi * gnn) +
+                                   wt * kk * ut + wp->xi_pen * un * wn);
+        }
     }
     for (int a = 0; a < 4; a++) {
         r[3 * a + 2] += ds * b->val[a] * un; /* [V]: + q (n.u) */
@@ -640,6 +775,7 @@ static void wall_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     if (K == NULL) {
         return;
     }
+    vel_at(b, k, &pv);
     real_t kt = kk + kut * CM_FABS(ut); /* d(k u_t)/d u_t */
     wall_tangent(b, &pv, &vs, wp, gnn, kt, ut, kp, ne, K);
 }
@@ -697,18 +833,21 @@ static void end_point(const cm__ctx *c, const pt_basis *b, const pt_kin *k,
     pt_vel pv;
     pt_visc vs;
     real_t gn[2], gnn;
-    vel_at(b, k, &pv);
     visc_at(c, k, &vs, clamp);
     gdot_n(k, n, gn, &gnn);
     const real_t L = c->Lambda;
-    for (int a = 0; a < pv.n; a++) {
-        int cc = pv.comp[a];
-        /* [V]: (n.w) p_bc - Lambda (tau n).w, p_bc of eq. (25a,b) */
-        r[pv.idx[a]] += ds * pv.val[a] * (n[cc] * pbc - L * vs.phi * gn[cc]);
+    /* the nodal tests only (the bubbles vanish on the edge) */
+    for (int a = 0; a < 4; a++) {
+        for (int cc = 0; cc < 2; cc++) {
+            /* [V]: (n.w) p_bc - Lambda (tau n).w, p_bc of eq. (25a,b) */
+            r[3 * a + cc] += ds * b->val[a] *
+                             (n[cc] * pbc - L * vs.phi * gn[cc]);
+        }
     }
     if (K == NULL || L == CM_R(0.0)) {
         return;
     }
+    vel_at(b, k, &pv);
     end_tangent(b, &pv, &vs, n, gn, ds * L, ne, K);
 }
 
@@ -795,6 +934,32 @@ static real_t p_bc(const cm__ctx *c, int part, real_t y)
     return c->ph - c->p_step - c->Fy * (c->geo.h_out - y); /* eq. (25b) */
 }
 
+/* The basis and the fields at edge point (xi, eta): with ref (the
+ * residual-only reduced tick) from the reference derivatives, without
+ * the shapes' physical derivatives (b->dx, dy undefined); else
+ * basis_at and kin_at. */
+static void edge_kin(const cm__ctx *c, const cm__elem *e, real_t xi,
+                     real_t eta, int ref, pt_basis *b, pt_kin *k)
+{
+    if (!ref) {
+        basis_at(c, e, xi, eta, b);
+        kin_at(b, e, k);
+        return;
+    }
+    real_t dxi[NV_MAX], deta[NV_MAX];
+    pt_ref pr;
+    basis_geo(c, e, xi, eta, b, dxi, deta);
+    pr.val = b->val;
+    pr.dxi = dxi;
+    pr.deta = deta;
+    pr.x_xi = b->x_xi;
+    pr.x_eta = b->x_eta;
+    pr.y_xi = b->y_xi;
+    pr.y_eta = b->y_eta;
+    pr.id = CM_R(1.0) / b->det;
+    kin_ref(c, e, &pr, k);
+}
+
 static void edge_terms(const cm__ctx *c, const cm__elem *e, int part,
                        int ne, real_t *r, real_t *K, int *clamp)
 {
@@ -804,8 +969,7 @@ static void edge_terms(const cm__ctx *c, const cm__elem *e, int part,
         pt_basis b;
         pt_kin k;
         edge_ref(part, gx[g], &xi, &eta);
-        basis_at(c, e, xi, eta, &b);
-        kin_at(&b, e, &k);
+        edge_kin(c, e, xi, eta, K == NULL && c->r_ref, &b, &k);
         real_t ds = gw[g] * edge_geom(part, &b, nedge);
         exact_normal(c, part, b.xq, n);
         if (part == CM_FLOW_BASE || part == CM_FLOW_TOP) {
@@ -849,6 +1013,13 @@ void cm__elem_eval(const cm__ctx *c, const cm__elem *e, real_t *r,
         for (int gj = 0; gj < rule_n(c); gj++) {
             pt_basis b;
             pt_kin k;
+            if (e->gp != NULL && K == NULL && c->r_ref) {
+                const int kp = gi * rule_n(c) + gj;
+                vol_residual_ref(c, e, kp, gw[gi] * gw[gj] *
+                                 e->gp[(size_t)kp * CM_FLOW_GP_N + GP_DET],
+                                 r, clamp);
+                continue;
+            }
             if (e->gp != NULL) {
                 basis_cached(c, e, gi * rule_n(c) + gj, &b);
             } else {
@@ -883,19 +1054,34 @@ void cm__elem_point(const cm__ctx *c, const cm__elem *e, real_t xi,
     out[4] = k.p;
 }
 
-/* u, v and p at a point, as kin_at sums them (no derivatives). */
-static void kin_values(const pt_basis *b, const cm__elem *e, real_t *uo,
-                       real_t *vo, real_t *po)
+/* u, v and p at a point with shape values val, as kin_at sums them (no
+ * derivatives; unrolled, in kin_at's order: the same values to the bit):
+ * the nodes, the bubble, and the higher bubbles when nv is 7. */
+static void kin_values(const real_t *val, int nv, const cm__elem *e,
+                       real_t *uo, real_t *vo, real_t *po)
 {
-    real_t u = CM_R(0.0), v = CM_R(0.0), p = CM_R(0.0);
-    for (int m = 0; m < b->nv && m < NV_MAX; m++) {
-        const real_t *qm = e->q + vel_u[m];
-        u += b->val[m] * qm[0];
-        v += b->val[m] * qm[1];
+    const real_t *q = e->q;
+    real_t u = val[0] * q[0], v = val[0] * q[1];
+    u += val[1] * q[3];
+    v += val[1] * q[4];
+    u += val[2] * q[6];
+    v += val[2] * q[7];
+    u += val[3] * q[9];
+    v += val[3] * q[10];
+    if (nv > 4) {
+        u += val[4] * q[CM__NN];
+        v += val[4] * q[CM__NN + 1];
     }
-    for (int a = 0; a < 4; a++) {
-        p += b->val[a] * e->q[3 * a + 2];
+    if (nv > 5) {
+        u += val[5] * q[CM__NN + 2];
+        v += val[5] * q[CM__NN + 3];
+        u += val[6] * q[CM__NN + 4];
+        v += val[6] * q[CM__NN + 5];
     }
+    real_t p = val[0] * q[2];
+    p += val[1] * q[5];
+    p += val[2] * q[8];
+    p += val[3] * q[11];
     *uo = u;
     *vo = v;
     *po = p;
@@ -910,9 +1096,10 @@ static void edge_diag(const cm__ctx *c, const cm__elem *e, int part,
         real_t xi, eta, n[2], nedge[2];
         pt_basis b;
         pt_kin k;
+        real_t dxi[NV_MAX], deta[NV_MAX];
         edge_ref(part, gx[g], &xi, &eta);
-        basis_at(c, e, xi, eta, &b);
-        kin_at(&b, e, &k);
+        basis_geo(c, e, xi, eta, &b, dxi, deta);
+        kin_values(b.val, b.nv, e, &k.u, &k.v, &k.p);
         real_t ds = gw[g] * edge_geom(part, &b, nedge);
         exact_normal(c, part, b.xq, n);
         const cm_flow_hook *h = c->prm->hook;
@@ -938,15 +1125,36 @@ static void edge_diag(const cm__ctx *c, const cm__elem *e, int part,
     }
 }
 
+/* Shape values and det at volume point (gi, gj) of the element's rule:
+ * from the mesh's cache when it holds this rule (the same values,
+ * computed once at the build), else as basis_geo computes them. */
+static void diag_basis(const cm__ctx *c, const cm__elem *e, int gi, int gj,
+                       pt_basis *b)
+{
+    const real_t *gx = gauss_x[rule_row(c)];
+    if (e->gp == NULL) {
+        real_t dxi[NV_MAX], deta[NV_MAX];
+        basis_geo(c, e, gx[gi], gx[gj], b, dxi, deta);
+        return;
+    }
+    const int k = gi * rule_n(c) + gj;
+    const real_t *sh = e->shape + (size_t)k * CM_FLOW_SHAPE_N;
+    b->nv = 4 + c->nbub;
+    for (int m = 0; m < NV_MAX; m++) {
+        b->val[m] = sh[m];
+    }
+    b->det = e->gp[(size_t)k * CM_FLOW_GP_N + GP_DET];
+}
+
 void cm__elem_diag(const cm__ctx *c, const cm__elem *e, real_t *acc)
 {
-    const real_t *gx = gauss_x[rule_row(c)], *gw = gauss_w[rule_row(c)];
+    const real_t *gw = gauss_w[rule_row(c)];
     for (int gi = 0; gi < rule_n(c); gi++) {
         for (int gj = 0; gj < rule_n(c); gj++) {
             pt_basis b;
-            real_t dxi[NV_MAX], deta[NV_MAX], u, v, p;
-            basis_geo(c, e, gx[gi], gx[gj], &b, dxi, deta);
-            kin_values(&b, e, &u, &v, &p);
+            real_t u, v, p;
+            diag_basis(c, e, gi, gj, &b);
+            kin_values(b.val, b.nv, e, &u, &v, &p);
             real_t w = gw[gi] * gw[gj] * b.det;
             acc[CM__D_AREA] += w;
             real_t s2 = u * u + v * v;

@@ -154,33 +154,58 @@ static real_t weight_of(const cm_rom_basis *b, int i, int ndof)
     return i < ndof ? b->wq[i % 3] : b->wq[3];
 }
 
+/* The unknown at position t of the list idx (NULL: t itself). */
+static int list_at(const int *idx, int t) { return idx != NULL ? idx[t] : t; }
+
+/* z_i = zbar_i + V_i a for the unknowns i of the list idx (n of them;
+ * NULL: 0..n-1), four unknowns at a time so that each a_k is loaded once
+ * for four rows of V (one at a time, the loads were most of the cost on
+ * the M7). */
+static void expand_list(const cm_rom_basis *b, const real_t *a, cm_flow *f,
+                        const int *idx, int n)
+{
+    const int r = b->r;
+    int t = 0;
+    for (; t + 4 <= n; t += 4) {
+        const int i0 = list_at(idx, t), i1 = list_at(idx, t + 1);
+        const int i2 = list_at(idx, t + 2), i3 = list_at(idx, t + 3);
+        const real_t *v0 = b->V[i0], *v1 = b->V[i1], *v2 = b->V[i2];
+        const real_t *v3 = b->V[i3];
+        real_t s0 = b->zbar[i0], s1 = b->zbar[i1], s2 = b->zbar[i2];
+        real_t s3 = b->zbar[i3];
+        for (int k = 0; k < r; k++) {
+            const real_t ak = a[k];
+            s0 += v0[k] * ak;
+            s1 += v1[k] * ak;
+            s2 += v2[k] * ak;
+            s3 += v3[k] * ak;
+        }
+        *z_at(f, i0) = s0;
+        *z_at(f, i1) = s1;
+        *z_at(f, i2) = s2;
+        *z_at(f, i3) = s3;
+    }
+    for (; t < n; t++) {
+        const int i = list_at(idx, t);
+        real_t v = b->zbar[i];
+        for (int k = 0; k < r; k++) {
+            v += b->V[i][k] * a[k];
+        }
+        *z_at(f, i) = v;
+    }
+}
+
 /* z = zbar + V a into the flow's state. */
 void cm__rom_expand(const cm_rom_basis *b, const real_t *a, cm_flow *f)
 {
-    for (int i = 0; i < b->nz; i++) {
-        real_t s = b->zbar[i];
-        const real_t *vi = b->V[i];
-        for (int k = 0; k < b->r; k++) {
-            s += vi[k] * a[k];
-        }
-        *z_at(f, i) = s;
-    }
+    expand_list(b, a, f, NULL, b->nz);
 }
 
 /* z = zbar + V a at the unknowns of the sampled elements only (the
  * iterations read nothing else). */
 static void expand_sampled(const cm_rom *s, const real_t *a, cm_flow *f)
 {
-    const cm_rom_basis *b = s->b;
-    for (int t = 0; t < s->nidx; t++) {
-        const int i = s->idx[t];
-        real_t v = b->zbar[i];
-        const real_t *vi = b->V[i];
-        for (int k = 0; k < b->r; k++) {
-            v += vi[k] * a[k];
-        }
-        *z_at(f, i) = v;
-    }
+    expand_list(s->b, a, f, s->idx, s->nidx);
 }
 
 static int listed(const cm_rom *s, int i)
@@ -254,6 +279,48 @@ int cm__rom_elem_eval(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
     return ne;
 }
 
+/* rho += w Psi_e^T r_e: eight test rows at a time, each P row of the
+ * element read once per eight rows (the projection was a third of a
+ * chord iteration's cost on the M7 with one row at a time). */
+static void project_elem(const cm_rom_basis *b, const int *g,
+                         const real_t *re, int ne, real_t w, real_t *rho)
+{
+    const real_t *pl[ROM_NE];
+    real_t wr[ROM_NE];
+    const int nt = b->nt;
+    ne = ne < ROM_NE ? ne : ROM_NE;
+    for (int l = 0; l < ne; l++) {
+        pl[l] = b->P[g[l]];
+        wr[l] = w * re[l];
+    }
+    int i = 0;
+    for (; i + 8 <= nt; i += 8) {
+        real_t t[8] = {CM_R(0.0), CM_R(0.0), CM_R(0.0), CM_R(0.0),
+                       CM_R(0.0), CM_R(0.0), CM_R(0.0), CM_R(0.0)};
+        for (int l = 0; l < ne; l++) {
+            const real_t x = wr[l], *p = pl[l] + i;
+            t[0] += x * p[0];
+            t[1] += x * p[1];
+            t[2] += x * p[2];
+            t[3] += x * p[3];
+            t[4] += x * p[4];
+            t[5] += x * p[5];
+            t[6] += x * p[6];
+            t[7] += x * p[7];
+        }
+        for (int q = 0; q < 8; q++) {
+            rho[i + q] += t[q];
+        }
+    }
+    for (; i < nt; i++) {
+        real_t s0 = CM_R(0.0);
+        for (int l = 0; l < ne; l++) {
+            s0 += wr[l] * pl[l][i];
+        }
+        rho[i] += s0;
+    }
+}
+
 /* rho += w Psi_e^T r_e and, with the Jacobian, Jr += w Psi_e^T K_e V_e
  * for element e at the flow's current state. */
 static void add_elem(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
@@ -264,14 +331,11 @@ static void add_elem(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
     int g[ROM_NE];
     real_t re[CM__NE];
     const int ne = cm__rom_elem_eval(s, f, c, e, g, re, with_jac, clamp);
-    for (int l = 0; l < ne && l < ROM_NE; l++) {
+    project_elem(b, g, re, ne, w, s->rho);
+    for (int l = 0; with_jac && l < ne && l < ROM_NE; l++) {
         const real_t *pl = b->P[g[l]];
-        const real_t wr = w * re[l];
         const real_t *t = s->Kv + (size_t)l * CM_ROM_MAX_MODES;
         for (int i = 0; i < nt; i++) {
-            s->rho[i] += wr * pl[i];
-        }
-        for (int i = 0; with_jac && i < nt; i++) {
             real_t *ji = s->Jr + (size_t)i * CM_ROM_MAX_MODES;
             const real_t wp = w * pl[i];
             for (int k = 0; k < r; k++) {
@@ -288,6 +352,7 @@ void cm__rom_system(cm_rom *s, cm_flow *f, int with_jac, int *clamp)
     const cm_rom_basis *b = s->b;
     cm__ctx c;
     cm__ctx_make(f, &c);
+    c.r_ref = 1; /* residual-only kernel (flow2d_elem.c) */
     for (int i = 0; i < b->nt; i++) {
         s->rho[i] = CM_R(0.0);
         for (int k = 0; with_jac && k < b->r; k++) {
@@ -306,6 +371,7 @@ void cm__rom_elem_contrib(cm_rom *s, cm_flow *f, int e, real_t *out)
     cm__ctx c;
     int clamp = 0;
     cm__ctx_make(f, &c);
+    c.r_ref = 1; /* residual-only kernel (flow2d_elem.c) */
     for (int i = 0; i < s->b->nt; i++) {
         s->rho[i] = CM_R(0.0);
     }
@@ -315,7 +381,16 @@ void cm__rom_elem_contrib(cm_rom *s, cm_flow *f, int e, real_t *out)
     }
 }
 
-/* The Gauss-Newton system J = Jr^T Jr, g = Jr^T rho (r x r). */
+/* Entries (k, k2) and (k2, k) of J = Jr^T Jr. */
+static void normal_set(cm_rom *s, int k, int k2, real_t a)
+{
+    s->J[k * CM_ROM_MAX_MODES + k2] = a;
+    s->J[k2 * CM_ROM_MAX_MODES + k] = a;
+}
+
+/* The Gauss-Newton system J = Jr^T Jr, g = Jr^T rho (r x r): column k
+ * of Jr against columns k2 and k2 + 1 at once (Jr[i][k] loaded once for
+ * both). */
 static void normal_equations(cm_rom *s)
 {
     const int r = s->b->r, nt = s->b->nt;
@@ -325,14 +400,24 @@ static void normal_equations(cm_rom *s)
             gk += s->Jr[i * CM_ROM_MAX_MODES + k] * s->rho[i];
         }
         s->g[k] = gk;
-        for (int k2 = 0; k2 <= k; k2++) {
+        int k2 = 0;
+        for (; k2 + 1 <= k; k2 += 2) {
+            real_t a0 = CM_R(0.0), a1 = CM_R(0.0);
+            for (int i = 0; i < nt; i++) {
+                const real_t *ji = s->Jr + (size_t)i * CM_ROM_MAX_MODES;
+                a0 += ji[k] * ji[k2];
+                a1 += ji[k] * ji[k2 + 1];
+            }
+            normal_set(s, k, k2, a0);
+            normal_set(s, k, k2 + 1, a1);
+        }
+        for (; k2 <= k; k2++) {
             real_t a = CM_R(0.0);
             for (int i = 0; i < nt; i++) {
                 const real_t *ji = s->Jr + (size_t)i * CM_ROM_MAX_MODES;
                 a += ji[k] * ji[k2];
             }
-            s->J[k * CM_ROM_MAX_MODES + k2] = a;
-            s->J[k2 * CM_ROM_MAX_MODES + k] = a;
+            normal_set(s, k, k2, a);
         }
     }
 }
@@ -553,6 +638,7 @@ void cm__rom_residual(cm_flow *f, const real_t *psi, real_t *norm,
     int g[ROM_NE];
     cm__ctx c;
     cm__ctx_make(f, &c);
+    c.r_ref = 1; /* residual-only kernel (flow2d_elem.c) */
     cm__zero(res, (size_t)m->ndof);
     for (int e = 0; e < m->nelem; e++) {
         real_t re[CM__NE];
