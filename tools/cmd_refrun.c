@@ -13,6 +13,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
@@ -90,10 +91,17 @@ void ct_help_refrun(FILE *f)
 /* "NXxNY" within [1, mx] x [1, my]; 0 or -1. */
 static int parse_mesh(const char *s, int mx, int my, int *nx, int *ny)
 {
-    char tail = 0;
-    if (sscanf(s, "%dx%d%c", nx, ny, &tail) != 2)
+    char *end;
+    const long a = strtol(s, &end, 10);
+    if (end == s || *end != 'x')
         return -1;
-    return *nx >= 1 && *ny >= 1 && *nx <= mx && *ny <= my ? 0 : -1;
+    const char *t = end + 1;
+    const long b = strtol(t, &end, 10);
+    if (end == t || *end != '\0' || a < 1 || b < 1 || a > mx || b > my)
+        return -1;
+    *nx = (int)a;
+    *ny = (int)b;
+    return 0;
 }
 
 static int read_opts(const ct_io *io, const ct_args *a, refrun_opts *o)
