@@ -3,7 +3,7 @@
 # reference run (`crusher refrun`, docs/reference.md) over random typical
 # scenes (issue 21 item 4).
 #
-#   tools/accuracy_ref.sh [-m NXxNY] [-k K] [-s "KEY=V ..."] [-d DIR] CLI SEED...
+#   tools/accuracy_ref.sh [-m NXxNY] [-k K] [-s "KEY=V ..."] [-d DIR] [-r DIR] CLI SEED...
 #
 # For each seed, `crusher stress --scene-seed SEED` draws the typical scene
 # (even seeds; docs/reliability.md).  `crusher run` runs it at the shipped
@@ -14,18 +14,21 @@
 #   seed status err_Q err_u err_flux tension ref_tension ref_seconds
 # (relative errors of M2_Q_out, M2_mean_speed, M2_lambda_out_flux in %;
 # status "refused" when the shipped init refused the scene, "ref_failed"
-# when a TH solve failed).  -d DIR keeps each reference's JSON line as
-# DIR/SEED.json and reuses it.  tools/accuracy_ref_summary.sh FILE reads
+# when a TH solve failed, "untrained" when -r's training refused it).  -d DIR keeps each reference's JSON line as
+# DIR/SEED.json and reuses it.  -r DIR runs the reduced tick instead: a
+# model trained for the scene (`crusher rom build`, DIR/SEED.rom) with
+# `--rom` and the options in $ROM_OPTS (e.g. "--rom-fallback 0").  tools/accuracy_ref_summary.sh FILE reads
 # the lines.  Exit 0; 2 on bad usage.
 set -u
-mesh=30x6 sub=2 cand="" cache=""
-usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
-while getopts m:k:s:d: o; do
+mesh=30x6 sub=2 cand="" cache="" romdir=""
+usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+while getopts m:k:s:d:r: o; do
     case $o in
     m) mesh=$OPTARG ;;
     k) sub=$OPTARG ;;
     s) cand=$OPTARG ;;
     d) cache=$OPTARG ;;
+    r) romdir=$OPTARG ;;
     *) usage ;;
     esac
 done
@@ -48,6 +51,14 @@ for seed in "$@"; do
     for w in $words; do args="$args --set $w"; done
     cargs=""
     for w in $cand; do cargs="$cargs --set $w"; done
+    if [ -n "$romdir" ]; then
+        # shellcheck disable=SC2086
+        if ! "$cli" rom build $args $cargs -o "$romdir/$seed.rom" >/dev/null 2>&1; then
+            echo "$seed untrained - - - - - -"
+            continue
+        fi
+        cargs="$cargs --rom $romdir/$seed.rom ${ROM_OPTS:-}"
+    fi
     # shellcheck disable=SC2086
     sh=$("$cli" run $args $cargs --json 2>/dev/null | tail -n 1)
     if [ -z "$(field M2_Q_out "$sh")" ]; then

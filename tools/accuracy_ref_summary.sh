@@ -3,7 +3,7 @@
 # per output (M2 Q_out, M(|u|), flux-weighted lambda_out) and for the worst
 # of the three, the median, 90th percentile and largest |error| over the
 # scenes that both runs ran, the count within 2 % and 5 %, and the scenes
-# refused, whose reference failed, or in tension (either run).
+# refused, whose reference failed, not trained, or in tension (either run).
 #   tools/accuracy_ref_summary.sh docs/accuracy_ref_100.txt
 [ $# -eq 1 ] || { sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 awk '
@@ -20,6 +20,7 @@ function row(name, a, n,   i, c2, c5) {
 }
 $2 == "refused" { refused = refused " " $1; next }
 $2 == "ref_failed" { failed = failed " " $1; next }
+$2 == "untrained" { untrained = untrained " " $1; next }
 $2 == "ok" {
     n++
     q[n] = abs($3); u[n] = abs($4); f[n] = abs($5)
@@ -33,5 +34,6 @@ END {
     print ""
     print "refused by the shipped init:" (refused == "" ? " none" : refused)
     print "reference failed:" (failed == "" ? " none" : failed)
+    if (untrained != "") print "not trained (the reduced tick, -r):" untrained
     print "ticks in tension, shipped/reference:" (tension == "" ? " none" : tension)
 }' "$1"
