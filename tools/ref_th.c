@@ -811,7 +811,8 @@ void ct_th_diagnostics(const ct_th *t, ct_th_info *info)
                 const int c = 2 * (ie + b / 2), r = 2 * (je + b % 2);
                 const double xv = t->xc[c], yv = t->eta[r] * t->hx[c];
                 if (ql[18 + b] < info->p_min_far &&
-                    !cm_singular_corner(&t->p.prm.channel, xv, yv)) {
+                    !cm_singular_corner(&t->p.prm.channel, (real_t)xv,
+                                        (real_t)yv)) {
                     info->p_min_far = ql[18 + b];
                 }
                 if (ql[18 + b] < info->p_min) {
