@@ -670,7 +670,7 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_MAX_BUB 3     /* bubbles 1 (nb 2) and 2 (nb 3) only        */
 #define CM_ROM_MAX_Z (CM_FLOW_MAX_DOF + CM_FLOW_MAX_ELEM * CM_ROM_MAX_BUB)
 #define CM_ROM_MAX_ITERS 8   /* upper bound of rom_iters                 */
-#define CM_ROM_VERSION 1u
+#define CM_ROM_VERSION 2u
 #define CM_ROM_SCENE_N 23    /* flow parameters a basis is trained for   */
 /* A basis fits a model whose cm_rom_scene values all agree with its own
  * within this relative tolerance (a float build's parameters differ from
@@ -715,6 +715,8 @@ typedef struct {
     real_t V[CM_ROM_MAX_Z][CM_ROM_MAX_MODES]; /* modes, W-orthonormal    */
     real_t P[CM_ROM_MAX_Z][CM_ROM_MAX_TEST];  /* test basis Psi, orthonormal */
     real_t aj[CM_ROM_MAX_JAC][CM_ROM_MAX_MODES]; /* the tabulated states */
+    real_t phj[CM_ROM_MAX_JAC]; /* the sample p_h of each (a restart's
+                                * start after a held tick, rom.c)      */
     real_t Jt[CM_ROM_MAX_JAC][CM_ROM_MAX_TEST * CM_ROM_MAX_MODES]; /* their
                                 * hyper-reduced Jr (nt x r, stride
                                 * CM_ROM_MAX_MODES)                     */
@@ -746,6 +748,9 @@ typedef struct {
                                 * its estimated relative Q_out error     */
     int certified;             /* the last reduced tick's certificate    */
     int last_full;             /* the last tick was a full-order one     */
+    int restart;               /* the last reduced solve was held: the next
+                                * starts from the tabulated state nearest
+                                * in p_h, not from the held one         */
     real_t qerr_tol;           /* the certificate's |psi^T R| / Q_out bound */
     real_t rho[CM_ROM_MAX_TEST];     /* Psi^T R, hyper-reduced            */
     real_t Jr[CM_ROM_MAX_TEST * CM_ROM_MAX_MODES]; /* its Jacobian, nt x r */

@@ -95,7 +95,8 @@ static int values_ok(const cm_rom_basis *b)
         ok &= s == CM_R(0.0); /* all finite */
     }
     for (int j = 0; j < b->nj && ok; j++) {
-        ok &= all_finite(b->aj[j], b->r) && all_finite(b->psi[j], b->nz);
+        ok &= all_finite(b->aj[j], b->r) && all_finite(b->psi[j], b->nz) &&
+              b->phj[j] >= b->ph_lo && b->phj[j] <= b->ph_hi;
         for (int i = 0; i < b->nt && ok; i++) {
             ok &= all_finite(b->Jt[j] + (size_t)i * CM_ROM_MAX_MODES, b->r);
         }
@@ -516,6 +517,20 @@ static void rom_predict(cm_rom *s, real_t ph, real_t *a)
     }
 }
 
+/* The start after a held tick: the tabulated state whose sample is
+ * nearest ph (a trained solution of the scene, where the held state is
+ * one the reduced solve could not leave).  Bounded: nj comparisons. */
+static void rom_restart(const cm_rom *s, real_t ph, real_t *a)
+{
+    const cm_rom_basis *b = s->b;
+    int best = 0;
+    for (int j = 1; j < b->nj; j++) {
+        best = CM_FABS(b->phj[j] - ph) < CM_FABS(b->phj[best] - ph) ? j
+                                                                    : best;
+    }
+    memcpy(a, b->aj[best], sizeof(real_t) * (size_t)b->r);
+}
+
 /* Broyden's update of the reduced Jacobian from the last step: Jr +=
  * (drho - Jr da) da^T / (da^T da), so that Jr da = drho (the secant
  * condition, at the same sample and lambda).  s->rho holds the new
@@ -713,8 +728,14 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
     memset(info, 0, sizeof *info);
     /* the tick's start: kept for a hold and for the fallback */
     cm__flow_copy_state(f, &f->st, &f->w.base);
-    rom_predict(s, ph, a);
+    const int restarted = s->restart && s->b->nj > 0;
+    if (restarted) {
+        rom_restart(s, ph, a);
+    } else {
+        rom_predict(s, ph, a);
+    }
     f->st.ph = ph; /* eq. (25a), (25b): the kernel's applied pressure */
+    s->restart = 1; /* until the solve below is kept */
     if (rom_newton(s, f, a, &iters) != CM_OK) {
         info->iters = iters;
         rom_hold(f, info);
@@ -726,9 +747,10 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
         rom_hold(f, info);
         return CM_OK;
     }
+    s->restart = 0;
     memcpy(s->a_prev, s->a, sizeof(real_t) * (size_t)r);
     s->ph_prev = s->ph_a;
-    s->have_prev = 1;
+    s->have_prev = !restarted; /* the held state is no secant's end */
     memcpy(s->a, a, sizeof(real_t) * (size_t)r);
     s->ph_a = ph;
     return CM_OK;
@@ -745,6 +767,7 @@ void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out)
 void cm__rom_resync(cm_rom *s, cm_flow *f)
 {
     s->last_full = 1;
+    s->restart = 0; /* the full state is the next start */
     cm__rom_project(s->b, f, s->a);
     s->ph_a = f->st.ph;
     s->have_prev = 0;

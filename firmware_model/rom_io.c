@@ -7,7 +7,7 @@
  *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi
  *                                                 (real_size bytes each)
  *   real zbar[nz], V[nz][r], P[nz][nt] (row by row), we[ns],
- *        aj[nj][r], Jt[nj][nt][r], psi[nj][nz]
+ *        per tabulated state: aj[r], phj, Jt[nt][r], psi[nz]
  *   u32 se[ns]
  *   u32 FNV-1a of every byte before it
  * A reader checks the size from the header before it reads any array, so
@@ -88,7 +88,7 @@ static long image_size(const cm_rom_basis *b)
     const long ns = b->ns, nj = b->nj;
     return 4L * HDR_WORDS +
            rs * ((long)HDR_REALS + nz + nz * (r + nt) + ns +
-                 nj * r * (1 + nt) + nj * nz) +
+                 nj * (r * (1 + nt) + 1) + nj * nz) +
            4L * ns + 4L;
 }
 
@@ -120,6 +120,7 @@ static void put_table(wbuf *w, const cm_rom_basis *b)
         for (int k = 0; k < b->r; k++) {
             put_real(w, b->aj[j][k]);
         }
+        put_real(w, b->phj[j]);
         for (int i = 0; i < b->nt; i++) {
             for (int k = 0; k < b->r; k++) {
                 put_real(w, b->Jt[j][i * CM_ROM_MAX_MODES + k]);
@@ -214,6 +215,7 @@ static int get_table(rbuf *r, cm_rom_basis *b)
         for (int k = 0; k < b->r; k++) {
             bad |= get_real(r, &b->aj[j][k]);
         }
+        bad |= get_real(r, &b->phj[j]);
         for (int i = 0; i < b->nt; i++) {
             for (int k = 0; k < b->r; k++) {
                 bad |= get_real(r, &b->Jt[j][i * CM_ROM_MAX_MODES + k]);

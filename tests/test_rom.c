@@ -294,6 +294,43 @@ static void test_certificate_outside_envelope(void **state)
     assert_int_equal(o.status, CM_STEP_OK);
 }
 
+/* ---- the restart after a held tick ------------------------------------------ */
+/* A reduced state the solve cannot leave (here: forged far outside the
+ * basis' trained states) is held, flagged; the next tick starts from the
+ * tabulated state nearest its sample in p_h (rom.c rom_restart) and is
+ * certified and on the full-order tick again, without the fallback. */
+static void test_restart_after_hold(void **state)
+{
+    cm_model_params prm = scene();
+    cm_outputs o, of;
+    (void)state;
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
+    for (int k = 1; k <= 23; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
+        if (k == 20) { /* the forged state */
+            for (int i = 0; i < g_b.r; i++) {
+                g_m.rom.a[i] = CM_R(50.0) * (g_b.aj[0][i] + CM_R(1.0));
+            }
+            g_m.rom.have_prev = 0;
+        }
+        if (k == 21) {
+            assert_int_equal(o.flow_held, 1);
+            assert_int_equal(o.status, CM_STEP_DEGRADED);
+        }
+    }
+    print_message("after the hold: Q_out %.6g, full %.6g\n", (double)o.Q_out,
+                  (double)of.Q_out);
+    assert_int_equal(o.flow_held, 0);
+    assert_int_equal(o.status, CM_STEP_OK);
+    assert_true(fabs((double)(o.Q_out / of.Q_out) - 1.0) < 0.02);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -305,6 +342,7 @@ int main(void)
         cmocka_unit_test(test_fallback_is_full_tick),
         cmocka_unit_test(test_certificate_flags_errors),
         cmocka_unit_test(test_certificate_outside_envelope),
+        cmocka_unit_test(test_restart_after_hold),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

@@ -129,6 +129,8 @@ int ct_rom_write_c(const ct_io *io, const char *path, const cm_rom_basis *b)
         (void)fputs("}", f);
     }
     (void)fputs("},\n  {", f);
+    c_reals(f, b->phj, b->nj);
+    (void)fputs("},\n  {", f);
     for (int j = 0; j < b->nj; j++) {
         (void)fputs(j > 0 ? ",\n   {" : "\n   {", f);
         for (int i = 0; i < b->nt; i++) {

@@ -679,6 +679,7 @@ static int jacobian_table(const snapset *s, int nj, cm_rom_basis *b,
         cm__rom_expand(b, a, f);
         cm__rom_system(&st, f, 1, &clamp);
         memcpy(b->aj[j], a, sizeof(real_t) * (size_t)b->r);
+        b->phj[j] = (real_t)s->ph[k];
         memcpy(b->Jt[j], st.Jr, sizeof st.Jr);
         rc = adjoint(f, b->nz, g, b->psi[j]);
     }
