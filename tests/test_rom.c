@@ -158,14 +158,21 @@ static void test_jacobian_fd(void **state)
 }
 
 /* ---- the reduced run against its trainer ---------------------------------- */
+/* The reduced model (3 iterations, no fallback) and the full one, both
+ * from the same init at p_h 0.7. */
+static void start_pair(const cm_model_params *prm)
+{
+    assert_int_equal(cm_model_init(&g_m, prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_init(&g_full, prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
+}
+
 static void run_both(int ticks, double *err_q, double *err_p, int *not_ok)
 {
     cm_model_params prm = scene();
     cm_outputs o, of;
-    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
-    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
-    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
-    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
+    start_pair(&prm);
     *err_q = 0.0;
     *err_p = 0.0;
     *not_ok = 0;
@@ -238,10 +245,7 @@ static void test_certificate_flags_errors(void **state)
     cm_outputs o, of;
     int big = 0, missed = 0, sign_ok = 0, large = 0;
     (void)state;
-    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
-    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
-    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
-    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
+    start_pair(&prm);
     for (int k = 1; k <= 200; k++) {
         const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(2.0),
                                        (real_t)(0.05 * k));
@@ -304,10 +308,7 @@ static void test_restart_after_hold(void **state)
     cm_model_params prm = scene();
     cm_outputs o, of;
     (void)state;
-    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
-    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
-    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
-    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
+    start_pair(&prm);
     for (int k = 1; k <= 23; k++) {
         const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
                                        (real_t)(0.05 * k));

@@ -61,6 +61,19 @@ static double ode_lambda(const cm_crush *c, double U, double p, double L,
     return lam;
 }
 
+/* nsteps sub-stepped steps of the nodal field lam_a in the flow uvp. */
+static void run_steps(const cm_size_grid *g, const cm_crush *c, double dt,
+                      int nsub, int nsteps)
+{
+    const int nn = (g->nx + 1) * (g->ny + 1);
+    for (int s = 0; s < nsteps; s++) {
+        assert_int_equal(cm_size_step_sub(g, c, uvp, (real_t)dt, nsub, lam_a,
+                                          lam_b),
+                         CM_OK);
+        memcpy(lam_a, lam_b, sizeof(real_t) * (size_t)nn);
+    }
+}
+
 /* Run to a steady state with nsub sub-steps per step and return the max
  * nodal error along the base. */
 static double steady_error_sub(int nx, double cfl, int nsub)
@@ -75,12 +88,7 @@ static double steady_error_sub(int nx, double cfl, int nsub)
     for (int k = 0; k < nn; k++) {
         lam_a[k] = c.lambda_in;
     }
-    for (int s = 0; s < nsteps; s++) {
-        assert_int_equal(cm_size_step_sub(&g, &c, uvp, (real_t)dt, nsub,
-                                          lam_a, lam_b),
-                         CM_OK);
-        memcpy(lam_a, lam_b, sizeof(real_t) * (size_t)nn);
-    }
+    run_steps(&g, &c, dt, nsub, nsteps);
     double err = 0.0;
     for (int i = 0; i <= g.nx; i++) {
         double x = 3.0 * i / g.nx;
@@ -136,7 +144,6 @@ static double accel_error(int nsteps, double dt, int nsub, int nx)
     cm_crush c = ref_crush();
     const double u0 = 0.2, k = 4.0, L = 3.0, a = 0.05, b = 0.02;
     const double T = nsteps * dt;
-    int nn = (g.nx + 1) * (g.ny + 1);
     c.delta = 0; /* pure transport */
     c.lambda_in = (real_t)(a + b * L);
     for (int i = 0; i <= g.nx; i++) {
@@ -149,12 +156,7 @@ static double accel_error(int nsteps, double dt, int nsub, int nx)
             lam_a[n] = (real_t)(a + b * x);
         }
     }
-    for (int s = 0; s < nsteps; s++) {
-        assert_int_equal(cm_size_step_sub(&g, &c, uvp, (real_t)dt, nsub,
-                                          lam_a, lam_b),
-                         CM_OK);
-        memcpy(lam_a, lam_b, sizeof(real_t) * (size_t)nn);
-    }
+    run_steps(&g, &c, dt, nsub, nsteps);
     double err = 0.0;
     for (int i = 0; i <= g.nx; i++) {
         double x = L * i / g.nx;

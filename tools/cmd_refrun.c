@@ -40,7 +40,6 @@ static const ct_opt k_opts[N_OPTS] = {
 #define LAM_MAX ((CM_MAX_NX + 1) * (CM_MAX_NY + 1))
 #define TH_ITERS 40    /* Newton steps per solve, as refsteady        */
 #define TH_TOL 1e-10   /* relative step that ends a solve             */
-#define FLUX_GAUSS 4   /* Gauss points per size-grid interval, outlet */
 
 typedef struct {
     int nx, ny, lnx, lny, sub;
@@ -163,29 +162,21 @@ static void th_to_grid(const ct_th *t)
 }
 
 /* int lambda u+ dy / int u+ dy over the outlet x = 0 (u+ = max(-u, 0),
- * the outflow, as the shipped output; Gauss points on each interval of
- * the size grid's outlet column). */
+ * the outflow, as the shipped output; the reference's Gauss rule on each
+ * interval of the size grid's outlet column). */
 static double lambda_flux(const ct_th *t, const real_t *lam)
 {
-    static const double gx[FLUX_GAUSS] = {-0.8611363115940526,
-                                          -0.3399810435848563,
-                                          0.3399810435848563,
-                                          0.8611363115940526};
-    static const double gw[FLUX_GAUSS] = {0.3478548451374538,
-                                          0.6521451548625461,
-                                          0.6521451548625461,
-                                          0.3478548451374538};
     double num = 0.0, den = 0.0;
     const double ho = (double)g_lg.chan.h_out;
     for (int j = 0; j < g_lg.ny; j++) {
         const double y0 = (double)g_lg.eta[j] * ho;
         const double y1 = (double)g_lg.eta[j + 1] * ho;
-        for (int g = 0; g < FLUX_GAUSS; g++) {
-            const double y = 0.5 * (y0 + y1) + 0.5 * (y1 - y0) * gx[g];
+        for (int g = 0; g < CT_TH_NG; g++) {
+            const double y = 0.5 * (y0 + y1) + 0.5 * (y1 - y0) * ct_th_gx[g];
             double v[3];
             ct_th_eval(t, 0.0, y, v);
             const double up = v[0] < 0.0 ? -v[0] : 0.0;
-            const double w = 0.5 * (y1 - y0) * gw[g];
+            const double w = 0.5 * (y1 - y0) * ct_th_gw[g];
             num += w * up * (double)cm_size_eval(&g_lg, lam, CM_R(0.0),
                                                   (real_t)y);
             den += w * up;
@@ -231,13 +222,13 @@ static void tick(ct_th *t, const cm_model_params *prm, const ct_stroke_gen *g,
     const double dt = (double)prm->dt, h = dt / (double)o->sub;
     ct_th_info info;
     memset(&info, 0, sizeof info);
-    double flux = 0.0;
+    int failed = 0;
     for (int s = 1; s <= o->sub; s++) {
         const double ts = (double)(k - 1) * dt + (double)s * h;
         t->p.ph = ct_stroke_at(g, ts);
         t->p.lam = g_lam[*cur];
         int rc = ct_th_solve(t, TH_ITERS, TH_TOL, &info);
-        acc->failed += rc == 2 && s == o->sub;
+        failed |= rc == 2;
         acc->newton_max = info.iters > acc->newton_max ? info.iters
                                                        : acc->newton_max;
         th_to_grid(t);
@@ -245,8 +236,8 @@ static void tick(ct_th *t, const cm_model_params *prm, const ct_stroke_gen *g,
                            g_lam[*cur], g_lam[1 - *cur]);
         *cur = 1 - *cur;
     }
-    t->p.lam = g_lam[*cur];
-    flux = lambda_flux(t, g_lam[*cur]);
+    const double flux = lambda_flux(t, g_lam[*cur]);
+    acc->failed += failed;
     acc->ticks++;
     acc->tension += info.p_min_far < (double)CM_P_FLOOR;
     const double tk = (double)k * dt, eps_t = 1e-3 * dt;

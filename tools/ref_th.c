@@ -30,14 +30,14 @@
 #include <stddef.h>
 #include <string.h>
 
-#define NG 4   /* Gauss points per direction */
+#define NG CT_TH_NG
 #define NLOC 22 /* local dofs: 9 x (u, v) + 4 p */
 
-static const double k_gx[NG] = {-0.86113631159405257522,
+const double ct_th_gx[NG] = {-0.86113631159405257522,
                                 -0.33998104358485626480,
                                 0.33998104358485626480,
                                 0.86113631159405257522};
-static const double k_gw[NG] = {0.34785484513745385737,
+const double ct_th_gw[NG] = {0.34785484513745385737,
                                 0.65214515486254614263,
                                 0.65214515486254614263,
                                 0.34785484513745385737};
@@ -318,8 +318,8 @@ static void elem_geo(const ct_th *t, int ie, int je, th_geo *g)
     for (int gi = 0; gi < NG; gi++) {
         for (int gj = 0; gj < NG; gj++) {
             th_pt *p = &g->vol[gi * NG + gj];
-            shapes_at(X, Y, k_gx[gi], k_gx[gj], p, &det, txi, teta);
-            p->w = k_gw[gi] * k_gw[gj] * det;
+            shapes_at(X, Y, ct_th_gx[gi], ct_th_gx[gj], p, &det, txi, teta);
+            p->w = ct_th_gw[gi] * ct_th_gw[gj] * det;
             area += p->w;
         }
     }
@@ -331,10 +331,10 @@ static void elem_geo(const ct_th *t, int ie, int je, th_geo *g)
         for (int k = 0; k < NG; k++) {
             double xi, eta;
             th_pt *p = &g->edge[part][k];
-            edge_ref(part, k_gx[k], &xi, &eta);
+            edge_ref(part, ct_th_gx[k], &xi, &eta);
             shapes_at(X, Y, xi, eta, p, &det, txi, teta);
             const double *tg = part <= CM_FLOW_TOP ? txi : teta;
-            p->w = k_gw[k] * sqrt(tg[0] * tg[0] + tg[1] * tg[1]);
+            p->w = ct_th_gw[k] * sqrt(tg[0] * tg[0] + tg[1] * tg[1]);
             exact_normal(t, part, p->x, p->n);
             p->t[0] = p->n[1];
             p->t[1] = -p->n[0];

@@ -68,6 +68,11 @@ typedef struct {
     double q[CT_TH_MAX_DOF];
 } ct_th;
 
+/* The Gauss-Legendre rule of the reference's elements (per direction,
+ * on [-1, 1]); cmd_refrun.c integrates the outlet's size flux with it. */
+#define CT_TH_NG 4
+extern const double ct_th_gx[CT_TH_NG], ct_th_gw[CT_TH_NG];
+
 typedef struct {
     int status;           /* 0 converged, 1 max iterations, 2 failed      */
     int iters;
