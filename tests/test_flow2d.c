@@ -1061,7 +1061,8 @@ static void test_tension_held(void **state)
  * eps = 2): the direct path from the parallel channel slides away, so
  * the init lifts p_h while the shape forms and lowers it after.  Its
  * answer is the one a different route gives: warm solves walking down in
- * p_h from a direct init at 1.2.  On the reference channel below its
+ * p_h from a direct init at 1.5 (at 1.2 the direct path slides away too
+ * since the sloped inlet's corner is pinned, u = 0).  On the reference channel below its
  * runaway (Q_out grows without bound as p_h falls toward ~0.41), the init
  * says CM_ERR_NO_STEADY_FLOW whatever the target, and is not ready. */
 static void test_low_ph_paths(void **state)
@@ -1076,10 +1077,10 @@ static void test_low_ph_paths(void **state)
     p.rheo.eps = CM_R(2.0);
     assert_int_equal(cm_flow_init(&flow, &p, CM_R(0.7), NULL, &a), CM_OK);
     assert_true(flow.cont_lift > CM_R(0.0)); /* the direct path failed */
-    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.2), NULL, &b), CM_OK);
+    assert_int_equal(cm_flow_init(&flow, &p, CM_R(1.5), NULL, &b), CM_OK);
     assert_true(flow.cont_lift == CM_R(0.0));
-    for (int k = 1; k <= 10; k++) {
-        real_t ph = CM_R(1.2) - CM_R(0.05) * (real_t)k;
+    for (int k = 1; k <= 16; k++) {
+        real_t ph = CM_R(1.5) - CM_R(0.05) * (real_t)k;
         assert_int_equal(cm_flow_solve(&flow, ph, &b), CM_OK);
         assert_int_equal(b.held, 0);
     }

@@ -503,9 +503,41 @@ static void elem_res(const ct_th *t, const th_geo *g, const double q[NLOC],
 }
 
 /* ---- assembly ---------------------------------------------------------- */
-/* v = 0 strongly at the ends (eq. 25): the v dofs of columns 0, 2nx. */
-static int is_dirichlet(const ct_th *t, int ie, int a_loc)
+/* u at a sloped end's top corner, where v = 0 (end) and u.n = 0 (wall)
+ * leave u = 0 (eq. 24; the shipped dirichlet() in flow2d_assemble.c).
+ * Not at the outlet of the outlet_free_v variant. */
+static int corner_u(const ct_th *t, int ie, int je, int a_loc)
 {
+    if (a_loc >= 18 || a_loc % 2 != 0 || je != t->p.ny - 1 ||
+        (a_loc / 2) % 3 != 2) {
+        return 0;
+    }
+    const int ia = (a_loc / 2) / 3;
+    const cm_channel *g = &t->p.prm.channel;
+    return (ie == 0 && ia == 0 && g->tan_alpha != CM_R(0.0) &&
+            !t->p.outlet_free_v) ||
+           (ie == t->p.nx - 1 && ia == 2 && g->tan_beta != CM_R(0.0));
+}
+
+/* The dof of u at the top corner of end s (0 outlet, 1 inlet) if that end
+ * slopes, else -1. */
+static int corner_dof(const ct_th *t, int s)
+{
+    const cm_channel *g = &t->p.prm.channel;
+    const real_t slope = s == 0 ? g->tan_alpha : g->tan_beta;
+    if (slope == CM_R(0.0) || (s == 0 && t->p.outlet_free_v)) {
+        return -1;
+    }
+    return t->iu[(s == 0 ? 0 : t->nvc - 1) * t->nvr + t->nvr - 1];
+}
+
+/* v = 0 strongly at the ends (eq. 24): the v dofs of columns 0, 2nx;
+ * and the sloped ends' corner u. */
+static int is_dirichlet(const ct_th *t, int ie, int je, int a_loc)
+{
+    if (corner_u(t, ie, je, a_loc)) {
+        return 1;
+    }
     if (a_loc >= 18 || a_loc % 2 == 0) {
         return 0;
     }
@@ -520,12 +552,12 @@ static void band_add(const ct_th *t, int i, int j, double v)
     CM_GB_AT(g_ab, ldab, kl, kl, i, j) += (real_t)v;
 }
 
-static void elem_jac(const ct_th *t, int ie, const th_geo *g,
+static void elem_jac(const ct_th *t, int ie, int je, const th_geo *g,
                      const int dof[NLOC], double ql[NLOC])
 {
     double rp[NLOC], rm[NLOC];
     for (int j = 0; j < NLOC; j++) {
-        if (is_dirichlet(t, ie, j)) {
+        if (is_dirichlet(t, ie, je, j)) {
             continue;
         }
         const double q0 = ql[j], hs = 1e-6 * (1.0 + fabs(q0));
@@ -535,7 +567,7 @@ static void elem_jac(const ct_th *t, int ie, const th_geo *g,
         elem_res(t, g, ql, rm);
         ql[j] = q0;
         for (int i = 0; i < NLOC; i++) {
-            if (!is_dirichlet(t, ie, i)) {
+            if (!is_dirichlet(t, ie, je, i)) {
                 band_add(t, dof[i], dof[j], (rp[i] - rm[i]) / (2.0 * hs));
             }
         }
@@ -562,12 +594,12 @@ static void assemble(const ct_th *t, const double *q, int jac)
             }
             elem_res(t, &g, ql, r);
             for (int a = 0; a < NLOC; a++) {
-                if (!is_dirichlet(t, ie, a)) {
+                if (!is_dirichlet(t, ie, je, a)) {
                     g_res[dof[a]] += r[a];
                 }
             }
             if (jac) {
-                elem_jac(t, ie, &g, dof, ql);
+                elem_jac(t, ie, je, &g, dof, ql);
             }
         }
     }
@@ -578,6 +610,12 @@ static void assemble(const ct_th *t, const double *q, int jac)
             }
             int k = t->iu[(t->nvc - 1) * t->nvr + r] + 1;
             band_add(t, k, k, 1.0);
+        }
+        for (int s = 0; s < 2; s++) {
+            const int k = corner_dof(t, s);
+            if (k >= 0) {
+                band_add(t, k, k, 1.0);
+            }
         }
     }
 }
@@ -607,6 +645,12 @@ static void zero_end_v(ct_th *t)
             t->q[t->iu[r] + 1] = 0.0;
         }
         t->q[t->iu[(t->nvc - 1) * t->nvr + r] + 1] = 0.0;
+    }
+    for (int s = 0; s < 2; s++) {
+        const int k = corner_dof(t, s);
+        if (k >= 0) {
+            t->q[k] = 0.0;
+        }
     }
 }
 
