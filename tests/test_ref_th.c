@@ -278,6 +278,81 @@ static void test_th_size_field(void **state)
 /* `crusher refsteady` against `crusher steady` where both converge: the
  * reference scene (alpha = beta = 0) at p_h = 0.7.  Measured: TH 30 x 6
  * Q_out 0.0140027, shipped 48 x 16 0.0140013 (docs/reference.md). */
+/* The issue's sloped scene (theta 60.8, h_out 0.285, alpha 3.8, beta 5.6,
+ * eps 0.36, p_h 0.564).  At a sloped end's top corner v = 0 (end) and
+ * u.n = 0 (wall) leave u = 0 (eq. 24); both discretisations pin it.  Then
+ * the TH sequence 15 x 3, 30 x 6, 60 x 12 (columns graded to the gap only)
+ * converges, each halving's increment below half the one before (measured
+ * 0.00408, 0.00137), and the shipped 64 x 32 lies within 1 % of TH 60 x 12
+ * (measured -0.6 %).  Without the pin the TH sequence fell by 4-7 % a
+ * halving from above and the shipped one rose, not monotonically, from
+ * below (docs/reference.md). */
+static ct_th g_th2;
+
+static void sloped_scene(cm_flow_params *prm)
+{
+    cm_flow_default_params(prm);
+    prm->theta = (real_t)(60.8 * CM_PI / 180.0);
+    prm->rheo.eps = (real_t)0.36;
+    prm->channel.h_out = (real_t)0.285;
+    prm->channel.tan_alpha = (real_t)tan(3.8 * CM_PI / 180.0);
+    prm->channel.tan_beta = (real_t)tan(5.6 * CM_PI / 180.0);
+}
+
+static double th_solve_at(ct_th *t, const ct_th *from, const cm_flow *f,
+                          const cm_flow_params *prm, int nx)
+{
+    ct_th_params tp;
+    memset(&tp, 0, sizeof tp);
+    tp.prm = *prm;
+    tp.ph = 0.564;
+    tp.lambda = (double)prm->channel.h_out;
+    tp.nx = nx;
+    tp.ny = nx / 5;
+    tp.grading = (double)prm->grading;
+    tp.wall_grading = (double)prm->wall_grading;
+    tp.corner_grading = 1.0;
+    ct_th_info info;
+    assert_int_equal(ct_th_setup(t, &tp), 0);
+    if (from != NULL) {
+        ct_th_guess_th(t, from);
+    } else {
+        ct_th_guess_flow(t, f);
+    }
+    assert_int_equal(ct_th_solve(t, 40, 1e-10, &info), 0);
+    double out[3];
+    ct_th_eval(t, 0.0, (double)prm->channel.h_out, out);
+    assert_true(out[0] == 0.0 && out[1] == 0.0);
+    return info.Q_out;
+}
+
+static void test_sloped_outlet_converges(void **state)
+{
+    (void)state;
+    cm_flow_params prm;
+    cm_flow_info fi;
+    sloped_scene(&prm);
+    prm.nx = 64;
+    prm.ny = 32;
+    assert_int_equal(cm_flow_init(&g_sf, &prm, (real_t)0.564, NULL, &fi),
+                     CM_OK);
+    assert_int_equal(fi.status, CM_FLOW_CONVERGED);
+    real_t x, y, u, v, p;
+    cm_flow_node(&g_sf, CM_FLOW_NODE(prm.ny, 0, prm.ny), &x, &y, &u, &v, &p);
+    assert_true(x == CM_R(0.0) && u == CM_R(0.0) && v == CM_R(0.0));
+    cm_flow_node(&g_sf, CM_FLOW_NODE(prm.ny, prm.nx, prm.ny), &x, &y, &u, &v,
+                 &p);
+    assert_true(u == CM_R(0.0) && v == CM_R(0.0)); /* the sloped inlet */
+    const double q15 = th_solve_at(&g_th, NULL, &g_sf, &prm, 15);
+    const double q30 = th_solve_at(&g_th2, &g_th, NULL, &prm, 30);
+    const double q60 = th_solve_at(&g_th, &g_th2, NULL, &prm, 60);
+    print_message("  Q_out: TH 15 x 3 %.6f, 30 x 6 %.6f, 60 x 12 %.6f; "
+                  "shipped 64 x 32 %.6f\n",
+                  q15, q30, q60, (double)fi.Q_out);
+    assert_true(fabs(q60 - q30) < 0.5 * fabs(q30 - q15));
+    assert_double_near((double)fi.Q_out, q60, 0.01 * q60);
+}
+
 static void test_cli_refsteady(void **state)
 {
     (void)state;
@@ -339,6 +414,7 @@ int main(void)
         cmocka_unit_test(test_mms_stokes),
         cmocka_unit_test(test_mms_mu_i),
         cmocka_unit_test(test_th_size_field),
+        cmocka_unit_test(test_sloped_outlet_converges),
         cmocka_unit_test(test_cli_refsteady),
         cmocka_unit_test(test_cli_refrun),
     };

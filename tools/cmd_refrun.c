@@ -295,7 +295,10 @@ static int run_reference(const ct_io *io, const ct_args *a,
     tp.ph = (double)g_model.out.ph;
     tp.lambda = (double)prm->flow.channel.h_out;
     tp.grading = (double)prm->flow.grading;
-    tp.cluster = (double)CM_MESH_OUTLET_CLUSTER;
+    /* columns graded to the gap only: with the outlet clustering of the
+     * shipped mesh a 60 x 12 TH mesh has p < 0 next to a pinned corner
+     * and more than one converged solution (docs/reference.md) */
+    tp.cluster = 0.0;
     tp.wall_grading = (double)prm->flow.wall_grading;
     tp.corner_grading = 1.0;
     tp.lam_grid = &g_lg;
