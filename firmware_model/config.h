@@ -198,14 +198,14 @@ typedef double real_t;
 /* Column grading to the gap, 0 (uniform) .. 1 (cm_mesh_columns). */
 #define CM_FLOW_DEFAULT_GRADING CM_R(1.0)
 /* Column clustering at a sloped outlet (cm_mesh_columns, docs/flow2d.md
- * "Mesh"): with grading > 0 the column density h^-grading is multiplied
- * by 1 + A |tan(alpha)| exp(-x / h_out), A = this.  Where the outlet wall
- * slopes (alpha != 0), v = 0 at the outlet (eq. 25) and u.n = 0 on the
- * wall pin the velocity at the top corner and the flow turns within about
- * h_out of the outlet; 12 columns graded to the gap alone left Q_out 9-21 %
- * low on typical sloped scenes (docs/performance.md).  alpha = 0 leaves the
- * mesh unchanged to the bit. */
-#define CM_MESH_OUTLET_CLUSTER CM_R(80.0)
+ * "Mesh"): with grading > 0 and alpha != 0 the column density h^-grading
+ * is multiplied by 1 + A exp(-x / h_out), A = this.  Where the outlet
+ * wall slopes, v = 0 at the outlet and u.n = 0 on the wall (eq. 24) pin
+ * u = 0 at the top corner, however small the slope, and the flow recovers
+ * within about h_out of the outlet.  A = 12 was chosen on 44 steady solves
+ * of 22 typical scenes against the Taylor-Hood reference (docs/flow2d.md).
+ * alpha = 0 leaves the mesh unchanged to the bit. */
+#define CM_MESH_OUTLET_CLUSTER CM_R(12.0)
 /* Row clustering at the walls, 0 (uniform) .. 1 (cm_mesh_rows). */
 #define CM_FLOW_DEFAULT_WALL_GRADING CM_R(0.5)
 /* Warm-start predictor of cm_flow_solve: 0 = the last solution, 1 = the

@@ -70,16 +70,15 @@ real_t cm_stroke_ph(real_t p_low, real_t p_high, real_t R, real_t t)
     return p_low + (p_high - p_low) * (CM_R(1.0) + CM_SIN(arg));
 }
 
-/* 1 + A |tan alpha| exp(-x / h_out): the columns cluster within about
- * h_out of a sloped outlet (config.h CM_MESH_OUTLET_CLUSTER); exactly 1
- * for alpha = 0.  h_out > 0: cm_mesh_columns checked h(0). */
+/* 1 + A exp(-x / h_out) at a sloped outlet: the columns cluster within
+ * about h_out of its pinned corner (config.h CM_MESH_OUTLET_CLUSTER);
+ * exactly 1 for alpha = 0.  h_out > 0: cm_mesh_columns checked h(0). */
 static real_t outlet_cluster(const cm_channel *g, real_t x)
 {
-    const real_t a = CM_MESH_OUTLET_CLUSTER * CM_FABS(g->tan_alpha);
-    if (a == CM_R(0.0)) {
+    if (g->tan_alpha == CM_R(0.0)) {
         return CM_R(1.0);
     }
-    return CM_R(1.0) + a * CM_EXP(-x / g->h_out);
+    return CM_R(1.0) + CM_MESH_OUTLET_CLUSTER * CM_EXP(-x / g->h_out);
 }
 
 /* Density h(x)^-grading of the column parameter s at the midpoint of

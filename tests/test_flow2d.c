@@ -1339,7 +1339,7 @@ static void test_outlet_cluster(void **state)
     p.channel.tan_alpha = (real_t)tan(8.0 * DEG);
     assert_int_equal(cm_flow_init(&flow, &p, CM_R(0.8), NULL, &fine), CM_OK);
     assert_int_equal(fine.status, CM_FLOW_CONVERGED);
-    const double a = (double)CM_MESH_OUTLET_CLUSTER * (double)p.channel.tan_alpha;
+    const double a = (double)CM_MESH_OUTLET_CLUSTER; /* any alpha != 0 */
     const double total = int_h_pow_cl(&p.channel, 3.0, 1.0, a);
     for (int i = 0; i <= p.nx; i++) {
         real_t x, y, u, v, pp;

@@ -94,22 +94,22 @@ static void test_stress_scene_set(void **state)
  * those of a defensible state.  The largest mean speed of any other scene
  * of the 5,000 edge scenes and the first 1,000 typical ones is 11.3, so
  * 1e3 is far above every physical one.  The scene runs with the pair that
- * reached that state (3 bubbles, 3 x 3 points); the shipped rotated pair
- * refuses it at init in double (runaway below p_h 0.642, above its p_low
- * 0.605).  With the sloped ends' corners pinned (u = 0) that pair refuses
- * it too (runaway below 0.728), so it runs from p_low 0.73, where 3 of its
- * ticks are in tension. */
+ * reached that state (3 bubbles, 3 x 3 points).  Since the sloped ends'
+ * corners are pinned (u = 0) and the outlet columns cluster at any slope,
+ * the scene (p_low 0.605) runs inside the model; at p_low 0.6 both pairs
+ * reach tension (5 and 3 ticks) and stay below a mean speed of 0.06. */
 static void test_stress_no_absurd_speed(void **state)
 {
     (void)state;
-    assert_int_equal(RUN("stress", "--scene-seed", "7475"), 0);
-    assert_true(strstr(g_out, "\"class\":\"refused_init\"") != NULL ||
-                strstr(g_out, "\"class\":\"tension\"") != NULL);
+    assert_int_equal(RUN("stress", "--scene-seed", "7475", "--set",
+                         "ph_low=0.6"),
+                     0);
+    assert_non_null(strstr(g_out, "\"class\":\"tension\""));
     assert_true(json_number(g_out, "max_mean_speed") < 1e3);
     assert_true(json_number(g_out, "non_finite") == 0.0);
     assert_int_equal(RUN("stress", "--scene-seed", "7475", "--set",
                          "bubbles=3", "--set", "quad=3", "--set",
-                         "ph_low=0.73"),
+                         "ph_low=0.6"),
                      0);
     const double umax = json_number(g_out, "max_mean_speed");
     const double qmax = json_number(g_out, "max_abs_Q_out");

@@ -25,8 +25,9 @@ static const ct_opt k_opts[N_OPTS] = {
      "default 60x12"},
     {"--grading", "G", "column grading to the gap h^-G (default: the "
                        "scene's grading)"},
-    {"--cluster", "A", "column clustering at a sloped outlet (default 80, "
-                       "the shipped CM_MESH_OUTLET_CLUSTER)"},
+    {"--cluster", "A", "column clustering 1 + A exp(-x/h_out) at a sloped "
+                       "outlet (default 0, graded to the gap only; the "
+                       "shipped mesh has CM_MESH_OUTLET_CLUSTER)"},
     {"--wall-grading", "W", "row clustering at the walls (default: the "
                             "scene's wall_grading)"},
     {"--corner-grading", "GAMMA",
@@ -186,7 +187,7 @@ static int read_opts(const ct_io *io, const ct_args *a,
     m->n = 1;
     m->grading = (double)prm->grading;
     m->wall = (double)prm->wall_grading;
-    m->cluster = (double)CM_MESH_OUTLET_CLUSTER;
+    m->cluster = 0.0; /* independent of the shipped column law */
     m->cgrade = 1.0;
     if (a->given[OPT_MESH]) {
         m->n = parse_meshes(a->value[OPT_MESH], m->nx, m->ny, 16);

@@ -125,21 +125,22 @@ static double h_of(const ct_th *t, double x)
     return (double)cm_h(&t->p.prm.channel, (real_t)x);
 }
 
-/* Vertex columns: density h^-g (1 + A |tan alpha| e^{-x/h_out}), the
- * law of cm_mesh_columns (docs/flow2d.md sec. 1), 8192 midpoint samples,
+/* Vertex columns: density h^-g (1 + A e^{-x/h_out}) (A only if alpha !=
+ * 0), the law of cm_mesh_columns (docs/flow2d.md sec. 1); the reference
+ * runs use A = 0.  8192 midpoint samples,
  * cumulative inverted piecewise linearly. */
 static void build_columns(ct_th *t)
 {
     enum { NS = 8192 };
     static double cum[NS + 1];
     const cm_channel *g = &t->p.prm.channel;
-    const double L = (double)g->L, ta = fabs((double)g->tan_alpha);
-    const double ho = (double)g->h_out;
+    const double L = (double)g->L, ho = (double)g->h_out;
+    const double a = g->tan_alpha != CM_R(0.0) ? t->p.cluster : 0.0;
     cum[0] = 0.0;
     for (int s = 0; s < NS; s++) {
         double x = L * (s + 0.5) / NS;
         double d = pow(h_of(t, x), -t->p.grading) *
-                   (1.0 + t->p.cluster * ta * exp(-x / ho));
+                   (1.0 + a * exp(-x / ho));
         cum[s + 1] = cum[s] + d * L / NS;
     }
     int s = 0;

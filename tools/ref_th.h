@@ -46,7 +46,7 @@ typedef struct {
     const real_t *lam;    /* grid (bilinear), instead of lambda; NULL: off */
     int nx, ny;           /* elements                                     */
     double grading;       /* columns: density h^-g (cm_mesh_columns' law) */
-    double cluster;       /* x 1 + A |tan alpha| exp(-x/h_out)            */
+    double cluster;       /* x 1 + A exp(-x/h_out) if alpha != 0          */
     double corner_grading; /* gamma >= 1: columns and rows graded toward
                             * the outlet's top corner (docs/reference.md) */
     double wall_grading;  /* rows, cm_mesh_rows' law                      */
