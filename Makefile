@@ -100,7 +100,7 @@ cmocka:
 	  fi; \
 	fi
 
-$(BUILD)/tests/%: tests/%.c $(TOOLLIB) $(LIB) $(STAMP)
+$(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(TOOLLIB) $(LIB) $(STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) -Itests $(CMOCKA_CFLAGS) $(CFLAGS) -o $@ $< \
 	  $(TOOLLIB) $(LIB) $(CMOCKA_LIBS) $(LDFLAGS) $(LDLIBS)

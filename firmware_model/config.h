@@ -195,6 +195,14 @@ typedef double real_t;
  * Newton iterations from the last solution (worst 1.31 %, Q_out). */
 #define CM_FLOW_DEFAULT_NX 12
 #define CM_FLOW_DEFAULT_NY 8
+/* The host tools' default mesh (`crusher run`, `steady`, ...; the key
+ * defaults of tools/keys.c): the firmware's accuracy is bounded by its
+ * 512 KiB, the host's is not.  24 x 16 was chosen from 100 typical
+ * time-dependent scenes against the Taylor-Hood reference (docs/reference.md):
+ * the worst M_2 error within 2 % in 77 of 88, at 6x the host cost of 12 x 8;
+ * 48 x 16 refuses 5 more of them at init. */
+#define CM_HOST_DEFAULT_NX 24
+#define CM_HOST_DEFAULT_NY 16
 /* Column grading to the gap, 0 (uniform) .. 1 (cm_mesh_columns). */
 #define CM_FLOW_DEFAULT_GRADING CM_R(1.0)
 /* Column clustering at a sloped outlet (cm_mesh_columns, docs/flow2d.md

@@ -18,7 +18,7 @@
 
 /* ---- running ct_main with captured stdout / stderr -------------------- */
 #define OUT_MAX (1 << 20)
-#define MAX_ARGS 40
+#define MAX_ARGS 48
 static char g_dir[512]; /* mkdtemp() directory of this test run */
 static char g_out[OUT_MAX], g_err[OUT_MAX];
 

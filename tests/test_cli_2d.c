@@ -115,13 +115,13 @@ static void test_steady_json(void **state)
 }
 
 /* The CLI defaults are the reference scene at p_h = 1.2, lambda = h_out,
- * with the firmware mesh and Newton defaults. */
+ * with the host's mesh (CM_HOST_DEFAULT_NX, NY) and the Newton defaults. */
 static void test_steady_defaults_are_reference(void **state)
 {
     cm_flow_params p;
     cm_flow_info in;
     (void)state;
-    reference_flow(&p, CM_FLOW_DEFAULT_NX, CM_FLOW_DEFAULT_NY);
+    reference_flow(&p, CM_HOST_DEFAULT_NX, CM_HOST_DEFAULT_NY);
     solve_direct(&p, 1.2, &in);
     assert_int_equal(RUN("steady", "--json"), 0);
     assert_rel_near(json_number(g_out, "Q_out"), in.Q_out, TOL(1e-8, 1e-4),

@@ -159,16 +159,25 @@ static void test_stress_halving_budget(void **state)
     assert_true(json_number(g_out, "non_finite") == 0.0);
 }
 
-/* Stress scene `seed` is ok at the defaults; its words run through
- * `crusher run` with the --set words w1 and w2 (NULL: none) added give
- * this many degraded ticks. */
+/* The firmware's mesh (config.h CM_FLOW_DEFAULT_NX, NY) as --set words. */
+#define FW_STR2(x) #x
+#define FW_STR(x) FW_STR2(x)
+#define FW_NX "nx=" FW_STR(CM_FLOW_DEFAULT_NX)
+#define FW_NY "ny=" FW_STR(CM_FLOW_DEFAULT_NY)
+
+/* Stress scene `seed` is ok at the defaults on the firmware's mesh (whose
+ * tick these paths are for); its words run through `crusher run` on that
+ * mesh with the --set words w1 and w2 (NULL: none) added give this many
+ * degraded ticks. */
 static double stress_seed_degraded(const char *seed, const char *w1,
                                    const char *w2)
 {
     static char words[2048];
     const char *args[MAX_ARGS];
     int n = 0;
-    assert_int_equal(RUN("stress", "--scene-seed", seed), 0);
+    assert_int_equal(RUN("stress", "--scene-seed", seed, "--set", FW_NX,
+                         "--set", FW_NY),
+                     0);
     assert_non_null(strstr(g_out, "\"class\":\"ok\""));
     assert_int_equal(json_field(g_out, "set", words, sizeof words), 0);
     size_t len = strlen(words);
@@ -176,11 +185,15 @@ static double stress_seed_degraded(const char *seed, const char *w1,
     words[len - 1] = '\0'; /* the JSON string's quotes */
     args[n++] = "run";
     args[n++] = "--json";
-    for (char *w = strtok(words + 1, " "); w != NULL && n < MAX_ARGS - 4;
+    for (char *w = strtok(words + 1, " "); w != NULL && n < MAX_ARGS - 8;
          w = strtok(NULL, " ")) {
         args[n++] = "--set";
         args[n++] = w;
     }
+    args[n++] = "--set";
+    args[n++] = FW_NX;
+    args[n++] = "--set";
+    args[n++] = FW_NY;
     args[n++] = "--set";
     args[n++] = w1;
     if (w2 != NULL) {
