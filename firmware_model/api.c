@@ -20,8 +20,8 @@ static const char *const generic_msg[] = {
     "bad argument: NULL, out of range or not finite",         /* -1 */
     "a size exceeds a compile-time capacity (config.h)",      /* -2 */
     "singular matrix: an exactly zero pivot",                 /* -3 */
-    "sample refused: NaN, inf, negative or at/above the flow bound (19); "
-    "state unchanged",                                        /* -4 */
+    "sample refused: NaN, inf, negative or at/above CM_PH_SAMPLE_FACTOR "
+    "times the flow bound (19); state unchanged",                                        /* -4 */
     "dt too long: Courant number above cfl_max x CM_SIZE_MAX_SUBSTEPS", /* -5 */
     "model not initialised: call cm_model_init first",        /* -6 */
     "the solver found no steady flow: the continuation from the parallel "
@@ -95,7 +95,7 @@ int cm_model_params_sample_bounds(const cm_model_params *prm, real_t *lo,
     cm_ph_bounds(prm->flow.theta, prm->flow.rheo.zeta_s,
                  prm->flow.rheo.zeta_2, &lo18, &hi18);
     *lo = CM_R(0.0);
-    *hi = hi18;
+    *hi = CM_PH_SAMPLE_FACTOR * hi18; /* config.h: a plausibility bound */
     return CM_OK;
 }
 

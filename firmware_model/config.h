@@ -195,6 +195,14 @@ typedef double real_t;
  * Newton iterations from the last solution (worst 1.31 %, Q_out). */
 #define CM_FLOW_DEFAULT_NX 12
 #define CM_FLOW_DEFAULT_NY 8
+/* The largest p_h sample the model takes, as a multiple of the parallel
+ * channel's locking pressure, the upper bound of eq. (19).  That bound is
+ * the 1D problem's: the 2D channel, driven by p_step as well, still flows
+ * above it (reference scene at p_h = 12, four times the bound: Q_out
+ * 0.0010, Newton converged), so a stroke's peak there is a reading, not
+ * bad input.  Beyond 4 times it a reading is taken as implausible (for
+ * example a sample in plant units, docs/model.md "Scalings"). */
+#define CM_PH_SAMPLE_FACTOR CM_R(4.0)
 /* The host tools' default mesh (`crusher run`, `steady`, ...; the key
  * defaults of tools/keys.c): the firmware's accuracy is bounded by its
  * 512 KiB, the host's is not.  24 x 16 was chosen from 100 typical

@@ -806,7 +806,7 @@ enum { CM_TICK_FULL = 0, CM_TICK_REDUCED = 1, CM_TICK_FALLBACK = 2 };
 /* Errors of cm_model_init / cm_model_step beyond the generic ones;
  * cm_strerror() gives a message for every code. */
 enum {
-    CM_ERR_SAMPLE = -4,     /* p_h sample NaN, inf, negative or above (19) */
+    CM_ERR_SAMPLE = -4,     /* p_h NaN, inf, negative, >= the sample bound */
     CM_ERR_DT = -5,         /* dt beyond the advective limit: Courant number
                              * above cfl_max x CM_SIZE_MAX_SUBSTEPS        */
     CM_ERR_NOT_READY = -6,  /* step before a successful init               */
@@ -930,7 +930,7 @@ typedef struct {
     cm_size_grid grid;
     real_t lam_new[CM_FLOW_MAX_NODE]; /* lambda scratch                  */
     real_t last_ph;
-    real_t ph_hi;                     /* upper flow bound, eq. (19)      */
+    real_t ph_hi;                     /* sample bound: 4 x eq. (19)      */
     int lam_changed;                  /* lambda moved in the last step   */
     int ready;
     cm_rom rom;                       /* the reduced tick (rom.b NULL:
@@ -950,7 +950,7 @@ void cm_model_default_params(cm_model_params *prm);
  * real sample: a ph0 from another stroke phase costs one degraded tick).
  * Work bounded by the continuation and Newton counts.
  *   CM_ERR_ARG (NULL), CM_ERR_ABI, CM_ERR_PARAM_BASE - id (cm_param_name
- *   names it; ph0 outside [0, bound (19)) is CM_PAR_PH0): *m is not
+ *   names it; ph0 outside the sample bounds is CM_PAR_PH0): *m is not
  *   written, so a running model keeps running.
  *   CM_ERR_DT (dt beyond cfl_max x CM_SIZE_MAX_SUBSTEPS at the new
  *   first state) and
@@ -962,7 +962,7 @@ void cm_model_default_params(cm_model_params *prm);
 int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0);
 
 /* Advance one tick with the stroke sample ph.  A bad sample (NaN, inf,
- * negative, at or above the bound (19)) returns CM_ERR_SAMPLE with
+ * negative, at or above the sample bound) returns CM_ERR_SAMPLE with
  * out->status = CM_STEP_REJECTED and the model state untouched (the model
  * clock does not advance: see cm_model_step_hold). */
 int cm_model_step(cm_model *m, real_t ph, cm_outputs *out);
@@ -1052,8 +1052,9 @@ int cm_param_in_range(int id, real_t v);
 int cm_flow_check(const cm_flow_params *prm);
 int cm_model_check(const cm_model_params *prm);
 
-/* The samples cm_model_step accepts: lo <= ph < hi, lo = 0 and hi the
- * bound (19) of theta, zeta_s (eq. 18, 19).  From parameters (before an
+/* The samples cm_model_step accepts: lo <= ph < hi, lo = 0 and hi
+ * CM_PH_SAMPLE_FACTOR times the bound (19) of theta, zeta_s (eq. 18, 19;
+ * the 1D channel locks there, the 2D one still flows).  From parameters (before an
  * init) or from a model (CM_ERR_NOT_READY before its init). */
 int cm_model_params_sample_bounds(const cm_model_params *prm, real_t *lo,
                                   real_t *hi);

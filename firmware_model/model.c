@@ -255,8 +255,7 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
     if (m == NULL || prm == NULL) {
         return CM_ERR_ARG;
     }
-    cm_ph_bounds(prm->flow.theta, prm->flow.rheo.zeta_s,
-                 prm->flow.rheo.zeta_2, &lo, &hi);
+    (void)cm_model_params_sample_bounds(prm, &lo, &hi);
     int rc = validate(prm, ph0, hi);
     if (rc != CM_OK) {
         return rc;

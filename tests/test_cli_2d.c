@@ -633,9 +633,10 @@ static void test_run_bad_parameters(void **state)
                          "--csv", csv),
                      CT_EXIT_USAGE);
     assert_non_null(strstr(g_err, "'dt'"));
-    /* above the bound (19) for theta 65, phi_s 8: about 3.01 */
-    assert_int_equal(RUN("run", SMALL, "--set", "ph_low=3.2", "--set",
-                         "ph_high=3.2", "--csv", csv),
+    /* above the sample bound, CM_PH_SAMPLE_FACTOR x the bound (19) for
+     * theta 65, phi_s 8 (about 3.01) */
+    assert_int_equal(RUN("run", SMALL, "--set", "ph_low=12.2", "--set",
+                         "ph_high=12.2", "--csv", csv),
                      CT_EXIT_USAGE);
     assert_non_null(strstr(g_err, "'ph_low'"));
     assert_int_equal(RUN("run", SMALL, "--set", "avg_from=5", "--set",

@@ -281,7 +281,8 @@ static void test_certificate_outside_envelope(void **state)
     assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
     assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
     assert_int_equal(cm_model_sample_bounds(&g_m, &lo, &hi), CM_OK);
-    const real_t far = CM_R(0.95) * hi; /* trained up to 1.75 */
+    /* 0.95 x the bound (19), 2.86; trained up to 1.75 */
+    const real_t far = CM_R(0.95) * hi / CM_PH_SAMPLE_FACTOR;
     assert_true(far > CM_R(1.25) * g_b.ph_hi);
     for (int k = 1; k <= 10; k++) {
         assert_int_equal(cm_model_step(&g_m, far, &o), CM_OK);

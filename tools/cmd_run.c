@@ -125,8 +125,7 @@ static double trace_ph0(const trace_buf *t, const cm_model_params *prm,
                         double ph_low)
 {
     real_t lo = CM_R(0.0), hi = CM_R(0.0);
-    cm_ph_bounds(prm->flow.theta, prm->flow.rheo.zeta_s,
-                 prm->flow.rheo.zeta_2, &lo, &hi);
+    (void)cm_model_params_sample_bounds(prm, &lo, &hi);
     for (int i = 0; i < t->n; i++)
         if (isfinite(t->ph[i]) && t->ph[i] >= CM_R(0.0) && t->ph[i] < hi)
             return (double)t->ph[i];

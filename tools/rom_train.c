@@ -81,13 +81,13 @@ static void snap_add(snapset *s, const cm_model *m)
 }
 
 /* The widened stroke of eq. (25c): range [lo, hi] of the scene's stroke
- * grown by margin (hi - lo) at both ends, inside [0, bound (19)). */
+ * grown by margin (hi - lo) at both ends, inside the model's sample
+ * bounds (cm_model_params_sample_bounds). */
 static void widened(const cm_model_params *prm, double ph_low,
                     double ph_high, double margin, double *lo2, double *hi2)
 {
     real_t b_lo, b_hi;
-    cm_ph_bounds(prm->flow.theta, prm->flow.rheo.zeta_s,
-                 prm->flow.rheo.zeta_2, &b_lo, &b_hi);
+    (void)cm_model_params_sample_bounds(prm, &b_lo, &b_hi);
     const double lo = ph_low, hi = 2.0 * ph_high - ph_low;
     *lo2 = fmax(0.0, lo - margin * (hi - lo));
     *hi2 = fmin(0.999 * (double)b_hi, hi + margin * (hi - lo));
