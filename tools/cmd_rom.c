@@ -49,7 +49,9 @@ void ct_help_rom(FILE *f)
         "the init through the crushing transient, at each stroke rate and\n"
         "feed size; POD modes; ECSW sampled elements and weights.  It writes\n"
         "a versioned, checksummed model that `crusher run --rom FILE` and\n"
-        "cm_rom_from_bytes load.  info prints a model file's header.\n"
+        "cm_rom_from_bytes load.  build, compare and `run --rom` use the\n"
+        "firmware's mesh (12 x 8) unless nx, ny are set.  info prints a model\n"
+        "file's header.\n"
         "compare runs the scene with the full-order tick and with the reduced\n"
         "tick (no fallback) on the same samples, prints one line of counts and\n"
         "draws Q_out of both, the flagged reduced ticks marked.\n\n",
@@ -302,6 +304,11 @@ int ct_cmd_rom(const ct_io *io, int argc, char **argv)
     static ct_keyset k;
     ct_args a;
     ct_keys_bind_2d(&k, io, 1);
+    /* A reduced model is for the real-time path: it trains on the
+     * firmware's mesh unless the scene or a --set says otherwise (the
+     * host's 24 x 16 exceeds the sampled-element capacity, CM_ROM_MAX_SAMPLE). */
+    k.flow.nx = CM_FLOW_DEFAULT_NX;
+    k.flow.ny = CM_FLOW_DEFAULT_NY;
     int rc = ct_args_parse(io, k_opts, N_OPTS, 2, argc, argv, &a);
     if (rc != 0 || a.help) {
         if (a.help)

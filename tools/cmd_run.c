@@ -22,7 +22,8 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--json", NULL,
      "print only the final JSON line on stdout (stroke lines go to stderr)"},
     {"--rom", "FILE",
-     "run the reduced tick of the model FILE (crusher rom build, docs/rom.md)"},
+     "run the reduced tick of the model FILE (crusher rom build, docs/rom.md); "
+     "the firmware's mesh unless nx, ny are set"},
     {"--rom-iters", "N", "reduced Gauss-Newton iterations per tick"},
     {"--rom-fallback", "0|1",
      "1: a tick whose certificate fails runs the full-order tick (default)"},
@@ -150,6 +151,10 @@ static int read_inputs(const ct_io *io, run_job *j, int argc, char **argv)
     int rc = ct_args_parse(io, k_opts, N_OPTS, 1, argc, argv, &j->a);
     if (rc != 0 || j->a.help)
         return rc;
+    if (j->a.given[OPT_ROM]) { /* as `rom build`: the firmware's mesh */
+        j->k.flow.nx = CM_FLOW_DEFAULT_NX;
+        j->k.flow.ny = CM_FLOW_DEFAULT_NY;
+    }
     rc = ct_args_apply(&j->k.ps, &j->a, j->a.npos > 0 ? j->a.pos[0] : NULL);
     if (rc == 0)
         rc = ct_keys_check_2d(&j->k);
