@@ -306,15 +306,17 @@ accuracy-ref: $(CLI)
 # seeds over issue 8's typical ranges, odd seeds over their edges), each
 # `crusher stress --scene-seed K` in its own process, STRESS_J at a time
 # (xargs -P); a process that dies is recorded as class "crashed".  Then
-# the outcome tables and figure.  Scenes of 3 strokes take ~0.2 s each.
+# the outcome tables and figure.  STRESS_SET="nx=12 ny=8" runs every scene
+# on the firmware's mesh (~0.2 s a scene; the host's 24 x 16 ~1 s).
 STRESS_N   ?= 10000
 STRESS_J   ?= 2
 STRESS_DIR ?= build/stress
+STRESS_SET ?=
 stress: $(CLI)
 	@mkdir -p $(STRESS_DIR)
 	@echo "stress: $(STRESS_N) scenes, $(STRESS_J) at a time -> $(STRESS_DIR)/scenes.jsonl"
 	@start=$$(date +%s); \
-	seq 0 $$(($(STRESS_N) - 1)) | xargs -P $(STRESS_J) -n 10 \
+	seq 0 $$(($(STRESS_N) - 1)) | STRESS_SET="$(STRESS_SET)" xargs -P $(STRESS_J) -n 10 \
 	  sh tools/stress_scene.sh $(CLI) \
 	  | cat > $(STRESS_DIR)/scenes.jsonl; \
 	echo "stress: $$(wc -l < $(STRESS_DIR)/scenes.jsonl) lines in $$(( $$(date +%s) - start )) s wall"
