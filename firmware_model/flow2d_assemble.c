@@ -397,32 +397,37 @@ static void fix_unknown(cm_flow *f, int d, real_t s)
     f->w.rhs[d] = s;
 }
 
-/* Unknown d held at 0 (strong): the step is -q[d]. */
-static void hold_zero(cm_flow *f, const real_t *q, int d, int with_jac)
-{
-    f->w.res[d] = q[d];
-    if (with_jac) {
-        fix_unknown(f, d, -q[d]);
-    }
-}
-
 /* v = 0 at the inlet and outlet (strong, the end conditions of eq. 24).
  * At a sloped end's top corner the wall's u.n = -u h'(x) + v = 0 (eq. 24)
  * with v = 0 leaves u = 0 as well: the continuous flow stagnates there
  * (docs/flow2d.md "The sloped ends' corners"), and a weak (Nitsche) u.n
  * alone lets the discrete corner pass material, with no measurable order
  * of convergence (docs/reference.md). */
+int cm__held_dofs(const cm_flow_mesh *m, int *d)
+{
+    int n = 0;
+    for (int s = 0; s < 2; s++) {
+        const int i = s == 0 ? 0 : m->nx;
+        for (int j = 0; j <= m->ny; j++) {
+            d[n++] = 3 * node_of(m, i, j) + 1;
+        }
+        const real_t slope = s == 0 ? m->geo.tan_alpha : m->geo.tan_beta;
+        if (slope != CM_R(0.0)) {
+            d[n++] = 3 * node_of(m, i, m->ny);
+        }
+    }
+    return n;
+}
+
+/* The held unknowns' rows: residual q[d], step -q[d]. */
 static void dirichlet(cm_flow *f, const real_t *q, int with_jac)
 {
-    const cm_flow_mesh *m = &f->mesh;
-    for (int s = 0; s < 2; s++) {
-        int i = s == 0 ? 0 : m->nx;
-        for (int j = 0; j <= m->ny; j++) {
-            hold_zero(f, q, 3 * node_of(m, i, j) + 1, with_jac);
-        }
-        real_t slope = s == 0 ? m->geo.tan_alpha : m->geo.tan_beta;
-        if (slope != CM_R(0.0)) {
-            hold_zero(f, q, 3 * node_of(m, i, m->ny), with_jac);
+    int d[CM__HELD_MAX];
+    const int n = cm__held_dofs(&f->mesh, d);
+    for (int k = 0; k < n; k++) {
+        f->w.res[d[k]] = q[d[k]];
+        if (with_jac) {
+            fix_unknown(f, d[k], -q[d[k]]);
         }
     }
 }

@@ -107,6 +107,12 @@ void cm__elem_local(const cm_flow *f, const cm__ctx *c, const real_t *q,
  * g[0..12) the nodal ones 3k + c, g[12..12 + nb) ndof + e nb + l. */
 void cm__elem_dofs(const cm_flow_mesh *m, int i, int j, int *g);
 
+/* The unknowns held strongly (eq. 24): v at every node of the inlet and
+ * outlet, and u at a sloped end's top corner.  Writes them to d (room
+ * for CM__HELD_MAX) and returns their count. */
+#define CM__HELD_MAX (2 * (CM_MAX_NY + 1) + 2)
+int cm__held_dofs(const cm_flow_mesh *m, int *d);
+
 /* Mesh: graded columns and rows, node coordinates, element sizes and r_scale for
  * shape geo (m->nx, m->ny set); scratch holds m->nnode reals.  CM_OK, or
  * CM_ERR_ARG when the columns cannot be built (h <= 0 somewhere). */

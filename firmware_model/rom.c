@@ -642,8 +642,9 @@ static int rom_newton(cm_rom *s, cm_flow *f, real_t *a, int *iters)
 }
 
 /* The full residual R of the flow's state, as cm__assemble defines it
- * (the nodal rows assembled, v's rows at the inlet and outlet replaced by
- * v, each element's bubble rows), reduced to ||R||_2 and psi^T R. */
+ * (the nodal rows assembled, the held unknowns' rows, cm__held_dofs,
+ * replaced by their values, each element's bubble rows), reduced to
+ * ||R||_2 and psi^T R. */
 void cm__rom_residual(cm_flow *f, const real_t *psi, real_t *norm,
                       real_t *dot, int *clamp)
 {
@@ -668,12 +669,10 @@ void cm__rom_residual(cm_flow *f, const real_t *psi, real_t *norm,
             d += psi[g[l]] * re[l];
         }
     }
-    for (int s = 0; s < 2; s++) {
-        const int i = s == 0 ? 0 : m->nx;
-        for (int j = 0; j <= m->ny; j++) {
-            const int dv = 3 * CM_FLOW_NODE(m->ny, i, j) + 1;
-            res[dv] = f->st.q[dv];
-        }
+    int held[CM__HELD_MAX];
+    const int nh = cm__held_dofs(m, held);
+    for (int k = 0; k < nh; k++) {
+        res[held[k]] = f->st.q[held[k]];
     }
     for (int k = 0; k < m->ndof; k++) {
         sb += res[k] * res[k];

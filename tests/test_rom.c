@@ -206,6 +206,42 @@ static void test_tracks_trainer(void **state)
     assert_true(ep < 0.02);
 }
 
+/* Sloped ends (alpha 5, beta 2 deg): the top corners' u is held at 0
+ * (cm__held_dofs), so its row is no equation of the projection, as v's at
+ * the ends.  When the trainer took that row for one, every reduced tick
+ * here failed its certificate, up to 72 % off in Q_out (and typical seed 0
+ * fell back on every tick).  Four strokes of the trained stroke, no
+ * fallback: every tick certified and within 2 % of the full-order tick
+ * (measured 0.42 %). */
+static void test_sloped_ends(void **state)
+{
+    cm_model_params prm = scene();
+    ct_rom_report rep;
+    cm_outputs o, of;
+    double eq = 0.0;
+    int bad = 0;
+    (void)state;
+    prm.flow.channel.tan_alpha = (real_t)tan(5.0 * CM_PI / 180.0);
+    prm.flow.channel.tan_beta = (real_t)tan(2.0 * CM_PI / 180.0);
+    train(&prm, &g_b2, &rep);
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b2), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
+    for (int k = 1; k <= 80; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
+        bad += o.status != CM_STEP_OK;
+        eq = fmax(eq, fabs((double)(o.Q_out / of.Q_out) - 1.0));
+    }
+    print_message("sloped ends: %d of 80 ticks not ok, Q_out within %.3f %%\n",
+                  bad, 100.0 * eq);
+    assert_int_equal(bad, 0);
+    assert_true(eq < 0.02);
+}
+
 /* ---- the fallback ----------------------------------------------------------- */
 /* A certificate that passes no tick: with the fallback every tick is the
  * full-order tick, from the same state with the same predictor history,
@@ -341,6 +377,7 @@ int main(void)
         cmocka_unit_test(test_other_scene_refused),
         cmocka_unit_test(test_jacobian_fd),
         cmocka_unit_test(test_tracks_trainer),
+        cmocka_unit_test(test_sloped_ends),
         cmocka_unit_test(test_fallback_is_full_tick),
         cmocka_unit_test(test_certificate_flags_errors),
         cmocka_unit_test(test_certificate_outside_envelope),

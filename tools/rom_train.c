@@ -283,12 +283,19 @@ static void load_snapshot(const snapset *s, int k, const cm_rom_basis *b,
                           cm_flow *f, real_t *a);
 
 /* ---- the test basis -------------------------------------------------------- */
-/* v at the inlet and outlet nodes: fixed by the strong condition, its
- * row is not an equation of the projection (V and Psi are 0 there). */
+/* An unknown held by a strong condition (cm__held_dofs: v at the inlet
+ * and outlet, u at a sloped end's top corner): its row is not an
+ * equation of the projection (V and Psi are 0 there). */
 static int is_fixed(const cm_flow_mesh *m, int d)
 {
-    const int k = d / 3, i = k / (m->ny + 1);
-    return d < m->ndof && d % 3 == 1 && (i == 0 || i == m->nx);
+    int held[CM__HELD_MAX];
+    const int n = cm__held_dofs(m, held);
+    for (int k = 0; k < n; k++) {
+        if (held[k] == d) {
+            return 1;
+        }
+    }
+    return 0;
 }
 
 /* Y[:, c0 .. c0 + r) = J V at the flow's state (nz x ncol, column-major). */
