@@ -250,15 +250,21 @@ run: $(CLI)
 # 1D figures, the reference run's figures 17-22, the sweeps of figures 23
 # and 24, a steady field plot (docs/cli.md) and the 2D solver's Pareto plot
 # of error against cost (docs/performance.md).  A minute or two.
+# The firmware's mesh (docs/results.md's sweep tables), and the issue's
+# sloped scene of docs/reference.md (its pinned top corners).
+FW_MESH := --set nx=12 --set ny=8
+SLOPED  := --set theta_deg=60.8 --set h_out=0.285 --set alpha_deg=3.8 \
+  --set beta_deg=5.6 --set eps=0.36 --set ph=0.564
 figures: $(CLI)
 	@mkdir -p docs/figures
 	$(CLI) figures docs/figures
 	$(CLI) run docs/scenes/reference.ini --svg docs/figures
-	$(CLI) sweep R 0.25,0.5,1,2,4 docs/scenes/reference.ini \
+	$(CLI) sweep R 0.25,0.5,1,2,4 docs/scenes/reference.ini $(FW_MESH) \
 	  --svg docs/figures/fig23_sweep_R.svg --json
-	$(CLI) sweep ph_high 1.0,1.1,1.2,1.3,1.4 docs/scenes/reference.ini \
+	$(CLI) sweep ph_high 1.0,1.1,1.2,1.3,1.4 docs/scenes/reference.ini $(FW_MESH) \
 	  --svg docs/figures/fig24_sweep_ph_high.svg --json
 	$(CLI) steady --svg docs/figures/steady_field.svg
+	$(CLI) steady $(SLOPED) --svg docs/figures/steady_field_sloped.svg
 	@mkdir -p $(BUILD)/rom
 	$(CLI) rom build docs/scenes/reference.ini -o $(BUILD)/rom/figures.rom > /dev/null
 	$(CLI) rom compare docs/scenes/reference.ini --set t_end=20 \
