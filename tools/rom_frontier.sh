@@ -18,6 +18,10 @@ while [ $# -gt 0 ]; do
 done
 mkdir -p "$out" || exit 1
 bin=${CRUSHER:-$root/build/crusher}
+# The full-order tick runs on the trainer's mesh, the firmware's (config.h
+# CM_FLOW_DEFAULT_NX x NY), which `rom build` and `run --rom` default to;
+# plain `crusher run` would run the host's 24 x 16.
+fw="--set nx=12 --set ny=8"
 scenes="reference: ph10:ph_high=1.0 ph14:ph_high=1.4 R05:R=0.5 R2:R=2"
 printf '| scene | tick | sampled | M2 Q_out | M2 M(|u|) | M2 lam_flux | not ok | fallbacks | train s |\n'
 printf '|---|---|---|---|---|---|---|---|---|\n'
@@ -32,7 +36,7 @@ for sc in $scenes; do
     "$bin" run docs/scenes/reference.ini $sets --rom "$out/$name.rom" \
         $run_opts --json > "$out/$name.rom.json" 2>/dev/null || exit 1
     [ -s "$out/$name.full.json" ] ||
-        "$bin" run docs/scenes/reference.ini $sets --json \
+        "$bin" run docs/scenes/reference.ini $fw $sets --json \
             > "$out/$name.full.json" 2>/dev/null || exit 1
     python3 - "$root/docs/frontier_runs.csv" "$name" "$out" <<'PY'
 import csv, json, sys

@@ -12,6 +12,10 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 [ $# -eq 1 ] || { sed -n '2,10p' "$0" >&2; exit 2; }
 out=$1
 bin=${CRUSHER:-$root/build/crusher}
+# The full-order tick runs on the trainer's mesh, the firmware's (config.h
+# CM_FLOW_DEFAULT_NX x NY), which `rom build` and `run --rom` default to;
+# plain `crusher run` would run the host's 24 x 16.
+fw="--set nx=12 --set ny=8"
 scenes="reference: ph10:ph_high=1.0 ph14:ph_high=1.4 R05:R=0.5 R2:R=2"
 printf '| scene | ticks | largest Q_out error | ticks > 2 %% off | of them flagged | flagged in all | M2 Q_out vs trainer |\n'
 printf '|---|---|---|---|---|---|---|\n'
@@ -21,7 +25,7 @@ for sc in $scenes; do
     for kv in $extra; do sets="$sets --set $kv"; done
     [ -s "$out/$name.rom" ] || { echo "no $out/$name.rom: run tools/rom_frontier.sh $out" >&2; exit 1; }
     # shellcheck disable=SC2086
-    "$bin" run docs/scenes/reference.ini $sets --csv "$out/$name.full.csv" --json > "$out/$name.fullc.json" 2>/dev/null || exit 1
+    "$bin" run docs/scenes/reference.ini $fw $sets --csv "$out/$name.full.csv" --json > "$out/$name.fullc.json" 2>/dev/null || exit 1
     # shellcheck disable=SC2086
     "$bin" run docs/scenes/reference.ini $sets --rom "$out/$name.rom" --rom-fallback 0 \
         --csv "$out/$name.rom.csv" --json > "$out/$name.romc.json" 2>/dev/null || exit 1
