@@ -33,7 +33,8 @@ static inline void cc_params(cm_model_params *p)
 }
 
 /* Tick k (1-based) of the stroke (25c), p_high ph_high, with bad samples:
- * NaN, negative, inf, above the flow bound (19), and a stuck sensor that
+ * NaN, negative, inf, above the sample bound (4 x the flow bound (19)), and
+ * a stuck sensor that
  * repeats its reading for three ticks. */
 static inline real_t cc_sample(int k, double ph_high)
 {
@@ -42,7 +43,7 @@ static inline real_t cc_sample(int k, double ph_high)
     case 7: return (real_t)NAN;
     case 8: return (real_t)-0.5;
     case 23: return (real_t)INFINITY;
-    case 41: return (real_t)5.0; /* above the bound (19), about 3.01 */
+    case 41: return (real_t)20.0; /* above the sample bound, 4 x 3.01 */
     case 42: return (real_t)-INFINITY;
     case 60: case 61: case 62: return cc_sample(59, ph_high); /* stuck */
     default: break;
@@ -67,7 +68,7 @@ static inline int cc_write_trace(const char *path, double ph_high, int mode)
     (void)fputs("ph\n", f);
     for (int k = 1; k <= CC_TICKS; k++) {
         real_t ph = cc_sample(k, ph_high);
-        int bad = !(ph >= 0 && ph < (real_t)3.0) || k == CC_READ_FAIL;
+        int bad = !(ph >= 0 && ph < (real_t)12.0) || k == CC_READ_FAIL;
         if (mode == 1 && k == CC_READ_FAIL) {
             continue;
         }
