@@ -67,6 +67,31 @@ static void test_reject_leaves_state_untouched(void **state)
     assert_int_equal(o.ticks, 6);
 }
 
+/* Above the 1D locking bound (19) the 2D channel still flows (p_step
+ * drives it): such a sample is a reading, so the tick runs, the clock
+ * and the size field advance, and Q_out falls as p_h rises.  Samples at
+ * or above CM_PH_SAMPLE_FACTOR times the bound are refused (above). */
+static void test_sample_above_bound_19(void **state)
+{
+    (void)state;
+    cm_model_params prm = small_params();
+    cm_outputs o1, o2;
+    real_t lo, hi19, hi;
+    cm_ph_bounds(prm.flow.theta, prm.flow.rheo.zeta_s, prm.flow.rheo.zeta_2,
+                 &lo, &hi19);
+    assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
+    assert_int_equal(cm_model_sample_bounds(&model, &lo, &hi), CM_OK);
+    assert_true(hi == CM_PH_SAMPLE_FACTOR * hi19);
+    run_ticks(&model, 5, (real_t)1.2);
+    const real_t lam0 = model.out.lambda_out;
+    assert_int_equal(cm_model_step(&model, (real_t)0.95 * hi19, &o1), CM_OK);
+    assert_int_equal(cm_model_step(&model, (real_t)1.5 * hi19, &o2), CM_OK);
+    assert_int_equal(o2.ticks, 7);
+    assert_true(outputs_finite(&o2));
+    assert_true(o2.Q_out > CM_R(0.0) && o2.Q_out < o1.Q_out);
+    assert_true(o2.lambda_out != lam0); /* the size field moved on */
+}
+
 /* Two runs from the same inputs are bit-identical. */
 static void test_determinism(void **state)
 {
@@ -527,6 +552,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_reject_leaves_state_untouched),
+        cmocka_unit_test(test_sample_above_bound_19),
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_degraded_is_finite),
         cmocka_unit_test(test_skips_leave_results_unchanged),
