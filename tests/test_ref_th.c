@@ -219,6 +219,22 @@ static cm_flow g_sf;
 static cm_size_grid g_sg;
 static real_t g_lam[(CM_MAX_NX + 1) * (CM_MAX_NY + 1)];
 
+/* The reference's parameters for prm's physics and mesh laws, columns
+ * graded to the gap only (no outlet clustering), no corner grading. */
+static void th_params(ct_th_params *tp, const cm_flow_params *prm, double ph,
+                      double lambda, int nx, int ny)
+{
+    memset(tp, 0, sizeof *tp);
+    tp->prm = *prm;
+    tp->ph = ph;
+    tp->lambda = lambda;
+    tp->nx = nx;
+    tp->ny = ny;
+    tp->grading = (double)prm->grading;
+    tp->wall_grading = (double)prm->wall_grading;
+    tp->corner_grading = 1.0;
+}
+
 static void test_th_size_field(void **state)
 {
     (void)state;
@@ -248,16 +264,7 @@ static void test_th_size_field(void **state)
     assert_int_equal(fi.status, CM_FLOW_CONVERGED);
     const double q_ship = (double)fi.Q_out;
     ct_th_params tp;
-    memset(&tp, 0, sizeof tp);
-    tp.prm = prm;
-    tp.ph = 0.7;
-    tp.lambda = 0.1;
-    tp.nx = 30;
-    tp.ny = 6;
-    tp.grading = (double)prm.grading;
-    tp.cluster = (double)CM_MESH_OUTLET_CLUSTER;
-    tp.wall_grading = (double)prm.wall_grading;
-    tp.corner_grading = 1.0;
+    th_params(&tp, &prm, 0.7, 0.1, 30, 6); /* alpha = 0: no clustering */
     ct_th_info info;
     assert_int_equal(ct_th_setup(&g_th, &tp), 0);
     ct_th_guess_flow(&g_th, &g_sf);
@@ -275,9 +282,6 @@ static void test_th_size_field(void **state)
     assert_rel_near(q_th - q_th0, q_ship - q_ship0, 2e-2, 1e-12);
 }
 
-/* `crusher refsteady` against `crusher steady` where both converge: the
- * reference scene (alpha = beta = 0) at p_h = 0.7.  Measured: TH 30 x 6
- * Q_out 0.0140027, shipped 48 x 16 0.0140013 (docs/reference.md). */
 /* The issue's sloped scene (theta 60.8, h_out 0.285, alpha 3.8, beta 5.6,
  * eps 0.36, p_h 0.564).  At a sloped end's top corner v = 0 (end) and
  * u.n = 0 (wall) leave u = 0 (eq. 24); both discretisations pin it.  Then
@@ -303,15 +307,7 @@ static double th_solve_at(ct_th *t, const ct_th *from, const cm_flow *f,
                           const cm_flow_params *prm, int nx)
 {
     ct_th_params tp;
-    memset(&tp, 0, sizeof tp);
-    tp.prm = *prm;
-    tp.ph = 0.564;
-    tp.lambda = (double)prm->channel.h_out;
-    tp.nx = nx;
-    tp.ny = nx / 5;
-    tp.grading = (double)prm->grading;
-    tp.wall_grading = (double)prm->wall_grading;
-    tp.corner_grading = 1.0;
+    th_params(&tp, prm, 0.564, (double)prm->channel.h_out, nx, nx / 5);
     ct_th_info info;
     assert_int_equal(ct_th_setup(t, &tp), 0);
     if (from != NULL) {
@@ -353,6 +349,9 @@ static void test_sloped_outlet_converges(void **state)
     assert_double_near((double)fi.Q_out, q60, 0.01 * q60);
 }
 
+/* `crusher refsteady` against `crusher steady` where both converge: the
+ * reference scene (alpha = beta = 0) at p_h = 0.7.  Measured: TH 30 x 6
+ * Q_out 0.0140027, shipped 48 x 16 0.0140013 (docs/reference.md). */
 static void test_cli_refsteady(void **state)
 {
     (void)state;

@@ -158,21 +158,29 @@ static void test_jacobian_fd(void **state)
 }
 
 /* ---- the reduced run against its trainer ---------------------------------- */
-/* The reduced model (3 iterations, no fallback) and the full one, both
- * from the same init at p_h 0.7. */
-static void start_pair(const cm_model_params *prm)
+/* The reduced model of basis b (3 iterations, no fallback) and the full
+ * one, both from the same init at p_h 0.7. */
+static void start_pair_with(const cm_model_params *prm,
+                            const cm_rom_basis *b)
 {
     assert_int_equal(cm_model_init(&g_m, prm, CM_R(0.7)), CM_OK);
     assert_int_equal(cm_model_init(&g_full, prm, CM_R(0.7)), CM_OK);
-    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, b), CM_OK);
     assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
 }
 
-static void run_both(int ticks, double *err_q, double *err_p, int *not_ok)
+static void start_pair(const cm_model_params *prm)
 {
-    cm_model_params prm = scene();
+    start_pair_with(prm, &g_b);
+}
+
+/* ticks of the reference stroke on both; the largest relative Q_out and
+ * nodal pressure differences, and the reduced ticks not ok. */
+static void run_both(const cm_model_params *prm, const cm_rom_basis *b,
+                     int ticks, double *err_q, double *err_p, int *not_ok)
+{
     cm_outputs o, of;
-    start_pair(&prm);
+    start_pair_with(prm, b);
     *err_q = 0.0;
     *err_p = 0.0;
     *not_ok = 0;
@@ -198,7 +206,8 @@ static void test_tracks_trainer(void **state)
     double eq, ep;
     int bad;
     (void)state;
-    run_both(120, &eq, &ep, &bad);
+    const cm_model_params prm = scene();
+    run_both(&prm, &g_b, 120, &eq, &ep, &bad);
     /* six strokes of the trained stroke: every tick certified, Q_out and
      * the nodal pressures within 2 % of the full-order ticks */
     assert_int_equal(bad, 0);
@@ -217,25 +226,13 @@ static void test_sloped_ends(void **state)
 {
     cm_model_params prm = scene();
     ct_rom_report rep;
-    cm_outputs o, of;
-    double eq = 0.0;
-    int bad = 0;
+    double eq, ep;
+    int bad;
     (void)state;
     prm.flow.channel.tan_alpha = (real_t)tan(5.0 * CM_PI / 180.0);
     prm.flow.channel.tan_beta = (real_t)tan(2.0 * CM_PI / 180.0);
     train(&prm, &g_b2, &rep);
-    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
-    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
-    assert_int_equal(cm_model_set_rom(&g_m, &g_b2), CM_OK);
-    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
-    for (int k = 1; k <= 80; k++) {
-        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
-                                       (real_t)(0.05 * k));
-        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
-        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
-        bad += o.status != CM_STEP_OK;
-        eq = fmax(eq, fabs((double)(o.Q_out / of.Q_out) - 1.0));
-    }
+    run_both(&prm, &g_b2, 80, &eq, &ep, &bad);
     print_message("sloped ends: %d of 80 ticks not ok, Q_out within %.3f %%\n",
                   bad, 100.0 * eq);
     assert_int_equal(bad, 0);

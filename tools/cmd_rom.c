@@ -304,11 +304,7 @@ int ct_cmd_rom(const ct_io *io, int argc, char **argv)
     static ct_keyset k;
     ct_args a;
     ct_keys_bind_2d(&k, io, 1);
-    /* A reduced model is for the real-time path: it trains on the
-     * firmware's mesh unless the scene or a --set says otherwise (the
-     * host's 24 x 16 exceeds the sampled-element capacity, CM_ROM_MAX_SAMPLE). */
-    k.flow.nx = CM_FLOW_DEFAULT_NX;
-    k.flow.ny = CM_FLOW_DEFAULT_NY;
+    ct_keys_firmware_mesh(&k);
     int rc = ct_args_parse(io, k_opts, N_OPTS, 2, argc, argv, &a);
     if (rc != 0 || a.help) {
         if (a.help)

@@ -151,10 +151,8 @@ static int read_inputs(const ct_io *io, run_job *j, int argc, char **argv)
     int rc = ct_args_parse(io, k_opts, N_OPTS, 1, argc, argv, &j->a);
     if (rc != 0 || j->a.help)
         return rc;
-    if (j->a.given[OPT_ROM]) { /* as `rom build`: the firmware's mesh */
-        j->k.flow.nx = CM_FLOW_DEFAULT_NX;
-        j->k.flow.ny = CM_FLOW_DEFAULT_NY;
-    }
+    if (j->a.given[OPT_ROM])
+        ct_keys_firmware_mesh(&j->k);
     rc = ct_args_apply(&j->k.ps, &j->a, j->a.npos > 0 ? j->a.pos[0] : NULL);
     if (rc == 0)
         rc = ct_keys_check_2d(&j->k);

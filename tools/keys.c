@@ -337,6 +337,12 @@ static void reference_defaults(ct_params *ps)
         (void)ct_params_set_default(ps, d[i].name, d[i].v);
 }
 
+void ct_keys_firmware_mesh(ct_keyset *k)
+{
+    k->flow.nx = CM_FLOW_DEFAULT_NX;
+    k->flow.ny = CM_FLOW_DEFAULT_NY;
+}
+
 void ct_keys_bind_2d(ct_keyset *k, const ct_io *io, int with_run)
 {
     ct_params_init(&k->ps, io);
