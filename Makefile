@@ -242,10 +242,14 @@ memcheck: cmocka
 	echo "MEMCHECK PASSED ($(words $(TESTS)) programs)"
 
 # ---- products ------------------------------------------------------------
+# The grading run goes on the second core while the first prints; its line
+# follows (two runs of about 30 s each at the host's 48 x 32).
 run: $(CLI)
-	$(CLI) run docs/scenes/reference.ini
+	@mkdir -p $(BUILD)
 	@$(CLI) run docs/scenes/reference.ini --set feed=rosin_rammler \
-	  2>/dev/null | grep '^M_2 product grading'
+	  2>/dev/null | grep '^M_2 product grading' > $(BUILD)/run_grading.txt & \
+	$(CLI) run docs/scenes/reference.ini; rc=$$?; wait; \
+	cat $(BUILD)/run_grading.txt; exit $$rc
 
 # 1D figures, the reference run's figures 17-22, the sweeps of figures 23
 # and 24, a steady field plot (docs/cli.md) and the 2D solver's Pareto plot

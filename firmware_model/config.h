@@ -205,12 +205,12 @@ typedef double real_t;
 #define CM_PH_SAMPLE_FACTOR CM_R(4.0)
 /* The host tools' default mesh (`crusher run`, `steady`, ...; the key
  * defaults of tools/keys.c): the firmware's accuracy is bounded by its
- * 512 KiB, the host's is not.  24 x 16 was chosen from 100 typical
- * time-dependent scenes against the Taylor-Hood reference (docs/reference.md):
- * the worst M_2 error within 2 % in 77 of 88, at 6x the host cost of 12 x 8;
- * 48 x 16 refuses 5 more of them at init. */
-#define CM_HOST_DEFAULT_NX 24
-#define CM_HOST_DEFAULT_NY 16
+ * 512 KiB, the host's is not.  48 x 32 was chosen from typical
+ * time-dependent scenes against the converged Taylor-Hood estimate
+ * 2 TH60 - TH30 (docs/reference.md): the worst M_2 error within 2 % in 41
+ * of 44 and within 5 % in all, where 36 x 24 had 37 and 24 x 16 29. */
+#define CM_HOST_DEFAULT_NX 48
+#define CM_HOST_DEFAULT_NY 32
 /* Column grading to the gap, 0 (uniform) .. 1 (cm_mesh_columns). */
 #define CM_FLOW_DEFAULT_GRADING CM_R(1.0)
 /* Column clustering at a sloped outlet (cm_mesh_columns, docs/flow2d.md

@@ -97,19 +97,21 @@ static void test_stress_scene_set(void **state)
  * reached that state (3 bubbles, 3 x 3 points).  Since the sloped ends'
  * corners are pinned (u = 0) and the outlet columns cluster at any slope,
  * the scene (p_low 0.605) runs inside the model; at p_low 0.6 both pairs
- * reach tension (5 and 3 ticks) and stay below a mean speed of 0.06. */
+ * reach tension on the firmware's mesh (5 and 3 ticks) and stay below a
+ * mean speed of 0.06.  The firmware's mesh: the host's 48 x 32 refuses
+ * the scene at init. */
 static void test_stress_no_absurd_speed(void **state)
 {
     (void)state;
     assert_int_equal(RUN("stress", "--scene-seed", "7475", "--set",
-                         "ph_low=0.6"),
+                         "ph_low=0.6", "--set", "nx=12", "--set", "ny=8"),
                      0);
     assert_non_null(strstr(g_out, "\"class\":\"tension\""));
     assert_true(json_number(g_out, "max_mean_speed") < 1e3);
     assert_true(json_number(g_out, "non_finite") == 0.0);
     assert_int_equal(RUN("stress", "--scene-seed", "7475", "--set",
                          "bubbles=3", "--set", "quad=3", "--set",
-                         "ph_low=0.6"),
+                         "ph_low=0.6", "--set", "nx=12", "--set", "ny=8"),
                      0);
     const double umax = json_number(g_out, "max_mean_speed");
     const double qmax = json_number(g_out, "max_abs_Q_out");

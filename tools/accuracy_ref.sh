@@ -8,7 +8,8 @@
 # For each seed, `crusher stress --scene-seed SEED` draws the typical scene
 # (even seeds; docs/reliability.md).  `crusher run` runs it at the shipped
 # defaults (plus the words of -s), and `crusher refrun` with the TH mesh
-# NXxNY (default 30x6) and K size sub-steps a sample (default 2).  The M_2
+# NXxNY (default 30x6) and K size sub-steps a sample (default 2), started
+# from the shipped init at 24 x 16.  The M_2
 # window is the last two thirds of the run (avg_from = t_end / 3), after
 # the crushing transient.  One line per scene:
 #   seed status err_Q err_u err_flux tension ref_tension ref_seconds
@@ -21,7 +22,12 @@
 # the lines.  Exit 0; 2 on bad usage.
 set -u
 mesh=30x6 sub=2 cand="" cache="" romdir=""
-usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+# The reference's start: `crusher refrun` interpolates the shipped init's
+# flow at this mesh onto TH and iterates to the TH solution, so the start
+# decides only which scenes it can reach; it is fixed here, not the host
+# default, so that the reference does not move with the shipped mesh.
+start="--set nx=24 --set ny=16"
+usage() { sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while getopts m:k:s:d:r: o; do
     case $o in
     m) mesh=$OPTARG ;;
@@ -69,7 +75,8 @@ for seed in "$@"; do
     [ -n "$cache" ] && [ -s "$cache/$seed.json" ] && ref=$(cat "$cache/$seed.json")
     if [ -z "$ref" ]; then
         # shellcheck disable=SC2086
-        ref=$("$cli" refrun $args --mesh "$mesh" --substeps "$sub" --json 2>/dev/null | tail -n 1)
+        # shellcheck disable=SC2086
+        ref=$("$cli" refrun $args $start --mesh "$mesh" --substeps "$sub" --json 2>/dev/null | tail -n 1)
         [ -n "$cache" ] && [ -n "$ref" ] && printf '%s\n' "$ref" >"$cache/$seed.json"
     fi
     st=ok
