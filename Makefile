@@ -317,7 +317,7 @@ accuracy-ref: $(CLI)
 # `crusher stress --scene-seed K` in its own process, STRESS_J at a time
 # (xargs -P); a process that dies is recorded as class "crashed".  Then
 # the outcome tables and figure.  STRESS_SET="nx=12 ny=8" runs every scene
-# on the firmware's mesh (~0.2 s a scene; the host's 24 x 16 ~1 s).
+# on the firmware's mesh (~0.2 s a scene; the host's 48 x 32 ~6 s).
 STRESS_N   ?= 10000
 STRESS_J   ?= 2
 STRESS_DIR ?= build/stress

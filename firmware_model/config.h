@@ -289,9 +289,17 @@ typedef double real_t;
  * cm_model_init and cm_model_set_dt refuse (CM_ERR_DT) a dt whose Courant
  * number exceeds cfl_max times it; a later tick beyond it runs this many
  * and is flagged (cm_outputs.size_clipped, status DEGRADED).  Each extra
- * sub-step costs one more midpoint step and rate per node. */
+ * sub-step costs one more midpoint step and rate per node.  The bound is
+ * the same distance a sample on both builds: 8 element diameters of the
+ * firmware's 12 x 8, 32 of the host's 48 x 32, whose elements are 4 times
+ * smaller (a fast typical or edge scene that 12 x 8 runs must not be
+ * refused for dt by the finer mesh). */
 #ifndef CM_SIZE_MAX_SUBSTEPS
+#ifdef CM_FIRMWARE
 #define CM_SIZE_MAX_SUBSTEPS 8
+#else
+#define CM_SIZE_MAX_SUBSTEPS 32
+#endif
 #endif
 
 /* ---- feed and product grading (grading.c, docs/grading.md) ------------

@@ -203,7 +203,7 @@ static void test_failed_reinit_leaves_model(void **state)
     assert_int_equal(model.out.ticks, 6);
     /* dt beyond the Courant limit: refused after the solve, not ready */
     bad = prm;
-    bad.dt = CM_R(50.0);
+    bad.dt = CM_R(1e3);
     assert_int_equal(cm_model_init(&model, &bad, CM_R(0.7)), CM_ERR_DT);
     assert_false(cm_model_ready(&model));
     cm_outputs o;
@@ -253,7 +253,7 @@ static void test_updaters_validate_and_commit(void **state)
     /* refused: nothing changes */
     assert_int_equal(cm_model_set_dt(&model, CM_R(0.0)),
                      CM_ERR_PARAM_BASE - CM_PAR_DT);
-    assert_int_equal(cm_model_set_dt(&model, CM_R(50.0)), CM_ERR_DT);
+    assert_int_equal(cm_model_set_dt(&model, CM_R(1e3)), CM_ERR_DT);
     assert_int_equal(cm_model_set_lambda_in(&model, CM_R(2.0)),
                      CM_ERR_PARAM_BASE - CM_PAR_LAMBDA_IN);
     assert_int_equal(cm_model_set_window(&model, CM_R(5.0), CM_R(4.0)),

@@ -420,11 +420,15 @@ static void test_size_substeps(void **state)
     assert_int_equal(o.size_substeps, (int)ceil(c1 / (double)prm.cfl_max));
     assert_int_equal(o.size_clipped, 0);
     assert_int_equal(o.status, CM_STEP_OK);
-    /* beyond the capacity at the initial state: refused */
-    prm.cfl_max = (real_t)(c0 / (CM_SIZE_MAX_SUBSTEPS + 0.5));
+    /* beyond the capacity at the initial state: refused.  dt is scaled
+     * (the init's state does not depend on it, its Courant number is
+     * proportional to it), so cfl_max stays inside its range */
+    prm = small_params();
+    const double dt0 = (double)prm.dt, cfl = (double)prm.cfl_max;
+    prm.dt = (real_t)(dt0 * cfl * (CM_SIZE_MAX_SUBSTEPS + 0.5) / c0);
     assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_ERR_DT);
     /* just within it at init, beyond it once p_h falls (faster flow) */
-    prm.cfl_max = (real_t)(c0 / (CM_SIZE_MAX_SUBSTEPS - 0.25));
+    prm.dt = (real_t)(dt0 * cfl * (CM_SIZE_MAX_SUBSTEPS - 0.25) / c0);
     assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_OK);
     assert_int_equal(cm_model_step(&model, (real_t)0.5, &o), CM_OK);
     c1 = courant_of(&model);
@@ -451,7 +455,7 @@ static void test_bad_init_names_parameter(void **state)
     rc = cm_model_init(&model, &prm, (real_t)0.7);
     assert_string_equal(cm_param_name(rc), "nx");
     prm = small_params();
-    prm.dt = (real_t)50.0; /* material would cross many cells per step */
+    prm.dt = (real_t)1e3; /* material would cross many cells per step */
     assert_int_equal(cm_model_init(&model, &prm, (real_t)0.7), CM_ERR_DT);
     prm = small_params();
     assert_int_equal(cm_model_init(&model, &prm, (real_t)NAN),

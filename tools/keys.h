@@ -136,7 +136,8 @@ void ct_keys_bind_2d(ct_keyset *k, const ct_io *io, int with_run);
 /* The mesh defaults of a bound keyset set to the firmware's (config.h
  * CM_FLOW_DEFAULT_NX x NY) instead of the host's, before the scene and the
  * --set words apply: a reduced model is for the real-time path, and the
- * host's 24 x 16 exceeds its sampled-element capacity (CM_ROM_MAX_SAMPLE).
+ * host's 48 x 32 (24 x 16 already) exceeds its sampled-element capacity
+ * (CM_ROM_MAX_SAMPLE).
  * rom build / compare and run --rom call it. */
 void ct_keys_firmware_mesh(ct_keyset *k);
 

@@ -20,7 +20,7 @@ mkdir -p "$out" || exit 1
 bin=${CRUSHER:-$root/build/crusher}
 # The full-order tick runs on the trainer's mesh, the firmware's (config.h
 # CM_FLOW_DEFAULT_NX x NY), which `rom build` and `run --rom` default to;
-# plain `crusher run` would run the host's 24 x 16.
+# plain `crusher run` would run the host's 48 x 32.
 fw="--set nx=12 --set ny=8"
 scenes="reference: ph10:ph_high=1.0 ph14:ph_high=1.4 R05:R=0.5 R2:R=2"
 printf '| scene | tick | sampled | M2 Q_out | M2 M(|u|) | M2 lam_flux | not ok | fallbacks | train s |\n'

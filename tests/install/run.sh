@@ -45,7 +45,7 @@ say "crusher-fw.pc Cflags: $(pkg-config --cflags crusher-fw)"
 # ---- the reference: crusher run on the clients' traces ----------------------
 # (the traces are written by the client; run it once to get them)
 # The clients run the library's defaults, the firmware's mesh (config.h
-# CM_FLOW_DEFAULT_NX x NY); crusher run's default is the host's 24 x 16.
+# CM_FLOW_DEFAULT_NX x NY); crusher run's default is the host's 48 x 32.
 cli_run() { # trace csv
     "$CLI" run --trace "$1" --set nx=12 --set ny=8 --csv "$2" > /dev/null 2>&1 ||
         fail "crusher run --trace $1"
