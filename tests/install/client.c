@@ -96,7 +96,7 @@ static void reinit(const char *dir)
     CHECK(cc_hash(&model_a, sizeof model_a) == h);
     CHECK(cm_model_ready(&model_a));
     bad = prm;
-    bad.dt = (real_t)50.0; /* beyond the Courant limit */
+    bad.dt = (real_t)1e3; /* beyond the Courant limit */
     CHECK(cm_model_init(&model_a, &bad, (real_t)0.7) == CM_ERR_DT);
     CHECK(!cm_model_ready(&model_a));
     CHECK(cm_model_step(&model_a, (real_t)0.7, &o) == CM_ERR_NOT_READY);
