@@ -287,8 +287,10 @@ static void test_th_size_field(void **state)
  * u.n = 0 (wall) leave u = 0 (eq. 24); both discretisations pin it.  Then
  * the TH sequence 15 x 3, 30 x 6, 60 x 12 (columns graded to the gap only)
  * converges, each halving's increment below half the one before (measured
- * 0.00408, 0.00137), and the shipped 64 x 32 lies within 1 % of TH 60 x 12
- * (measured -0.6 %).  Without the pin the TH sequence fell by 4-7 % a
+ * 0.00408, 0.00137).  The host's default mesh (CM_HOST_DEFAULT_NX x NY,
+ * 48 x 32) lies within 1 % of TH 60 x 12 (measured -0.69 %) and within 2 %
+ * of the order-1 extrapolation 2 TH60 - TH30, the accuracy target it was
+ * chosen for (measured -1.69 %; docs/reference.md).  Without the pin the TH sequence fell by 4-7 % a
  * halving from above and the shipped one rose, not monotonically, from
  * below (docs/reference.md). */
 static ct_th g_th2;
@@ -328,8 +330,8 @@ static void test_sloped_outlet_converges(void **state)
     cm_flow_params prm;
     cm_flow_info fi;
     sloped_scene(&prm);
-    prm.nx = 64;
-    prm.ny = 32;
+    prm.nx = CM_HOST_DEFAULT_NX;
+    prm.ny = CM_HOST_DEFAULT_NY;
     assert_int_equal(cm_flow_init(&g_sf, &prm, (real_t)0.564, NULL, &fi),
                      CM_OK);
     assert_int_equal(fi.status, CM_FLOW_CONVERGED);
@@ -343,10 +345,12 @@ static void test_sloped_outlet_converges(void **state)
     const double q30 = th_solve_at(&g_th2, &g_th, NULL, &prm, 30);
     const double q60 = th_solve_at(&g_th, &g_th2, NULL, &prm, 60);
     print_message("  Q_out: TH 15 x 3 %.6f, 30 x 6 %.6f, 60 x 12 %.6f; "
-                  "shipped 64 x 32 %.6f\n",
-                  q15, q30, q60, (double)fi.Q_out);
+                  "shipped %d x %d %.6f\n",
+                  q15, q30, q60, prm.nx, prm.ny, (double)fi.Q_out);
     assert_true(fabs(q60 - q30) < 0.5 * fabs(q30 - q15));
     assert_double_near((double)fi.Q_out, q60, 0.01 * q60);
+    const double qx = 2.0 * q60 - q30;
+    assert_double_near((double)fi.Q_out, qx, 0.02 * qx);
 }
 
 /* `crusher refsteady` against `crusher steady` where both converge: the
