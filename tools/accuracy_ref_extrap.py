@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""accuracy_ref_extrap.py LINES DIR30 DIR60 [-v]
+"""accuracy_ref_extrap.py LINES DIR30 DIR60 [-v] [--order P]
 
 The shipped runs of tools/accuracy_ref.sh (LINES: its per-scene lines,
 errors in % against the TH 30 x 6 reference) against the TH 60 x 12
-reference and against the extrapolation 2 TH60 - TH30 (order 1,
-docs/reference.md).  DIR30 and DIR60 hold the references' JSON lines
+reference and against the extrapolation TH60 + (TH60 - TH30) / (2^P - 1),
+order P (default 1: 2 TH60 - TH30; docs/reference.md).  DIR30 and DIR60 hold the references' JSON lines
 (accuracy_ref.sh -d, run with -m 30x6 and -m 60x12).  Prints, over the
 scenes that every run ran, the median, 90th percentile and largest of the
 worst |error| of M2_Q_out, M2_mean_speed and M2_lambda_out_flux, and the
@@ -23,7 +23,7 @@ def load(path):
         return json.loads(f.read())
 
 
-def scene(fields, d30, d60):
+def scene(fields, d30, d60, order):
     """(worst vs 60, worst vs extrapolation, text) or None."""
     seed = fields[0]
     p30 = os.path.join(d30, seed + ".json")
@@ -37,7 +37,7 @@ def scene(fields, d30, d60):
     for key, err in zip(KEYS, fields[2:5]):
         r30, r60 = j30[key], j60[key]
         shipped = r30 * (1.0 + float(err) / 100.0)
-        x = 2.0 * r60 - r30
+        x = r60 + (r60 - r30) / (2.0 ** order - 1.0)
         e60.append(100.0 * (shipped - r60) / r60)
         ex.append(100.0 * (shipped - x) / x)
         th.append(100.0 * (r60 - r30) / r60)
@@ -61,12 +61,15 @@ def main(argv):
     if len(argv) < 4:
         sys.stderr.write(__doc__)
         return 2
+    order = 1.0
+    if "--order" in argv[4:]:
+        order = float(argv[argv.index("--order") + 1])
     rows = []
     with open(argv[1]) as f:
         for line in f:
             fields = line.split()
             if len(fields) >= 5 and fields[1] == "ok":
-                r = scene(fields, argv[2], argv[3])
+                r = scene(fields, argv[2], argv[3], order)
                 if r is not None:
                     rows.append(r)
     if "-v" in argv[4:]:
