@@ -334,13 +334,14 @@ stress: $(CLI)
 	  --svg $(STRESS_DIR)/stress_outcomes.svg | tee $(STRESS_DIR)/summary.md
 
 # Soak (docs/reliability.md): SOAK_TICKS ticks of the reference scene,
-# checked every tick and every stroke; 10^6 ticks take about 45 min of
-# CPU (2.7 ms per tick at the 12 x 8 default mesh).
+# checked every tick and every stroke, on the firmware's 12 x 8 (the soak
+# is the firmware's long run; the host's 48 x 32 would take 10x longer);
+# 10^6 ticks took about 45 min of CPU (2.7 ms per checked tick).
 SOAK_TICKS ?= 1000000
 SOAK_DIR   ?= build/soak
 soak: $(CLI)
 	@mkdir -p $(SOAK_DIR)
-	$(CLI) soak docs/scenes/reference.ini --ticks $(SOAK_TICKS) \
+	$(CLI) soak docs/scenes/reference.ini $(FW_MESH) --ticks $(SOAK_TICKS) \
 	  --svg $(SOAK_DIR)/soak_drift.svg --json > $(SOAK_DIR)/soak.json
 	@cat $(SOAK_DIR)/soak.json
 
