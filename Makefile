@@ -60,7 +60,7 @@ FLAGLINE := $(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS)
         lint tidy cppcheck heapcheck sanitize firmware arm-tools \
         qemu qemu-images qemu-tools fuzz fuzz-build fuzz-runtime stress \
         soak memcheck fwlib pkgfiles install uninstall install-test \
-        accuracy-ref FORCE
+        accuracy-ref accuracy-ref-extrap FORCE
 
 all: $(LIB) $(CLI)
 
@@ -311,6 +311,20 @@ accuracy-ref: $(CLI)
 	  tools/accuracy_ref.sh -m $(REF_MESH) -k $(REF_SUB) -d $(REF_DIR)/json \
 	  -s "$(REF_CAND)" $(CLI) | sort -n > $(REF_DIR)/lines.txt
 	tools/accuracy_ref_summary.sh $(REF_DIR)/lines.txt
+
+# The same scenes against the converged estimate: TH 60 x 12 references
+# too (about 1 min a scene on one core, kept in REF_DIR/json60), then the
+# extrapolation TH60 + (TH60 - TH30)/(2^REF_ORDER - 1) of
+# tools/accuracy_ref_extrap.py (REF_ORDER 1: 2 TH60 - TH30; the steady
+# solves measured 0.82 at the median, docs/reference.md).
+REF_ORDER ?= 1
+accuracy-ref-extrap: accuracy-ref
+	@mkdir -p $(REF_DIR)/json60
+	seq 0 2 $$((2 * $(REF_N) - 2)) | xargs -P $(REF_J) -n 1 \
+	  tools/accuracy_ref.sh -m 60x12 -k $(REF_SUB) -d $(REF_DIR)/json60 \
+	  -s "nx=12 ny=8" $(CLI) > /dev/null
+	python3 tools/accuracy_ref_extrap.py $(REF_DIR)/lines.txt $(REF_DIR)/json \
+	  $(REF_DIR)/json60 --order $(REF_ORDER)
 
 # Scene-level stress (docs/reliability.md): STRESS_N random scenes (even
 # seeds over issue 8's typical ranges, odd seeds over their edges), each
