@@ -243,7 +243,7 @@ memcheck: cmocka
 
 # ---- products ------------------------------------------------------------
 # The grading run goes on the second core while the first prints; its line
-# follows (two runs of about 30 s each at the host's 48 x 32).
+# follows (two runs of about 36 s each at the host's 48 x 32).
 run: $(CLI)
 	@mkdir -p $(BUILD)
 	@$(CLI) run docs/scenes/reference.ini --set feed=rosin_rammler \
