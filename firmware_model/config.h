@@ -208,7 +208,8 @@ typedef double real_t;
  * 512 KiB, the host's is not.  48 x 32 was chosen from typical
  * time-dependent scenes against the converged Taylor-Hood estimate
  * 2 TH60 - TH30 (docs/reference.md): the worst M_2 error within 2 % in 41
- * of 44 and within 5 % in all, where 36 x 24 had 37 and 24 x 16 29. */
+ * of 44 and within 5 % in all, where 36 x 24 had 37 and 24 x 16 29 (80 of
+ * 86 over the first 100 scenes). */
 #define CM_HOST_DEFAULT_NX 48
 #define CM_HOST_DEFAULT_NY 32
 /* Column grading to the gap, 0 (uniform) .. 1 (cm_mesh_columns). */
