@@ -409,6 +409,39 @@ static void test_run_json_short(void **state)
     assert_double_near(json_number(g_out, "ticks"), 10.0, 0.0);
 }
 
+/* run --estimate: the companion on the half mesh is the same run as an
+ * independent `crusher run` there (the same samples, to the bit), and
+ * Q_out_err_est = 100 (M2_Q_out - M2_Q_out_half) / M2_Q_out.  On the
+ * issue's sloped scene the shipped flow is low (docs/reference.md), and
+ * the estimate says so: the half mesh is lower still. */
+static void test_run_estimate(void **state)
+{
+    (void)state;
+#define SLOPED_RUN                                                          \
+    "--set", "theta_deg=60.8", "--set", "h_out=0.285", "--set",             \
+        "alpha_deg=3.8", "--set", "beta_deg=5.6", "--set", "eps=0.36",      \
+        "--set", "ph_low=0.56", "--set", "ph_high=0.7", "--set", "t_end=1", \
+        "--set", "avg_from=0.5", "--set", "avg_to=1"
+    assert_int_equal(RUN("run", SLOPED_RUN, "--set", "nx=12", "--set",
+                         "ny=8", "--estimate", "--json"),
+                     0);
+    const double q = json_number(g_out, "M2_Q_out");
+    const double qh = json_number(g_out, "M2_Q_out_half");
+    const double est = json_number(g_out, "Q_out_err_est");
+    assert_int_equal(RUN("run", SLOPED_RUN, "--set", "nx=6", "--set", "ny=4",
+                         "--json"),
+                     0);
+    const double q6 = json_number(g_out, "M2_Q_out");
+    print_message("  M2 Q_out 12 x 8 %.7g, half %.7g (run alone %.7g), "
+                  "estimate %+.2f %%\n", q, qh, q6, est);
+    assert_double_near(qh, q6, 0.0);
+    assert_double_near(est, 100.0 * (q - qh) / q, 1e-6); /* 10 digits */
+    assert_true(est > 0.0);
+    /* without --estimate the fields are absent */
+    assert_null(strstr(g_out, "Q_out_err_est"));
+#undef SLOPED_RUN
+}
+
 /* Column c (0-based) of a CSV row. */
 static double csv_col(const char *row, int c)
 {
@@ -888,6 +921,7 @@ int main(void)
         cmocka_unit_test(test_steady_svg),
         cmocka_unit_test(test_tick_label_digits),
         cmocka_unit_test(test_run_json_short),
+        cmocka_unit_test(test_run_estimate),
         cmocka_unit_test(test_run_csv_and_means),
         cmocka_unit_test(test_run_defaults_are_reference),
         cmocka_unit_test(test_run_feed_grading),

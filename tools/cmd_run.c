@@ -10,7 +10,7 @@
 #include "runplots.h"
 
 enum { OPT_TRACE, OPT_CSV, OPT_SVG, OPT_JSON, OPT_ROM, OPT_ROM_ITERS,
-       OPT_ROM_FALLBACK, OPT_ROM_BROYDEN, N_OPTS };
+       OPT_ROM_FALLBACK, OPT_ROM_BROYDEN, OPT_ESTIMATE, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--trace", "FILE",
@@ -29,6 +29,11 @@ static const ct_opt k_opts[N_OPTS] = {
      "1: a tick whose certificate fails runs the full-order tick (default)"},
     {"--rom-broyden", "0|1",
      "1: reduced iterations update the last Jacobian (Broyden)"},
+    {"--estimate", NULL,
+     "also run the full tick on the half mesh (nx/2 x ny/2) with the same "
+     "samples; JSON gains M2_Q_out_half and Q_out_err_est = 100 (M2_Q_out - "
+     "M2_Q_out_half) / M2_Q_out, the estimated % by which M2_Q_out is below "
+     "the converged one (docs/reference.md)"},
 };
 
 static void help_text(FILE *f, const ct_params *ps)
@@ -241,14 +246,38 @@ static void summary_lines(const run_job *j, const ct_runner *r)
 }
 
 /* ---- the run ------------------------------------------------------------------ */
+/* The companion of --estimate: the same scene on the half mesh. */
+static cm_model g_half;
+
 static void run_loop(run_job *j, ct_runner *r)
 {
     for (int k = 1; k <= j->nticks; k++) {
         double ph = j->use_trace ? (double)j->trace.ph[k - 1]
                                  : ct_stroke_at(&j->gen, (double)k * r->dt);
         ct_run_tick(r, k, ph);
+        if (r->half != NULL) {
+            cm_outputs o;
+            (void)cm_model_step(&g_half, (real_t)ph, &o);
+        }
     }
     ct_run_finish(r);
+}
+
+/* --estimate: init the companion at ph0 on nx/2 x ny/2 (at least 1 x 1);
+ * a companion the init refuses leaves the estimate out (a note). */
+static void start_half(const ct_io *io, const run_job *j, ct_runner *r)
+{
+    cm_model_params hp = j->prm;
+    hp.flow.nx = hp.flow.nx / 2 > 0 ? hp.flow.nx / 2 : 1;
+    hp.flow.ny = hp.flow.ny / 2 > 0 ? hp.flow.ny / 2 : 1;
+    int rc = cm_model_init(&g_half, &hp, (real_t)j->ph0);
+    if (rc != CM_OK) {
+        ct_errorf(io, "note: --estimate: the half mesh %d x %d refused the "
+                      "scene (%s): no estimate",
+                  hp.flow.nx, hp.flow.ny, cm_strerror(rc));
+        return;
+    }
+    r->half = &g_half;
 }
 
 static int figures(const ct_io *io, const run_job *j, const ct_runner *r)
@@ -379,6 +408,9 @@ int ct_cmd_run(const ct_io *io, int argc, char **argv)
     r.stroke_ticks = ct_keys_stroke_ticks(&j.k.run);
     r.total = j.nticks;
     r.progress = 1;
+    r.half = NULL;
+    if (j.a.given[OPT_ESTIMATE])
+        start_half(io, &j, &r);
     rc = open_outputs(io, &j, &r, &ser);
     if (rc != 0)
         return rc;

@@ -320,6 +320,16 @@ void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
     ct_json_str(&j, "tick", r->m->rom.b != NULL ? "reduced" : "full");
     ct_json_int(&j, "reduced_ticks", (long)r->st.reduced);
     ct_json_int(&j, "fallback_ticks", (long)r->st.fallback);
+    if (r->half != NULL) { /* run --estimate (docs/reference.md) */
+        const cm_outputs *h = &r->half->out;
+        const int ok = !empty && h->m2_count > 0 && o->m2_Q_out != 0;
+        ct_json_num(&j, "M2_Q_out_half", ok ? (double)h->m2_Q_out : NAN);
+        /* Richardson at order 1: Q_inf - Q_h ~ Q_h - Q_2h, in % of Q_h */
+        ct_json_num(&j, "Q_out_err_est",
+                    ok ? 100.0 * ((double)o->m2_Q_out - (double)h->m2_Q_out) /
+                             (double)o->m2_Q_out
+                       : NAN);
+    }
     ct_json_int(&j, "substeps_max", (long)r->st.substeps_max);
     ct_json_int(&j, "clipped_ticks", (long)r->st.clipped);
     ct_json_str(&j, "status", ct_run_status(&r->st));

@@ -85,6 +85,8 @@ typedef struct {
     uint64_t init_us;   /* duration of cm_model_init                  */
     int next_pct;
     double gap_m;       /* inlet gap h [m] for the mm outputs (0: 0.2)  */
+    const cm_model *half; /* run --estimate: the companion on the half
+                           * mesh, stepped with the same samples, or NULL */
 } ct_runner;
 
 /* The plant-unit outputs of o for the runner's gap (cm_to_plant; only
