@@ -651,8 +651,14 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_MAX_MODES 32
 #endif
 #endif
+/* Sampled elements, at most: all of the firmware's 12 x 8; on the host
+ * the ECSW set of a 48 x 32 trainer (docs/rom.md "A host-mesh trainer"). */
 #ifndef CM_ROM_MAX_SAMPLE
+#ifdef CM_FIRMWARE
 #define CM_ROM_MAX_SAMPLE 96
+#else
+#define CM_ROM_MAX_SAMPLE 1024
+#endif
 #endif
 /* Reduced Jacobians tabulated at trained states, at most (the chord
  * iterations start from the nearest one; rom.c). */

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "rom_int.h"
+#include "rom_jt.h"
 #include "rom_train.h"
 #include "test_util.h"
 
@@ -152,6 +153,71 @@ static void test_jacobian_fd(void **state)
         if (!(sqrt(num) <= TOL(1e-5, 5e-2) * sqrt(den))) {
             print_error("column %d: |fd - J| %.3g, |J| %.3g\n", k, sqrt(num),
                         sqrt(den));
+            fail();
+        }
+    }
+}
+
+/* The trainer's band J^T (tools/rom_jt.c) against finite differences:
+ * psi = J^-T g at the init state, g = dQ_out/dz (Q_out is linear in the
+ * state), then for each mode k and a nodal direction d, psi^T dR/dz d by
+ * central differences of the full residual equals g^T d = dQ_out. */
+static void dir_state(const real_t *z0, const real_t *d, real_t h, cm_flow *f)
+{
+    const int nd = f->mesh.ndof;
+    for (int i = 0; i < g_b.nz; i++) {
+        real_t *zi = i < nd ? &f->st.q[i] : &f->st.qb[i - nd];
+        *zi = z0[i] + h * d[i];
+    }
+}
+
+static void test_adjoint_fd(void **state)
+{
+    static real_t z0[CM_ROM_MAX_Z], d[CM_ROM_MAX_Z], psi[CM_ROM_MAX_Z];
+    static double g[CM_ROM_MAX_Z];
+    real_t rn, dp, dm;
+    cm_flow_info info;
+    ct_jt jt;
+    int clamp = 0;
+    cm_model_params prm = scene();
+    (void)state;
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(1.0)), CM_OK);
+    cm_flow *f = &g_m.flow;
+    const int nz = g_b.nz, nd = f->mesh.ndof;
+    memset(d, 0, sizeof d);
+    for (int i = 0; i < nz; i++)
+        z0[i] = i < nd ? f->st.q[i] : f->st.qb[i - nd];
+    dir_state(z0, d, CM_R(0.0), f);
+    cm_flow_diagnostics(f, &info);
+    const double q0 = (double)info.Q_out;
+    for (int i = 0; i < nz; i++) {
+        d[i] = CM_R(1.0);
+        dir_state(z0, d, CM_R(1.0), f);
+        cm_flow_diagnostics(f, &info);
+        g[i] = (double)info.Q_out - q0;
+        d[i] = CM_R(0.0);
+    }
+    dir_state(z0, d, CM_R(0.0), f);
+    memset(&jt, 0, sizeof jt);
+    assert_int_equal(ct_jt_factor(&jt, f, nz), CM_OK);
+    ct_jt_solve(&jt, g);
+    ct_jt_free(&jt);
+    for (int i = 0; i < nz; i++)
+        psi[i] = (real_t)g[i];
+    for (int k = 0; k <= g_b.r; k++) {
+        for (int i = 0; i < nz; i++) /* mode k, or a nodal u-v-p pattern */
+            d[i] = k < g_b.r ? g_b.V[i][k]
+                             : (i < nd ? CM_R(1e-3) * (real_t)(i % 7) : 0);
+        const real_t h = (real_t)TOL(1e-5, 1e-2);
+        dir_state(z0, d, h, f);
+        cm_flow_diagnostics(f, &info);
+        const double dq = ((double)info.Q_out - q0) / (double)h;
+        cm__rom_residual(f, psi, &rn, &dp, &clamp);
+        dir_state(z0, d, -h, f);
+        cm__rom_residual(f, psi, &rn, &dm, &clamp);
+        const double lhs = (double)(dp - dm) / (2.0 * (double)h);
+        if (!(fabs(lhs - dq) <= TOL(1e-6, 5e-2) * fabs(dq) + 1e-12)) {
+            print_error("direction %d: psi^T J d %.8g, dQ %.8g\n", k, lhs, dq);
             fail();
         }
     }
@@ -373,6 +439,7 @@ int main(void)
         cmocka_unit_test(test_bytes_refused),
         cmocka_unit_test(test_other_scene_refused),
         cmocka_unit_test(test_jacobian_fd),
+        cmocka_unit_test(test_adjoint_fd),
         cmocka_unit_test(test_tracks_trainer),
         cmocka_unit_test(test_sloped_ends),
         cmocka_unit_test(test_fallback_is_full_tick),

@@ -7,6 +7,7 @@
 
 #include "host/hal_host.h"
 #include "rom_int.h"
+#include "rom_jt.h"
 #include "rom_linalg.h"
 
 /* The trainer's full model (tens of MB at host capacity), and the
@@ -358,24 +359,22 @@ static int left_vectors(const double *Y, int nz, int ncol, int nt,
     return rc;
 }
 
-static void dense_jt(cm_flow *f, int nz, double *JT);
 
 /* Y[:, c0 .. c0 + r) = J^-T W V at the flow's state (the fixed v rows
  * zeroed: their equation is v = 0, which every basis state meets): the
  * test space whose projection Psi^T R ~ V^T W J^-1 R ~ V^T W (z - z*)
  * makes the reduced solution the W-projection of the full one. */
 static int error_columns(const cm_rom_basis *b, cm_flow *f, int c0,
-                         double *Y, double *JT, int *piv)
+                         double *Y, ct_jt *jt)
 {
     const int nz = b->nz, nd = f->mesh.ndof;
-    dense_jt(f, nz, JT);
-    if (rl_lu(nz, JT, piv) != 0)
+    if (ct_jt_factor(jt, f, nz) != CM_OK)
         return CM_ERR_SINGULAR;
     for (int k = 0; k < b->r; k++) {
         double *y = Y + (size_t)(c0 + k) * (size_t)nz;
         for (int i = 0; i < nz; i++)
             y[i] = (double)b->wq[unknown_class(i, nd)] * (double)b->V[i][k];
-        rl_lu_solve(nz, JT, piv, y);
+        ct_jt_solve(jt, y);
         for (int i = 0; i < nd; i++)
             if (is_fixed(&f->mesh, i))
                 y[i] = 0.0;
@@ -400,16 +399,14 @@ static int test_basis(const snapset *s, const ct_rom_opts *o,
         return CM_ERR_CAPACITY;
     memset(&st, 0, sizeof st);
     st.b = b;
-    double *JT = o->error_test
-                     ? malloc(sizeof(double) * (size_t)b->nz * (size_t)b->nz)
-                     : NULL;
-    int *piv = o->error_test ? malloc(sizeof(int) * (size_t)b->nz) : NULL;
-    int c0 = 0, rc = o->error_test && !(JT && piv) ? CM_ERR_CAPACITY : CM_OK;
+    ct_jt jt;
+    int c0 = 0, rc = CM_OK;
+    memset(&jt, 0, sizeof jt);
     for (int k = 0; k < s->m && rc == CM_OK; k += every, c0 += b->r) {
         load_snapshot(s, k, b, f, a);
         cm__rom_expand(b, a, f);
         if (o->error_test)
-            rc = error_columns(b, f, c0, Y, JT, piv);
+            rc = error_columns(b, f, c0, Y, &jt);
         else
             jv_columns(&st, f, c0, ncol, Y);
     }
@@ -417,8 +414,7 @@ static int test_basis(const snapset *s, const ct_rom_opts *o,
     if (rc == CM_OK)
         rc = left_vectors(Y, b->nz, ncol, b->nt, b);
     free(Y);
-    free(JT);
-    free(piv);
+    ct_jt_free(&jt);
     return rc;
 }
 
@@ -612,56 +608,18 @@ static void q_gradient(cm_flow *f, int nz, double *g)
     f->st = keep;
 }
 
-/* J^T (nz x nz, row-major) of the full residual at the flow's state:
- * the element Jacobians, and the identity rows of the fixed v. */
-static void dense_jt(cm_flow *f, int nz, double *JT)
+/* psi = J^-T g at the flow's state (the band J^T of rom_jt.c). */
+static int adjoint(cm_flow *f, int nz, const double *g, ct_jt *jt,
+                   double *x, real_t *psi)
 {
-    static cm_rom st; /* element scratch only */
-    cm__ctx c;
-    int g[CM__NN + CM_ROM_MAX_BUB], clamp = 0;
-    real_t re[CM__NE];
-    const int ne = CM__NN + f->mesh.nb;
-    memset(JT, 0, sizeof(double) * (size_t)nz * (size_t)nz);
-    cm__ctx_make(f, &c);
-    for (int e = 0; e < f->mesh.nelem; e++) {
-        cm__elem_dofs(&f->mesh, e / f->mesh.ny, e % f->mesh.ny, g);
-        cm__elem_local(f, &c, f->st.q, f->st.qb, e / f->mesh.ny,
-                       e % f->mesh.ny, re, st.Ke, &clamp);
-        for (int l = 0; l < ne; l++) {
-            if (is_fixed(&f->mesh, g[l]))
-                continue; /* row g[l] of J is the identity's */
-            for (int m = 0; m < ne; m++)
-                JT[(size_t)g[m] * (size_t)nz + (size_t)g[l]] +=
-                    (double)st.Ke[l * ne + m];
-        }
-    }
-    for (int d = 0; d < f->mesh.ndof; d++)
-        if (is_fixed(&f->mesh, d))
-            JT[(size_t)d * (size_t)nz + (size_t)d] = 1.0;
-}
-
-/* psi = J^-T g at the flow's state (dense LU: a trainer-side cost, nz^3/3
- * per tabulated state). */
-static int adjoint(cm_flow *f, int nz, const double *g, real_t *psi)
-{
-    double *JT = malloc(sizeof(double) * (size_t)nz * (size_t)nz);
-    double *x = malloc(sizeof(double) * (size_t)nz);
-    int *piv = malloc(sizeof(int) * (size_t)nz);
-    int rc = JT && x && piv ? CM_OK : CM_ERR_CAPACITY;
-    if (rc == CM_OK) {
-        dense_jt(f, nz, JT);
-        rc = rl_lu(nz, JT, piv) == 0 ? CM_OK : CM_ERR_SINGULAR;
-    }
-    if (rc == CM_OK) {
-        memcpy(x, g, sizeof(double) * (size_t)nz);
-        rl_lu_solve(nz, JT, piv, x);
-        for (int i = 0; i < nz; i++)
-            psi[i] = (real_t)x[i];
-    }
-    free(JT);
-    free(x);
-    free(piv);
-    return rc;
+    const int rc = ct_jt_factor(jt, f, nz);
+    if (rc != CM_OK)
+        return rc;
+    memcpy(x, g, sizeof(double) * (size_t)nz);
+    ct_jt_solve(jt, x);
+    for (int i = 0; i < nz; i++)
+        psi[i] = (real_t)x[i];
+    return CM_OK;
 }
 
 /* The Jacobian table: the hyper-reduced Jr (the online one, sampled
@@ -673,9 +631,11 @@ static int jacobian_table(const snapset *s, int nj, cm_rom_basis *b,
     static cm_rom st;
     real_t a[CM_ROM_MAX_MODES];
     int clamp = 0, rc = CM_OK;
-    double *g = malloc(sizeof(double) * (size_t)b->nz);
+    ct_jt jt;
+    double *g = malloc(sizeof(double) * 2u * (size_t)b->nz);
     if (g == NULL)
         return CM_ERR_CAPACITY;
+    memset(&jt, 0, sizeof jt);
     memset(&st, 0, sizeof st);
     st.b = b;
     q_gradient(f, b->nz, g);
@@ -688,9 +648,10 @@ static int jacobian_table(const snapset *s, int nj, cm_rom_basis *b,
         memcpy(b->aj[j], a, sizeof(real_t) * (size_t)b->r);
         b->phj[j] = (real_t)s->ph[k];
         memcpy(b->Jt[j], st.Jr, sizeof st.Jr);
-        rc = adjoint(f, b->nz, g, b->psi[j]);
+        rc = adjoint(f, b->nz, g, &jt, g + b->nz, b->psi[j]);
     }
     free(g);
+    ct_jt_free(&jt);
     return rc;
 }
 
