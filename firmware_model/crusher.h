@@ -676,14 +676,15 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_MAX_BUB 3     /* bubbles 1 (nb 2) and 2 (nb 3) only        */
 #define CM_ROM_MAX_Z (CM_FLOW_MAX_DOF + CM_FLOW_MAX_ELEM * CM_ROM_MAX_BUB)
 #define CM_ROM_MAX_ITERS 8   /* upper bound of rom_iters                 */
-#define CM_ROM_VERSION 2u
+#define CM_ROM_VERSION 3u
 #define CM_ROM_SCENE_N 23    /* flow parameters a basis is trained for   */
 /* A basis fits a model whose cm_rom_scene values all agree with its own
  * within this relative tolerance (a float build's parameters differ from
  * the double trainer's in the last digits). */
 #define CM_ROM_SCENE_RTOL CM_R(1e-5)
-/* A reduced tick is certified when its full residual is within tick_tol
- * r_scale and its estimated relative Q_out error |psi^T R| / Q_out within
+/* A reduced tick is certified when its full residual is within
+ * max(tick_tol, res_tol) r_scale and its estimated relative Q_out error
+ * |psi^T R| / Q_out within
  * this (docs/rom.md "Certificate": calibrated so that the ticks more than
  * 2 % off their trainer's are flagged). */
 #ifndef CM_ROM_QERR_TOL
@@ -717,6 +718,10 @@ typedef struct {
     real_t scene[CM_ROM_SCENE_N]; /* cm_rom_scene of the trainer         */
     real_t ph_lo, ph_hi;       /* trained p_h envelope                   */
     real_t lam_lo, lam_hi;     /* trained range of the nodal lambda      */
+    real_t res_tol;            /* the certificate's residual bound over
+                                * r_scale, calibrated by the trainer on
+                                * its own reduced ticks (docs/rom.md
+                                * "Certificate"; at least tick_tol)     */
     real_t zbar[CM_ROM_MAX_Z]; /* the snapshots' mean                    */
     real_t V[CM_ROM_MAX_Z][CM_ROM_MAX_MODES]; /* modes, W-orthonormal    */
     real_t P[CM_ROM_MAX_Z][CM_ROM_MAX_TEST];  /* test basis Psi, orthonormal */

@@ -434,10 +434,12 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
     o->tick_kind = CM_TICK_REDUCED;
     o->q_err_est = s->q_err;
     /* the certificate: the full residual within tick_tol, as a full tick,
-     * and the dual-weighted estimate of the Q_out error */
+     * or within the trainer's calibrated bound, and the dual-weighted
+     * estimate of the Q_out error */
+    const real_t rtol = CM_ROM_RES_FACTOR * m->prm.flow.tick_tol;
+    const real_t btol = s->b->res_tol > rtol ? s->b->res_tol : rtol;
     const int ok = !info->held && !info->tension &&
-                   info->residual <= CM_ROM_RES_FACTOR *
-                                         m->prm.flow.tick_tol * info->r_scale &&
+                   info->residual <= btol * info->r_scale &&
                    CM_FABS(s->q_err) <= s->qerr_tol &&
                    s->qerr_tol > CM_R(0.0);
     s->certified = ok;

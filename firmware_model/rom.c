@@ -76,6 +76,7 @@ static int values_ok(const cm_rom_basis *b)
 {
     const int ne = b->nx * b->ny;
     int ok = b->ph_lo <= b->ph_hi && b->lam_lo <= b->lam_hi &&
+             b->res_tol >= CM_R(0.0) && b->res_tol < CM_REAL_MAX &&
              all_finite(b->scene, CM_ROM_SCENE_N);
     for (int k = 0; k < 4; k++) {
         ok &= b->wq[k] > CM_R(0.0) && b->wq[k] < CM_REAL_MAX;

@@ -4,7 +4,7 @@
  * Layout, every word little-endian (the byte order of every target this
  * library builds for; a big-endian reader fails the magic):
  *   u32 magic, version, real_size, reserved, nx, ny, nb, nz, r, nt, ns, nj
- *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi
+ *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi, res_tol
  *                                                 (real_size bytes each)
  *   real zbar[nz], V[nz][r], P[nz][nt] (row by row), we[ns],
  *        per tabulated state: aj[r], phj, Jt[nt][r], psi[nz]
@@ -19,7 +19,7 @@
 #include "crusher.h"
 
 #define HDR_WORDS 12
-#define HDR_REALS (8 + CM_ROM_SCENE_N)
+#define HDR_REALS (9 + CM_ROM_SCENE_N)
 
 typedef struct {
     unsigned char *p;
@@ -112,6 +112,7 @@ static void put_header(wbuf *w, const cm_rom_basis *b)
     put_real(w, b->ph_hi);
     put_real(w, b->lam_lo);
     put_real(w, b->lam_hi);
+    put_real(w, b->res_tol);
 }
 
 static void put_table(wbuf *w, const cm_rom_basis *b)
@@ -241,6 +242,7 @@ static int read_arrays(rbuf *r, cm_rom_basis *b)
     bad |= get_real(r, &b->ph_hi);
     bad |= get_real(r, &b->lam_lo);
     bad |= get_real(r, &b->lam_hi);
+    bad |= get_real(r, &b->res_tol);
     for (int i = 0; i < b->nz; i++) {
         bad |= get_real(r, &b->zbar[i]);
     }

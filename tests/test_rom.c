@@ -267,6 +267,45 @@ static void run_both(const cm_model_params *prm, const cm_rom_basis *b,
     }
 }
 
+/* The certificate's residual bound (rom_train.c calibrate): replayed
+ * through the public API, the training trajectory's reduced ticks within
+ * 1 % of the full-order ones have their largest residual at res_tol /
+ * CT_ROM_RES_MARGIN. */
+static void test_res_tol_calibration(void **state)
+{
+    cm_model_params prm = scene();
+    cm_outputs o, of;
+    double rmax = 0.0;
+    int within = 0;
+    (void)state;
+    /* the trainer's widened stroke of 0.7 .. 1.2 (margin 0.05): 0.65 .. 1.75 */
+    const real_t lo = CM_R(0.65), mid = CM_R(1.2);
+    assert_int_equal(cm_model_init(&g_m, &prm, cm_stroke_ph(lo, mid, 1, 0)),
+                     CM_OK);
+    assert_int_equal(cm_model_init(&g_full, &prm, cm_stroke_ph(lo, mid, 1, 0)),
+                     CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
+    for (int k = 1; k <= 6 * 20; k++) {
+        const real_t ph = cm_stroke_ph(lo, mid, CM_R(1.0), (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
+        if (of.status == CM_STEP_OK && !o.flow_held &&
+            fabs((double)(o.Q_out / of.Q_out) - 1.0) <= (double)CM_ROM_QERR_TOL) {
+            within++;
+            rmax = fmax(rmax, (double)o.residual /
+                                  (double)g_m.flow.mesh.r_scale);
+        }
+    }
+    assert_true(within > 60);
+    const double want = CT_ROM_RES_MARGIN * rmax;
+    if (!(fabs((double)g_b.res_tol - want) <= TOL(1e-9, 1e-4) * want)) {
+        print_error("res_tol %.9g, replayed %.9g (%d ticks)\n",
+                    (double)g_b.res_tol, want, within);
+        fail();
+    }
+}
+
 static void test_tracks_trainer(void **state)
 {
     double eq, ep;
@@ -440,6 +479,7 @@ int main(void)
         cmocka_unit_test(test_other_scene_refused),
         cmocka_unit_test(test_jacobian_fd),
         cmocka_unit_test(test_adjoint_fd),
+        cmocka_unit_test(test_res_tol_calibration),
         cmocka_unit_test(test_tracks_trainer),
         cmocka_unit_test(test_sloped_ends),
         cmocka_unit_test(test_fallback_is_full_tick),

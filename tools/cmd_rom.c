@@ -127,10 +127,12 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                       "\"ticks\":%d,\"energy_lost\":%.4g,\"sigma_next\":%.4g,"
                       "\"ecsw_rows\":%d,\"ecsw_fit\":%.4g,"
                       "\"ecsw_holdout\":%.4g,\"proj_Q_err\":%.4g,"
-                      "\"seconds\":%.3f}\n",
+                      "\"res_tol\":%.4g,\"calib_ticks\":%d,"
+                      "\"calib_ok\":%d,\"seconds\":%.3f}\n",
                       b->r, b->ns, r->snapshots, r->ticks, r->energy_lost,
                       r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
-                      r->ecsw_holdout, r->proj_q_err, r->seconds);
+                      r->ecsw_holdout, r->proj_q_err, r->res_tol,
+                      r->calib_ticks, r->calib_ok, r->seconds);
         return;
     }
     (void)fprintf(f,
@@ -138,11 +140,14 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   "%d ticks, p_h in [%.4f, %.4f]\n"
                   "pod: energy lost %.3g, sigma_%d/sigma_1 %.3g\n"
                   "ecsw: %d rows, fit %.3g, hold-out %.3g; projection Q_out "
-                  "error %.3g; %.2f s\n",
+                  "error %.3g\n"
+                  "certificate: residual bound %.3g r_scale (%d of %d reduced "
+                  "ticks within 1 %% of the trainer); %.2f s\n",
                   b->r, b->ns, b->nx * b->ny, r->snapshots, r->ticks,
                   (double)b->ph_lo, (double)b->ph_hi, r->energy_lost,
                   b->r + 1, r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
-                  r->ecsw_holdout, r->proj_q_err, r->seconds);
+                  r->ecsw_holdout, r->proj_q_err, r->res_tol, r->calib_ok,
+                  r->calib_ticks, r->seconds);
 }
 
 static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)

@@ -20,6 +20,10 @@ typedef struct {
     double *z;          /* m x nz                                     */
     double *lam;        /* m x nn                                     */
     double *ph, *Q;     /* sample and Q_out of each                    */
+    int *kt;            /* tick of each in its trajectory, -1 after the
+                         * first trajectory                             */
+    int traj;           /* trajectories run                             */
+    double lo0, hi0;    /* the first trajectory's widened stroke        */
 } snapset;
 
 void ct_rom_default_opts(const cm_model_params *prm, double R,
@@ -52,7 +56,8 @@ static int snap_alloc(snapset *s, int cap, int nz, int nn)
     s->lam = malloc(sizeof(double) * (size_t)cap * (size_t)nn);
     s->ph = malloc(sizeof(double) * (size_t)cap);
     s->Q = malloc(sizeof(double) * (size_t)cap);
-    return s->z && s->lam && s->ph && s->Q ? 0 : CM_ERR_CAPACITY;
+    s->kt = malloc(sizeof(int) * (size_t)cap);
+    return s->z && s->lam && s->ph && s->Q && s->kt ? 0 : CM_ERR_CAPACITY;
 }
 
 static void snap_free(snapset *s)
@@ -61,6 +66,7 @@ static void snap_free(snapset *s)
     free(s->lam);
     free(s->ph);
     free(s->Q);
+    free(s->kt);
     memset(s, 0, sizeof *s);
 }
 
@@ -117,10 +123,16 @@ static int trajectory(const cm_model_params *prm, double lo, double hi,
                                  (real_t)((double)k * (double)prm->dt));
         (void)cm_model_step(&g_train, ph, &o);
         rep->ticks++;
-        if (o.status == CM_STEP_OK && !o.flow_skipped)
+        if (o.status == CM_STEP_OK && !o.flow_skipped && s->m < s->cap) {
+            s->kt[s->m] = s->traj == 0 ? k : -1;
             snap_add(s, &g_train);
-        else
+        } else {
             rep->not_ok++;
+        }
+    }
+    if (s->traj++ == 0) {
+        s->lo0 = lo;
+        s->hi0 = hi;
     }
     return CM_OK;
 }
@@ -671,6 +683,51 @@ static void projection_error(const snapset *s, const cm_rom_basis *b,
     }
 }
 
+/* The certificate's residual bound (b->res_tol): the reduced tick, without
+ * fallback, reruns the first trajectory's samples; over its ticks within
+ * CM_ROM_QERR_TOL of the full-order tick's Q_out (the snapshot of the same
+ * tick), the largest residual over r_scale, times CT_ROM_RES_MARGIN.  A
+ * finer mesh's residual of an accurate reduced state is larger: its
+ * fine-scale projection error weighs more in ||R||, not in the outputs. */
+static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
+                     const snapset *s, cm_rom_basis *b, ct_rom_report *rep)
+{
+    cm_model_params p = *prm;
+    cm_outputs out;
+    const double R = o->R[0], phh = 0.5 * (s->lo0 + s->hi0);
+    p.crush.lambda_in = (real_t)o->lam[0];
+    int rc = cm_model_init(&g_train, &p, cm_stroke_ph((real_t)s->lo0,
+                                                      (real_t)phh,
+                                                      (real_t)R, 0));
+    if (rc == CM_OK)
+        rc = cm_model_set_rom(&g_train, b);
+    if (rc == CM_OK)
+        rc = cm_model_set_rom_options(&g_train, CM_ROM_DEFAULT_ITERS, 0);
+    const int n = o->strokes * ticks_per_stroke(R, (double)p.dt);
+    double rmax = 0.0;
+    for (int k = 1, at = 0; k <= n && rc == CM_OK; k++) {
+        const real_t ph = cm_stroke_ph((real_t)s->lo0, (real_t)phh,
+                                       (real_t)R,
+                                       (real_t)((double)k * (double)p.dt));
+        (void)cm_model_step(&g_train, ph, &out);
+        while (at < s->m && s->kt[at] >= 0 && s->kt[at] < k)
+            at++;
+        if (at >= s->m || s->kt[at] != k || out.flow_held ||
+            out.tick_kind != CM_TICK_REDUCED)
+            continue;
+        const double e = fabs((double)out.Q_out / s->Q[at] - 1.0);
+        rep->calib_ticks++;
+        if (e <= (double)CM_ROM_QERR_TOL) {
+            rep->calib_ok++;
+            rmax = fmax(rmax, (double)out.residual /
+                                  (double)g_train.flow.mesh.r_scale);
+        }
+    }
+    b->res_tol = (real_t)(CT_ROM_RES_MARGIN * rmax);
+    rep->res_tol = (double)b->res_tol;
+    return rc;
+}
+
 int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
                  const ct_rom_opts *o, cm_rom_basis *b, ct_rom_report *rep)
 {
@@ -715,6 +772,10 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
     }
     if (rc == CM_OK)
         projection_error(&s, b, f, rep);
+    if (rc == CM_OK && (rc = cm_rom_check(b)) == CM_OK) {
+        rep->stage = "certificate";
+        rc = calibrate(prm, o, &s, b, rep);
+    }
     snap_free(&s);
     rep->seconds = (double)(hal_time_us() - t0) * 1e-6;
     return rc == CM_OK ? cm_rom_check(b) : rc;

@@ -40,6 +40,10 @@ typedef struct {
                          * solution ~ the W-projection), 0: by J V (LSPG) */
 } ct_rom_opts;
 
+/* The calibrated residual bound is this times the largest residual of an
+ * accurate reduced tick of the training trajectory (rom_train.c). */
+#define CT_ROM_RES_MARGIN 2.0
+
 typedef struct {
     int snapshots;       /* kept                                          */
     int ticks, not_ok;   /* full-order ticks run, and those not kept      */
@@ -50,6 +54,9 @@ typedef struct {
     double ecsw_holdout; /* the same on snapshots not used for training    */
     double proj_q_err;   /* largest relative error of Q_out of the
                           * projected snapshots (the basis' own error)     */
+    int calib_ticks;     /* reduced ticks of the certificate's calibration  */
+    int calib_ok;        /* of them within CM_ROM_QERR_TOL of the trainer   */
+    double res_tol;      /* the calibrated residual bound (b->res_tol)      */
     double seconds;      /* wall time of the training                      */
     const char *stage;   /* the step that failed (or the last one run)       */
 } ct_rom_report;
