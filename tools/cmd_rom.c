@@ -179,6 +179,11 @@ static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
         return CT_EXIT_FAIL;
     }
     report(io->out, &rep, &b, a->given[OPT_JSON]);
+    if (rep.calib_ok < CT_ROM_VERIFIED * rep.calib_ticks)
+        ct_errorf(io, "warning: the reduced tick is within 1 %% of its "
+                      "trainer on only %d of its %d training ticks: expect "
+                      "flagged ticks (more --modes, or run with the fallback)",
+                  rep.calib_ok, rep.calib_ticks);
     rc = ct_rom_write(io, a->value[OPT_OUT], &b);
     if (rc == 0 && a->given[OPT_C])
         rc = ct_rom_write_c(io, a->value[OPT_C], &b);

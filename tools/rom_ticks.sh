@@ -7,6 +7,9 @@
 # certificate flagged (status degraded).
 #
 #   tools/rom_ticks.sh OUTDIR    (the models of tools/rom_frontier.sh OUTDIR)
+#
+# ROM_MESH as tools/rom_frontier.sh; ROM_OPTS adds run options (e.g.
+# "--rom-iters 5").
 set -u
 root=$(cd "$(dirname "$0")/.." && pwd)
 [ $# -eq 1 ] || { sed -n '2,10p' "$0" >&2; exit 2; }
@@ -15,7 +18,9 @@ bin=${CRUSHER:-$root/build/crusher}
 # The full-order tick runs on the trainer's mesh, the firmware's (config.h
 # CM_FLOW_DEFAULT_NX x NY), which `rom build` and `run --rom` default to;
 # plain `crusher run` would run the host's 48 x 32.
-fw="--set nx=12 --set ny=8"
+# ROM_MESH="nx=N ny=M" as tools/rom_frontier.sh.
+fw=""
+for kv in ${ROM_MESH:-nx=12 ny=8}; do fw="$fw --set $kv"; done
 scenes="reference: ph10:ph_high=1.0 ph14:ph_high=1.4 R05:R=0.5 R2:R=2"
 printf '| scene | ticks | largest Q_out error | ticks > 2 %% off | of them flagged | flagged in all | M2 Q_out vs trainer |\n'
 printf '|---|---|---|---|---|---|---|\n'
@@ -27,7 +32,7 @@ for sc in $scenes; do
     # shellcheck disable=SC2086
     "$bin" run docs/scenes/reference.ini $fw $sets --csv "$out/$name.full.csv" --json > "$out/$name.fullc.json" 2>/dev/null || exit 1
     # shellcheck disable=SC2086
-    "$bin" run docs/scenes/reference.ini $sets --rom "$out/$name.rom" --rom-fallback 0 \
+    "$bin" run docs/scenes/reference.ini $fw $sets --rom "$out/$name.rom" --rom-fallback 0 ${ROM_OPTS:-} \
         --csv "$out/$name.rom.csv" --json > "$out/$name.romc.json" 2>/dev/null || exit 1
     python3 - "$out" "$name" <<'PY'
 import csv, json, sys

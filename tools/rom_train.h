@@ -43,6 +43,11 @@ typedef struct {
 /* The calibrated residual bound is this times the largest residual of an
  * accurate reduced tick of the training trajectory (rom_train.c). */
 #define CT_ROM_RES_MARGIN 2.0
+/* rom build warns when fewer than this fraction of those ticks are
+ * within CM_ROM_QERR_TOL of the trainer (docs/rom.md "A host-mesh
+ * trainer": below it, the scenes' runs without fallback are flagged on
+ * 3-49 of 46-75 ticks). */
+#define CT_ROM_VERIFIED 0.9
 
 typedef struct {
     int snapshots;       /* kept                                          */
