@@ -907,6 +907,20 @@ static void test_rom_commands(void **state)
     assert_non_null(strstr(g_err, "refused"));
     assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--modes", "0"),
                      2);
+    /* one mode does not reproduce the training ticks: the trainer warns,
+     * and with --modes-max it retrains (docs/rom.md "A host-mesh trainer") */
+    assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--strokes",
+                         "3", "--modes", "1", "--json"),
+                     0);
+    assert_non_null(strstr(g_err, "warning: the reduced tick is within 1 %"));
+    assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--strokes",
+                         "3", "--modes", "1", "--modes-max", "6", "--json"),
+                     0);
+    assert_non_null(strstr(g_err, "retraining with 6"));
+    assert_non_null(strstr(g_out, "\"modes\":6,"));
+    assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--modes", "4",
+                         "--modes-max", "2"),
+                     2);
 }
 
 int main(void)

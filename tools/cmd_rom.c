@@ -11,13 +11,16 @@
 #include "rom_file.h"
 #include "rom_train.h"
 
-enum { OPT_OUT, OPT_MODES, OPT_TEST, OPT_STROKES, OPT_MARGIN, OPT_R,
+enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_TEST, OPT_STROKES, OPT_MARGIN, OPT_R,
        OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC, OPT_ETEST, OPT_C, OPT_JSON,
        OPT_ROM, OPT_SVG, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"-o", "FILE", "build: write the reduced model to FILE"},
     {"--modes", "N", "build: POD modes r (default 12)"},
+    {"--modes-max", "N",
+     "build: retrain with N modes when the reduced tick reproduces fewer "
+     "than 90 % of its training ticks within 1 % (default: --modes)"},
     {"--test", "N", "build: test vectors nt >= r (default 2 r)"},
     {"--strokes", "N", "build: strokes per training trajectory (10)"},
     {"--margin", "F", "build: stroke range widened by F at both ends (0.05)"},
@@ -150,6 +153,13 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   r->calib_ticks, r->seconds);
 }
 
+/* The reduced tick reproduces fewer than CT_ROM_VERIFIED of its training
+ * ticks within 1 % (rom_train.c calibrate). */
+static int weak(const ct_rom_report *r)
+{
+    return (double)r->calib_ok < CT_ROM_VERIFIED * (double)r->calib_ticks;
+}
+
 static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
 {
     static cm_rom_basis b;
@@ -165,7 +175,24 @@ static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
     int rc = read_opts(io, a, &o);
     if (rc != 0)
         return rc;
+    int mmax = o.modes;
+    if (opt_int(a, OPT_MODES_MAX, &mmax) != 0 || mmax < o.modes ||
+        mmax > CM_ROM_MAX_MODES ||
+        (!a->given[OPT_TEST] && 2 * mmax > CM_ROM_MAX_TEST)) {
+        ct_errorf(io, "bad --modes-max (--modes..%d)", CM_ROM_MAX_MODES);
+        return CT_EXIT_USAGE;
+    }
     rc = ct_rom_train(&prm, k->run.ph_low, k->run.ph_high, &o, &b, &rep);
+    if (rc == CM_OK && weak(&rep) && mmax > o.modes) {
+        const double first = rep.seconds;
+        ct_errorf(io, "%d of %d training ticks within 1 %% at %d modes: "
+                      "retraining with %d",
+                  rep.calib_ok, rep.calib_ticks, o.modes, mmax);
+        o.modes = mmax;
+        o.test = a->given[OPT_TEST] ? o.test : 2 * mmax;
+        rc = ct_rom_train(&prm, k->run.ph_low, k->run.ph_high, &o, &b, &rep);
+        rep.seconds += first;
+    }
     if (rc == CT_ROM_ERR_FEW_SNAPSHOTS) {
         ct_errorf(io, "training failed: %d of %d full-order ticks were ok, "
                       "no more than the %d modes (more --strokes, or fewer "
@@ -179,7 +206,7 @@ static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
         return CT_EXIT_FAIL;
     }
     report(io->out, &rep, &b, a->given[OPT_JSON]);
-    if (rep.calib_ok < CT_ROM_VERIFIED * rep.calib_ticks)
+    if (weak(&rep))
         ct_errorf(io, "warning: the reduced tick is within 1 %% of its "
                       "trainer on only %d of its %d training ticks: expect "
                       "flagged ticks (more --modes, or run with the fallback)",

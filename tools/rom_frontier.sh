@@ -9,7 +9,7 @@
 #   tools/rom_frontier.sh OUTDIR [rom build options...] [-- run options...]
 #
 # ROM_MESH="nx=N ny=M" trains and runs both ticks on that mesh (default the
-# firmware's 12 x 8).
+# firmware's 12 x 8); ROM_REUSE=1 reuses OUTDIR's models.
 set -u
 root=$(cd "$(dirname "$0")/.." && pwd)
 [ $# -ge 1 ] || { sed -n '2,10p' "$0" >&2; exit 2; }
@@ -35,9 +35,12 @@ for sc in $scenes; do
     name=${sc%%:*} extra=${sc#*:}
     sets=""
     for kv in $extra; do sets="$sets --set $kv"; done
-    # shellcheck disable=SC2086
-    "$bin" rom build docs/scenes/reference.ini $fw $sets -o "$out/$name.rom" \
-        $build_opts --json > "$out/$name.train.json" 2>/dev/null || exit 1
+    # ROM_REUSE=1 runs the models already in OUTDIR (e.g. with other run options)
+    if [ -z "${ROM_REUSE:-}" ] || [ ! -s "$out/$name.rom" ]; then
+        # shellcheck disable=SC2086
+        "$bin" rom build docs/scenes/reference.ini $fw $sets -o "$out/$name.rom" \
+            $build_opts --json > "$out/$name.train.json" 2>/dev/null || exit 1
+    fi
     # shellcheck disable=SC2086
     "$bin" run docs/scenes/reference.ini $fw $sets --rom "$out/$name.rom" \
         $run_opts --json > "$out/$name.rom.json" 2>/dev/null || exit 1
