@@ -684,9 +684,8 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_SCENE_RTOL CM_R(1e-5)
 /* A reduced tick is certified when its full residual is within
  * max(tick_tol, res_tol) r_scale and its estimated relative Q_out error
- * |psi^T R| / Q_out within
- * this (docs/rom.md "Certificate": calibrated so that the ticks more than
- * 2 % off their trainer's are flagged). */
+ * |psi^T R| / Q_out within this (docs/rom.md "Certificate": calibrated so
+ * that the ticks more than 2 % off their trainer's are flagged). */
 #ifndef CM_ROM_QERR_TOL
 #define CM_ROM_QERR_TOL CM_R(0.01)
 #endif

@@ -11,8 +11,8 @@
 #include "rom_file.h"
 #include "rom_train.h"
 
-enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_TEST, OPT_STROKES, OPT_MARGIN, OPT_R,
-       OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC, OPT_ETEST, OPT_C, OPT_JSON,
+enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_TEST, OPT_STROKES, OPT_MARGIN,
+       OPT_R, OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC, OPT_ETEST, OPT_C, OPT_JSON,
        OPT_ROM, OPT_SVG, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {

@@ -123,8 +123,9 @@ static int trajectory(const cm_model_params *prm, double lo, double hi,
                                  (real_t)((double)k * (double)prm->dt));
         (void)cm_model_step(&g_train, ph, &o);
         rep->ticks++;
-        if (o.status == CM_STEP_OK && !o.flow_skipped && s->m < s->cap) {
-            s->kt[s->m] = s->traj == 0 ? k : -1;
+        if (o.status == CM_STEP_OK && !o.flow_skipped) {
+            if (s->m < s->cap)
+                s->kt[s->m] = s->traj == 0 ? k : -1;
             snap_add(s, &g_train);
         } else {
             rep->not_ok++;
@@ -371,7 +372,6 @@ static int left_vectors(const double *Y, int nz, int ncol, int nt,
     return rc;
 }
 
-
 /* Y[:, c0 .. c0 + r) = J^-T W V at the flow's state (the fixed v rows
  * zeroed: their equation is v = 0, which every basis state meets): the
  * test space whose projection Psi^T R ~ V^T W J^-1 R ~ V^T W (z - z*)
@@ -388,7 +388,7 @@ static int error_columns(const cm_rom_basis *b, cm_flow *f, int c0,
             y[i] = (double)b->wq[unknown_class(i, nd)] * (double)b->V[i][k];
         ct_jt_solve(jt, y);
         for (int i = 0; i < nd; i++)
-            if (is_fixed(&f->mesh, i))
+            if (jt->held[i])
                 y[i] = 0.0;
     }
     return CM_OK;
@@ -772,8 +772,8 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
     }
     if (rc == CM_OK)
         projection_error(&s, b, f, rep);
-    if (rc == CM_OK && (rc = cm_rom_check(b)) == CM_OK) {
-        rep->stage = "certificate";
+    if (rc == CM_OK) {
+        rep->stage = "certificate"; /* cm_model_set_rom checks b first */
         rc = calibrate(prm, o, &s, b, rep);
     }
     snap_free(&s);
