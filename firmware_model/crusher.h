@@ -676,7 +676,7 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_MAX_BUB 3     /* bubbles 1 (nb 2) and 2 (nb 3) only        */
 #define CM_ROM_MAX_Z (CM_FLOW_MAX_DOF + CM_FLOW_MAX_ELEM * CM_ROM_MAX_BUB)
 #define CM_ROM_MAX_ITERS 8   /* upper bound of rom_iters                 */
-#define CM_ROM_VERSION 3u
+#define CM_ROM_VERSION 4u
 #define CM_ROM_SCENE_N 23    /* flow parameters a basis is trained for   */
 /* A basis fits a model whose cm_rom_scene values all agree with its own
  * within this relative tolerance (a float build's parameters differ from
@@ -708,7 +708,9 @@ enum {
 typedef struct {
     unsigned magic, version;   /* CM_ROM_MAGIC, CM_ROM_VERSION           */
     unsigned real_size;        /* sizeof(real_t) of the trainer          */
-    unsigned reserved;         /* 0                                      */
+    unsigned iters;            /* chord iterations per tick that res_tol
+                                * was calibrated at (1..CM_ROM_MAX_ITERS):
+                                * the tick's default                    */
     int nx, ny, nb, nz;        /* mesh, bubble unknowns per element, nz  */
     int r, nt, ns, nj;         /* modes, test vectors, sampled elements,
                                 * tabulated Jacobians                   */
@@ -742,6 +744,8 @@ typedef struct {
 typedef struct {
     const cm_rom_basis *b;     /* NULL: the full-order tick              */
     int iters;                 /* reduced Newton iterations per tick     */
+    int iters_set;             /* those of cm_model_set_rom_options; 0:
+                                * the attached basis' own (b->iters)    */
     int fallback;              /* 1: an uncertified tick runs the full-
                                 * order tick from the reduced state      */
     int broyden;               /* 1: chord iterations from the nearest
@@ -1001,7 +1005,8 @@ int cm_model_set_feed(cm_model *m, const cm_grading *feed);
  * again after a re-init). */
 int cm_model_set_rom(cm_model *m, const cm_rom_basis *b);
 
-/* Reduced Newton iterations per tick (1..CM_ROM_MAX_ITERS) and whether a
+/* Reduced Newton iterations per tick (1..CM_ROM_MAX_ITERS; until this is
+ * called, the count the attached basis was calibrated at) and whether a
  * tick whose certificate fails runs the full-order tick from the reduced
  * state (fallback 1, the default) or publishes it flagged (0: bounded
  * work).  CM_ERR_ARG for a bad value. */

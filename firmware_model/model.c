@@ -269,6 +269,8 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
                               prm->flow.wall_grading);
     m->ready = 0;
     memset(&m->rom, 0, sizeof m->rom); /* the full tick until set_rom */
+    m->rom.fallback = CM_ROM_DEFAULT_FALLBACK;
+    m->rom.qerr_tol = CM_ROM_QERR_TOL;
     if (prm->feed.K > 0) { /* the chamber starts full of feed */
         cm__classes_setup(m);
         cm__classes_fill(m, m->lam_new);
@@ -321,11 +323,7 @@ int cm_model_set_rom(cm_model *m, const cm_rom_basis *b)
     if (!cm__rom_fits(b, &m->flow)) {
         return CM_ERR_ROM_SCENE;
     }
-    if (m->rom.iters == 0) {
-        m->rom.iters = CM_ROM_DEFAULT_ITERS;
-        m->rom.fallback = CM_ROM_DEFAULT_FALLBACK;
-        m->rom.qerr_tol = CM_ROM_QERR_TOL;
-    }
+    m->rom.iters = m->rom.iters_set > 0 ? m->rom.iters_set : (int)b->iters;
     m->rom.broyden = b->nj > 0 ? CM_ROM_DEFAULT_BROYDEN : 0;
     m->rom.b = b;
     cm__rom_index(&m->rom, &m->flow);
@@ -359,6 +357,7 @@ int cm_model_set_rom_options(cm_model *m, int iters, int fallback)
         return CM_ERR_ARG;
     }
     m->rom.iters = iters;
+    m->rom.iters_set = iters;
     m->rom.fallback = fallback;
     return CM_OK;
 }

@@ -65,6 +65,7 @@ static int sizes_ok(const cm_rom_basis *b)
     const int nnode = (b->nx + 1) * (b->ny + 1);
     return b->nx >= 1 && b->nx <= CM_MAX_NX && b->ny >= 1 &&
            b->ny <= CM_MAX_NY && (b->nb == 2 || b->nb == 3) &&
+           b->iters >= 1u && b->iters <= (unsigned)CM_ROM_MAX_ITERS &&
            b->nz == 3 * nnode + b->nx * b->ny * b->nb && b->r >= 1 &&
            b->r <= CM_ROM_MAX_MODES && b->nt >= b->r && b->nj >= 0 &&
            b->nj <= CM_ROM_MAX_JAC &&

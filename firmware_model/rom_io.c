@@ -3,7 +3,7 @@
  *
  * Layout, every word little-endian (the byte order of every target this
  * library builds for; a big-endian reader fails the magic):
- *   u32 magic, version, real_size, reserved, nx, ny, nb, nz, r, nt, ns, nj
+ *   u32 magic, version, real_size, iters, nx, ny, nb, nz, r, nt, ns, nj
  *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi, res_tol
  *                                                 (real_size bytes each)
  *   real zbar[nz], V[nz][r], P[nz][nt] (row by row), we[ns],
@@ -95,7 +95,7 @@ static long image_size(const cm_rom_basis *b)
 static void put_header(wbuf *w, const cm_rom_basis *b)
 {
     const unsigned hdr[HDR_WORDS] = {
-        b->magic, b->version, b->real_size, b->reserved,
+        b->magic, b->version, b->real_size, b->iters,
         (unsigned)b->nx, (unsigned)b->ny, (unsigned)b->nb,
         (unsigned)b->nz, (unsigned)b->r, (unsigned)b->nt, (unsigned)b->ns,
         (unsigned)b->nj};
@@ -196,7 +196,7 @@ static int read_header(rbuf *r, cm_rom_basis *b)
     b->magic = h[0];
     b->version = h[1];
     b->real_size = h[2];
-    b->reserved = h[3];
+    b->iters = h[3];
     b->nx = (int)h[4];
     b->ny = (int)h[5];
     b->nb = (int)h[6];

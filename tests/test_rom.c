@@ -55,6 +55,7 @@ static void test_bytes_round_trip(void **state)
     assert_int_equal(g_b2.r, g_b.r);
     assert_int_equal(g_b2.ns, g_b.ns);
     assert_int_equal(g_b2.nj, g_b.nj);
+    assert_int_equal(g_b2.iters, g_b.iters);
     assert_memory_equal(g_b2.zbar, g_b.zbar, sizeof(real_t) * (size_t)g_b.nz);
     assert_memory_equal(g_b2.se, g_b.se, sizeof(int) * (size_t)g_b.ns);
     assert_memory_equal(g_b2.Jt[g_b.nj - 1], g_b.Jt[g_b.nj - 1],
@@ -268,24 +269,24 @@ static void run_both(const cm_model_params *prm, const cm_rom_basis *b,
 }
 
 /* The certificate's residual bound (rom_train.c calibrate): replayed
- * through the public API, the training trajectory's reduced ticks within
- * 1 % of the full-order ones have their largest residual at res_tol /
- * CT_ROM_RES_MARGIN. */
-static void test_res_tol_calibration(void **state)
+ * through the public API with the model's own iteration count, the
+ * training trajectory's reduced ticks within 1 % of the full-order ones
+ * have their largest residual at res_tol / CT_ROM_RES_MARGIN. */
+static void replay_res_tol(const cm_rom_basis *b)
 {
     cm_model_params prm = scene();
     cm_outputs o, of;
     double rmax = 0.0;
     int within = 0;
-    (void)state;
     /* the trainer's widened stroke of 0.7 .. 1.2 (margin 0.05): 0.65 .. 1.75 */
     const real_t lo = CM_R(0.65), mid = CM_R(1.2);
     assert_int_equal(cm_model_init(&g_m, &prm, cm_stroke_ph(lo, mid, 1, 0)),
                      CM_OK);
     assert_int_equal(cm_model_init(&g_full, &prm, cm_stroke_ph(lo, mid, 1, 0)),
                      CM_OK);
-    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
-    assert_int_equal(cm_model_set_rom_options(&g_m, 3, 0), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, b), CM_OK);
+    assert_int_equal(g_m.rom.iters, (int)b->iters);
+    assert_int_equal(cm_model_set_rom_options(&g_m, g_m.rom.iters, 0), CM_OK);
     for (int k = 1; k <= 6 * 20; k++) {
         const real_t ph = cm_stroke_ph(lo, mid, CM_R(1.0), (real_t)(0.05 * k));
         assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
@@ -299,11 +300,46 @@ static void test_res_tol_calibration(void **state)
     }
     assert_true(within > 60);
     const double want = CT_ROM_RES_MARGIN * rmax;
-    if (!(fabs((double)g_b.res_tol - want) <= TOL(1e-9, 1e-4) * want)) {
-        print_error("res_tol %.9g, replayed %.9g (%d ticks)\n",
-                    (double)g_b.res_tol, want, within);
+    if (!(fabs((double)b->res_tol - want) <= TOL(1e-9, 1e-4) * want)) {
+        print_error("res_tol %.9g, replayed %.9g (%d ticks of %u iterations)\n",
+                    (double)b->res_tol, want, within, b->iters);
         fail();
     }
+}
+
+static void test_res_tol_calibration(void **state)
+{
+    (void)state;
+    assert_int_equal(g_b.iters, (unsigned)CM_ROM_DEFAULT_ITERS);
+    replay_res_tol(&g_b);
+}
+
+/* A model trained at 5 chord iterations calibrates at 5 and runs 5 by
+ * default; cm_model_set_rom_options' count outlasts another attach, and a
+ * re-init returns to the model's own. */
+static void test_iters_from_model(void **state)
+{
+    static cm_rom_basis b5;
+    cm_model_params prm = scene();
+    ct_rom_opts o;
+    ct_rom_report rep;
+    (void)state;
+    ct_rom_default_opts(&prm, 1.0, &o);
+    o.strokes = 6;
+    o.iters = 5;
+    assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &b5, &rep), CM_OK);
+    assert_int_equal(b5.iters, 5u);
+    replay_res_tol(&b5);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 1), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(g_m.rom.iters, 2);
+    assert_int_equal(g_m.rom.fallback, 1);
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &b5), CM_OK);
+    assert_int_equal(g_m.rom.iters, 5);
+    assert_true(g_m.rom.qerr_tol == CM_ROM_QERR_TOL);
+    o.iters = CM_ROM_MAX_ITERS + 1;
+    assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &b5, &rep), CM_ERR_ARG);
 }
 
 static void test_tracks_trainer(void **state)
@@ -480,6 +516,7 @@ int main(void)
         cmocka_unit_test(test_jacobian_fd),
         cmocka_unit_test(test_adjoint_fd),
         cmocka_unit_test(test_res_tol_calibration),
+        cmocka_unit_test(test_iters_from_model),
         cmocka_unit_test(test_tracks_trainer),
         cmocka_unit_test(test_sloped_ends),
         cmocka_unit_test(test_fallback_is_full_tick),

@@ -33,7 +33,7 @@ typedef struct {
     const char *help;
 } ct_opt;
 
-#define CT_MAX_OPTS 16
+#define CT_MAX_OPTS 24
 #define CT_MAX_SETS 128
 #define CT_MAX_POS 4
 

@@ -11,7 +11,7 @@
 #include "rom_file.h"
 #include "rom_train.h"
 
-enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_TEST, OPT_STROKES, OPT_MARGIN,
+enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_ITERS, OPT_TEST, OPT_STROKES, OPT_MARGIN,
        OPT_R, OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC, OPT_ETEST, OPT_C, OPT_JSON,
        OPT_ROM, OPT_SVG, N_OPTS };
 
@@ -21,6 +21,9 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--modes-max", "N",
      "build: retrain with N modes when the reduced tick reproduces fewer "
      "than 90 % of its training ticks within 1 % (default: --modes)"},
+    {"--rom-iters", "N",
+     "build: chord iterations per reduced tick, calibrated at and stored as "
+     "the run's default (3)"},
     {"--test", "N", "build: test vectors nt >= r (default 2 r)"},
     {"--strokes", "N", "build: strokes per training trajectory (10)"},
     {"--margin", "F", "build: stroke range widened by F at both ends (0.05)"},
@@ -93,6 +96,7 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
     o->test = 2 * o->modes;
     bad |= opt_int(a, OPT_TEST, &o->test);
     bad |= opt_int(a, OPT_STROKES, &o->strokes);
+    bad |= opt_int(a, OPT_ITERS, &o->iters);
     bad |= opt_real(a, OPT_MARGIN, &o->ph_margin);
     bad |= opt_real(a, OPT_TOL, &o->ecsw_tol);
     bad |= opt_int(a, OPT_PERTURB, &o->perturb);
@@ -108,14 +112,17 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
         o->n_lam = parse_list(a->value[OPT_LAM], o->lam, CT_ROM_MAX_TRAJ);
     if (bad || o->modes < 1 || o->modes > CM_ROM_MAX_MODES ||
         o->test < o->modes || o->test > CM_ROM_MAX_TEST || o->strokes < 1 ||
+        o->iters < 1 || o->iters > CM_ROM_MAX_ITERS ||
         o->perturb < 0 || o->perturb > 8 || o->jacobians < 0 ||
         o->jacobians > CM_ROM_MAX_JAC ||
         !(o->ph_margin >= 0.0 && o->ph_margin <= 1.0) || o->n_R < 1 ||
         o->n_lam < 1 || !(o->ecsw_tol > 0.0 && o->ecsw_tol < 1.0)) {
         ct_errorf(io, "bad training option (modes 1..%d, test modes..%d, "
-                      "strokes >= 1, perturb 0..8, jacobians 0..%d, margin "
-                      "in [0, 1], positive lists, ecsw-tol in (0, 1))",
-                  CM_ROM_MAX_MODES, CM_ROM_MAX_TEST, CM_ROM_MAX_JAC);
+                      "strokes >= 1, rom-iters 1..%d, perturb 0..8, jacobians "
+                      "0..%d, margin in [0, 1], positive lists, ecsw-tol in "
+                      "(0, 1))",
+                  CM_ROM_MAX_MODES, CM_ROM_MAX_TEST, CM_ROM_MAX_ITERS,
+                  CM_ROM_MAX_JAC);
         return CT_EXIT_USAGE;
     }
     return 0;
@@ -126,13 +133,15 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
 {
     if (json) {
         (void)fprintf(f,
-                      "{\"modes\":%d,\"sampled_elements\":%d,\"snapshots\":%d,"
+                      "{\"modes\":%d,\"rom_iters\":%u,"
+                      "\"sampled_elements\":%d,\"snapshots\":%d,"
                       "\"ticks\":%d,\"energy_lost\":%.4g,\"sigma_next\":%.4g,"
                       "\"ecsw_rows\":%d,\"ecsw_fit\":%.4g,"
                       "\"ecsw_holdout\":%.4g,\"proj_Q_err\":%.4g,"
                       "\"res_tol\":%.4g,\"calib_ticks\":%d,"
                       "\"calib_ok\":%d,\"seconds\":%.3f}\n",
-                      b->r, b->ns, r->snapshots, r->ticks, r->energy_lost,
+                      b->r, b->iters, b->ns, r->snapshots, r->ticks,
+                      r->energy_lost,
                       r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
                       r->ecsw_holdout, r->proj_q_err, r->res_tol,
                       r->calib_ticks, r->calib_ok, r->seconds);
@@ -145,12 +154,13 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   "ecsw: %d rows, fit %.3g, hold-out %.3g; projection Q_out "
                   "error %.3g\n"
                   "certificate: residual bound %.3g r_scale (%d of %d reduced "
-                  "ticks within 1 %% of the trainer); %.2f s\n",
+                  "ticks of %u iterations within 1 %% of the trainer); "
+                  "%.2f s\n",
                   b->r, b->ns, b->nx * b->ny, r->snapshots, r->ticks,
                   (double)b->ph_lo, (double)b->ph_hi, r->energy_lost,
                   b->r + 1, r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
                   r->ecsw_holdout, r->proj_q_err, r->res_tol, r->calib_ok,
-                  r->calib_ticks, r->seconds);
+                  r->calib_ticks, b->iters, r->seconds);
 }
 
 /* The reduced tick reproduces fewer than CT_ROM_VERIFIED of its training
@@ -229,10 +239,10 @@ static int cmd_info(const ct_io *io, const ct_args *a)
         return rc;
     (void)fprintf(io->out,
                   "%s: version %u, %s, mesh %d x %d (nb %d), %d unknowns, "
-                  "%d modes, %d sampled elements, p_h in [%.4g, %.4g], "
-                  "lambda in [%.4g, %.4g]\n",
+                  "%d modes, %d sampled elements, %u chord iterations, "
+                  "p_h in [%.4g, %.4g], lambda in [%.4g, %.4g]\n",
                   a->pos[1], b.version, b.real_size == 8 ? "double" : "float",
-                  b.nx, b.ny, b.nb, b.nz, b.r, b.ns, (double)b.ph_lo,
+                  b.nx, b.ny, b.nb, b.nz, b.r, b.ns, b.iters, (double)b.ph_lo,
                   (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi);
     return 0;
 }

@@ -87,10 +87,10 @@ static void c_header(FILE *f, const cm_rom_basis *b)
                   "CM_ROM_MAX_Z < %d || CM_ROM_MAX_TEST < %d || "
                   "CM_ROM_MAX_JAC < %d\n#error \"capacity below this model\"\n"
                   "#endif\n\nconst cm_rom_basis cm_rom_trained = {\n"
-                  "  %uu, %uu, (unsigned)sizeof(real_t), 0u, %d, %d, %d, %d, "
+                  "  %uu, %uu, (unsigned)sizeof(real_t), %uu, %d, %d, %d, %d, "
                   "%d, %d, %d, %d,\n  {",
                   b->nx, b->ny, b->r, b->ns, b->r, b->ns, b->nz, b->nt,
-                  b->nj, b->magic, b->version, b->nx, b->ny, b->nb, b->nz, b->r,
+                  b->nj, b->magic, b->version, b->iters, b->nx, b->ny, b->nb, b->nz, b->r,
                   b->nt, b->ns, b->nj);
     c_reals(f, b->wq, 4);
     (void)fputs("},\n  {", f);

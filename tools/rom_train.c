@@ -31,6 +31,7 @@ void ct_rom_default_opts(const cm_model_params *prm, double R,
 {
     memset(o, 0, sizeof *o);
     o->modes = 12;
+    o->iters = CM_ROM_DEFAULT_ITERS;
     o->strokes = 10;
     o->ph_margin = 0.05;
     o->n_R = 1;
@@ -267,11 +268,12 @@ static int pod(snapset *s, int r, int ndof, cm_rom_basis *b,
 
 /* ---- the basis' header ------------------------------------------------------ */
 static void basis_header(const cm_flow *f, const snapset *s, int r,
-                         cm_rom_basis *b)
+                         int iters, cm_rom_basis *b)
 {
     b->magic = CM_ROM_MAGIC;
     b->version = CM_ROM_VERSION;
     b->real_size = (unsigned)sizeof(real_t);
+    b->iters = (unsigned)iters;
     cm_rom_scene(&f->prm, b->scene);
     b->nx = f->mesh.nx;
     b->ny = f->mesh.ny;
@@ -684,7 +686,8 @@ static void projection_error(const snapset *s, const cm_rom_basis *b,
 }
 
 /* The certificate's residual bound (b->res_tol): the reduced tick, without
- * fallback, reruns the first trajectory's samples; over its ticks within
+ * fallback and with the b->iters chord iterations a run uses by default,
+ * reruns the first trajectory's samples; over its ticks within
  * CM_ROM_QERR_TOL of the full-order tick's Q_out (the snapshot of the same
  * tick), the largest residual over r_scale, times CT_ROM_RES_MARGIN.  A
  * finer mesh's residual of an accurate reduced state is larger: its
@@ -702,7 +705,7 @@ static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
     if (rc == CM_OK)
         rc = cm_model_set_rom(&g_train, b);
     if (rc == CM_OK)
-        rc = cm_model_set_rom_options(&g_train, CM_ROM_DEFAULT_ITERS, 0);
+        rc = cm_model_set_rom_options(&g_train, (int)b->iters, 0);
     const int n = o->strokes * ticks_per_stroke(R, (double)p.dt);
     double rmax = 0.0;
     for (int k = 1, at = 0; k <= n && rc == CM_OK; k++) {
@@ -735,6 +738,7 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
     const uint64_t t0 = hal_time_us();
     memset(rep, 0, sizeof *rep);
     if (o->modes < 1 || o->modes > CM_ROM_MAX_MODES || o->n_R < 1 ||
+        o->iters < 1 || o->iters > CM_ROM_MAX_ITERS ||
         o->n_lam < 1 || o->n_R > CT_ROM_MAX_TRAJ ||
         o->n_lam > CT_ROM_MAX_TRAJ || o->strokes < 1)
         return CM_ERR_ARG;
@@ -754,7 +758,7 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
     rep->stage = "snapshots";
     if (rc == CM_OK) {
         memset(b, 0, sizeof *b);
-        basis_header(f, &s, o->modes < s.m ? o->modes : s.m - 1, b);
+        basis_header(f, &s, o->modes < s.m ? o->modes : s.m - 1, o->iters, b);
         rep->stage = "POD";
         rc = pod(&s, b->r, f->mesh.ndof, b, rep);
     }

@@ -25,6 +25,8 @@
 
 typedef struct {
     int modes;          /* r, 1..CM_ROM_MAX_MODES                        */
+    int iters;          /* chord iterations per reduced tick, the run's
+                         * default and the calibration's (b->iters)      */
     int strokes;        /* strokes per trajectory                        */
     double ph_margin;   /* the stroke range widened by this fraction     */
     int n_R;            /* stroke rates (R[0] is the scene's)            */
@@ -67,7 +69,7 @@ typedef struct {
 } ct_rom_report;
 
 /* The scene's options (ph_margin 0.05, 10 strokes, its own R and
- * lambda_in, 12 modes, ecsw_tol 1e-3, every 4th snapshot, 1 perturbation). */
+ * lambda_in, 12 modes, 3 chord iterations, ecsw_tol 1e-3, every 4th snapshot, 1 perturbation). */
 void ct_rom_default_opts(const cm_model_params *prm, double R,
                          ct_rom_opts *o);
 
