@@ -711,7 +711,7 @@ static void rom_finish(cm_rom *s, cm_flow *f, cm_flow_info *info,
 }
 
 /* No defensible reduced state (no solution, or a residual beyond
- * CM_FLOW_HOLD_TOL r_scale, where a full solve would hold too): the state
+ * rom_hold_tol r_scale, where a full solve would hold too): the state
  * the tick started from is kept, the tick held (its outputs are the last
  * ones, model.c). */
 static void rom_hold(cm_flow *f, cm_flow_info *info)
@@ -719,6 +719,15 @@ static void rom_hold(cm_flow *f, cm_flow_info *info)
     cm__flow_copy_state(f, &f->w.base, &f->st);
     info->held = 1;
     info->status = CM_FLOW_DIVERGED;
+}
+
+/* The hold bound over r_scale: the full solve's CM_FLOW_HOLD_TOL, or the
+ * model's calibrated residual bound when that is larger (a finer trainer's
+ * accurate reduced states have residuals up to it, docs/rom.md
+ * "Certificate"): a state the certificate could pass is never held. */
+static real_t rom_hold_tol(const cm_rom_basis *b)
+{
+    return b->res_tol > CM_FLOW_HOLD_TOL ? b->res_tol : CM_FLOW_HOLD_TOL;
 }
 
 int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
@@ -744,7 +753,7 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
     }
     cm__rom_expand(s->b, a, f);
     rom_finish(s, f, info, iters);
-    if (!(info->residual <= CM_FLOW_HOLD_TOL * info->r_scale)) {
+    if (!(info->residual <= rom_hold_tol(s->b) * info->r_scale)) {
         rom_hold(f, info);
         return CM_OK;
     }

@@ -342,6 +342,70 @@ static void test_iters_from_model(void **state)
     assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &b5, &rep), CM_ERR_ARG);
 }
 
+/* The first stroke (from the min_strokes-th on) whose means of Q_out and
+ * the flux-weighted lambda_out are within CT_ROM_PERIODIC_TOL of the
+ * stroke before, replayed with the full model on the trainer's widened
+ * stroke; 0 when none within max_strokes. */
+static int settled_stroke(int min_strokes, int max_strokes)
+{
+    cm_model_params prm = scene();
+    cm_outputs o;
+    const real_t lo = CM_R(0.65), mid = CM_R(1.2);
+    double pq = 0.0, pl = 0.0;
+    assert_int_equal(cm_model_init(&g_full, &prm, cm_stroke_ph(lo, mid, 1, 0)),
+                     CM_OK);
+    for (int st = 1; st <= max_strokes; st++) {
+        double q = 0.0, l = 0.0;
+        int n = 0;
+        for (int k = (st - 1) * 20 + 1; k <= st * 20; k++) {
+            const real_t ph = cm_stroke_ph(lo, mid, CM_R(1.0),
+                                           (real_t)(0.05 * k));
+            assert_int_equal(cm_model_step(&g_full, ph, &o), CM_OK);
+            if (o.status == CM_STEP_OK && !o.flow_skipped) {
+                q += (double)o.Q_out;
+                l += (double)o.lambda_out_flux;
+                n++;
+            }
+        }
+        q /= n;
+        l /= n;
+        if (st >= min_strokes && st > 1 &&
+            fabs(q - pq) <= CT_ROM_PERIODIC_TOL * pq &&
+            fabs(l - pl) <= CT_ROM_PERIODIC_TOL * pl)
+            return st;
+        pq = q;
+        pl = l;
+    }
+    return 0;
+}
+
+/* Training goes on stroke by stroke until the crushing transient has
+ * settled (max_ticks), and says when it has not (max_ticks 0). */
+static void test_training_follows_transient(void **state)
+{
+    static cm_rom_basis b;
+    cm_model_params prm = scene();
+    ct_rom_opts o;
+    ct_rom_report rep;
+    (void)state;
+    const int want = settled_stroke(2, 40);
+    assert_true(want > 2);
+    ct_rom_default_opts(&prm, 1.0, &o);
+    o.strokes = 2;
+    o.max_ticks = 40 * 20;
+    assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &b, &rep), CM_OK);
+    assert_int_equal(rep.strokes, want);
+    assert_int_equal(rep.unsettled, 0);
+    assert_int_equal(rep.ticks, want * 20);
+    o.max_ticks = 0;
+    assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &b, &rep), CM_OK);
+    assert_int_equal(rep.strokes, 2);
+    assert_int_equal(rep.unsettled, 1);
+    o.strokes = want;
+    assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &b, &rep), CM_OK);
+    assert_int_equal(rep.unsettled, 0);
+}
+
 static void test_tracks_trainer(void **state)
 {
     double eq, ep;
@@ -517,6 +581,7 @@ int main(void)
         cmocka_unit_test(test_adjoint_fd),
         cmocka_unit_test(test_res_tol_calibration),
         cmocka_unit_test(test_iters_from_model),
+        cmocka_unit_test(test_training_follows_transient),
         cmocka_unit_test(test_tracks_trainer),
         cmocka_unit_test(test_sloped_ends),
         cmocka_unit_test(test_fallback_is_full_tick),

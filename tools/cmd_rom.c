@@ -11,7 +11,7 @@
 #include "rom_file.h"
 #include "rom_train.h"
 
-enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_ITERS, OPT_TEST, OPT_STROKES, OPT_MARGIN,
+enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_ITERS, OPT_MAX_TICKS, OPT_TEST, OPT_STROKES, OPT_MARGIN,
        OPT_R, OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC, OPT_ETEST, OPT_C, OPT_JSON,
        OPT_ROM, OPT_SVG, N_OPTS };
 
@@ -24,8 +24,12 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--rom-iters", "N",
      "build: chord iterations per reduced tick, calibrated at and stored as "
      "the run's default (3)"},
+    {"--max-ticks", "N",
+     "build: after --strokes, on stroke by stroke until the crushing "
+     "transient settles, within N ticks a trajectory (0: --strokes "
+     "exactly, the default)"},
     {"--test", "N", "build: test vectors nt >= r (default 2 r)"},
-    {"--strokes", "N", "build: strokes per training trajectory (10)"},
+    {"--strokes", "N", "build: strokes per training trajectory, at least (10)"},
     {"--margin", "F", "build: stroke range widened by F at both ends (0.05)"},
     {"--R", "LIST", "build: stroke rates to train at (default: the scene's)"},
     {"--lambda-in", "LIST", "build: feed sizes to train at (the scene's)"},
@@ -44,7 +48,8 @@ void ct_help_rom(FILE *f)
 {
     (void)fputs(
         "usage: crusher rom build [scene.ini] [--set key=value]... -o FILE\n"
-        "                         [--modes N] [--strokes N] [--margin F]\n"
+        "                         [--modes N] [--strokes N] [--max-ticks N]\n"
+        "                         [--rom-iters N] [--margin F]\n"
         "                         [--R r1,r2,..] [--lambda-in l1,l2,..]\n"
         "                         [--ecsw-tol F] [--c FILE.c] [--json]\n"
         "       crusher rom info FILE [--json]\n"
@@ -97,6 +102,7 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
     bad |= opt_int(a, OPT_TEST, &o->test);
     bad |= opt_int(a, OPT_STROKES, &o->strokes);
     bad |= opt_int(a, OPT_ITERS, &o->iters);
+    bad |= opt_int(a, OPT_MAX_TICKS, &o->max_ticks);
     bad |= opt_real(a, OPT_MARGIN, &o->ph_margin);
     bad |= opt_real(a, OPT_TOL, &o->ecsw_tol);
     bad |= opt_int(a, OPT_PERTURB, &o->perturb);
@@ -112,15 +118,15 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
         o->n_lam = parse_list(a->value[OPT_LAM], o->lam, CT_ROM_MAX_TRAJ);
     if (bad || o->modes < 1 || o->modes > CM_ROM_MAX_MODES ||
         o->test < o->modes || o->test > CM_ROM_MAX_TEST || o->strokes < 1 ||
-        o->iters < 1 || o->iters > CM_ROM_MAX_ITERS ||
+        o->iters < 1 || o->iters > CM_ROM_MAX_ITERS || o->max_ticks < 0 ||
         o->perturb < 0 || o->perturb > 8 || o->jacobians < 0 ||
         o->jacobians > CM_ROM_MAX_JAC ||
         !(o->ph_margin >= 0.0 && o->ph_margin <= 1.0) || o->n_R < 1 ||
         o->n_lam < 1 || !(o->ecsw_tol > 0.0 && o->ecsw_tol < 1.0)) {
         ct_errorf(io, "bad training option (modes 1..%d, test modes..%d, "
-                      "strokes >= 1, rom-iters 1..%d, perturb 0..8, jacobians "
-                      "0..%d, margin in [0, 1], positive lists, ecsw-tol in "
-                      "(0, 1))",
+                      "strokes >= 1, max-ticks >= 0, rom-iters 1..%d, "
+                      "perturb 0..8, jacobians 0..%d, margin in [0, 1], "
+                      "positive lists, ecsw-tol in (0, 1))",
                   CM_ROM_MAX_MODES, CM_ROM_MAX_TEST, CM_ROM_MAX_ITERS,
                   CM_ROM_MAX_JAC);
         return CT_EXIT_USAGE;
@@ -135,13 +141,14 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
         (void)fprintf(f,
                       "{\"modes\":%d,\"rom_iters\":%u,"
                       "\"sampled_elements\":%d,\"snapshots\":%d,"
-                      "\"ticks\":%d,\"energy_lost\":%.4g,\"sigma_next\":%.4g,"
+                      "\"ticks\":%d,\"strokes\":%d,\"unsettled\":%d,"
+                      "\"energy_lost\":%.4g,\"sigma_next\":%.4g,"
                       "\"ecsw_rows\":%d,\"ecsw_fit\":%.4g,"
                       "\"ecsw_holdout\":%.4g,\"proj_Q_err\":%.4g,"
                       "\"res_tol\":%.4g,\"calib_ticks\":%d,"
                       "\"calib_ok\":%d,\"seconds\":%.3f}\n",
                       b->r, b->iters, b->ns, r->snapshots, r->ticks,
-                      r->energy_lost,
+                      r->strokes, r->unsettled, r->energy_lost,
                       r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
                       r->ecsw_holdout, r->proj_q_err, r->res_tol,
                       r->calib_ticks, r->calib_ok, r->seconds);
@@ -149,7 +156,7 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
     }
     (void)fprintf(f,
                   "rom: %d modes, %d of %d elements sampled, %d snapshots of "
-                  "%d ticks, p_h in [%.4f, %.4f]\n"
+                  "%d ticks (%d strokes at most), p_h in [%.4f, %.4f]\n"
                   "pod: energy lost %.3g, sigma_%d/sigma_1 %.3g\n"
                   "ecsw: %d rows, fit %.3g, hold-out %.3g; projection Q_out "
                   "error %.3g\n"
@@ -157,7 +164,7 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   "ticks of %u iterations within 1 %% of the trainer); "
                   "%.2f s\n",
                   b->r, b->ns, b->nx * b->ny, r->snapshots, r->ticks,
-                  (double)b->ph_lo, (double)b->ph_hi, r->energy_lost,
+                  r->strokes, (double)b->ph_lo, (double)b->ph_hi, r->energy_lost,
                   b->r + 1, r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
                   r->ecsw_holdout, r->proj_q_err, r->res_tol, r->calib_ok,
                   r->calib_ticks, b->iters, r->seconds);
@@ -221,6 +228,13 @@ static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
                       "trainer on only %d of its %d training ticks: expect "
                       "flagged ticks (more --modes, or run with the fallback)",
                   rep.calib_ok, rep.calib_ticks);
+    if (rep.unsettled > 0)
+        ct_errorf(io, "warning: the crushing transient of %d training "
+                      "trajectories had not settled after %d strokes: a "
+                      "longer run may leave the trained envelope, and its "
+                      "ticks are then flagged (more --strokes or "
+                      "--max-ticks, and --modes)",
+                  rep.unsettled, rep.strokes);
     rc = ct_rom_write(io, a->value[OPT_OUT], &b);
     if (rc == 0 && a->given[OPT_C])
         rc = ct_rom_write_c(io, a->value[OPT_C], &b);

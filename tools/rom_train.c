@@ -24,6 +24,7 @@ typedef struct {
                          * first trajectory                             */
     int traj;           /* trajectories run                             */
     double lo0, hi0;    /* the first trajectory's widened stroke        */
+    int n0;             /* and its ticks                                */
 } snapset;
 
 void ct_rom_default_opts(const cm_model_params *prm, double R,
@@ -33,6 +34,7 @@ void ct_rom_default_opts(const cm_model_params *prm, double R,
     o->modes = 12;
     o->iters = CM_ROM_DEFAULT_ITERS;
     o->strokes = 10;
+    o->max_ticks = 0;
     o->ph_margin = 0.05;
     o->n_R = 1;
     o->R[0] = R;
@@ -47,18 +49,32 @@ void ct_rom_default_opts(const cm_model_params *prm, double R,
 }
 
 /* ---- snapshots --------------------------------------------------------- */
+/* The arrays of s grown to cap snapshots (host memory; the trajectories'
+ * length is known only when their transient has settled). */
+static int snap_grow(snapset *s, int cap)
+{
+    double *z = realloc(s->z, sizeof(double) * (size_t)cap * (size_t)s->nz);
+    s->z = z != NULL ? z : s->z;
+    double *l = realloc(s->lam, sizeof(double) * (size_t)cap * (size_t)s->nn);
+    s->lam = l != NULL ? l : s->lam;
+    double *ph = realloc(s->ph, sizeof(double) * (size_t)cap);
+    s->ph = ph != NULL ? ph : s->ph;
+    double *q = realloc(s->Q, sizeof(double) * (size_t)cap);
+    s->Q = q != NULL ? q : s->Q;
+    int *kt = realloc(s->kt, sizeof(int) * (size_t)cap);
+    s->kt = kt != NULL ? kt : s->kt;
+    if (z == NULL || l == NULL || ph == NULL || q == NULL || kt == NULL)
+        return CM_ERR_CAPACITY;
+    s->cap = cap;
+    return CM_OK;
+}
+
 static int snap_alloc(snapset *s, int cap, int nz, int nn)
 {
     memset(s, 0, sizeof *s);
-    s->cap = cap;
     s->nz = nz;
     s->nn = nn;
-    s->z = malloc(sizeof(double) * (size_t)cap * (size_t)nz);
-    s->lam = malloc(sizeof(double) * (size_t)cap * (size_t)nn);
-    s->ph = malloc(sizeof(double) * (size_t)cap);
-    s->Q = malloc(sizeof(double) * (size_t)cap);
-    s->kt = malloc(sizeof(int) * (size_t)cap);
-    return s->z && s->lam && s->ph && s->Q && s->kt ? 0 : CM_ERR_CAPACITY;
+    return snap_grow(s, cap > 0 ? cap : 1);
 }
 
 static void snap_free(snapset *s)
@@ -71,21 +87,25 @@ static void snap_free(snapset *s)
     memset(s, 0, sizeof *s);
 }
 
-static void snap_add(snapset *s, const cm_model *m)
+/* The model's state after tick kt of the first trajectory (kt -1 after
+ * it): CM_OK, or CM_ERR_CAPACITY when the host has no memory for it. */
+static int snap_add(snapset *s, const cm_model *m, int kt)
 {
     const cm_flow *f = &m->flow;
     const int nd = f->mesh.ndof;
+    if (s->m >= s->cap && snap_grow(s, 2 * s->cap) != CM_OK)
+        return CM_ERR_CAPACITY;
     double *z = s->z + (size_t)s->m * (size_t)s->nz;
     double *l = s->lam + (size_t)s->m * (size_t)s->nn;
-    if (s->m >= s->cap)
-        return;
     for (int i = 0; i < s->nz; i++)
         z[i] = (double)(i < nd ? f->st.q[i] : f->st.qb[i - nd]);
     for (int k = 0; k < s->nn; k++)
         l[k] = (double)f->lambda[k];
     s->ph[s->m] = (double)m->out.ph;
     s->Q[s->m] = (double)m->out.Q_out;
+    s->kt[s->m] = kt;
     s->m++;
+    return CM_OK;
 }
 
 /* The widened stroke of eq. (25c): range [lo, hi] of the scene's stroke
@@ -107,36 +127,85 @@ static int ticks_per_stroke(double R, double dt)
     return n > 0 ? n : 1;
 }
 
-/* One trajectory of full-order ticks from the init. */
-static int trajectory(const cm_model_params *prm, double lo, double hi,
-                      double R, int strokes, snapset *s, ct_rom_report *rep)
+/* A stroke's sums of Q_out and the flux-weighted lambda_out over its ok
+ * ticks (the M_2 outputs, docs/model.md). */
+typedef struct {
+    double q, l;
+    int n;
+} stroke_sum;
+
+/* Stroke b's means within CT_ROM_PERIODIC_TOL of stroke a's: the crushing
+ * transient has settled. */
+static int settled(const stroke_sum *a, const stroke_sum *b)
 {
-    const double pl = lo, phh = 0.5 * (lo + hi);
+    if (a->n < 1 || b->n < 1)
+        return 0;
+    const double qa = a->q / a->n, qb = b->q / b->n;
+    const double la = a->l / a->n, lb = b->l / b->n;
+    return fabs(qb - qa) <= CT_ROM_PERIODIC_TOL * fabs(qa) &&
+           fabs(lb - la) <= CT_ROM_PERIODIC_TOL * fabs(la);
+}
+
+/* One stroke of full-order ticks k0 + 1 .. k0 + n, their snapshots kept. */
+static int stroke(const cm_model_params *prm, double pl, double phh,
+                  double R, int k0, int n, snapset *s, stroke_sum *sum,
+                  ct_rom_report *rep)
+{
     cm_outputs o;
-    int rc = cm_model_init(&g_train, prm, cm_stroke_ph((real_t)pl,
-                                                       (real_t)phh,
-                                                       (real_t)R, 0));
-    if (rc != CM_OK)
-        return rc;
-    const int n = strokes * ticks_per_stroke(R, (double)prm->dt);
-    for (int k = 1; k <= n; k++) {
+    int rc = CM_OK;
+    memset(sum, 0, sizeof *sum);
+    for (int k = k0 + 1; k <= k0 + n && rc == CM_OK; k++) {
         real_t ph = cm_stroke_ph((real_t)pl, (real_t)phh, (real_t)R,
                                  (real_t)((double)k * (double)prm->dt));
         (void)cm_model_step(&g_train, ph, &o);
         rep->ticks++;
         if (o.status == CM_STEP_OK && !o.flow_skipped) {
-            if (s->m < s->cap)
-                s->kt[s->m] = s->traj == 0 ? k : -1;
-            snap_add(s, &g_train);
+            rc = snap_add(s, &g_train, s->traj == 0 ? k : -1);
+            sum->q += (double)o.Q_out;
+            sum->l += (double)o.lambda_out_flux;
+            sum->n++;
         } else {
             rep->not_ok++;
         }
     }
+    return rc;
+}
+
+/* One trajectory of full-order ticks from the init: o->strokes strokes,
+ * then (o->max_ticks > 0) stroke by stroke until the transient has
+ * settled or the next stroke would pass o->max_ticks ticks.  A trajectory
+ * whose last two strokes differ by more than CT_ROM_PERIODIC_TOL counts
+ * in rep->unsettled. */
+static int trajectory(const cm_model_params *prm, double lo, double hi,
+                      double R, const ct_rom_opts *o, snapset *s,
+                      ct_rom_report *rep)
+{
+    const double pl = lo, phh = 0.5 * (lo + hi);
+    int rc = cm_model_init(&g_train, prm, cm_stroke_ph((real_t)pl,
+                                                       (real_t)phh,
+                                                       (real_t)R, 0));
+    if (rc != CM_OK)
+        return rc;
+    const int tps = ticks_per_stroke(R, (double)prm->dt);
+    const int most = o->strokes + (o->max_ticks > 0 ? o->max_ticks / tps : 0);
+    stroke_sum prev, cur;
+    memset(&prev, 0, sizeof prev);
+    int st = 0, done = 0, calm = 0;
+    for (; st < most && !done && rc == CM_OK; st++) {
+        rc = stroke(prm, pl, phh, R, st * tps, tps, s, &cur, rep);
+        calm = settled(&prev, &cur);
+        prev = cur;
+        done = st + 1 >= o->strokes &&
+               (o->max_ticks <= 0 || calm || (st + 2) * tps > o->max_ticks);
+    }
+    rep->strokes = st > rep->strokes ? st : rep->strokes;
+    rep->unsettled += !calm;
     if (s->traj++ == 0) {
         s->lo0 = lo;
         s->hi0 = hi;
+        s->n0 = st * tps;
     }
-    return CM_OK;
+    return rc;
 }
 
 static int collect(const cm_model_params *prm, double ph_low,
@@ -149,12 +218,12 @@ static int collect(const cm_model_params *prm, double ph_low,
         for (int i = 0; i < o->n_R; i++) {
             cm_model_params p = *prm;
             p.crush.lambda_in = (real_t)o->lam[j];
-            int rc = trajectory(&p, lo, hi, o->R[i], o->strokes, s, rep);
+            int rc = trajectory(&p, lo, hi, o->R[i], o, s, rep);
             if ((rc == CM_ERR_NO_STEADY_FLOW || rc == CM_ERR_NO_CONVERGENCE) &&
                 lo < ph_low) {
                 /* below the scene's stroke the flow runs away: the
                  * envelope starts at the scene's own lowest sample */
-                rc = trajectory(&p, ph_low, hi, o->R[i], o->strokes, s, rep);
+                rc = trajectory(&p, ph_low, hi, o->R[i], o, s, rep);
             }
             if (rc != CM_OK)
                 return rc;
@@ -396,12 +465,21 @@ static int error_columns(const cm_rom_basis *b, cm_flow *f, int c0,
     return CM_OK;
 }
 
+/* Every how many snapshots the test basis and the ECSW fit take a state:
+ * ecsw_every, or sparser so that at most CT_ROM_ECSW_STATES are taken. */
+static int sample_step(const snapset *s, const ct_rom_opts *o)
+{
+    const int sparse = (s->m + CT_ROM_ECSW_STATES - 1) / CT_ROM_ECSW_STATES;
+    const int every = o->ecsw_every > sparse ? o->ecsw_every : sparse;
+    return every > 0 ? every : 1;
+}
+
 static int test_basis(const snapset *s, const ct_rom_opts *o,
                       cm_rom_basis *b, cm_flow *f)
 {
     static cm_rom st;
     real_t a[CM_ROM_MAX_MODES];
-    const int every = o->ecsw_every > 0 ? o->ecsw_every : 1;
+    const int every = sample_step(s, o);
     int nsub = 0;
     for (int k = 0; k < s->m; k += every)
         nsub++;
@@ -545,7 +623,7 @@ static void ecsw_free(ecsw_sys *e)
 static int ecsw_build(const snapset *s, const ct_rom_opts *o, int hold,
                       cm_rom *st, cm_flow *f, ecsw_sys *e)
 {
-    const int every = o->ecsw_every > 0 ? o->ecsw_every : 1;
+    const int every = sample_step(s, o);
     const int r = st->b->nt, per = 1 + (hold ? 0 : o->perturb);
     const int off = hold ? every / 2 : 0;
     int nt = 0;
@@ -706,7 +784,7 @@ static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
         rc = cm_model_set_rom(&g_train, b);
     if (rc == CM_OK)
         rc = cm_model_set_rom_options(&g_train, (int)b->iters, 0);
-    const int n = o->strokes * ticks_per_stroke(R, (double)p.dt);
+    const int n = s->n0;
     double rmax = 0.0;
     for (int k = 1, at = 0; k <= n && rc == CM_OK; k++) {
         const real_t ph = cm_stroke_ph((real_t)s->lo0, (real_t)phh,
@@ -740,7 +818,7 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
     if (o->modes < 1 || o->modes > CM_ROM_MAX_MODES || o->n_R < 1 ||
         o->iters < 1 || o->iters > CM_ROM_MAX_ITERS ||
         o->n_lam < 1 || o->n_R > CT_ROM_MAX_TRAJ ||
-        o->n_lam > CT_ROM_MAX_TRAJ || o->strokes < 1)
+        o->n_lam > CT_ROM_MAX_TRAJ || o->strokes < 1 || o->max_ticks < 0)
         return CM_ERR_ARG;
     int per = 0;
     for (int i = 0; i < o->n_R; i++)

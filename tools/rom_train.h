@@ -20,6 +20,14 @@
 #include "crusher.h"
 
 #define CT_ROM_MAX_TRAJ 16
+/* The stroke-to-stroke change of the stroke means below which a
+ * trajectory's crushing transient counts as settled (docs/rom.md
+ * "Training"). */
+#define CT_ROM_PERIODIC_TOL 0.005
+/* The ECSW fit takes at most this many training states (every
+ * ecsw_every-th snapshot, sparser for a long set; the NNLS matrix is
+ * states x (1 + perturb) x nt rows by the elements). */
+#define CT_ROM_ECSW_STATES 64
 /* ct_rom_train: no more ok full-order ticks in the envelope than modes. */
 #define CT_ROM_ERR_FEW_SNAPSHOTS (-201)
 
@@ -27,7 +35,12 @@ typedef struct {
     int modes;          /* r, 1..CM_ROM_MAX_MODES                        */
     int iters;          /* chord iterations per reduced tick, the run's
                          * default and the calibration's (b->iters)      */
-    int strokes;        /* strokes per trajectory                        */
+    int strokes;        /* strokes per trajectory, at least              */
+    int max_ticks;      /* > 0: then stroke by stroke until the stroke
+                         * means of Q_out and the flux-weighted lambda_out
+                         * change by at most CT_ROM_PERIODIC_TOL (the
+                         * crushing transient has settled), within this
+                         * many ticks a trajectory; 0: `strokes` exactly */
     double ph_margin;   /* the stroke range widened by this fraction     */
     int n_R;            /* stroke rates (R[0] is the scene's)            */
     double R[CT_ROM_MAX_TRAJ];
@@ -54,6 +67,8 @@ typedef struct {
 typedef struct {
     int snapshots;       /* kept                                          */
     int ticks, not_ok;   /* full-order ticks run, and those not kept      */
+    int strokes;         /* the longest trajectory's strokes               */
+    int unsettled;       /* trajectories whose transient had not settled   */
     double sigma[CM_ROM_MAX_MODES + 1]; /* singular values / the first   */
     double energy_lost;  /* 1 - sum of the kept eigenvalues / total        */
     int ecsw_rows;       /* rows of the NNLS system                        */
@@ -68,8 +83,9 @@ typedef struct {
     const char *stage;   /* the step that failed (or the last one run)       */
 } ct_rom_report;
 
-/* The scene's options (ph_margin 0.05, 10 strokes, its own R and
- * lambda_in, 12 modes, 3 chord iterations, ecsw_tol 1e-3, every 4th snapshot, 1 perturbation). */
+/* The scene's options (ph_margin 0.05, 10 strokes, max_ticks 0, its own
+ * R and lambda_in, 12 modes, 3 chord iterations, ecsw_tol 1e-2, every 4th
+ * snapshot, 1 perturbation, 24 test vectors, 32 tabulated states). */
 void ct_rom_default_opts(const cm_model_params *prm, double R,
                          ct_rom_opts *o);
 
