@@ -262,10 +262,18 @@ static void print_table(FILE *out, int ref)
     }
 }
 
-/* Candidates of target tgt (all, or only the Pareto set in cost order)
- * as plot points (worst instructions [M], worst error [%]). */
-static int points(int ref, const char *tgt, int pareto_only, double *x,
-                  double *y)
+/* A reduced-tick candidate: its label starts with "rom" (tools/frontier.sh
+ * rom=1, docs/frontier_candidates.txt). */
+static int is_reduced(const fr_cand *k)
+{
+    return strncmp(k->label, "rom", 3) == 0;
+}
+
+/* Candidates of target tgt (all, or only the Pareto set in cost order;
+ * reduced -1 both ticks, 0 the full-order, 1 the reduced ones) as plot
+ * points (worst instructions [M], worst error [%]). */
+static int points(int ref, const char *tgt, int pareto_only, int reduced,
+                  double *x, double *y)
 {
     int n = 0;
     for (int pass = 0; pass < g_ncand; pass++) {
@@ -275,7 +283,7 @@ static int points(int ref, const char *tgt, int pareto_only, double *x,
             int fresh = n == 0 || k->worst * 1e-6 > x[n - 1];
             if (i == ref || !k->have_count || !isfinite(k->err_max) ||
                 strcmp(k->target, tgt) != 0 || (pareto_only && !k->pareto) ||
-                !fresh) {
+                (reduced >= 0 && is_reduced(k) != reduced) || !fresh) {
                 continue;
             }
             if (best < 0 || k->worst < g_cand[best].worst) {
@@ -291,12 +299,26 @@ static int points(int ref, const char *tgt, int pareto_only, double *x,
     return n;
 }
 
+/* One scatter series of target tgt and tick kind (points). */
+static void scatter(ct_plot *p, int ref, const char *tgt, int reduced,
+                    int marker, const char *name)
+{
+    static double x[4][FR_MAX_CAND], y[4][FR_MAX_CAND];
+    const int slot = (strcmp(tgt, "m7") == 0 ? 0 : 2) + reduced;
+    const int n = points(ref, tgt, 0, reduced, x[slot], y[slot]);
+    ct_series *s = ct_plot_add(p, x[slot], y[slot], n, name);
+    if (s != NULL) {
+        s->marker = marker;
+        s->no_line = 1;
+    }
+}
+
 /* Error against worst instructions per tick: the candidates of each
- * target, the M7 Pareto set joined, the 2 % target and the 2 M budget. */
+ * target and tick, the M7 Pareto set joined, the 2 % target and the 2 M
+ * budget. */
 static int plot(const ct_io *io, const char *path, int ref)
 {
-    static double x7[FR_MAX_CAND], y7[FR_MAX_CAND], x4[FR_MAX_CAND],
-        y4[FR_MAX_CAND], px[FR_MAX_CAND], py[FR_MAX_CAND];
+    static double px[FR_MAX_CAND], py[FR_MAX_CAND];
     static const double tx[2] = {1.0, 100.0}, ty[2] = {2.0, 2.0};
     static const double bx[2] = {2.0, 2.0}, by[2] = {0.1, 100.0};
     ct_plot p;
@@ -304,8 +326,9 @@ static int plot(const ct_io *io, const char *path, int ref)
     p.title = "The tick: time-dependent error against cost on the target";
     p.subtitle = "worst over 5 scenes of the M_2 errors of Q_out, M(|u|) and "
                  "the flux-weighted lambda_out, against the converged run\n"
-                 "cost: worst instructions per tick under QEMU (reference "
-                 "stroke, 40 ticks; every tick rescued where rescues are on)";
+                 "cost: worst instructions per tick under QEMU, reference "
+                 "stroke, 40 ticks (rescues on: all rescued; reduced: also "
+                 "a jumping sample)";
     p.xlabel = "instructions per tick, worst [M]";
     p.ylabel = "worst relative error [%]";
     p.logx = p.logy = 1;
@@ -315,23 +338,18 @@ static int plot(const ct_io *io, const char *path, int ref)
     p.ymin = 0.1;
     p.ymax = 100.0;
     p.grid = 1;
-    const int n7 = points(ref, "m7", 0, x7, y7);
-    const int n4 = points(ref, "m4f", 0, x4, y4);
-    const int np = points(ref, "m7", 1, px, py);
-    ct_series *s = ct_plot_add(&p, x7, y7, n7, "Cortex-M7, double");
-    if (s != NULL) {
-        s->marker = CT_MARK_CIRCLE;
-        s->no_line = 1;
-    }
-    s = ct_plot_add(&p, x4, y4, n4, "Cortex-M4F, float");
-    if (s != NULL) {
-        s->marker = CT_MARK_TRIANGLE;
-        s->no_line = 1;
-    }
-    s = ct_plot_add(&p, px, py, np, "M7 Pareto set");
+    /* the Pareto set first, so that its candidates' own markers show */
+    const int np = points(ref, "m7", 1, -1, px, py);
+    ct_series *s = ct_plot_add(&p, px, py, np, "M7 Pareto set");
     if (s != NULL) {
         s->marker = CT_MARK_SQUARE;
     }
+    scatter(&p, ref, "m7", 0, CT_MARK_CIRCLE, "Cortex-M7, double, full tick");
+    scatter(&p, ref, "m7", 1, CT_MARK_DIAMOND,
+            "Cortex-M7, double, reduced tick");
+    scatter(&p, ref, "m4f", 0, CT_MARK_TRIANGLE, "Cortex-M4F, float, full tick");
+    scatter(&p, ref, "m4f", 1, CT_MARK_CROSS,
+            "Cortex-M4F, float, reduced tick");
     (void)ct_plot_add_ref(&p, tx, ty, "2 % target");
     (void)ct_plot_add_ref(&p, bx, by, "2 M instructions budget");
     return ct_plot_write(&p, path, 820, 520, io);

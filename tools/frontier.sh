@@ -7,7 +7,13 @@
 # CANDIDATES: one candidate per line, "label key=value ...", with the keys
 # of `crusher run` (nx, ny, grading, wall_grading, newton_iters, predictor,
 # ...); '#' starts a comment.  The line labelled "ref" is the converged
-# reference run.  A label ending in "-f32" runs the float build
+# reference run.  A candidate with rom=1 is the reduced tick: each scene
+# trains its own model (`crusher rom build` with the candidate's keys and
+# rom_modes=N as --modes, into OUTDIR/rom/) and runs it with --rom,
+# --rom-iters (rom_iters=N) and --rom-fallback (rom_fallback=0|1); on the
+# target it is the image's trained reference model (count.sh rom=1), its
+# worst tick the larger of the reference stroke's and of a stroke whose
+# sample jumps between its ends (jump=1).  A label ending in "-f32" runs the float build
 # (build/f32/crusher, FLOAT=1) and is counted on the Cortex-M4F; the others
 # run in double and are counted on the Cortex-M7.
 #
@@ -46,19 +52,52 @@ grep -v '^[[:space:]]*#' "$cand" | while read -r label args; do
     case $label in *-f32) bin=$root/build/f32/crusher ;; *) bin=$root/build/crusher ;; esac
     for sc in $scenes; do
         name=${sc%%:*} extra=${sc#*:}
-        sets=""
-        for kv in $args $extra; do sets="$sets --set $kv"; done
+        sets="" rom=""
+        for kv in $args $extra; do
+            case $kv in
+            rom=1) rom="rom" ;;
+            rom_modes=*) rom="$rom --modes ${kv#rom_modes=}" ;;
+            rom_iters=*) rom="$rom --rom-iters ${kv#rom_iters=}" ;;
+            rom_fallback=*) rom="$rom --rom-fallback ${kv#rom_fallback=}" ;;
+            *) sets="$sets --set $kv" ;;
+            esac
+        done
+        # the reduced tick's options travel as one word (":"-joined)
+        rom=$(printf '%s' "${rom:--}" | tr ' ' ':')
         [ -s "$out/json/$label.$name.json" ] ||
-            echo "$label $name $bin$sets" >> "$jobs_file"
+            echo "$label $name $bin $rom$sets" >> "$jobs_file"
     done
 done
 # shellcheck disable=SC2016
+mkdir -p "$out/rom" || exit 1
 xargs -r -P "$jobs" -L 1 sh -c '
-    label=$1 name=$2 bin=$3; shift 3
+    label=$1 name=$2 bin=$3 rom=$4; shift 4
     cd "'"$root"'" || exit 1
     t0=$(date +%s%N)
-    "$bin" run docs/scenes/reference.ini --json "$@" \
-        > "'"$out"'/json/$label.$name.json" 2> "'"$out"'/json/$label.$name.err" ||
+    run=""
+    if [ "$rom" != - ]; then
+        # rom:--modes:12:--rom-iters:3:--rom-fallback:0 -> the model is
+        # trained with --modes, run with the others (training not timed)
+        model="'"$out"'/rom/$label.$name.rom" train="" run="--rom $model"
+        set -f
+        set -- $(printf "%s" "$rom" | tr ":" " ") -- "$@"
+        set +f
+        shift
+        while [ "$1" != -- ]; do
+            case $1 in
+            --modes) train="$train $1 $2" ;;
+            *) run="$run $1 $2" ;;
+            esac
+            shift 2
+        done
+        shift
+        "$bin" rom build docs/scenes/reference.ini "$@" $train -o "$model" \
+            > /dev/null 2> "'"$out"'/json/$label.$name.err" ||
+            echo "frontier: $label $name training failed" >&2
+        t0=$(date +%s%N)
+    fi
+    "$bin" run docs/scenes/reference.ini --json "$@" $run \
+        > "'"$out"'/json/$label.$name.json" 2>> "'"$out"'/json/$label.$name.err" ||
         echo "frontier: $label $name failed (see $label.$name.err)" >&2
     echo $(( ($(date +%s%N) - t0) / 1000 )) > "'"$out"'/json/$label.$name.us"
 ' sh < "$jobs_file"
@@ -79,6 +118,25 @@ for f in "$out"/json/*.json; do
     echo "$label,$name,$(field M2_Q_out "$f"),$(field M2_mean_speed "$f"),$(field M2_lambda_out_flux "$f"),$(field M2_lambda_out_consistency "$f"),$(field degraded "$f"),$(field not_ok_flow "$f"),$ms" >> "$runs"
 done
 
+# One counts.csv line of a reduced candidate: the image's trained model on
+# the reference stroke and with the sample jumping between its ends (the
+# worst of both), and the WCET probe image.
+jfield() { printf '%s\n' "$2" | sed -n "s/.*\"$1\":\([0-9]*\).*/\1/p"; }
+count_rom() {
+    label=$1 tgt=$2
+    shift 2
+    keys=""
+    for kv in "$@"; do case $kv in rom_modes=*) ;; *) keys="$keys $kv" ;; esac; done
+    # shellcheck disable=SC2086
+    j=$("$root/tools/qemu/count.sh" "$tgt" ticks=40 $keys) &&
+    jj=$("$root/tools/qemu/count.sh" -B "$tgt" ticks=40 $keys jump=1) &&
+    jw=$("$root/tools/qemu/count.sh" -W "$tgt" ticks=40 $keys) || {
+        echo "frontier: qemu $label failed" >&2; return 0; }
+    w=$(jfield tick_worst_insn "$j") wj=$(jfield tick_worst_insn "$jj")
+    [ "$wj" -gt "$w" ] && w=$wj
+    echo "$label,$tgt,$(jfield init_insn "$j"),$(jfield tick_median_insn "$j"),$w,$(jfield model_bytes "$j"),$(jfield tick_worst_insn "$jw")"
+}
+
 # COUNTS.csv: instructions per tick on the target (reference stroke)
 counts=$out/counts.csv
 [ -s "$counts" ] || echo "# label,target,init,median,worst,model_bytes,wcet" > "$counts"
@@ -87,6 +145,10 @@ if [ "$skip_qemu" = 0 ]; then
         [ -n "$label" ] && [ "$label" != ref ] || continue
         grep -q "^$label," "$counts" && continue
         case $label in *-f32) tgt=m4f ;; *) tgt=m7 ;; esac
+        case " $args " in *" rom=1 "*)
+            count_rom "$label" "$tgt" $args >> "$counts"
+            continue ;;
+        esac
         j=$("$root/tools/qemu/count.sh" "$tgt" ticks=40 $args) || {
             echo "frontier: qemu $label failed" >&2; continue; }
         w=$(echo "$j" | sed -n 's/.*"tick_worst_insn":\([0-9]*\).*/\1/p')
