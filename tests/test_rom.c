@@ -542,6 +542,41 @@ static void test_certificate_outside_envelope(void **state)
  * basis' trained states) is held, flagged; the next tick starts from the
  * tabulated state nearest its sample in p_h (rom.c rom_restart) and is
  * certified and on the full-order tick again, without the fallback. */
+/* Tick 21 of the reference stroke from a forged reduced state (tick 20's
+ * coordinates 50 (a_0 + 1)); its flow_held. */
+static int forged_tick_held(const cm_rom_basis *b)
+{
+    cm_model_params prm = scene();
+    cm_outputs o;
+    start_pair_with(&prm, b);
+    for (int k = 1; k <= 21; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        if (k == 20) {
+            for (int i = 0; i < b->r; i++) {
+                g_m.rom.a[i] = CM_R(50.0) * (b->aj[0][i] + CM_R(1.0));
+            }
+            g_m.rom.have_prev = 0;
+        }
+    }
+    return o.flow_held;
+}
+
+/* The reduced tick holds above max(CM_FLOW_HOLD_TOL, res_tol) r_scale
+ * (rom.c rom_hold_tol), never below the certificate's bound: the forged
+ * tick that the default model holds is published, flagged, by a model
+ * whose calibrated bound is beyond its residual. */
+static void test_hold_bound_follows_res_tol(void **state)
+{
+    (void)state;
+    assert_int_equal(forged_tick_held(&g_b), 1);
+    g_b2 = g_b;
+    g_b2.res_tol = CM_R(1e6);
+    assert_int_equal(forged_tick_held(&g_b2), 0);
+    assert_int_not_equal(g_m.out.status, CM_STEP_OK);
+}
+
 static void test_restart_after_hold(void **state)
 {
     cm_model_params prm = scene();
@@ -582,6 +617,7 @@ int main(void)
         cmocka_unit_test(test_res_tol_calibration),
         cmocka_unit_test(test_iters_from_model),
         cmocka_unit_test(test_training_follows_transient),
+        cmocka_unit_test(test_hold_bound_follows_res_tol),
         cmocka_unit_test(test_tracks_trainer),
         cmocka_unit_test(test_sloped_ends),
         cmocka_unit_test(test_fallback_is_full_tick),
