@@ -676,6 +676,10 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_MAX_BUB 3     /* bubbles 1 (nb 2) and 2 (nb 3) only        */
 #define CM_ROM_MAX_Z (CM_FLOW_MAX_DOF + CM_FLOW_MAX_ELEM * CM_ROM_MAX_BUB)
 #define CM_ROM_MAX_ITERS 8   /* upper bound of rom_iters                 */
+#ifndef CM_ROM_HIST
+#define CM_ROM_HIST 48       /* kept reduced solutions the predictor
+                              * searches: a stroke of up to 48 samples   */
+#endif
 #define CM_ROM_VERSION 4u
 #define CM_ROM_SCENE_N 23    /* flow parameters a basis is trained for   */
 /* A basis fits a model whose cm_rom_scene values all agree with its own
@@ -766,6 +770,13 @@ typedef struct {
                                 * starts from the tabulated state nearest
                                 * in p_h, not from the held one         */
     real_t qerr_tol;           /* the certificate's |psi^T R| / Q_out bound */
+    /* the last CM_ROM_HIST kept solutions, a ring (hist_at the next slot):
+     * their coordinates, samples and whether p_h rose into them; the
+     * predictor's same-phase states of the strokes before (rom.c) */
+    real_t hist_a[CM_ROM_HIST][CM_ROM_MAX_MODES];
+    real_t hist_ph[CM_ROM_HIST];
+    int hist_up[CM_ROM_HIST];
+    int hist_n, hist_at;
     real_t rho[CM_ROM_MAX_TEST];     /* Psi^T R, hyper-reduced            */
     real_t Jr[CM_ROM_MAX_TEST * CM_ROM_MAX_MODES]; /* its Jacobian, nt x r */
     real_t J[CM_ROM_MAX_MODES * CM_ROM_MAX_MODES]; /* Jr^T Jr            */

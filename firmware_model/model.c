@@ -326,6 +326,8 @@ int cm_model_set_rom(cm_model *m, const cm_rom_basis *b)
     m->rom.iters = m->rom.iters_set > 0 ? m->rom.iters_set : (int)b->iters;
     m->rom.broyden = b->nj > 0 ? CM_ROM_DEFAULT_BROYDEN : 0;
     m->rom.b = b;
+    m->rom.hist_n = 0; /* coordinates of another basis */
+    m->rom.hist_at = 0;
     cm__rom_index(&m->rom, &m->flow);
     cm__rom_resync(&m->rom, &m->flow);
     return CM_OK;

@@ -503,12 +503,54 @@ static void lu_solve(const real_t *A, int n, const int *piv, real_t *x)
 /* ---------------------------------------------------------------------- */
 /* The reduced tick                                                        */
 /* ---------------------------------------------------------------------- */
-/* The secant in p_h through the last two reduced solutions, its step
- * ratio clipped to [-1, 1] as the full tick's predictor (flow2d.c). */
+/* The kept solution of an earlier stroke at the sample nearest ph on the
+ * same side of the stroke (p_h rising into it when up, falling else):
+ * its ring index, or -1.  Bounded: CM_ROM_HIST comparisons. */
+static int same_phase(const cm_rom *s, real_t ph, int up)
+{
+    int best = -1;
+    for (int k = 0; k < s->hist_n && k < CM_ROM_HIST; k++) {
+        if (s->hist_up[k] == up &&
+            (best < 0 ||
+             CM_FABS(s->hist_ph[k] - ph) < CM_FABS(s->hist_ph[best] - ph))) {
+            best = k;
+        }
+    }
+    return best;
+}
+
+/* The step an earlier stroke took into the same phase: ring index j of
+ * the same-phase state and i of the state before it, when their samples
+ * are within half this step of ph and of the last solution's; else 0. */
+static int stroke_step(const cm_rom *s, real_t ph, int *j, int *i)
+{
+    const real_t half = CM_R(0.5) * CM_FABS(ph - s->ph_a);
+    const int oldest = s->hist_n < CM_ROM_HIST ? 0 : s->hist_at;
+    *j = same_phase(s, ph, ph > s->ph_a);
+    if (*j < 0 || *j == oldest) { /* no state before it in the ring */
+        return 0;
+    }
+    *i = (*j + CM_ROM_HIST - 1) % CM_ROM_HIST;
+    return CM_FABS(s->hist_ph[*j] - ph) < half &&
+           CM_FABS(s->hist_ph[*i] - s->ph_a) < half;
+}
+
+/* The predictor: the last solution plus the step an earlier stroke took
+ * into the same phase (stroke_step: the stroke's own shape, the current
+ * lambda's state), else the secant in p_h through the last two reduced
+ * solutions, its step ratio clipped to [-1, 1] as the full tick's
+ * predictor (flow2d.c). */
 static void rom_predict(cm_rom *s, real_t ph, real_t *a)
 {
     const int r = s->b->r;
+    int j, i;
     memcpy(a, s->a, sizeof(real_t) * (size_t)r);
+    if (stroke_step(s, ph, &j, &i)) {
+        for (int k = 0; k < r; k++) {
+            a[k] += s->hist_a[j][k] - s->hist_a[i][k];
+        }
+        return;
+    }
     if (!s->have_prev || s->ph_a == s->ph_prev) {
         return;
     }
@@ -519,9 +561,11 @@ static void rom_predict(cm_rom *s, real_t ph, real_t *a)
     }
 }
 
-/* The start after a held tick: the tabulated state whose sample is
- * nearest ph (a trained solution of the scene, where the held state is
- * one the reduced solve could not leave).  Bounded: nj comparisons. */
+/* The start after a held tick (the held state is one the reduced solve
+ * could not leave): the kept solution of an earlier stroke at the same
+ * phase (same_phase), unless the tabulated state whose sample is nearest
+ * ph is nearer (a trained solution of the scene).  Bounded: nj and
+ * CM_ROM_HIST comparisons. */
 static void rom_restart(const cm_rom *s, real_t ph, real_t *a)
 {
     const cm_rom_basis *b = s->b;
@@ -529,6 +573,11 @@ static void rom_restart(const cm_rom *s, real_t ph, real_t *a)
     for (int j = 1; j < b->nj; j++) {
         best = CM_FABS(b->phj[j] - ph) < CM_FABS(b->phj[best] - ph) ? j
                                                                     : best;
+    }
+    const int h = same_phase(s, ph, ph > s->ph_a);
+    if (h >= 0 && CM_FABS(s->hist_ph[h] - ph) <= CM_FABS(b->phj[best] - ph)) {
+        memcpy(a, s->hist_a[h], sizeof(real_t) * (size_t)b->r);
+        return;
     }
     memcpy(a, b->aj[best], sizeof(real_t) * (size_t)b->r);
 }
@@ -730,6 +779,18 @@ static real_t rom_hold_tol(const cm_rom_basis *b)
     return b->res_tol > CM_FLOW_HOLD_TOL ? b->res_tol : CM_FLOW_HOLD_TOL;
 }
 
+/* Keep the solution a at sample ph in the predictor's ring (before s->a
+ * and s->ph_a move on to it). */
+static void hist_push(cm_rom *s, const real_t *a, real_t ph)
+{
+    const int k = s->hist_at >= 0 && s->hist_at < CM_ROM_HIST ? s->hist_at : 0;
+    memcpy(s->hist_a[k], a, sizeof(real_t) * (size_t)s->b->r);
+    s->hist_ph[k] = ph;
+    s->hist_up[k] = ph > s->ph_a;
+    s->hist_at = (k + 1) % CM_ROM_HIST;
+    s->hist_n += s->hist_n < CM_ROM_HIST;
+}
+
 int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
 {
     real_t a[CM_ROM_MAX_MODES];
@@ -758,6 +819,7 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
         return CM_OK;
     }
     s->restart = 0;
+    hist_push(s, a, ph);
     memcpy(s->a_prev, s->a, sizeof(real_t) * (size_t)r);
     s->ph_prev = s->ph_a;
     s->have_prev = !restarted; /* the held state is no secant's end */
@@ -776,9 +838,12 @@ void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out)
  * coordinates, the predictor's history restarted. */
 void cm__rom_resync(cm_rom *s, cm_flow *f)
 {
+    real_t a[CM_ROM_MAX_MODES];
     s->last_full = 1;
     s->restart = 0; /* the full state is the next start */
-    cm__rom_project(s->b, f, s->a);
+    cm__rom_project(s->b, f, a);
+    hist_push(s, a, f->st.ph);
+    memcpy(s->a, a, sizeof(real_t) * (size_t)s->b->r);
     s->ph_a = f->st.ph;
     s->have_prev = 0;
 }

@@ -278,8 +278,12 @@ static void replay_res_tol(const cm_rom_basis *b)
     cm_outputs o, of;
     double rmax = 0.0;
     int within = 0;
-    /* the trainer's widened stroke of 0.7 .. 1.2 (margin 0.05): 0.65 .. 1.75 */
-    const real_t lo = CM_R(0.65), mid = CM_R(1.2);
+    /* the trainer's widened stroke of 0.7 .. 1.2 (margin 0.05): 0.65 ..
+     * 1.75, computed as rom_train.c does (the predictor's choice of a
+     * same-phase state may turn on the last bit of a sample) */
+    const double lo_d = 0.7 - 0.05 * (1.7 - 0.7);
+    const double hi_d = 1.7 + 0.05 * (1.7 - 0.7);
+    const real_t lo = (real_t)lo_d, mid = (real_t)(0.5 * (lo_d + hi_d));
     assert_int_equal(cm_model_init(&g_m, &prm, cm_stroke_ph(lo, mid, 1, 0)),
                      CM_OK);
     assert_int_equal(cm_model_init(&g_full, &prm, cm_stroke_ph(lo, mid, 1, 0)),
@@ -542,6 +546,44 @@ static void test_certificate_outside_envelope(void **state)
  * basis' trained states) is held, flagged; the next tick starts from the
  * tabulated state nearest its sample in p_h (rom.c rom_restart) and is
  * certified and on the full-order tick again, without the fallback. */
+/* The largest relative Q_out difference to the full tick over strokes
+ * 2..6 of the trained stroke, at 2 chord iterations without fallback;
+ * secant_only empties the predictor's ring before every tick. */
+static double stroke_err(int secant_only)
+{
+    cm_model_params prm = scene();
+    cm_outputs o, of;
+    double e = 0.0;
+    start_pair(&prm);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 0), CM_OK);
+    for (int k = 1; k <= 120; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                       (real_t)(0.05 * k));
+        if (secant_only) {
+            g_m.rom.hist_n = 0;
+        }
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
+        if (k > 20) {
+            e = fmax(e, fabs((double)(o.Q_out / of.Q_out) - 1.0));
+        }
+    }
+    return e;
+}
+
+/* The predictor (rom.c rom_predict): the last solution plus the step the
+ * stroke before took into the same phase beats the secant through the
+ * last two solutions, in the crushing transient too. */
+static void test_stroke_step_predictor(void **state)
+{
+    (void)state;
+    const double e_step = stroke_err(0), e_secant = stroke_err(1);
+    print_message("2 iterations, strokes 2-6: Q_out within %.3f %% (secant "
+                  "%.3f %%)\n", 100.0 * e_step, 100.0 * e_secant);
+    assert_true(e_step < 0.5 * e_secant);
+    assert_true(e_step < 0.01);
+}
+
 /* Tick 21 of the reference stroke from a forged reduced state (tick 20's
  * coordinates 50 (a_0 + 1)); its flow_held. */
 static int forged_tick_held(const cm_rom_basis *b)
@@ -558,6 +600,7 @@ static int forged_tick_held(const cm_rom_basis *b)
                 g_m.rom.a[i] = CM_R(50.0) * (b->aj[0][i] + CM_R(1.0));
             }
             g_m.rom.have_prev = 0;
+            g_m.rom.hist_n = 0; /* no same-phase start either */
         }
     }
     return o.flow_held;
@@ -593,6 +636,7 @@ static void test_restart_after_hold(void **state)
                 g_m.rom.a[i] = CM_R(50.0) * (g_b.aj[0][i] + CM_R(1.0));
             }
             g_m.rom.have_prev = 0;
+            g_m.rom.hist_n = 0; /* no same-phase start either */
         }
         if (k == 21) {
             assert_int_equal(o.flow_held, 1);
@@ -618,6 +662,7 @@ int main(void)
         cmocka_unit_test(test_iters_from_model),
         cmocka_unit_test(test_training_follows_transient),
         cmocka_unit_test(test_hold_bound_follows_res_tol),
+        cmocka_unit_test(test_stroke_step_predictor),
         cmocka_unit_test(test_tracks_trainer),
         cmocka_unit_test(test_sloped_ends),
         cmocka_unit_test(test_fallback_is_full_tick),
