@@ -56,8 +56,10 @@ void cm__rom_resync(cm_rom *s, cm_flow *f);
  * history forgotten. */
 void cm__rom_fallback_prepare(const cm_rom *s, cm_flow *f);
 
-/* Defaults of the reduced tick (cm_model_set_rom). */
-#define CM_ROM_DEFAULT_ITERS 3
+/* Defaults of the reduced tick (cm_model_set_rom; the iterations are the
+ * trainer's default, which a model keeps as b->iters: 2, the frontier's
+ * choice, docs/performance.md "The reduced rows"). */
+#define CM_ROM_DEFAULT_ITERS 2
 #define CM_ROM_DEFAULT_FALLBACK 1
 #define CM_ROM_DEFAULT_BROYDEN 1
 

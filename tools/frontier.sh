@@ -8,9 +8,10 @@
 # of `crusher run` (nx, ny, grading, wall_grading, newton_iters, predictor,
 # ...); '#' starts a comment.  The line labelled "ref" is the converged
 # reference run.  A candidate with rom=1 is the reduced tick: each scene
-# trains its own model (`crusher rom build` with the candidate's keys and
-# rom_modes=N as --modes, into OUTDIR/rom/) and runs it with --rom,
-# --rom-iters (rom_iters=N) and --rom-fallback (rom_fallback=0|1); on the
+# trains its own model (`crusher rom build` with the candidate's keys,
+# rom_modes=N as --modes and rom_iters=N as --rom-iters, into OUTDIR/rom/)
+# and runs it with --rom, its iterations and --rom-fallback
+# (rom_fallback=0|1); on the
 # target it is the image's trained reference model (count.sh rom=1), its
 # worst tick the larger of the reference stroke's and of a stroke whose
 # sample jumps between its ends (jump=1).  A label ending in "-f32" runs the float build
@@ -77,7 +78,8 @@ xargs -r -P "$jobs" -L 1 sh -c '
     run=""
     if [ "$rom" != - ]; then
         # rom:--modes:12:--rom-iters:3:--rom-fallback:0 -> the model is
-        # trained with --modes, run with the others (training not timed)
+        # trained with --modes and --rom-iters (its certificate calibrated
+        # at the count it runs), run with the others (training not timed)
         model="'"$out"'/rom/$label.$name.rom" train="" run="--rom $model"
         set -f
         set -- $(printf "%s" "$rom" | tr ":" " ") -- "$@"
@@ -86,6 +88,7 @@ xargs -r -P "$jobs" -L 1 sh -c '
         while [ "$1" != -- ]; do
             case $1 in
             --modes) train="$train $1 $2" ;;
+            --rom-iters) train="$train $1 $2" run="$run $1 $2" ;;
             *) run="$run $1 $2" ;;
             esac
             shift 2
