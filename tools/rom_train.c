@@ -49,21 +49,33 @@ void ct_rom_default_opts(const cm_model_params *prm, double R,
 }
 
 /* ---- snapshots --------------------------------------------------------- */
+/* *p reallocated to n entries: 0, or -1 (then *p is unchanged). */
+static int grow_d(double **p, size_t n)
+{
+    double *q = realloc(*p, sizeof(double) * n);
+    if (q == NULL)
+        return -1;
+    *p = q;
+    return 0;
+}
+
+static int grow_i(int **p, size_t n)
+{
+    int *q = realloc(*p, sizeof(int) * n);
+    if (q == NULL)
+        return -1;
+    *p = q;
+    return 0;
+}
+
 /* The arrays of s grown to cap snapshots (host memory; the trajectories'
  * length is known only when their transient has settled). */
 static int snap_grow(snapset *s, int cap)
 {
-    double *z = realloc(s->z, sizeof(double) * (size_t)cap * (size_t)s->nz);
-    s->z = z != NULL ? z : s->z;
-    double *l = realloc(s->lam, sizeof(double) * (size_t)cap * (size_t)s->nn);
-    s->lam = l != NULL ? l : s->lam;
-    double *ph = realloc(s->ph, sizeof(double) * (size_t)cap);
-    s->ph = ph != NULL ? ph : s->ph;
-    double *q = realloc(s->Q, sizeof(double) * (size_t)cap);
-    s->Q = q != NULL ? q : s->Q;
-    int *kt = realloc(s->kt, sizeof(int) * (size_t)cap);
-    s->kt = kt != NULL ? kt : s->kt;
-    if (z == NULL || l == NULL || ph == NULL || q == NULL || kt == NULL)
+    const size_t c = (size_t)cap;
+    if (grow_d(&s->z, c * (size_t)s->nz) != 0 ||
+        grow_d(&s->lam, c * (size_t)s->nn) != 0 || grow_d(&s->ph, c) != 0 ||
+        grow_d(&s->Q, c) != 0 || grow_i(&s->kt, c) != 0)
         return CM_ERR_CAPACITY;
     s->cap = cap;
     return CM_OK;
