@@ -347,7 +347,8 @@ static int plot(const ct_io *io, const char *path, int ref)
     scatter(&p, ref, "m7", 0, CT_MARK_CIRCLE, "Cortex-M7, double, full tick");
     scatter(&p, ref, "m7", 1, CT_MARK_DIAMOND,
             "Cortex-M7, double, reduced tick");
-    scatter(&p, ref, "m4f", 0, CT_MARK_TRIANGLE, "Cortex-M4F, float, full tick");
+    scatter(&p, ref, "m4f", 0, CT_MARK_TRIANGLE,
+            "Cortex-M4F, float, full tick");
     scatter(&p, ref, "m4f", 1, CT_MARK_CROSS,
             "Cortex-M4F, float, reduced tick");
     (void)ct_plot_add_ref(&p, tx, ty, "2 % target");

@@ -11,9 +11,9 @@
 #include "rom_file.h"
 #include "rom_train.h"
 
-enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_ITERS, OPT_MAX_TICKS, OPT_TEST, OPT_STROKES, OPT_MARGIN,
-       OPT_R, OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC, OPT_ETEST, OPT_C, OPT_JSON,
-       OPT_ROM, OPT_SVG, N_OPTS };
+enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_ITERS, OPT_MAX_TICKS, OPT_TEST,
+       OPT_STROKES, OPT_MARGIN, OPT_R, OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC,
+       OPT_ETEST, OPT_C, OPT_JSON, OPT_ROM, OPT_SVG, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"-o", "FILE", "build: write the reduced model to FILE"},
@@ -23,7 +23,7 @@ static const ct_opt k_opts[N_OPTS] = {
      "than 90 % of its training ticks within 1 % (default: --modes)"},
     {"--rom-iters", "N",
      "build: chord iterations per reduced tick, calibrated at and stored as "
-     "the run's default (3)"},
+     "the run's default (2)"},
     {"--max-ticks", "N",
      "build: after --strokes, on stroke by stroke until the crushing "
      "transient settles, within N ticks a trajectory (0: --strokes "
@@ -164,7 +164,8 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   "ticks of %u iterations within 1 %% of the trainer); "
                   "%.2f s\n",
                   b->r, b->ns, b->nx * b->ny, r->snapshots, r->ticks,
-                  r->strokes, (double)b->ph_lo, (double)b->ph_hi, r->energy_lost,
+                  r->strokes, (double)b->ph_lo, (double)b->ph_hi,
+                  r->energy_lost,
                   b->r + 1, r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
                   r->ecsw_holdout, r->proj_q_err, r->res_tol, r->calib_ok,
                   r->calib_ticks, b->iters, r->seconds);

@@ -11,10 +11,10 @@
 # trains its own model (`crusher rom build` with the candidate's keys,
 # rom_modes=N as --modes and rom_iters=N as --rom-iters, into OUTDIR/rom/)
 # and runs it with --rom, its iterations and --rom-fallback
-# (rom_fallback=0|1); on the
-# target it is the image's trained reference model (count.sh rom=1), its
-# worst tick the larger of the reference stroke's and of a stroke whose
-# sample jumps between its ends (jump=1).  A label ending in "-f32" runs the float build
+# (rom_fallback=0|1); on the target it is the image's trained reference
+# model (count.sh rom=1), its worst tick the larger of the reference
+# stroke's and of a stroke whose sample jumps between its ends (jump=1).
+# A label ending in "-f32" runs the float build
 # (build/f32/crusher, FLOAT=1) and is counted on the Cortex-M4F; the others
 # run in double and are counted on the Cortex-M7.
 #
@@ -69,8 +69,8 @@ grep -v '^[[:space:]]*#' "$cand" | while read -r label args; do
             echo "$label $name $bin $rom$sets" >> "$jobs_file"
     done
 done
-# shellcheck disable=SC2016
 mkdir -p "$out/rom" || exit 1
+# shellcheck disable=SC2016
 xargs -r -P "$jobs" -L 1 sh -c '
     label=$1 name=$2 bin=$3 rom=$4; shift 4
     cd "'"$root"'" || exit 1

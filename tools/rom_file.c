@@ -90,8 +90,8 @@ static void c_header(FILE *f, const cm_rom_basis *b)
                   "  %uu, %uu, (unsigned)sizeof(real_t), %uu, %d, %d, %d, %d, "
                   "%d, %d, %d, %d,\n  {",
                   b->nx, b->ny, b->r, b->ns, b->r, b->ns, b->nz, b->nt,
-                  b->nj, b->magic, b->version, b->iters, b->nx, b->ny, b->nb, b->nz, b->r,
-                  b->nt, b->ns, b->nj);
+                  b->nj, b->magic, b->version, b->iters, b->nx, b->ny, b->nb,
+                  b->nz, b->r, b->nt, b->ns, b->nj);
     c_reals(f, b->wq, 4);
     (void)fputs("},\n  {", f);
     c_reals(f, b->scene, CM_ROM_SCENE_N);
