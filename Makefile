@@ -426,13 +426,24 @@ QEMU_TIMEOUT ?= 300
 # QEMU_PROBE=1: the WCET probe image (config.h CM_FLOW_WCET_PROBE), every
 # tick on its longest path; tools/qemu/count.sh -W builds and runs it.
 QEMU_PROBE   ?= 0
-QEMU_DIR     := build/qemu/$(QEMU_NX)x$(QEMU_NY)$(if $(filter 1,$(QEMU_PROBE)),-wcet)
+# QEMU_ROMONLY=1: the loaded-model image (config.h CM_FULL_ORDER 0: the
+# reduced tick only, started by cm_model_init_rom from the trained model in
+# flash), linked into QEMU_RAM of RAM with a QEMU_STACK stack reserve;
+# tools/qemu/count.sh -R builds and runs it.
+QEMU_ROMONLY ?= 0
+comma        := ,
+QEMU_RAM     ?= 128K
+QEMU_STACK   ?= 8K
+QEMU_DIR     := build/qemu/$(QEMU_NX)x$(QEMU_NY)$(if $(filter 1,$(QEMU_PROBE)),-wcet)$(if $(filter 1,$(QEMU_ROMONLY)),-rom)
 QEMU_SRC     := $(wildcard tools/qemu/*.c)
 QEMU_CFLAGS  := $(filter-out -fstack-usage -fcallgraph-info=su,$(ARM_FLAGS)) \
                 -DCM_MAX_NX=$(QEMU_NX) -DCM_MAX_NY=$(QEMU_NY) \
-                -DCM_FLOW_WCET_PROBE=$(QEMU_PROBE)
+                -DCM_FLOW_WCET_PROBE=$(QEMU_PROBE) \
+                -DCM_FULL_ORDER=$(if $(filter 1,$(QEMU_ROMONLY)),0,1)
 QEMU_LDFLAGS := -nostartfiles --specs=nano.specs --specs=nosys.specs \
-                -T tools/qemu/qemu.ld -Wl,--gc-sections -u _printf_float
+                -T tools/qemu/qemu.ld -Wl,--gc-sections -u _printf_float \
+                $(if $(filter 1,$(QEMU_ROMONLY)),-Wl$(comma)--defsym=__ram_budget=$(QEMU_RAM) \
+                -Wl$(comma)--defsym=__stack_size=$(QEMU_STACK))
 
 # The reduced model of the reference scene (docs/rom.md), trained once per
 # build by the host CLI: the model file and the same model as C source of

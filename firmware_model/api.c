@@ -37,6 +37,8 @@ static const char *const generic_msg[] = {
     "capacities",                                             /* -13 */
     "reduced model trained for another channel, rheology or mesh "
     "than the model's",                                       /* -14 */
+    "the full-order tick is not in this build (CM_FULL_ORDER 0): "
+    "start it with cm_model_init_rom from a trained model",   /* -15 */
 };
 #define N_GENERIC ((int)(sizeof generic_msg / sizeof generic_msg[0]))
 
@@ -386,6 +388,16 @@ int cm_model_init_abi(cm_model *m, const cm_model_params *prm, real_t ph0,
         return CM_ERR_ABI;
     }
     return (cm_model_init)(m, prm, ph0);
+}
+
+int cm_model_init_rom_abi(cm_model *m, const cm_model_params *prm,
+                          real_t ph0, const cm_rom_basis *b,
+                          const cm_abi *tag, size_t model_size)
+{
+    if (!abi_ok(tag, model_size, sizeof(cm_model))) {
+        return CM_ERR_ABI;
+    }
+    return (cm_model_init_rom)(m, prm, ph0, b);
 }
 
 int cm_flow_init_abi(cm_flow *f, const cm_flow_params *prm, real_t ph,

@@ -71,6 +71,17 @@ typedef double real_t;
  * CM_FIRMWARE selects the small target capacities; the host tools and the
  * tests use the large ones (reference meshes).  Override with -D.        */
 
+/* CM_FULL_ORDER 0 builds the loaded-model library (docs/rom.md "The
+ * loaded-model firmware"): the reduced tick only, started by
+ * cm_model_init_rom from a trained model.  The full-order Newton, its
+ * band matrix, the bubble condensation and its states are left out, so
+ * cm_model_init, cm_flow_init, cm_flow_solve and the reduced tick's
+ * fallback answer CM_ERR_ROM_ONLY; what the tick needs stays the same
+ * code as in the full build.  1 (default): both ticks. */
+#ifndef CM_FULL_ORDER
+#define CM_FULL_ORDER 1
+#endif
+
 /* 1D unidirectional solvers: grid points across the channel. */
 #ifndef CM_1D_MAX_N
 #ifdef CM_FIRMWARE
@@ -308,7 +319,11 @@ typedef double real_t;
  * grading is reported on CM_GRADING_NSIEVE sieves of the sqrt(2) series
  * that ends at the feed's top sieve (a size range of 2^15.5 = 46341). */
 #ifndef CM_GRADING_MAX_K
+#if CM_FULL_ORDER
 #define CM_GRADING_MAX_K 16
+#else /* the loaded-model firmware's 128 KiB (docs/rom.md): 31 kB less */
+#define CM_GRADING_MAX_K 8
+#endif
 #endif
 #define CM_GRADING_NSIEVE 32
 /* Class fractions must sum to 1 within this (they are then normalised). */

@@ -533,12 +533,14 @@ typedef struct {
     real_t qb[CM_FLOW_MAX_ELEM * CM_FLOW_MAX_BUB]; /* bubble values */
 } cm_flow_state;
 
-/* Per-solve scratch.  ab: the condensed Jacobian in band storage. */
+/* Per-solve scratch.  ab: the condensed Jacobian in band storage.  The
+ * loaded-model build (CM_FULL_ORDER 0) keeps only what the reduced tick
+ * uses: res and base. */
 typedef struct {
+#if CM_FULL_ORDER
     real_t ab[(size_t)CM_FLOW_MAX_LDAB * (size_t)CM_FLOW_MAX_DOF];
     int ipiv[CM_FLOW_MAX_DOF];
     real_t rhs[CM_FLOW_MAX_DOF]; /* condensed -r, then the solution      */
-    real_t res[CM_FLOW_MAX_DOF]; /* nodal residual                        */
     real_t dq[CM_FLOW_MAX_DOF];  /* Newton step, nodal                    */
     real_t dqb[CM_FLOW_MAX_ELEM * CM_FLOW_MAX_BUB]; /* Newton step, bubbles */
     /* per element: X = Kbb^-1 Kbn (nb x 12) and y = Kbb^-1 rb (nb) */
@@ -546,9 +548,12 @@ typedef struct {
     /* element matrix and its condensed nodal block (kept off the stack) */
     real_t ke[(12 + CM_FLOW_MAX_BUB) * (12 + CM_FLOW_MAX_BUB)];
     real_t kc[12 * 12];
-    cm_flow_state base;          /* iterate before the line search       */
     cm_flow_state saved;         /* init: last accepted continuation
                                   * stage; solve: the state before it    */
+#endif
+    real_t res[CM_FLOW_MAX_DOF]; /* nodal residual                        */
+    cm_flow_state base;          /* iterate before the line search; the
+                                  * reduced tick's start                 */
     real_t bub_res2;             /* sum of squared bubble residuals       */
     int clamp;                   /* clamp seen in the last assembly        */
 #if CM_FLOW_WCET_PROBE
@@ -563,14 +568,18 @@ typedef struct {
     cm_flow_mesh mesh;
     real_t lambda[CM_FLOW_MAX_NODE]; /* nodal particle size             */
     cm_flow_state st;
+#if CM_FULL_ORDER
     cm_flow_state prev;              /* the solution before st (predictor) */
+#endif
     int have_prev;                   /* prev holds a solution            */
     int held;                        /* the last solve was held          */
     real_t trend_ph[2], trend_Q[2];  /* p_h and Q_out of the last two good
                                       * solutions, [1] the latest
                                       * (predictor 2)                    */
     int trend_n;                     /* how many of them are set (0..2)  */
+#if CM_FULL_ORDER
     cm_flow_state resume;            /* a held solve's last iterate      */
+#endif
     int have_resume;                 /* the next solve starts from it    */
     cm_flow_work w;
     int ready;                       /* 1 after a successful init       */
@@ -676,6 +685,7 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_MAX_BUB 3     /* bubbles 1 (nb 2) and 2 (nb 3) only        */
 #define CM_ROM_MAX_Z (CM_FLOW_MAX_DOF + CM_FLOW_MAX_ELEM * CM_ROM_MAX_BUB)
 #define CM_ROM_MAX_ITERS 8   /* upper bound of rom_iters                 */
+#define CM_ROM_INIT_ITERS 8  /* exact iterations of cm_model_init_rom    */
 #ifndef CM_ROM_HIST
 #define CM_ROM_HIST 48       /* kept reduced solutions the predictor
                               * searches: a stroke of up to 48 samples   */
@@ -706,7 +716,9 @@ enum {
     CM_ERR_ROM_VERSION = -11,  /* another file version                   */
     CM_ERR_ROM_CHECKSUM = -12, /* the checksum does not match            */
     CM_ERR_ROM_CONFIG = -13,   /* another precision or capacity          */
-    CM_ERR_ROM_SCENE = -14     /* trained for another channel or mesh    */
+    CM_ERR_ROM_SCENE = -14,    /* trained for another channel or mesh    */
+    CM_ERR_ROM_ONLY = -15      /* the full-order tick is not in this
+                                * build (CM_FULL_ORDER 0)               */
 };
 
 typedef struct {
@@ -1016,6 +1028,21 @@ int cm_model_set_feed(cm_model *m, const cm_grading *feed);
  * again after a re-init). */
 int cm_model_set_rom(cm_model *m, const cm_rom_basis *b);
 
+/* Init from a trained model, without the full-order solver (the start of
+ * the loaded-model firmware, CM_FULL_ORDER 0; the same in the full build):
+ * validate as cm_model_init, check b as cm_model_set_rom, build the mesh
+ * with lambda = h_out (or the feed), and solve the reduced steady state
+ * at ph0 with CM_ROM_INIT_ITERS exact Gauss-Newton iterations from the
+ * tabulated state nearest ph0.  The basis is attached as by
+ * cm_model_set_rom.  Work: bounded by CM_ROM_INIT_ITERS reduced
+ * iterations and one full residual.  Codes as cm_model_init (the model
+ * not written on an argument or parameter error), plus CM_ERR_ROM_*
+ * for the basis (not written either), and CM_ERR_NO_CONVERGENCE when
+ * the reduced state at ph0 fails its certificate (ph0 outside what the
+ * model was trained for): not ready. */
+int (cm_model_init_rom)(cm_model *m, const cm_model_params *prm, real_t ph0,
+                        const cm_rom_basis *b);
+
 /* Reduced Newton iterations per tick (1..CM_ROM_MAX_ITERS; until this is
  * called, the count the attached basis was calibrated at) and whether a
  * tick whose certificate fails runs the full-order tick from the reduced
@@ -1211,10 +1238,14 @@ int cm_tick_loop(cm_model *m, unsigned max_ticks, cm_loop_stats *st);
  * Capacities given with -D must be plain integer literals.
  */
 #define CM_ABI_VERSION 7
-#ifdef CM_USE_FLOAT
+#if defined(CM_USE_FLOAT) && CM_FULL_ORDER
 #define CM__ABI_PREC float
-#else
+#elif defined(CM_USE_FLOAT)
+#define CM__ABI_PREC float_rom   /* the loaded-model build (CM_FULL_ORDER 0) */
+#elif CM_FULL_ORDER
 #define CM__ABI_PREC double
+#else
+#define CM__ABI_PREC double_rom
 #endif
 #define CM__ABI_CAT(p, nx, ny, n1, v) cm_abi_##p##_##nx##x##ny##_n##n1##_v##v
 #define CM__ABI_NAME(p, nx, ny, n1, v) CM__ABI_CAT(p, nx, ny, n1, v)
@@ -1241,6 +1272,9 @@ int cm_abi_check_(const cm_abi *tag, size_t model_size);
 
 int cm_model_init_abi(cm_model *m, const cm_model_params *prm, real_t ph0,
                       const cm_abi *tag, size_t model_size);
+int cm_model_init_rom_abi(cm_model *m, const cm_model_params *prm,
+                          real_t ph0, const cm_rom_basis *b,
+                          const cm_abi *tag, size_t model_size);
 int cm_flow_init_abi(cm_flow *f, const cm_flow_params *prm, real_t ph,
                      const real_t *lambda, cm_flow_info *info,
                      const cm_abi *tag, size_t flow_size);
@@ -1259,6 +1293,9 @@ int cm_size_grid_init_abi(cm_size_grid *g, int nx, int ny,
 
 #define cm_model_init(m, prm, ph0)                                        \
     cm_model_init_abi((m), (prm), (ph0), &CM_ABI_SYMBOL, sizeof(cm_model))
+#define cm_model_init_rom(m, prm, ph0, b)                                 \
+    cm_model_init_rom_abi((m), (prm), (ph0), (b), &CM_ABI_SYMBOL,         \
+                          sizeof(cm_model))
 #define cm_flow_init(f, prm, ph, lambda, info)                            \
     cm_flow_init_abi((f), (prm), (ph), (lambda), (info), &CM_ABI_SYMBOL,  \
                      sizeof(cm_flow))

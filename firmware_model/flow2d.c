@@ -149,6 +149,7 @@ void cm__flow_copy_state(const cm_flow *f, const cm_flow_state *from,
     memcpy(to->qb, from->qb, nb * sizeof(real_t));
 }
 
+#if CM_FULL_ORDER /* the full-order Newton (CM_FULL_ORDER 0: not built) */
 /* state = base + alpha * step (nodal step in w.dq, bubbles in w.dqb). */
 static void take_step(cm_flow *f, real_t alpha)
 {
@@ -260,6 +261,8 @@ static int bubbles_loose(const cm_flow *f)
     return ub > CM_FLOW_BUBBLE_MAX * un;
 }
 
+#endif /* CM_FULL_ORDER */
+
 /* The smallest nodal pressure: the minimum of the bilinear p field. */
 static real_t p_nodal_min(const cm_flow *f)
 {
@@ -288,6 +291,7 @@ static real_t p_far_min(const cm_flow *f)
     return pmin;
 }
 
+#if CM_FULL_ORDER
 static void newton_end(cm_flow *f, cm_flow_info *info, real_t rn,
                        int diverged)
 {
@@ -375,12 +379,19 @@ static void newton(cm_flow *f, int iters, int rescue, int halvings,
     newton_end(f, info, rn, diverged);
 }
 
+#endif /* CM_FULL_ORDER */
+
+int cm__flow_bubble_count(int bubbles)
+{
+    return bubbles == 2 ? 3 : 2 * bubbles;
+}
+
 static void set_sizes(cm_flow *f)
 {
     cm_flow_mesh *m = &f->mesh;
     m->nx = f->prm.nx;
     m->ny = f->prm.ny;
-    m->nb = f->prm.bubbles == 2 ? 3 : 2 * f->prm.bubbles;
+    m->nb = cm__flow_bubble_count(f->prm.bubbles);
     m->nnode = (m->nx + 1) * (m->ny + 1);
     m->nelem = m->nx * m->ny;
     m->ndof = 3 * m->nnode;
@@ -421,6 +432,7 @@ static void initial_state(cm_flow *f, real_t ph)
     }
 }
 
+#if CM_FULL_ORDER /* the continuation of sec. 4 */
 /* A continuation stage is accepted when its Newton run ends finite with
  * ||r|| <= CM_FLOW_STAGE_TOL r_scale: well inside the basin of the next
  * stage, whatever the final tolerance; or, above it, at a round-off floor
@@ -531,6 +543,8 @@ static int reach_target(cm_flow *f, real_t ph, cm_flow_info *inf)
     return CM_ERR_NO_CONVERGENCE;
 }
 
+#endif /* CM_FULL_ORDER */
+
 /* A good solution at ph with throughput Q joins the trend (predictor 2). */
 static void trend_push(cm_flow *f, real_t ph, real_t Q)
 {
@@ -546,11 +560,10 @@ void cm__flow_trend_push(cm_flow *f, real_t ph, real_t Q)
     trend_push(f, ph, Q);
 }
 
-int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
-                   const real_t *lambda, cm_flow_info *info)
+/* The common start of both inits: validate, size the mesh, set lambda. */
+static int flow_begin(cm_flow *f, const cm_flow_params *prm, real_t ph,
+                      const real_t *lambda)
 {
-    cm_flow_info local;
-    memset(&local, 0, sizeof(local));
     if (f == NULL || !is_finite(ph)) {
         return CM_ERR_ARG;
     }
@@ -561,8 +574,39 @@ int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
     f->ready = 0;
     f->prm = *prm;
     set_sizes(f);
-    if (set_lambda(f, lambda) != CM_OK) {
-        return CM_ERR_ARG;
+    f->have_prev = 0;
+    f->have_resume = 0;
+    f->held = 0;
+    f->trend_n = 0;
+    f->cont_stages = 0;
+    f->ph_reached = ph;
+    f->cont_lift = CM_R(0.0);
+    return set_lambda(f, lambda) != CM_OK ? CM_ERR_ARG : CM_OK;
+}
+
+int cm__flow_setup(cm_flow *f, const cm_flow_params *prm, real_t ph,
+                   const real_t *lambda)
+{
+    const cont_path target = {ph, CM_R(0.0), 0};
+    const int rc = flow_begin(f, prm, ph, lambda);
+    if (rc != CM_OK) {
+        return rc;
+    }
+    initial_state(f, ph);
+    set_stage(f, &target, CM_R(1.0));
+    f->ready = 1;
+    return CM_OK;
+}
+
+#if CM_FULL_ORDER
+int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
+                   const real_t *lambda, cm_flow_info *info)
+{
+    cm_flow_info local;
+    memset(&local, 0, sizeof(local));
+    int rc = flow_begin(f, prm, ph, lambda);
+    if (rc != CM_OK) {
+        return rc;
     }
     cm_flow_info *inf = info != NULL ? info : &local;
     /* sec. 4: adaptive stages from the parallel channel, each
@@ -578,10 +622,6 @@ int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
         !(inf->residual <= CM_FLOW_HOLD_TOL * f->mesh.r_scale)) {
         return CM_ERR_NO_CONVERGENCE;
     }
-    f->have_prev = 0;
-    f->have_resume = 0;
-    f->held = 0;
-    f->trend_n = 0;
     trend_push(f, ph, inf->Q_out);
     f->ready = 1;
     return CM_OK;
@@ -733,6 +773,20 @@ int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
     }
     return CM_OK;
 }
+#else /* the loaded-model build: no full-order solve */
+int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
+                   const real_t *lambda, cm_flow_info *info)
+{
+    (void)f, (void)prm, (void)ph, (void)lambda, (void)info;
+    return CM_ERR_ROM_ONLY;
+}
+
+int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
+{
+    (void)f, (void)ph, (void)info;
+    return CM_ERR_ROM_ONLY;
+}
+#endif /* CM_FULL_ORDER */
 
 int cm_flow_set_lambda(cm_flow *f, const real_t *lambda, int n)
 {

@@ -192,6 +192,8 @@ void cm__elem_gather(const cm_flow *f, const real_t *q, const real_t *qb,
     e->inlet = i == m->nx - 1;
 }
 
+#if CM_FULL_ORDER /* the condensation and the band (not in the loaded-model
+                    * build, CM_FULL_ORDER 0) */
 /* Rows r of rw (with multipliers f) minus f times the pivot row pc, in
  * the columns [l0, w): the pivot entry is loaded once for five rows. */
 static void elim5(const real_t *pc, real_t *const *rw, const real_t *f,
@@ -397,6 +399,8 @@ static void fix_unknown(cm_flow *f, int d, real_t s)
     f->w.rhs[d] = s;
 }
 
+#endif /* CM_FULL_ORDER */
+
 /* v = 0 at the inlet and outlet (strong, the end conditions of eq. 24).
  * At a sloped end's top corner the wall's u.n = -u h'(x) + v = 0 (eq. 24)
  * with v = 0 leaves u = 0 as well: the continuous flow stagnates there
@@ -419,6 +423,7 @@ int cm__held_dofs(const cm_flow_mesh *m, int *d)
     return n;
 }
 
+#if CM_FULL_ORDER
 /* The held unknowns' rows: residual q[d], step -q[d]. */
 static void dirichlet(cm_flow *f, const real_t *q, int with_jac)
 {
@@ -449,6 +454,8 @@ static void assemble_clear(cm_flow *f, int with_jac)
     f->w.bub_res2 = CM_R(0.0);
     f->w.clamp = 0;
 }
+
+#endif /* CM_FULL_ORDER */
 
 /* The rotated pair (bubbles 2): the kernel's 3-bubble residual and
  * Jacobian (18 unknowns) reduced to the unknowns 0..11, b0, b1, b2 of
@@ -515,6 +522,7 @@ void cm__elem_dofs(const cm_flow_mesh *m, int i, int j, int *g)
     }
 }
 
+#if CM_FULL_ORDER
 /* One element: evaluate, add the nodal residual, condense and scatter. */
 static int assemble_elem(cm_flow *f, const cm__ctx *c, const real_t *q,
                          const real_t *qb, int i, int j, int with_jac)
@@ -606,3 +614,4 @@ int cm__solve_step(cm_flow *f)
     recover_bubbles(f);
     return CM_OK;
 }
+#endif /* CM_FULL_ORDER */

@@ -138,6 +138,18 @@ int cm__solve_step(cm_flow *f);
 void cm__flow_copy_state(const cm_flow *f, const cm_flow_state *from,
                          cm_flow_state *to);
 
+/* Bubble unknowns per element of the enrichment `bubbles`
+ * (cm_flow_params): 2 for bubbles 1, 3 for 2 (the rotated pair), 6 for
+ * 3. */
+int cm__flow_bubble_count(int bubbles);
+
+/* The flow at rest in the target channel at p_h = ph (no solve): the
+ * mesh and lambda as cm_flow_init sets them, the parallel channel's
+ * hydrostatic state; ready.  The start of cm_model_init_rom.  CM_OK or
+ * cm_flow_init's argument codes. */
+int cm__flow_setup(cm_flow *f, const cm_flow_params *prm, real_t ph,
+                   const real_t *lambda);
+
 /* Record a good solution (p_h, Q_out) for the throughput-trend predictor
  * (predictor 2) of the next warm solve: a reduced tick keeps the full
  * solver's trend current for its fallback (rom.c). */

@@ -248,18 +248,10 @@ static int tick_status(const cm_outputs *o)
     return o->flow_ok && !o->tension ? CM_STEP_OK : CM_STEP_DEGRADED;
 }
 
-int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
+/* The common start of both inits, after the checks: the model reset, the
+ * size grid and the feed (its nodal lambda in m->lam_new). */
+static void init_begin(cm_model *m, const cm_model_params *prm, real_t hi)
 {
-    real_t lo, hi;
-    cm_flow_info info;
-    if (m == NULL || prm == NULL) {
-        return CM_ERR_ARG;
-    }
-    (void)cm_model_params_sample_bounds(prm, &lo, &hi);
-    int rc = validate(prm, ph0, hi);
-    if (rc != CM_OK) {
-        return rc;
-    }
     memset(&m->out, 0, sizeof m->out);
     memset(m->m2_sum, 0, sizeof m->m2_sum);
     m->prm = *prm;
@@ -275,15 +267,15 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
         cm__classes_setup(m);
         cm__classes_fill(m, m->lam_new);
     }
-    rc = (cm_flow_init)(&m->flow, &prm->flow, ph0,
-                        prm->feed.K > 0 ? m->lam_new : NULL, /* NULL: h_out */
-                        &info);
-    if (rc == CM_ERR_NO_CONVERGENCE || rc == CM_ERR_NO_STEADY_FLOW) {
-        return rc; /* no steady flow reached: not a parameter error */
-    }
-    if (rc != CM_OK) {
-        return CM_ERR_PARAM_BASE - CM_PAR_FLOW;
-    }
+}
+
+/* The common end of both inits, from the first flow state (flow_ok: it
+ * converged, or its reduced certificate passed): the dt check, the clock
+ * and the first outputs. */
+static int init_end(cm_model *m, const cm_flow_info *info, int flow_ok,
+                    real_t ph0)
+{
+    const cm_model_params *prm = &m->prm;
     if (cm__dt_too_long(&m->flow, prm->dt, prm->cfl_max)) {
         return CM_ERR_DT;
     }
@@ -292,18 +284,76 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
     m->tick_origin = 0;
     m->lam_changed = 0;
     m->out.ph = ph0;
-    m->out.flow_ok = info.status == CM_FLOW_CONVERGED;
-    m->out.tension = info.tension;
+    m->out.flow_ok = flow_ok;
+    m->out.tension = info->tension;
     m->out.status = tick_status(&m->out);
-    flow_outputs(m, &info, &m->out);
+    flow_outputs(m, info, &m->out);
     size_outputs(m, &m->out);
     m->ready = 1;
     return CM_OK;
 }
 
+/* The checks of both inits (nothing written): CM_OK or the code. */
+static int init_check(const cm_model *m, const cm_model_params *prm,
+                      real_t ph0, real_t *hi)
+{
+    real_t lo;
+    if (m == NULL || prm == NULL) {
+        return CM_ERR_ARG;
+    }
+    (void)cm_model_params_sample_bounds(prm, &lo, hi);
+    return validate(prm, ph0, *hi);
+}
+
+/* The flow's lambda at init: the feed's classes, or NULL (h_out). */
+static const real_t *init_lambda(const cm_model *m)
+{
+    return m->prm.feed.K > 0 ? m->lam_new : NULL;
+}
+
+int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
+{
+    real_t hi;
+    cm_flow_info info;
+    int rc = init_check(m, prm, ph0, &hi);
+    if (rc != CM_OK || !CM_FULL_ORDER) {
+        return rc != CM_OK ? rc : CM_ERR_ROM_ONLY;
+    }
+    init_begin(m, prm, hi);
+    rc = (cm_flow_init)(&m->flow, &prm->flow, ph0, init_lambda(m), &info);
+    if (rc == CM_ERR_NO_CONVERGENCE || rc == CM_ERR_NO_STEADY_FLOW) {
+        return rc; /* no steady flow reached: not a parameter error */
+    }
+    if (rc != CM_OK) {
+        return CM_ERR_PARAM_BASE - CM_PAR_FLOW;
+    }
+    return init_end(m, &info, info.status == CM_FLOW_CONVERGED, ph0);
+}
+
 /* ---------------------------------------------------------------------- */
 /* The reduced tick's attachment                                          */
 /* ---------------------------------------------------------------------- */
+/* Basis b checked and fitted to the flow parameters (nothing written). */
+static int rom_usable(const cm_rom_basis *b, const cm_flow_params *prm)
+{
+    const int rc = cm_rom_check(b);
+    if (rc != CM_OK) {
+        return rc;
+    }
+    return cm__rom_fits(b, prm) ? CM_OK : CM_ERR_ROM_SCENE;
+}
+
+/* b becomes the tick's basis (checked by rom_usable). */
+static void rom_attach(cm_model *m, const cm_rom_basis *b)
+{
+    m->rom.iters = m->rom.iters_set > 0 ? m->rom.iters_set : (int)b->iters;
+    m->rom.broyden = b->nj > 0 ? CM_ROM_DEFAULT_BROYDEN : 0;
+    m->rom.b = b;
+    m->rom.hist_n = 0; /* coordinates of another basis */
+    m->rom.hist_at = 0;
+    cm__rom_index(&m->rom, &m->flow);
+}
+
 int cm_model_set_rom(cm_model *m, const cm_rom_basis *b)
 {
     if (m == NULL) {
@@ -312,23 +362,15 @@ int cm_model_set_rom(cm_model *m, const cm_rom_basis *b)
     if (!m->ready) {
         return CM_ERR_NOT_READY;
     }
-    if (b == NULL) {
-        m->rom.b = NULL;
-        return CM_OK;
+    if (b == NULL) { /* the full-order tick from now */
+        m->rom.b = CM_FULL_ORDER ? NULL : m->rom.b;
+        return CM_FULL_ORDER ? CM_OK : CM_ERR_ROM_ONLY;
     }
-    int rc = cm_rom_check(b);
+    const int rc = rom_usable(b, &m->prm.flow);
     if (rc != CM_OK) {
         return rc;
     }
-    if (!cm__rom_fits(b, &m->flow)) {
-        return CM_ERR_ROM_SCENE;
-    }
-    m->rom.iters = m->rom.iters_set > 0 ? m->rom.iters_set : (int)b->iters;
-    m->rom.broyden = b->nj > 0 ? CM_ROM_DEFAULT_BROYDEN : 0;
-    m->rom.b = b;
-    m->rom.hist_n = 0; /* coordinates of another basis */
-    m->rom.hist_at = 0;
-    cm__rom_index(&m->rom, &m->flow);
+    rom_attach(m, b);
     cm__rom_resync(&m->rom, &m->flow);
     return CM_OK;
 }
@@ -357,6 +399,9 @@ int cm_model_set_rom_options(cm_model *m, int iters, int fallback)
     if (m == NULL || iters < 1 || iters > CM_ROM_MAX_ITERS ||
         (fallback != 0 && fallback != 1)) {
         return CM_ERR_ARG;
+    }
+    if (fallback && !CM_FULL_ORDER) {
+        return CM_ERR_ROM_ONLY;
     }
     m->rom.iters = iters;
     m->rom.iters_set = iters;
@@ -418,6 +463,26 @@ static void size_update(cm_model *m, cm_outputs *o)
  * good state) keeps the last good flow outputs, and their tension flag,
  * which o already holds.  The flow is ok when the residual is within
  * tick_tol r_scale. */
+/* The reduced state's residual test: not held, not in tension, the full
+ * residual within tick_tol, as a full tick, or within the trainer's
+ * calibrated bound. */
+static int rom_residual_ok(const cm_model *m, const cm_flow_info *info)
+{
+    const real_t rtol = CM_ROM_RES_FACTOR * m->prm.flow.tick_tol;
+    const real_t btol = m->rom.b->res_tol > rtol ? m->rom.b->res_tol : rtol;
+    return !info->held && !info->tension &&
+           info->residual <= btol * info->r_scale;
+}
+
+/* The reduced tick's certificate: the residual test, and the dual-
+ * weighted estimate of the Q_out error within qerr_tol. */
+static int rom_certified(const cm_model *m, const cm_flow_info *info)
+{
+    const cm_rom *s = &m->rom;
+    return rom_residual_ok(m, info) && CM_FABS(s->q_err) <= s->qerr_tol &&
+           s->qerr_tol > CM_R(0.0);
+}
+
 /* The flow solve of a tick: the full-order Newton, or the reduced one
  * with its certificate (rom.c); an uncertified reduced tick runs the
  * full-order one from its state when the fallback is on. */
@@ -434,15 +499,7 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
     (void)cm__rom_solve(s, &m->flow, ph, info);
     o->tick_kind = CM_TICK_REDUCED;
     o->q_err_est = s->q_err;
-    /* the certificate: the full residual within tick_tol, as a full tick,
-     * or within the trainer's calibrated bound, and the dual-weighted
-     * estimate of the Q_out error */
-    const real_t rtol = CM_ROM_RES_FACTOR * m->prm.flow.tick_tol;
-    const real_t btol = s->b->res_tol > rtol ? s->b->res_tol : rtol;
-    const int ok = !info->held && !info->tension &&
-                   info->residual <= btol * info->r_scale &&
-                   CM_FABS(s->q_err) <= s->qerr_tol &&
-                   s->qerr_tol > CM_R(0.0);
+    const int ok = rom_certified(m, info);
     s->certified = ok;
     if (ok || !s->fallback) {
         if (!info->held) {
@@ -476,6 +533,37 @@ static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
                  (o->tick_kind == CM_TICK_REDUCED
                       ? m->rom.certified
                       : info.residual <= m->prm.flow.tick_tol * info.r_scale);
+}
+
+int (cm_model_init_rom)(cm_model *m, const cm_model_params *prm, real_t ph0,
+                        const cm_rom_basis *b)
+{
+    real_t hi;
+    cm_flow_info info;
+    int rc = init_check(m, prm, ph0, &hi);
+    if (rc == CM_OK) {
+        rc = b != NULL ? rom_usable(b, &prm->flow) : CM_ERR_ARG;
+    }
+    if (rc != CM_OK) {
+        return rc;
+    }
+    init_begin(m, prm, hi);
+    if (cm__flow_setup(&m->flow, &prm->flow, ph0, init_lambda(m)) != CM_OK) {
+        return CM_ERR_PARAM_BASE - CM_PAR_FLOW;
+    }
+    rom_attach(m, b);
+    /* no reduced steady state within the residual bound: outside what the
+     * model was trained for (the full init's test is its residual too;
+     * the first outputs carry the whole certificate) */
+    if (cm__rom_start(&m->rom, &m->flow, ph0, &info) != CM_OK ||
+        !rom_residual_ok(m, &info)) {
+        return CM_ERR_NO_CONVERGENCE;
+    }
+    cm__rom_publish(&m->rom, &m->flow, ph0, info.Q_out);
+    m->rom.certified = rom_certified(m, &info);
+    m->out.tick_kind = CM_TICK_REDUCED;
+    m->out.q_err_est = m->rom.q_err;
+    return init_end(m, &info, m->rom.certified, ph0);
 }
 
 int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)

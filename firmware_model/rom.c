@@ -126,14 +126,16 @@ int cm_rom_check(const cm_rom_basis *b)
     return values_ok(b) ? CM_OK : CM_ERR_ROM_FORMAT;
 }
 
-/* The basis fits the model's flow (trained for this channel and mesh). */
-int cm__rom_fits(const cm_rom_basis *b, const cm_flow *f)
+/* The basis fits the flow parameters (trained for this channel and
+ * mesh). */
+int cm__rom_fits(const cm_rom_basis *b, const cm_flow_params *prm)
 {
-    const cm_flow_mesh *m = &f->mesh;
+    const int nb = cm__flow_bubble_count(prm->bubbles);
+    const int nnode = (prm->nx + 1) * (prm->ny + 1);
     real_t v[CM_ROM_SCENE_N];
-    int ok = b->nx == m->nx && b->ny == m->ny && b->nb == m->nb &&
-             b->nz == m->ndof + m->nelem * m->nb;
-    cm_rom_scene(&f->prm, v);
+    int ok = b->nx == prm->nx && b->ny == prm->ny && b->nb == nb &&
+             b->nz == 3 * nnode + prm->nx * prm->ny * nb;
+    cm_rom_scene(prm, v);
     for (int k = 0; k < CM_ROM_SCENE_N; k++) {
         const real_t d = CM_FABS(v[k] - b->scene[k]);
         ok &= d <= CM_ROM_SCENE_RTOL * (CM_R(1.0) + CM_FABS(v[k]));
@@ -826,6 +828,22 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
     memcpy(s->a, a, sizeof(real_t) * (size_t)r);
     s->ph_a = ph;
     return CM_OK;
+}
+
+int cm__rom_start(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
+{
+    const int iters = s->iters, broyden = s->broyden;
+    s->iters = CM_ROM_INIT_ITERS;
+    s->broyden = 0;
+    s->restart = 1;
+    s->have_prev = 0;
+    s->hist_n = 0;
+    s->hist_at = 0;
+    s->ph_a = ph;
+    (void)cm__rom_solve(s, f, ph, info);
+    s->iters = iters;
+    s->broyden = broyden;
+    return info->held ? CM_ERR_NO_CONVERGENCE : CM_OK;
 }
 
 void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out)

@@ -8,7 +8,7 @@
 #include "flow2d_int.h"
 
 /* 1 if basis b was trained for the channel and mesh of flow f. */
-int cm__rom_fits(const cm_rom_basis *b, const cm_flow *f);
+int cm__rom_fits(const cm_rom_basis *b, const cm_flow_params *prm);
 
 /* z = zbar + V a into f->st (q and qb); a = V^T W (z - zbar) from it. */
 void cm__rom_expand(const cm_rom_basis *b, const real_t *a, cm_flow *f);
@@ -43,6 +43,13 @@ void cm__rom_residual(cm_flow *f, const real_t *psi, real_t *norm,
 /* The unknowns the sampled elements read, into s->idx (at attach). */
 void cm__rom_index(cm_rom *s, const cm_flow *f);
 
+/* The reduced steady state at ph, the start of cm_model_init_rom:
+ * CM_ROM_INIT_ITERS exact Gauss-Newton iterations from the tabulated
+ * state nearest ph (the ring empty), then as cm__rom_solve.  The tick's
+ * own iteration count and Jacobian mode are kept.  CM_OK, or
+ * CM_ERR_NO_CONVERGENCE when it holds (info->held). */
+int cm__rom_start(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info);
+
 /* A reduced state is published (certified, or without fallback): its
  * (p_h, Q_out) goes into the full solver's throughput trend, which a
  * later fallback tick's predictor reads. */
@@ -60,7 +67,7 @@ void cm__rom_fallback_prepare(const cm_rom *s, cm_flow *f);
  * trainer's default, which a model keeps as b->iters: 2, the frontier's
  * choice, docs/performance.md "The reduced rows"). */
 #define CM_ROM_DEFAULT_ITERS 2
-#define CM_ROM_DEFAULT_FALLBACK 1
+#define CM_ROM_DEFAULT_FALLBACK CM_FULL_ORDER /* none without the full tick */
 #define CM_ROM_DEFAULT_BROYDEN 1
 
 #endif /* CM_ROM_INT_H */

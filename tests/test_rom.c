@@ -650,6 +650,70 @@ static void test_restart_after_hold(void **state)
     assert_true(fabs((double)(o.Q_out / of.Q_out) - 1.0) < 0.02);
 }
 
+/* ---- the init from a trained model (the loaded-model firmware's start) --- */
+/* cm_model_init_rom solves the reduced steady state at ph0 without the
+ * full-order solver: its first outputs within 1 % of the full init's;
+ * then 2 strokes of the trained stroke at 2 iterations without fallback,
+ * every tick certified and within 2 % of the full-order tick in Q_out. */
+static void test_init_rom(void **state)
+{
+    const cm_model_params prm = scene();
+    cm_outputs o, of;
+    (void)state;
+    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_init_rom(&g_m, &prm, CM_R(0.7), &g_b), CM_OK);
+    assert_ptr_equal(g_m.rom.b, &g_b);
+    assert_int_equal(cm_model_last_outputs(&g_m, &o), CM_OK);
+    assert_int_equal(cm_model_last_outputs(&g_full, &of), CM_OK);
+    assert_int_equal(o.status, CM_STEP_OK);
+    const double e0 = fabs((double)(o.Q_out / of.Q_out) - 1.0);
+    double emax = 0.0;
+    assert_true(e0 < 0.01);
+    assert_true(fabs((double)(o.mean_speed / of.mean_speed) - 1.0) < 0.01);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 0), CM_OK);
+    for (int k = 1; k <= 40; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
+        assert_int_equal(o.tick_kind, CM_TICK_REDUCED);
+        assert_int_equal(o.status, CM_STEP_OK);
+        emax = fmax(emax, fabs((double)(o.Q_out / of.Q_out) - 1.0));
+    }
+    print_message("init from the model: Q_out %.3f %% off the full init, "
+                  "ticks within %.3f %%\n", 100.0 * e0, 100.0 * emax);
+    assert_true(emax < 0.02);
+}
+
+/* Refused: no basis, a damaged one, one of another channel (the running
+ * model untouched), and a first sample far beyond the trained stroke,
+ * whose reduced state fails its certificate (not ready). */
+static void test_init_rom_refused(void **state)
+{
+    cm_model_params prm = scene();
+    real_t lo, hi;
+    (void)state;
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    memcpy(&g_full, &g_m, sizeof g_m);
+    assert_int_equal(cm_model_init_rom(&g_m, &prm, CM_R(0.7), NULL),
+                     CM_ERR_ARG);
+    memcpy(&g_b2, &g_b, sizeof g_b);
+    g_b2.magic ^= 1u;
+    assert_int_equal(cm_model_init_rom(&g_m, &prm, CM_R(0.7), &g_b2),
+                     CM_ERR_ROM_FORMAT);
+    prm.flow.theta += CM_R(0.01);
+    assert_int_equal(cm_model_init_rom(&g_m, &prm, CM_R(0.7), &g_b),
+                     CM_ERR_ROM_SCENE);
+    assert_memory_equal(&g_m, &g_full, sizeof g_m);
+    prm = scene();
+    assert_int_equal(cm_model_sample_bounds(&g_m, &lo, &hi), CM_OK);
+    const real_t far = CM_R(0.95) * hi / CM_PH_SAMPLE_FACTOR;
+    assert_true(far > CM_R(1.25) * g_b.ph_hi);
+    assert_int_equal(cm_model_init_rom(&g_m, &prm, far, &g_b),
+                     CM_ERR_NO_CONVERGENCE);
+    assert_false(cm_model_ready(&g_m));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -669,6 +733,8 @@ int main(void)
         cmocka_unit_test(test_certificate_flags_errors),
         cmocka_unit_test(test_certificate_outside_envelope),
         cmocka_unit_test(test_restart_after_hold),
+        cmocka_unit_test(test_init_rom),
+        cmocka_unit_test(test_init_rom_refused),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

@@ -2,7 +2,7 @@
 # count.sh - instructions per tick of the soft sensor on a Cortex-M,
 # counted under QEMU: prints the image's JSON line, one per target.
 #
-#   tools/qemu/count.sh [-v] [-B] [-W] [-c NXxNY] [-t SECONDS] TARGET [key=value ...]
+#   tools/qemu/count.sh [-v] [-B] [-W] [-R] [-c NXxNY] [-t SECONDS] TARGET [key=value ...]
 #
 #   TARGET   m7  (Cortex-M7, double, QEMU board mps2-an500)
 #            m4f (Cortex-M4F, float, QEMU board mps2-an386)
@@ -18,6 +18,9 @@
 #            CM_FLOW_WCET_PROBE): every tick refuses its line-search trials
 #            while its halvings last and, at tick_tol=1e-16 (added unless
 #            given), does every rescue: the longest path of a tick
+#   -R       the loaded-model image (build/qemu/NXxNY-rom/, config.h
+#            CM_FULL_ORDER 0): no full-order solver, init from the trained
+#            reference model, linked into 128 KiB of RAM (Makefile QEMU_RAM)
 #
 # Builds the image with `make qemu-images` (into build/qemu/NXxNY/) and
 # installs QEMU as `make qemu` does, unless -B.  Exit status: 0 if every run succeeded, else that of the failing run
@@ -25,13 +28,14 @@
 # options give the same numbers.
 set -u
 root=$(cd "$(dirname "$0")/../.." && pwd)
-verbose=0 build=1 cap="" tmo=300 probe=0
-usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
-while getopts vBWc:t: o; do
+verbose=0 build=1 cap="" tmo=300 probe=0 romonly=0
+usage() { sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+while getopts vBWRc:t: o; do
     case $o in
     v) verbose=1 ;;
     B) build=0 ;;
     W) probe=1 ;;
+    R) romonly=1 ;;
     c) cap=$OPTARG ;;
     t) tmo=$OPTARG ;;
     *) usage ;;
@@ -79,7 +83,7 @@ cnx=${cap%x*} cny=${cap#*x}
 if [ $build = 1 ]; then
     make -s --no-print-directory -C "$root" qemu-images qemu-tools \
         QEMU_NX="$cnx" QEMU_NY="$cny" QEMU_TARGETS="$targets" \
-        QEMU_PROBE=$probe >&2 || exit 1
+        QEMU_PROBE=$probe QEMU_ROMONLY=$romonly >&2 || exit 1
 fi
 command -v qemu-system-arm >/dev/null 2>&1 || {
     echo "count.sh: qemu-system-arm not found (make qemu installs it as root," \
@@ -96,6 +100,7 @@ for t in $targets; do
     esac
     dir=$cap
     [ $probe = 0 ] || dir=$cap-wcet
+    [ $romonly = 0 ] || dir=$dir-rom
     elf="$root/build/qemu/$dir/$t/crusher_qemu.elf"
     [ -f "$elf" ] || { echo "count.sh: $elf not built" >&2; exit 1; }
     # -icount shift=0: one instruction per ns of virtual time, which the

@@ -13,8 +13,11 @@ MEMORY
 ENTRY(qm_reset)
 
 /* Room kept below the top of RAM for the stack: the tick path needs
- * about 6 KB (docs/firmware.md), printf a few hundred bytes more. */
-__stack_size = 64K;
+ * about 6 KB (docs/firmware.md), printf a few hundred bytes more.  The
+ * loaded-model image (Makefile QEMU_ROMONLY) links with a smaller stack
+ * and a RAM budget (--defsym): .data, .bss and the stack must fit it. */
+__stack_size = DEFINED(__stack_size) ? __stack_size : 64K;
+__ram_budget = DEFINED(__ram_budget) ? __ram_budget : 4M;
 
 SECTIONS
 {
@@ -57,6 +60,9 @@ SECTIONS
      * conversion allocates); the stack grows down from the top. */
     end = __bss_end;
     __stack_top = ORIGIN(RAM) + LENGTH(RAM);
+    __stack_limit = __stack_top - __stack_size;
     ASSERT(__bss_end + __stack_size <= __stack_top,
            "the model does not fit the 4 MB of RAM: lower QEMU_NX/QEMU_NY")
+    ASSERT(__bss_end - ORIGIN(RAM) + __stack_size <= __ram_budget,
+           "the image's .data, .bss and stack do not fit its RAM budget")
 }

@@ -21,6 +21,7 @@
 
 #include "crusher.h"
 #include "semihost.h"
+#include "startup.h"
 #include "timer.h"
 
 #ifndef QM_TARGET
@@ -337,6 +338,7 @@ typedef struct {
     int smin, smax;           /* lambda sub-steps per tick              */
     int rom_rc;               /* cm_model_set_rom (0 without rom=1)     */
     int reduced, fallback;    /* reduced ticks, fallbacks among them    */
+    uint32_t stack;           /* the stack's peak over init and ticks   */
     cm_outputs out;
 } qm_result;
 
@@ -355,12 +357,17 @@ static void run(const cm_model_params *prm, const qm_stroke *s, qm_result *r)
     const real_t R = (real_t)s->R;
     const real_t ph0 = cm_stroke_ph(lo, hi, R, CM_R(0.0));
     uint32_t t0 = qm_timer_now();
+#if CM_FULL_ORDER
     r->rc = cm_model_init(&model, prm, ph0);
+#else /* the loaded-model image: the init from the trained model */
+    r->rc = cm_model_init_rom(&model, prm, ph0, &cm_rom_trained);
+#endif
     uint32_t t1 = qm_timer_now();
     r->init = qm_timer_insn(t0, t1);
     r->out = model.out;
-    if (r->rc == CM_OK && s->rom) {
-        r->rom_rc = cm_model_set_rom(&model, &cm_rom_trained);
+    if (r->rc == CM_OK && (s->rom || !CM_FULL_ORDER)) {
+        r->rom_rc = CM_FULL_ORDER ? cm_model_set_rom(&model, &cm_rom_trained)
+                                  : CM_OK;
         if (r->rom_rc == CM_OK) {
             r->rom_rc = cm_model_set_rom_options(
                 &model, s->rom_iters > 0 ? s->rom_iters : model.rom.iters,
@@ -481,14 +488,15 @@ static void report(const cm_model_params *prm, const qm_stroke *s,
                    "\"halvings_min\":%d,\"halvings_max\":%d,\"wcet_probe\":%d,"
                    "\"substeps_min\":%d,\"substeps_max\":%d,"
                    "\"rom\":%d,\"rom_rc\":%d,\"reduced\":%d,\"fallback\":%d,"
-                   "\"jump\":%d,"
+                   "\"jump\":%d,\"full_order\":%d,\"stack_peak\":%lu,"
                    "\"Q_out\":%.*g,\"mean_speed\":%.*g,"
                    "\"lambda_out_flux\":%.*g,\"status\":\"%s\"}\n",
                    (unsigned long)sizeof model, (unsigned long)bss, r->ok,
                    r->degraded, r->rejected, r->skipped, r->size_skipped,
                    r->hmin, r->hmax, CM_FLOW_WCET_PROBE, r->smin, r->smax,
-                   s->rom, r->rom_rc,
-                   r->reduced, r->fallback, s->jump, QM_DIGITS,
+                   s->rom || !CM_FULL_ORDER, r->rom_rc,
+                   r->reduced, r->fallback, s->jump, CM_FULL_ORDER,
+                   (unsigned long)r->stack, QM_DIGITS,
                    (double)o->Q_out, QM_DIGITS,
                    (double)o->mean_speed, QM_DIGITS,
                    (double)o->lambda_out_flux, status_name(r));
@@ -500,7 +508,8 @@ int main(void)
     static cm_model_params prm;
     static qm_key keys[QM_NKEYS];
     static qm_result res;
-    qm_stroke s = {0.7, 1.2, 1.0, 0.05, 40, 0, 0, 0, 1, 0, 0}; /* the reference stroke */
+    /* the reference stroke; the fallback on where the full tick is built */
+    qm_stroke s = {0.7, 1.2, 1.0, 0.05, 40, 0, 0, 0, CM_FULL_ORDER, 0, 0};
 
     qm_timer_start();
     cm_model_default_params(&prm);
@@ -533,6 +542,7 @@ int main(void)
 
     res.check = timer_check();
     run(&prm, &s, &res);
+    res.stack = qm_stack_peak(); /* before the report's printf */
     report(&prm, &s, &res);
     if (s.size_bench && res.rc == CM_OK) {
         size_bench();

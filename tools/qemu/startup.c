@@ -10,12 +10,13 @@
 #include <stdint.h>
 
 #include "semihost.h"
+#include "startup.h"
 
 int main(void);
 void qm_reset(void);
 
 /* Linker-script symbols (qemu.ld). */
-extern uint32_t __stack_top[];
+extern uint32_t __stack_top[], __stack_limit[];
 extern uint32_t __data_start[], __data_end[], __data_load[];
 extern uint32_t __bss_start[], __bss_end[];
 
@@ -23,6 +24,33 @@ extern uint32_t __bss_start[], __bss_end[];
 #define CPACR_CP10_CP11_FULL (0xFu << 20)
 
 enum { QM_EXIT_FAULT = 3 };
+
+#define QM_STACK_PAINT 0xa5c3e1f7u
+#define QM_STACK_SLACK 64u /* bytes left unpainted below the reset frame */
+
+/* Paint the stack reserve from its limit up to just below the caller's
+ * frame (the stack pointer now, minus a margin). */
+static void paint_stack(void)
+{
+    uintptr_t sp;
+    __asm__ volatile("mov %0, sp" : "=r"(sp));
+    const size_t n = (sp - QM_STACK_SLACK - (uintptr_t)__stack_limit) /
+                     sizeof(uint32_t);
+    for (size_t i = 0; i < n; i++) {
+        __stack_limit[i] = QM_STACK_PAINT;
+    }
+}
+
+uint32_t qm_stack_peak(void)
+{
+    const size_t n = ((uintptr_t)__stack_top - (uintptr_t)__stack_limit) /
+                     sizeof(uint32_t);
+    size_t i = 0;
+    while (i < n && __stack_limit[i] == QM_STACK_PAINT) {
+        i++;
+    }
+    return (uint32_t)((n - i) * sizeof(uint32_t));
+}
 
 static void qm_fault(void)
 {
@@ -50,6 +78,7 @@ void qm_reset(void)
     for (size_t i = 0; i < nbss; i++) {
         __bss_start[i] = 0u;
     }
+    paint_stack();
     qm_sh_exit(main());
 }
 
