@@ -56,7 +56,7 @@ TESTS    := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 STAMP    := $(BUILD)/.flags
 FLAGLINE := $(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS)
 
-.PHONY: all run test check figures bench frontier clean cmocka run-tests \
+.PHONY: all run test check romcheck figures bench frontier clean cmocka run-tests \
         lint tidy cppcheck heapcheck sanitize firmware arm-tools \
         qemu qemu-images qemu-tools fuzz fuzz-build fuzz-runtime stress \
         soak memcheck fwlib pkgfiles install uninstall install-test \
@@ -127,7 +127,7 @@ test: cmocka
 ANALYSED := $(LIB_SRC) $(HAL_SRC) $(TOOL_SRC) tools/main.c
 
 check: cmocka
-	@$(MAKE) --no-print-directory cppcheck tidy heapcheck sanitize
+	@$(MAKE) --no-print-directory cppcheck tidy heapcheck romcheck sanitize
 	@echo "CHECK PASSED"
 
 # $(call need_tool,COMMAND,PACKAGES[,APT-GET OPTIONS])
@@ -148,6 +148,20 @@ cppcheck:
 tidy:
 	$(call need_tool,clang-tidy,clang-tidy)
 	clang-tidy --quiet $(ANALYSED) -- $(CPPFLAGS) -std=c11
+
+# The loaded-model library (config.h CM_FULL_ORDER 0) builds without a
+# warning at the firmware capacity, and no object of it calls the flow's
+# band LU (cm_gbtrf_tau; the 1D solver keeps its tridiagonal one) or the
+# full-order assembly: the full-order solver is really left out.
+ROMCHECK := $(BUILD)/romcheck
+romcheck:
+	@mkdir -p $(ROMCHECK)
+	@for f in $(LIB_SRC); do \
+	  $(CC) $(CPPFLAGS) -DCM_FIRMWARE -DCM_FULL_ORDER=0 $(OPT) $(WARN) \
+	    -c $$f -o $(ROMCHECK)/$$(basename $$f .c).o || exit 1; done
+	@bad=$$(nm -u $(ROMCHECK)/*.o | grep -E 'cm_gbtrf_tau|cm__assemble|cm__solve_step' || true); \
+	if [ -n "$$bad" ]; then echo "the loaded-model build calls the full solver:"; echo "$$bad"; exit 1; fi; \
+	echo "romcheck: the loaded-model library ($(words $(LIB_SRC)) objects) calls no full-order solver"
 
 # No heap in the firmware: no allocator symbol in its objects, no alloca.
 heapcheck: $(LIB_OBJ)
@@ -503,6 +517,11 @@ qemu: qemu-images qemu-tools
 	  echo "== $$t: the reduced tick without fallback, the sample jumping between the stroke's ends"; \
 	  tools/qemu/count.sh -B -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
 	    $$t $(QEMU_ARGS) rom=1 rom_fallback=0 jump=1 || exit 1; \
+	  echo "== $$t: the loaded-model image (no full-order solver, init from the model, $(QEMU_RAM) of RAM)"; \
+	  tools/qemu/count.sh -R -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
+	    $$t $(QEMU_ARGS) || exit 1; \
+	  tools/qemu/count.sh -B -R -c $(QEMU_NX)x$(QEMU_NY) -t $(QEMU_TIMEOUT) \
+	    $$t $(QEMU_ARGS) jump=1 || exit 1; \
 	done
 
 # ---- install (GNU conventions: PREFIX or prefix, DESTDIR) ------------------

@@ -10,7 +10,8 @@
 #include "runplots.h"
 
 enum { OPT_TRACE, OPT_CSV, OPT_SVG, OPT_JSON, OPT_ROM, OPT_ROM_ITERS,
-       OPT_ROM_FALLBACK, OPT_ROM_BROYDEN, OPT_ESTIMATE, N_OPTS };
+       OPT_ROM_FALLBACK, OPT_ROM_BROYDEN, OPT_ROM_INIT, OPT_ESTIMATE,
+       N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--trace", "FILE",
@@ -29,6 +30,10 @@ static const ct_opt k_opts[N_OPTS] = {
      "1: a tick whose certificate fails runs the full-order tick (default)"},
     {"--rom-broyden", "0|1",
      "1: reduced iterations update the last Jacobian (Broyden)"},
+    {"--rom-init", NULL,
+     "with --rom: start from the model's reduced steady state, without the "
+     "full-order solver, as the loaded-model firmware does "
+     "(cm_model_init_rom; no fallback unless --rom-fallback 1)"},
     {"--estimate", NULL,
      "also run the full tick on the half mesh (nx/2 x ny/2) with the same "
      "samples; JSON gains M2_Q_out_half and Q_out_err_est = 100 (M2_Q_out - "
@@ -342,21 +347,22 @@ static int finish(const ct_io *io, run_job *j, ct_runner *r)
     return rc;
 }
 
-/* The reduced model of --rom, attached after the init (docs/rom.md). */
+static cm_rom_basis g_rom; /* the model of --rom */
+
+/* The reduced model of --rom: attached after the init, or (--rom-init)
+ * already the init's (docs/rom.md); then its options. */
 static int attach_rom(const ct_io *io, const ct_args *a, cm_model *m)
 {
-    static cm_rom_basis b;
     const char *path = a->value[OPT_ROM];
-    int rc = ct_rom_read(io, path, &b);
-    if (rc != 0)
-        return rc;
-    rc = cm_model_set_rom(m, &b);
+    int rc = a->given[OPT_ROM_INIT] ? CM_OK : cm_model_set_rom(m, &g_rom);
     if (rc != CM_OK) {
         ct_errorf(io, "reduced model '%s' refused: %s", path,
                   cm_strerror(rc));
         return CT_EXIT_USAGE;
     }
-    int it = m->rom.iters, fb = m->rom.fallback, br = m->rom.broyden;
+    /* the loaded-model firmware has no full tick to fall back to */
+    int it = m->rom.iters, br = m->rom.broyden;
+    int fb = a->given[OPT_ROM_INIT] ? 0 : m->rom.fallback;
     int bad = 0;
     if (a->given[OPT_ROM_ITERS])
         bad |= ct_parse_int(a->value[OPT_ROM_ITERS], &it);
@@ -388,7 +394,19 @@ int ct_cmd_run(const ct_io *io, int argc, char **argv)
             help_text(io->out, &j.k.ps);
         return rc;
     }
-    rc = ct_run_init(&r, io, &j.prm, j.ph0);
+    if (j.a.given[OPT_ROM]) {
+        rc = ct_rom_read(io, j.a.value[OPT_ROM], &g_rom);
+        if (rc != 0)
+            return rc;
+    }
+    rc = ct_run_init_rom(&r, io, &j.prm, j.ph0,
+                         j.a.given[OPT_ROM] && j.a.given[OPT_ROM_INIT]
+                             ? &g_rom : NULL);
+    if (rc <= CM_ERR_ROM_FORMAT && rc >= CM_ERR_ROM_ONLY) {
+        ct_errorf(io, "reduced model '%s' refused: %s", j.a.value[OPT_ROM],
+                  cm_strerror(rc));
+        return CT_EXIT_USAGE;
+    }
     if (rc != CM_OK)
         return ct_run_init_error(io, rc, &j.prm,
                                  j.use_trace ? "--trace" : "ph_low", j.ph0,

@@ -80,6 +80,13 @@ static void series_add(ct_run_series *s, const cm_model *m, double t,
 int ct_run_init(ct_runner *r, const ct_io *io, const cm_model_params *prm,
                 double ph0)
 {
+    return ct_run_init_rom(r, io, prm, ph0, NULL);
+}
+
+int ct_run_init_rom(ct_runner *r, const ct_io *io,
+                    const cm_model_params *prm, double ph0,
+                    const cm_rom_basis *b)
+{
     int rc = 0;
     memset(r, 0, sizeof *r);
     r->io = io;
@@ -88,7 +95,8 @@ int ct_run_init(ct_runner *r, const ct_io *io, const cm_model_params *prm,
     r->stroke_ticks = 1;
     r->next_pct = 10;
     r->t0_us = hal_time_us();
-    rc = cm_model_init(&g_model, prm, (real_t)ph0);
+    rc = b != NULL ? cm_model_init_rom(&g_model, prm, (real_t)ph0, b)
+                   : cm_model_init(&g_model, prm, (real_t)ph0);
     r->init_us = hal_time_us() - r->t0_us;
     r->t0_us += r->init_us; /* the clock of the ticks starts here */
     return rc;

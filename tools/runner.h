@@ -100,6 +100,13 @@ void ct_run_plant(const ct_runner *r, const cm_outputs *o,
 int ct_run_init(ct_runner *r, const ct_io *io, const cm_model_params *prm,
                 double ph0);
 
+/* The same from the trained model b without the full-order solver
+ * (cm_model_init_rom, the loaded-model firmware's start); b NULL: as
+ * ct_run_init.  Its codes also CM_ERR_ROM_* and CM_ERR_NO_CONVERGENCE. */
+int ct_run_init_rom(ct_runner *r, const ct_io *io,
+                    const cm_model_params *prm, double ph0,
+                    const cm_rom_basis *b);
+
 /* Print the init error as "bad value for '<cli key>' ..." and return
  * CT_EXIT_USAGE.  ph0_key names the key behind ph0 in the message. */
 int ct_run_init_error(const ct_io *io, int code, const cm_model_params *prm,
