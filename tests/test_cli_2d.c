@@ -891,6 +891,19 @@ static void test_rom_commands(void **state)
     assert_non_null(strstr(g_out, "mesh 8 x 4"));
     assert_int_equal(RUN("run", ROMSCENE, "--rom", rom, "--json"), 0);
     assert_non_null(strstr(g_out, "\"tick\":\"reduced\""));
+    /* the loaded-model firmware's start: every tick reduced, none falls
+     * back; a model of another mesh is refused by the init itself */
+    assert_int_equal(RUN("run", ROMSCENE, "--rom", rom, "--rom-init"), 0);
+    assert_non_null(strstr(g_out, "init: t = 0, p_h 0.7000, reduced model"));
+    assert_int_equal(RUN("run", ROMSCENE, "--rom", rom, "--rom-init",
+                         "--json"),
+                     0);
+    assert_non_null(strstr(g_out, "\"reduced_ticks\":40,"));
+    assert_non_null(strstr(g_out, "\"fallback_ticks\":0,"));
+    assert_int_equal(RUN("run", "--set", "nx=8", "--set", "ny=2", "--set",
+                         "t_end=2", "--rom", rom, "--rom-init", "--json"),
+                     2);
+    assert_non_null(strstr(g_err, "trained for another channel"));
     assert_int_equal(RUN("rom", "compare", ROMSCENE, "--rom", rom, "--svg",
                          svg),
                      0);

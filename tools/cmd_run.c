@@ -201,10 +201,13 @@ static void header_lines(const run_job *j, const ct_runner *r)
                       "stroke p_h in [%g, %g] at R %g (%d ticks per stroke)\n",
                       rk->ph_low, 2.0 * rk->ph_high - rk->ph_low, rk->R,
                       r->stroke_ticks);
+    const int reduced = o->tick_kind == CM_TICK_REDUCED; /* --rom-init */
     (void)fprintf(j->lines,
-                  "init: t = 0, p_h %.4f, Newton %s (%d iterations), Q_out "
+                  "init: t = 0, p_h %.4f, %s %s (%d iterations), Q_out "
                   "%.6f, M|u| %.5f, M(lam_out) %.6f (%.2f s)\n",
-                  (double)o->ph, ct_flow_status_name(o->flow_status),
+                  (double)o->ph, reduced ? "reduced model" : "Newton",
+                  reduced ? (o->flow_ok ? "certified" : "not certified")
+                          : ct_flow_status_name(o->flow_status),
                   o->newton_iters, (double)o->Q_out, (double)o->mean_speed,
                   (double)o->lambda_out, (double)r->init_us * 1e-6);
 }
