@@ -105,6 +105,33 @@ $(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(TOOLLIB) $(LIB) $(STAMP)
 	$(CC) $(CPPFLAGS) -Itests $(CMOCKA_CFLAGS) $(CFLAGS) -o $@ $< \
 	  $(TOOLLIB) $(LIB) $(CMOCKA_LIBS) $(LDFLAGS) $(LDLIBS)
 
+# The loaded-model library (config.h CM_FULL_ORDER 0) at the firmware
+# capacity, with this build's precision and flags: test_rom_only links
+# against it alone, and romcheck checks its symbols.  The test's fixture
+# comes from the full build's CLI: an 8 x 4 model and the per-tick outputs
+# of `run --rom-init` with it, which the loaded-model build must repeat.
+ROMONLY     := $(BUILD)/romonly
+ROMONLY_OBJ := $(LIB_SRC:firmware_model/%.c=$(ROMONLY)/%.o)
+ROMONLY_LIB := $(ROMONLY)/libcrusher-romonly.a
+ROMONLY_DEF := -DCM_FIRMWARE -DCM_FULL_ORDER=0
+ROM_FIX     := --set nx=8 --set ny=4 --set t_end=2
+$(ROMONLY)/%.o: firmware_model/%.c $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ROMONLY_DEF) $(CFLAGS) -MMD -MP -c $< -o $@
+$(ROMONLY_LIB): $(ROMONLY_OBJ)
+	@rm -f $@
+	$(AR) rcs $@ $^
+$(BUILD)/rom/rom_only.rom $(BUILD)/rom/rom_only.csv &: $(CLI)
+	@mkdir -p $(BUILD)/rom
+	$(CLI) rom build $(ROM_FIX) --strokes 3 -o $(BUILD)/rom/rom_only.rom > /dev/null
+	$(CLI) run $(ROM_FIX) --rom $(BUILD)/rom/rom_only.rom --rom-init \
+	  --csv $(BUILD)/rom/rom_only.csv > /dev/null
+$(BUILD)/tests/test_rom_only: tests/test_rom_only.c tests/test_util.h $(ROMONLY_LIB) \
+                              $(BUILD)/rom/rom_only.rom $(BUILD)/rom/rom_only.csv
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ROMONLY_DEF) -Itests $(CMOCKA_CFLAGS) $(CFLAGS) -o $@ $< \
+	  $(ROMONLY_LIB) $(CMOCKA_LIBS) $(LDFLAGS) $(LDLIBS)
+
 # The tick loop is tested against a mocked HAL, substituted at link time
 # for the port (no tools library, so the host port is never pulled in).
 $(BUILD)/tests/test_tick_loop: tests/test_tick_loop.c $(MOCK_SRC) $(LIB) $(STAMP)
@@ -153,13 +180,8 @@ tidy:
 # warning at the firmware capacity, and no object of it calls the flow's
 # band LU (cm_gbtrf_tau; the 1D solver keeps its tridiagonal one) or the
 # full-order assembly: the full-order solver is really left out.
-ROMCHECK := $(BUILD)/romcheck
-romcheck:
-	@mkdir -p $(ROMCHECK)
-	@for f in $(LIB_SRC); do \
-	  $(CC) $(CPPFLAGS) -DCM_FIRMWARE -DCM_FULL_ORDER=0 $(OPT) $(WARN) \
-	    -c $$f -o $(ROMCHECK)/$$(basename $$f .c).o || exit 1; done
-	@bad=$$(nm -u $(ROMCHECK)/*.o | grep -E 'cm_gbtrf_tau|cm__assemble|cm__solve_step' || true); \
+romcheck: $(ROMONLY_OBJ)
+	@bad=$$(nm -u $(ROMONLY_OBJ) | grep -E 'cm_gbtrf_tau|cm__assemble|cm__solve_step' || true); \
 	if [ -n "$$bad" ]; then echo "the loaded-model build calls the full solver:"; echo "$$bad"; exit 1; fi; \
 	echo "romcheck: the loaded-model library ($(words $(LIB_SRC)) objects) calls no full-order solver"
 
@@ -637,3 +659,4 @@ FORCE:
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
 -include $(wildcard $(QEMU_DIR)/*/*/*.d)
+-include $(wildcard $(BUILD)/romonly/*.d)
