@@ -419,7 +419,36 @@ arm-tools:
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libnewlib-arm-none-eabi >/dev/null; \
 	  else echo "newlib for arm-none-eabi not found: sudo apt-get install -y libnewlib-arm-none-eabi"; exit 1; fi; }
 
-firmware: arm-tools
+# The reduced model of the reference scene (docs/rom.md), trained once per
+# build by the host CLI: the model file and the same model as C source of
+# const tables, which the QEMU image and the loaded-model example firmware
+# keep in flash.
+ROM_DIR  := $(BUILD)/rom
+ROM_FILE := $(ROM_DIR)/reference.rom
+ROM_C    := $(ROM_DIR)/reference_rom.c
+
+# The loaded-model example (firmware_rom_main.c): the library with
+# CM_FULL_ORDER 0 and the trained reference model's C tables ($(ROM_C)).
+FW_ROM_SRC := $(LIB_SRC) hal/cortex_m/hal_cortex_m.c \
+              firmware_model/example/firmware_rom_main.c
+firmware: arm-tools $(ROM_C)
+	@for t in m7 m4f; do \
+	  d=build/firmware/$$t-rom; rm -rf $$d; mkdir -p $$d; \
+	  if [ $$t = m7 ]; then f="$(M7_FLAGS)"; else f="$(M4_FLAGS)"; fi; \
+	  for s in $(FW_ROM_SRC); do \
+	    $(ARM_CC) $(ARM_FLAGS) $$f -DCM_FULL_ORDER=0 -c $$s \
+	      -o $$d/$$(basename $$s .c).o || exit 1; \
+	  done; \
+	  $(ARM_CC) $(filter-out -fstack-usage -fcallgraph-info=su,$(ARM_FLAGS)) $$f \
+	    -DCM_FULL_ORDER=0 -c $(ROM_C) -o $$d/rom_trained.o || exit 1; \
+	  $(ARM_CC) $$f -specs=nosys.specs -Wl,--gc-sections -o $$d/crusher_fw_rom.elf \
+	    $$d/*.o -lm || exit 1; \
+	  if arm-none-eabi-nm $$d/crusher_fw_rom.elf | grep -qwE 'malloc|_malloc_r|calloc|realloc|free'; then \
+	    echo "$$t: allocator linked into the loaded-model firmware"; exit 1; fi; \
+	  echo "== $$t loaded-model example firmware (CM_FULL_ORDER 0, model tables in flash):"; \
+	  arm-none-eabi-size $$d/crusher_fw_rom.elf; \
+	  awk -v root=main -f tools/stack_depth.awk $$d/*.ci; \
+	done
 	@for t in m7 m4f; do \
 	  d=build/firmware/$$t; rm -rf $$d; mkdir -p $$d; \
 	  if [ $$t = m7 ]; then f="$(M7_FLAGS)"; else f="$(M4_FLAGS)"; fi; \
@@ -481,12 +510,7 @@ QEMU_LDFLAGS := -nostartfiles --specs=nano.specs --specs=nosys.specs \
                 $(if $(filter 1,$(QEMU_ROMONLY)),-Wl$(comma)--defsym=__ram_budget=$(QEMU_RAM) \
                 -Wl$(comma)--defsym=__stack_size=$(QEMU_STACK))
 
-# The reduced model of the reference scene (docs/rom.md), trained once per
-# build by the host CLI: the model file and the same model as C source of
-# const tables, which the QEMU image keeps in flash (rom=1).
-ROM_DIR  := $(BUILD)/rom
-ROM_FILE := $(ROM_DIR)/reference.rom
-ROM_C    := $(ROM_DIR)/reference_rom.c
+# The reduced model of the reference scene (its variables above `firmware`).
 $(ROM_FILE) $(ROM_C) &: $(CLI) docs/scenes/reference.ini
 	@mkdir -p $(ROM_DIR)
 	$(CLI) rom build docs/scenes/reference.ini -o $(ROM_FILE) --c $(ROM_C)
