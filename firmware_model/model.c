@@ -459,10 +459,6 @@ static void size_update(cm_model *m, cm_outputs *o)
     (void)cm_flow_set_lambda(&m->flow, m->lam_new, n);
 }
 
-/* The flow part of a tick.  A held solve (cm_flow_solve kept the last
- * good state) keeps the last good flow outputs, and their tension flag,
- * which o already holds.  The flow is ok when the residual is within
- * tick_tol r_scale. */
 /* The reduced state's residual test: not held, not in tension, the full
  * residual within tick_tol, as a full tick, or within the trainer's
  * calibrated bound. */
@@ -516,6 +512,10 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
     o->q_err_est = CM_R(0.0);
 }
 
+/* The flow part of a tick.  A held solve (cm_flow_solve kept the last
+ * good state) keeps the last good flow outputs, and their tension flag,
+ * which o already holds.  The flow is ok when the residual is within
+ * tick_tol r_scale. */
 static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
 {
     cm_flow_info info;
