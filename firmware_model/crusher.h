@@ -1034,12 +1034,14 @@ int cm_model_set_rom(cm_model *m, const cm_rom_basis *b);
  * with lambda = h_out (or the feed), and solve the reduced steady state
  * at ph0 with CM_ROM_INIT_ITERS exact Gauss-Newton iterations from the
  * tabulated state nearest ph0.  The basis is attached as by
- * cm_model_set_rom.  Work: bounded by CM_ROM_INIT_ITERS reduced
- * iterations and one full residual.  Codes as cm_model_init (the model
- * not written on an argument or parameter error), plus CM_ERR_ROM_*
- * for the basis (not written either), and CM_ERR_NO_CONVERGENCE when
- * the reduced state at ph0 fails its certificate (ph0 outside what the
- * model was trained for): not ready. */
+ * cm_model_set_rom.  The first outputs' flow_ok is the state's
+ * certificate, as a reduced tick's.  Work: bounded by CM_ROM_INIT_ITERS
+ * reduced iterations and one full residual.  Codes as cm_model_init (the
+ * model not written on an argument or parameter error), plus
+ * CM_ERR_ROM_* for the basis (not written either), and
+ * CM_ERR_NO_CONVERGENCE when there is no reduced state at ph0 within the
+ * hold bound that a reduced tick uses (ph0 far outside what the model was
+ * trained for): not ready. */
 int (cm_model_init_rom)(cm_model *m, const cm_model_params *prm, real_t ph0,
                         const cm_rom_basis *b);
 

@@ -552,11 +552,11 @@ int (cm_model_init_rom)(cm_model *m, const cm_model_params *prm, real_t ph0,
         return CM_ERR_PARAM_BASE - CM_PAR_FLOW;
     }
     rom_attach(m, b);
-    /* no reduced steady state within the residual bound: outside what the
-     * model was trained for (the full init's test is its residual too;
-     * the first outputs carry the whole certificate) */
-    if (cm__rom_start(&m->rom, &m->flow, ph0, &info) != CM_OK ||
-        !rom_residual_ok(m, &info)) {
+    /* as a tick: a state beyond the hold bound is none (far outside what
+     * the model was trained for); one within it is published, and its
+     * certificate is the first outputs' flow_ok, as the full init's
+     * convergence is */
+    if (cm__rom_start(&m->rom, &m->flow, ph0, &info) != CM_OK) {
         return CM_ERR_NO_CONVERGENCE;
     }
     cm__rom_publish(&m->rom, &m->flow, ph0, info.Q_out);

@@ -410,6 +410,13 @@ int ct_cmd_run(const ct_io *io, int argc, char **argv)
                   cm_strerror(rc));
         return CT_EXIT_USAGE;
     }
+    if (rc == CM_ERR_NO_CONVERGENCE && j.a.given[OPT_ROM_INIT]) {
+        ct_errorf(io, "reduced model '%s' has no state at p_h %.6g within "
+                      "its hold bound: the first sample is outside what it "
+                      "was trained for",
+                  j.a.value[OPT_ROM], j.ph0);
+        return CT_EXIT_FAIL;
+    }
     if (rc != CM_OK)
         return ct_run_init_error(io, rc, &j.prm,
                                  j.use_trace ? "--trace" : "ph_low", j.ph0,
