@@ -686,6 +686,7 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_MAX_Z (CM_FLOW_MAX_DOF + CM_FLOW_MAX_ELEM * CM_ROM_MAX_BUB)
 #define CM_ROM_MAX_ITERS 8   /* upper bound of rom_iters                 */
 #define CM_ROM_INIT_ITERS 8  /* exact iterations of cm_model_init_rom    */
+#define CM_ROM_INIT_HALVINGS 6 /* ... each step halved at most this often */
 #ifndef CM_ROM_HIST
 #define CM_ROM_HIST 48       /* kept reduced solutions the predictor
                               * searches: a stroke of up to 48 samples   */
@@ -1033,10 +1034,12 @@ int cm_model_set_rom(cm_model *m, const cm_rom_basis *b);
  * validate as cm_model_init, check b as cm_model_set_rom, build the mesh
  * with lambda = h_out (or the feed), and solve the reduced steady state
  * at ph0 with CM_ROM_INIT_ITERS exact Gauss-Newton iterations from the
- * tabulated state nearest ph0.  The basis is attached as by
- * cm_model_set_rom.  The first outputs' flow_ok is the state's
- * certificate, as a reduced tick's.  Work: bounded by CM_ROM_INIT_ITERS
- * reduced iterations and one full residual.  Codes as cm_model_init (the
+ * tabulated state nearest ph0, each step halved until the hyper-reduced
+ * residual falls (at most CM_ROM_INIT_HALVINGS times).  The basis is
+ * attached as by cm_model_set_rom.  The first outputs' flow_ok is the
+ * state's certificate, as a reduced tick's.  Work: bounded by
+ * CM_ROM_INIT_ITERS (CM_ROM_INIT_HALVINGS + 1) + 1 hyper-reduced
+ * evaluations and one full residual.  Codes as cm_model_init (the
  * model not written on an argument or parameter error), plus
  * CM_ERR_ROM_* for the basis (not written either), and
  * CM_ERR_NO_CONVERGENCE when there is no reduced state at ph0 within the

@@ -830,20 +830,88 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
     return CM_OK;
 }
 
+/* ||Psi^T R|| (hyper-reduced) at a, and its Jacobian in s->Jr. */
+static real_t rho_norm_at(cm_rom *s, cm_flow *f, const real_t *a)
+{
+    int clamp = 0;
+    real_t n2 = CM_R(0.0);
+    expand_sampled(s, a, f);
+    cm__rom_system(s, f, 1, &clamp);
+    for (int i = 0; i < s->b->nt; i++) {
+        n2 += s->rho[i] * s->rho[i];
+    }
+    return CM_SQRT(n2);
+}
+
+/* The init's Gauss-Newton from a (a steady solve from a far start, off
+ * the real-time path): CM_ROM_INIT_ITERS exact iterations, each step
+ * halved until ||Psi^T R|| falls, at most CM_ROM_INIT_HALVINGS times
+ * (the last trial is kept: the iteration goes on from it).  Bounded:
+ * CM_ROM_INIT_ITERS (CM_ROM_INIT_HALVINGS + 1) + 1 evaluations.  CM_OK,
+ * or -1 as rom_newton. */
+static int rom_newton_init(cm_rom *s, cm_flow *f, real_t *a)
+{
+    const int r = s->b->r;
+    real_t t[CM_ROM_MAX_MODES];
+    real_t rn = rho_norm_at(s, f, a);
+    for (int it = 0; it < CM_ROM_INIT_ITERS; it++) {
+        normal_equations(s);
+        if (lu_factor(s->J, r, s->piv) != 0) {
+            return -1;
+        }
+        lu_solve(s->J, r, s->piv, s->g);
+        real_t step = CM_R(1.0), rt = rn;
+        for (int h = 0; h <= CM_ROM_INIT_HALVINGS; h++, step *= CM_R(0.5)) {
+            for (int k = 0; k < r; k++) {
+                t[k] = a[k] - step * s->g[k];
+            }
+            rt = all_finite(t, r) ? rho_norm_at(s, f, t) : CM_REAL_MAX;
+            if (rt < rn) {
+                break;
+            }
+        }
+        if (!all_finite(t, r) || !(rt < CM_REAL_MAX)) {
+            return -1;
+        }
+        memcpy(a, t, sizeof(real_t) * (size_t)r);
+        rn = rt; /* s->rho and s->Jr are those at a */
+    }
+    return CM_OK;
+}
+
 int cm__rom_start(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
 {
-    const int iters = s->iters, broyden = s->broyden;
-    s->iters = CM_ROM_INIT_ITERS;
-    s->broyden = 0;
-    s->restart = 1;
+    real_t a[CM_ROM_MAX_MODES];
+    const int r = s->b->r;
+    memset(info, 0, sizeof *info);
     s->have_prev = 0;
     s->hist_n = 0;
     s->hist_at = 0;
     s->ph_a = ph;
-    (void)cm__rom_solve(s, f, ph, info);
-    s->iters = iters;
-    s->broyden = broyden;
-    return info->held ? CM_ERR_NO_CONVERGENCE : CM_OK;
+    cm__flow_copy_state(f, &f->st, &f->w.base); /* the state at rest */
+    rom_restart(s, ph, a); /* the tabulated state nearest ph */
+    if (s->b->nj < 1) {
+        memset(a, 0, sizeof a); /* the snapshots' mean */
+    }
+    f->st.ph = ph;
+    s->restart = 1;
+    if (rom_newton_init(s, f, a) != CM_OK) {
+        rom_hold(f, info);
+        return CM_ERR_NO_CONVERGENCE;
+    }
+    s->jsel = nearest_state(s->b, a);
+    cm__rom_expand(s->b, a, f);
+    rom_finish(s, f, info, CM_ROM_INIT_ITERS);
+    if (!(info->residual <= rom_hold_tol(s->b) * info->r_scale)) {
+        rom_hold(f, info);
+        return CM_ERR_NO_CONVERGENCE;
+    }
+    s->restart = 0;
+    hist_push(s, a, ph);
+    memcpy(s->a, a, sizeof(real_t) * (size_t)r);
+    memcpy(s->a_prev, a, sizeof(real_t) * (size_t)r);
+    s->ph_prev = ph;
+    return CM_OK;
 }
 
 void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out)

@@ -44,10 +44,11 @@ void cm__rom_residual(cm_flow *f, const real_t *psi, real_t *norm,
 void cm__rom_index(cm_rom *s, const cm_flow *f);
 
 /* The reduced steady state at ph, the start of cm_model_init_rom:
- * CM_ROM_INIT_ITERS exact Gauss-Newton iterations from the tabulated
- * state nearest ph (the ring empty), then as cm__rom_solve.  The tick's
- * own iteration count and Jacobian mode are kept.  CM_OK, or
- * CM_ERR_NO_CONVERGENCE when it holds (info->held). */
+ * CM_ROM_INIT_ITERS damped exact Gauss-Newton iterations from the
+ * tabulated state nearest ph (the ring emptied), its certificate's
+ * residual and diagnostics in info; the state kept as cm__rom_solve
+ * keeps a tick's.  CM_OK, or CM_ERR_NO_CONVERGENCE (info->held: no
+ * solution, or one beyond the hold bound). */
 int cm__rom_start(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info);
 
 /* A reduced state is published (certified, or without fallback): its
