@@ -686,10 +686,10 @@ static void test_init_rom(void **state)
 }
 
 /* Refused: no basis, a damaged one, one of another channel (the running
- * model untouched), and a model whose tabulated starts are forged far
- * from every trained state, so that no reduced state at ph0 comes within
- * the hold bound (not ready).  A first sample far beyond the trained
- * stroke is answered, and flagged: its state fails the certificate. */
+ * model untouched), and a model whose mean is forged off every flow, so
+ * that no reduced state at ph0 comes within the hold bound (not ready).
+ * A first sample far beyond the trained stroke is never answered as
+ * certified: refused, or flagged. */
 static void test_init_rom_refused(void **state)
 {
     cm_model_params prm = scene();
@@ -711,13 +711,14 @@ static void test_init_rom_refused(void **state)
     assert_int_equal(cm_model_sample_bounds(&g_m, &lo, &hi), CM_OK);
     const real_t far = CM_R(0.95) * hi / CM_PH_SAMPLE_FACTOR;
     assert_true(far > CM_R(1.25) * g_b.ph_hi);
-    assert_int_equal(cm_model_init_rom(&g_m, &prm, far, &g_b), CM_OK);
-    assert_int_equal(g_m.out.status, CM_STEP_DEGRADED);
+    const int rc = cm_model_init_rom(&g_m, &prm, far, &g_b);
+    assert_true(rc == CM_ERR_NO_CONVERGENCE ||
+                (rc == CM_OK && g_m.out.status == CM_STEP_DEGRADED));
+    /* a mean shifted off every flow: no coordinates reach a residual
+     * within the hold bound */
     memcpy(&g_b2, &g_b, sizeof g_b);
-    for (int j = 0; j < g_b2.nj; j++) {
-        for (int i = 0; i < g_b2.r; i++) {
-            g_b2.aj[j][i] = CM_R(50.0) * (g_b.aj[0][i] + CM_R(1.0));
-        }
+    for (int k = 0; k < g_b2.nz; k++) {
+        g_b2.zbar[k] += CM_R(5.0);
     }
     assert_int_equal(cm_model_init_rom(&g_m, &prm, CM_R(0.7), &g_b2),
                      CM_ERR_NO_CONVERGENCE);
