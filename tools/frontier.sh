@@ -14,6 +14,8 @@
 # (rom_fallback=0|1); on the target it is the image's trained reference
 # model (count.sh rom=1), its worst tick the larger of the reference
 # stroke's and of a stroke whose sample jumps between its ends (jump=1).
+# rom_init=1 runs it as the loaded-model firmware does: `run --rom-init`
+# (no full init, no fallback) and the loaded-model image (count.sh -R).
 # A label ending in "-f32" runs the float build
 # (build/f32/crusher, FLOAT=1) and is counted on the Cortex-M4F; the others
 # run in double and are counted on the Cortex-M7.
@@ -60,6 +62,7 @@ grep -v '^[[:space:]]*#' "$cand" | while read -r label args; do
             rom_modes=*) rom="$rom --modes ${kv#rom_modes=}" ;;
             rom_iters=*) rom="$rom --rom-iters ${kv#rom_iters=}" ;;
             rom_fallback=*) rom="$rom --rom-fallback ${kv#rom_fallback=}" ;;
+            rom_init=1) rom="$rom --rom-init -" ;;
             *) sets="$sets --set $kv" ;;
             esac
         done
@@ -89,6 +92,7 @@ xargs -r -P "$jobs" -L 1 sh -c '
             case $1 in
             --modes) train="$train $1 $2" ;;
             --rom-iters) train="$train $1 $2" run="$run $1 $2" ;;
+            --rom-init) run="$run $1" ;;
             *) run="$run $1 $2" ;;
             esac
             shift 2
@@ -128,12 +132,18 @@ jfield() { printf '%s\n' "$2" | sed -n "s/.*\"$1\":\([0-9]*\).*/\1/p"; }
 count_rom() {
     label=$1 tgt=$2
     shift 2
-    keys=""
-    for kv in "$@"; do case $kv in rom_modes=*) ;; *) keys="$keys $kv" ;; esac; done
+    keys="" lm=""
+    for kv in "$@"; do
+        case $kv in
+        rom_modes=*) ;;
+        rom_init=1) lm=-R ;; # the loaded-model image
+        *) keys="$keys $kv" ;;
+        esac
+    done
     # shellcheck disable=SC2086
-    j=$("$root/tools/qemu/count.sh" "$tgt" ticks=40 $keys) &&
-    jj=$("$root/tools/qemu/count.sh" -B "$tgt" ticks=40 $keys jump=1) &&
-    jw=$("$root/tools/qemu/count.sh" -W "$tgt" ticks=40 $keys) || {
+    j=$("$root/tools/qemu/count.sh" $lm "$tgt" ticks=40 $keys) &&
+    jj=$("$root/tools/qemu/count.sh" $lm -B "$tgt" ticks=40 $keys jump=1) &&
+    jw=$("$root/tools/qemu/count.sh" $lm -W "$tgt" ticks=40 $keys) || {
         echo "frontier: qemu $label failed" >&2; return 0; }
     w=$(jfield tick_worst_insn "$j") wj=$(jfield tick_worst_insn "$jj")
     [ "$wj" -gt "$w" ] && w=$wj
