@@ -783,7 +783,12 @@ int (cm_flow_init)(cm_flow *f, const cm_flow_params *prm, real_t ph,
 
 int cm_flow_solve(cm_flow *f, real_t ph, cm_flow_info *info)
 {
-    (void)f, (void)ph, (void)info;
+    (void)f, (void)ph;
+    if (info != NULL) { /* no solve: a held one, should a caller read it */
+        memset(info, 0, sizeof *info);
+        info->held = 1;
+        info->status = CM_FLOW_DIVERGED;
+    }
     return CM_ERR_ROM_ONLY;
 }
 #endif /* CM_FULL_ORDER */

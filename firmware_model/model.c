@@ -316,8 +316,11 @@ int (cm_model_init)(cm_model *m, const cm_model_params *prm, real_t ph0)
     real_t hi;
     cm_flow_info info;
     int rc = init_check(m, prm, ph0, &hi);
-    if (rc != CM_OK || !CM_FULL_ORDER) {
-        return rc != CM_OK ? rc : CM_ERR_ROM_ONLY;
+    if (rc != CM_OK) {
+        return rc;
+    }
+    if (!CM_FULL_ORDER) {
+        return CM_ERR_ROM_ONLY; /* cm_model_init_rom is this build's init */
     }
     init_begin(m, prm, hi);
     rc = (cm_flow_init)(&m->flow, &prm->flow, ph0, init_lambda(m), &info);
@@ -362,9 +365,12 @@ int cm_model_set_rom(cm_model *m, const cm_rom_basis *b)
     if (!m->ready) {
         return CM_ERR_NOT_READY;
     }
-    if (b == NULL) { /* the full-order tick from now */
-        m->rom.b = CM_FULL_ORDER ? NULL : m->rom.b;
-        return CM_FULL_ORDER ? CM_OK : CM_ERR_ROM_ONLY;
+    if (b == NULL) { /* the full-order tick from now, where it is built */
+        if (!CM_FULL_ORDER) {
+            return CM_ERR_ROM_ONLY;
+        }
+        m->rom.b = NULL;
+        return CM_OK;
     }
     const int rc = rom_usable(b, &m->prm.flow);
     if (rc != CM_OK) {

@@ -793,10 +793,32 @@ static void hist_push(cm_rom *s, const real_t *a, real_t ph)
     s->hist_n += s->hist_n < CM_ROM_HIST;
 }
 
+/* The reduced solution a at ph after `iters` iterations: the state
+ * reconstructed, its certificate's residual and diagnostics in info, and
+ * kept (the predictor's ring, the secant's ends) unless beyond the hold
+ * bound, where the tick's start is restored and held (returns 0). */
+static int rom_keep(cm_rom *s, cm_flow *f, const real_t *a, real_t ph,
+                    int iters, cm_flow_info *info)
+{
+    const size_t n = sizeof(real_t) * (size_t)s->b->r;
+    cm__rom_expand(s->b, a, f);
+    rom_finish(s, f, info, iters);
+    if (!(info->residual <= rom_hold_tol(s->b) * info->r_scale)) {
+        rom_hold(f, info);
+        return 0;
+    }
+    s->restart = 0;
+    hist_push(s, a, ph);
+    memcpy(s->a_prev, s->a, n);
+    s->ph_prev = s->ph_a;
+    memcpy(s->a, a, n);
+    s->ph_a = ph;
+    return 1;
+}
+
 int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
 {
     real_t a[CM_ROM_MAX_MODES];
-    const int r = s->b->r;
     int iters = 0;
     memset(info, 0, sizeof *info);
     /* the tick's start: kept for a hold and for the fallback */
@@ -814,19 +836,9 @@ int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
         rom_hold(f, info);
         return CM_OK;
     }
-    cm__rom_expand(s->b, a, f);
-    rom_finish(s, f, info, iters);
-    if (!(info->residual <= rom_hold_tol(s->b) * info->r_scale)) {
-        rom_hold(f, info);
-        return CM_OK;
+    if (rom_keep(s, f, a, ph, iters, info)) {
+        s->have_prev = !restarted; /* the held state is no secant's end */
     }
-    s->restart = 0;
-    hist_push(s, a, ph);
-    memcpy(s->a_prev, s->a, sizeof(real_t) * (size_t)r);
-    s->ph_prev = s->ph_a;
-    s->have_prev = !restarted; /* the held state is no secant's end */
-    memcpy(s->a, a, sizeof(real_t) * (size_t)r);
-    s->ph_a = ph;
     return CM_OK;
 }
 
@@ -882,7 +894,6 @@ static int rom_newton_init(cm_rom *s, cm_flow *f, real_t *a)
 int cm__rom_start(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
 {
     real_t a[CM_ROM_MAX_MODES];
-    const int r = s->b->r;
     memset(info, 0, sizeof *info);
     s->have_prev = 0;
     s->hist_n = 0;
@@ -900,18 +911,9 @@ int cm__rom_start(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info)
         return CM_ERR_NO_CONVERGENCE;
     }
     s->jsel = nearest_state(s->b, a);
-    cm__rom_expand(s->b, a, f);
-    rom_finish(s, f, info, CM_ROM_INIT_ITERS);
-    if (!(info->residual <= rom_hold_tol(s->b) * info->r_scale)) {
-        rom_hold(f, info);
-        return CM_ERR_NO_CONVERGENCE;
-    }
-    s->restart = 0;
-    hist_push(s, a, ph);
-    memcpy(s->a, a, sizeof(real_t) * (size_t)r);
-    memcpy(s->a_prev, a, sizeof(real_t) * (size_t)r);
-    s->ph_prev = ph;
-    return CM_OK;
+    return rom_keep(s, f, a, ph, CM_ROM_INIT_ITERS, info)
+               ? CM_OK
+               : CM_ERR_NO_CONVERGENCE; /* have_prev stays 0: no secant */
 }
 
 void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out)
