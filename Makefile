@@ -511,9 +511,13 @@ QEMU_LDFLAGS := -nostartfiles --specs=nano.specs --specs=nosys.specs \
                 -Wl$(comma)--defsym=__stack_size=$(QEMU_STACK))
 
 # The reduced model of the reference scene (its variables above `firmware`).
+# A ROM_C given on the command line is the caller's model (e.g. a 48 x 32
+# one, docs/rom.md): it is used as it is, never retrained over.
+ifneq ($(origin ROM_C),command line)
 $(ROM_FILE) $(ROM_C) &: $(CLI) docs/scenes/reference.ini
 	@mkdir -p $(ROM_DIR)
 	$(CLI) rom build docs/scenes/reference.ini -o $(ROM_FILE) --c $(ROM_C)
+endif
 
 # $(call qemu_image,TARGET,CPU FLAGS): library and image objects of one
 # target, the library archive and the ELF.
