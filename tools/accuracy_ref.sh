@@ -48,13 +48,10 @@ field() {
 rel() {
     awk -v a="$1" -v b="$2" 'BEGIN { if (a == "" || b == "" || b == 0) print "-"; else printf "%+.3f", 100 * (a - b) / b }'
 }
+# shellcheck source=tools/typical_args.sh
+. "$(dirname "$0")/typical_args.sh"
 for seed in "$@"; do
-    line=$("$cli" stress --scene-seed "$seed" --strokes 3)
-    words=$(field set "$line")
-    t_end=$(printf '%s\n' "$words" | tr ' ' '\n' | sed -n 's/^t_end=//p')
-    from=$(awk -v t="$t_end" 'BEGIN { printf "%.10g", t / 3 }')
-    args="--set avg_from=$from"
-    for w in $words; do args="$args --set $w"; done
+    args=$(typical_args "$cli" "$seed")
     cargs=""
     for w in $cand; do cargs="$cargs --set $w"; done
     if [ -n "$romdir" ]; then

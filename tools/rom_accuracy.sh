@@ -33,11 +33,9 @@ mkdir -p "$dir" || exit 1
 for s in "$@"; do echo "$s"; done |
 xargs -P "$jobs" -I{} sh -c '
     cli=$1 dir=$2 seed=$3 words=$4 bopts=$5 ropts=$6
-    line=$("$cli" stress --scene-seed "$seed" --strokes 3)
-    sw=$(printf "%s\n" "$line" | sed -n "s/.*\"set\":\"\([^\"]*\)\".*/\1/p")
-    t_end=$(printf "%s\n" "$sw" | tr " " "\n" | sed -n "s/^t_end=//p")
-    args="--set avg_from=$(awk -v t="$t_end" "BEGIN { printf \"%.10g\", t / 3 }")"
-    for w in $sw $words; do args="$args --set $w"; done
+    . "$7/typical_args.sh"
+    args=$(typical_args "$cli" "$seed")
+    for w in $words; do args="$args --set $w"; done
     # shellcheck disable=SC2086
     "$cli" run $args --json > "$dir/$seed.full.json" 2>/dev/null ||
         { echo "$seed refused"; exit 0; }
@@ -49,4 +47,4 @@ xargs -P "$jobs" -I{} sh -c '
     # shellcheck disable=SC2086
     "$cli" run $args --rom "$dir/$seed.rom" $ropts --json > "$dir/$seed.fb.json" 2>/dev/null
     echo "$seed ok"
-' sh "$cli" "$dir" {} "$words" "$bopts" "$ropts"
+' sh "$cli" "$dir" {} "$words" "$bopts" "$ropts" "$(dirname "$0")"

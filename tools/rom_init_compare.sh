@@ -31,12 +31,11 @@ mkdir -p "$dir" || exit 1
 field() {
     printf '%s\n' "$2" | sed -n "s/.*\"$1\":\"\{0,1\}\([^\",}]*\).*/\1/p"
 }
+# shellcheck source=tools/typical_args.sh
+. "$(dirname "$0")/typical_args.sh"
 for seed in "$@"; do
-    line=$("$cli" stress --scene-seed "$seed" --strokes 3)
-    sw=$(field set "$line")
-    t_end=$(printf '%s\n' "$sw" | tr ' ' '\n' | sed -n 's/^t_end=//p')
-    args="--set avg_from=$(awk -v t="$t_end" 'BEGIN { printf "%.10g", t / 3 }')"
-    for w in $sw $words; do args="$args --set $w"; done
+    args=$(typical_args "$cli" "$seed")
+    for w in $words; do args="$args --set $w"; done
     rom="$dir/$seed.rom"
     # shellcheck disable=SC2086
     if [ ! -s "$rom" ] && ! "$cli" rom build $args -o "$rom" >/dev/null 2>&1; then
