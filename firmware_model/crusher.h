@@ -276,6 +276,7 @@ typedef struct {
     cm_channel chan;
     real_t xc[CM_MAX_NX + 1];
     real_t eta[CM_MAX_NY + 1];
+    real_t hc[CM_MAX_NX + 1]; /* h(xc[i]), eq. (22), once at init */
 } cm_size_grid;
 
 /* Fill g for an nx x ny mesh of channel chan with column grading

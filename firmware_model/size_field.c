@@ -58,10 +58,14 @@ int (cm_size_grid_init)(cm_size_grid *g, int nx, int ny,
     g->nx = nx;
     g->ny = ny;
     g->chan = *chan;
-    if (cm_mesh_rows(ny, wall_grading, g->eta) != CM_OK) {
+    if (cm_mesh_rows(ny, wall_grading, g->eta) != CM_OK ||
+        cm_mesh_columns(chan, nx, grading, g->xc) != CM_OK) {
         return CM_ERR_ARG;
     }
-    return cm_mesh_columns(chan, nx, grading, g->xc);
+    for (int i = 0; i <= nx; i++) { /* the column gaps, read every step */
+        g->hc[i] = cm_h(chan, g->xc[i]);
+    }
+    return CM_OK;
 }
 
 /* Locate (x, y) in the mapped mesh: cell (i, j) and local (s, t) in [0,1].
@@ -81,8 +85,8 @@ static cm_loc locate(const cm_size_grid *g, real_t x, real_t y)
     real_t x0 = g->xc[c.i], x1 = g->xc[c.i + 1];
     c.s = c.inflow ? CM_R(1.0) : (x - x0) / (x1 - x0);
     c.s = c.s < CM_R(0.0) ? CM_R(0.0) : (c.s > CM_R(1.0) ? CM_R(1.0) : c.s);
-    real_t hl = cm_h(&g->chan, x0);
-    real_t hr = cm_h(&g->chan, x1);
+    real_t hl = g->hc[c.i];
+    real_t hr = g->hc[c.i + 1];
     real_t H = (CM_R(1.0) - c.s) * hl + c.s * hr;
     real_t sy = y / H;
     sy = sy < CM_R(0.0) ? CM_R(0.0) : (sy > CM_R(1.0) ? CM_R(1.0) : sy);
@@ -134,14 +138,14 @@ void cm_size_node_xy(const cm_size_grid *g, int i, int j, real_t *x,
                      real_t *y)
 {
     *x = g->xc[i];
-    *y = cm_h(&g->chan, *x) * g->eta[j];
+    *y = g->hc[i] * g->eta[j];
 }
 
 /* Physical point of a location (the inverse of locate inside the mesh). */
 static void loc_xy(const cm_size_grid *g, cm_loc c, real_t *x, real_t *y)
 {
     real_t x0 = g->xc[c.i], x1 = g->xc[c.i + 1];
-    real_t H = (CM_R(1.0) - c.s) * cm_h(&g->chan, x0) + c.s * cm_h(&g->chan, x1);
+    real_t H = (CM_R(1.0) - c.s) * g->hc[c.i] + c.s * g->hc[c.i + 1];
     *x = x0 + c.s * (x1 - x0);
     *y = lerp(g->eta[c.j], g->eta[c.j + 1], c.t) * H;
 }
