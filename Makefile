@@ -279,13 +279,18 @@ memcheck: cmocka
 
 # ---- products ------------------------------------------------------------
 # The grading run goes on the second core while the first prints; its line
-# follows (two runs of about 36 s each at the host's 48 x 32).
+# follows.  Each runs the reduced tick (docs/rom.md "The reduced tick by
+# default"): the first `make run` after a build trains both scenes' models
+# at the host's 48 x 32 (about 40 s each, side by side) into the cache
+# build/rom-cache; a later one reads them back.
+ROM_CACHE := $(BUILD)/rom-cache
 run: $(CLI)
 	@mkdir -p $(BUILD)
-	@$(CLI) run docs/scenes/reference.ini --set feed=rosin_rammler \
-	  2>/dev/null | grep '^M_2 product grading' > $(BUILD)/run_grading.txt & \
-	$(CLI) run docs/scenes/reference.ini; rc=$$?; wait; \
-	cat $(BUILD)/run_grading.txt; exit $$rc
+	@CRUSHER_ROM_CACHE=$(ROM_CACHE) $(CLI) run docs/scenes/reference.ini \
+	  --set feed=rosin_rammler 2>/dev/null | grep '^M_2 product grading' \
+	  > $(BUILD)/run_grading.txt & \
+	CRUSHER_ROM_CACHE=$(ROM_CACHE) $(CLI) run docs/scenes/reference.ini; \
+	rc=$$?; wait; cat $(BUILD)/run_grading.txt; exit $$rc
 
 # 1D figures, the reference run's figures 17-22, the sweeps of figures 23
 # and 24, a steady field plot (docs/cli.md) and the 2D solver's Pareto plot
@@ -298,7 +303,7 @@ SLOPED  := --set theta_deg=60.8 --set h_out=0.285 --set alpha_deg=3.8 \
 figures: $(CLI)
 	@mkdir -p docs/figures
 	$(CLI) figures docs/figures
-	$(CLI) run docs/scenes/reference.ini --svg docs/figures
+	$(CLI) run docs/scenes/reference.ini --set rom=off --svg docs/figures
 	$(CLI) sweep R 0.25,0.5,1,2,4 docs/scenes/reference.ini $(FW_MESH) \
 	  --svg docs/figures/fig23_sweep_R.svg --json
 	$(CLI) sweep ph_high 1.0,1.1,1.2,1.3,1.4 docs/scenes/reference.ini $(FW_MESH) \

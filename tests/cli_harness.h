@@ -55,6 +55,11 @@ static inline void restore(int fd, int saved)
     (void)close(saved);
 }
 
+/* `run` commands get `--set rom=off` appended (the full-order tick these
+ * tests were written against) unless a test clears this; the tests of the
+ * default tick (rom=auto) do. */
+static int g_run_rom_off = 1;
+
 static inline int run(int argc, const char *const *args)
 {
     char po[600], pe[600];
@@ -68,6 +73,14 @@ static inline int run(int argc, const char *const *args)
         assert_true(strlen(args[i]) < sizeof store[0]);
         (void)snprintf(store[i + 1], sizeof store[0], "%s", args[i]);
         argv[i + 1] = store[i + 1];
+    }
+    if (g_run_rom_off && argc > 0 && strcmp(args[0], "run") == 0) {
+        assert_true(argc + 2 <= MAX_ARGS);
+        (void)snprintf(store[argc + 1], sizeof store[0], "--set");
+        (void)snprintf(store[argc + 2], sizeof store[0], "rom=off");
+        argv[argc + 1] = store[argc + 1];
+        argv[argc + 2] = store[argc + 2];
+        argc += 2;
     }
     path_in_dir(po, sizeof po, "stdout.txt");
     path_in_dir(pe, sizeof pe, "stderr.txt");

@@ -936,6 +936,86 @@ static void test_rom_commands(void **state)
                      2);
 }
 
+/* The reduced tick by default (docs/rom.md "The reduced tick by default"):
+ * `crusher run` trains the scene's model at its mesh, keeps it in the
+ * cache and reads it back the next time; its M_2 means are within 0.5 %
+ * of the full-order tick's (rom=off); another stroke is another model; a
+ * damaged cache file is trained over; rom takes auto or off only. */
+#define AUTOSCENE ROMSCENE, "--set", "avg_from=1", "--set", "avg_to=2"
+static void copy_cached_path(char *dst, size_t size)
+{
+    const char *p = strstr(g_err, "cached as ");
+    assert_non_null(p);
+    p += strlen("cached as ");
+    size_t n = strcspn(p, "\n");
+    assert_true(n < size);
+    memcpy(dst, p, n);
+    dst[n] = '\0';
+}
+
+/* The files in dir, removed when remove_them (then dir itself). */
+static int count_files(const char *dir, int remove_them)
+{
+    char p[1300];
+    DIR *d = opendir(dir);
+    int n = 0;
+    assert_non_null(d);
+    for (struct dirent *e = readdir(d); e != NULL; e = readdir(d)) {
+        if (e->d_name[0] == '.')
+            continue;
+        n++;
+        (void)snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+        if (remove_them)
+            assert_int_equal(unlink(p), 0);
+    }
+    (void)closedir(d);
+    if (remove_them)
+        assert_int_equal(rmdir(dir), 0);
+    return n;
+}
+
+static void test_run_default_tick(void **state)
+{
+    char cache[600], model[600];
+    (void)state;
+    path_in_dir(cache, sizeof cache, "cache/sub");
+    g_run_rom_off = 0;
+    assert_int_equal(RUN("run", AUTOSCENE, "--rom-cache", cache, "--json"), 0);
+    assert_non_null(strstr(g_out, "\"tick\":\"reduced\""));
+    assert_non_null(strstr(g_err, "model trained at 8 x 4"));
+    copy_cached_path(model, sizeof model);
+    const double q = json_number(g_out, "M2_Q_out");
+    const double u = json_number(g_out, "M2_mean_speed");
+    assert_int_equal(RUN("run", AUTOSCENE, "--rom-cache", cache, "--json"), 0);
+    assert_non_null(strstr(g_err, "model from the cache"));
+    assert_true(json_number(g_out, "M2_Q_out") == q);
+    assert_int_equal(RUN("run", AUTOSCENE, "--set", "rom=off", "--json"), 0);
+    assert_non_null(strstr(g_out, "\"tick\":\"full\""));
+    const double qf = json_number(g_out, "M2_Q_out");
+    const double uf = json_number(g_out, "M2_mean_speed");
+    print_message("  M2 Q_out reduced %.7g, full %.7g; M|u| %.7g, %.7g\n", q,
+                  qf, u, uf);
+    assert_true(fabs(q / qf - 1.0) < 5e-3 && fabs(u / uf - 1.0) < 5e-3);
+    /* another stroke, another model beside the first */
+    assert_int_equal(RUN("run", AUTOSCENE, "--set", "ph_high=0.9",
+                         "--rom-cache", cache, "--json"),
+                     0);
+    assert_non_null(strstr(g_err, "model trained at 8 x 4"));
+    assert_int_equal(count_files(cache, 0), 2);
+    /* a damaged cache file: noted, trained over, the same model again */
+    write_text(model, "CROM but not a model\n");
+    assert_int_equal(RUN("run", AUTOSCENE, "--rom-cache", cache, "--json"), 0);
+    assert_non_null(strstr(g_err, "refused"));
+    assert_non_null(strstr(g_err, "model trained at 8 x 4"));
+    assert_true(json_number(g_out, "M2_Q_out") == q);
+    assert_int_equal(RUN("run", AUTOSCENE, "--rom-cache", "", "--json"), 0);
+    assert_non_null(strstr(g_err, "not cached"));
+    assert_int_equal(RUN("run", AUTOSCENE, "--set", "rom=on"), 2);
+    assert_non_null(strstr(g_err, "'rom'"));
+    g_run_rom_off = 1;
+    assert_int_equal(count_files(cache, 1), 2); /* cache/sub: mkdir -p */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -953,6 +1033,7 @@ int main(void)
         cmocka_unit_test(test_run_defaults_are_reference),
         cmocka_unit_test(test_run_feed_grading),
         cmocka_unit_test(test_rom_commands),
+        cmocka_unit_test(test_run_default_tick),
         cmocka_unit_test(test_run_trace),
         cmocka_unit_test(test_run_trace_errors),
         cmocka_unit_test(test_run_bad_parameters),

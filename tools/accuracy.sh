@@ -54,7 +54,7 @@ run() {
     for w in $words; do args="$args --set $w"; done
     t_end=$(printf '%s\n' "$words" | tr ' ' '\n' | sed -n 's/^t_end=//p')
     # shellcheck disable=SC2086
-    "$cli" run $args --set avg_from=0 --set "avg_to=$t_end" "$@" --json \
+    "$cli" run $args --set rom=off --set avg_from=0 --set "avg_to=$t_end" "$@" --json \
         2>/dev/null | tail -n 1
 }
 rel() { # a b: 100 |a - b| / |b|

@@ -63,7 +63,7 @@ for seed in "$@"; do
         cargs="$cargs --rom $romdir/$seed.rom ${ROM_OPTS:-}"
     fi
     # shellcheck disable=SC2086
-    sh=$("$cli" run $args $cargs --json 2>/dev/null | tail -n 1)
+    sh=$("$cli" run $args --set rom=off $cargs --json 2>/dev/null | tail -n 1)
     if [ -z "$(field M2_Q_out "$sh")" ]; then
         echo "$seed refused - - - - - -"
         continue

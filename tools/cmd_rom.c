@@ -8,6 +8,7 @@
 #include "keys.h"
 #include "runner.h"
 #include "svg.h"
+#include "rom_auto.h"
 #include "rom_file.h"
 #include "rom_train.h"
 
@@ -171,13 +172,6 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   r->calib_ticks, b->iters, r->seconds);
 }
 
-/* The reduced tick reproduces fewer than CT_ROM_VERIFIED of its training
- * ticks within 1 % (rom_train.c calibrate). */
-static int weak(const ct_rom_report *r)
-{
-    return (double)r->calib_ok < CT_ROM_VERIFIED * (double)r->calib_ticks;
-}
-
 static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
 {
     static cm_rom_basis b;
@@ -200,31 +194,12 @@ static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
         ct_errorf(io, "bad --modes-max (--modes..%d)", CM_ROM_MAX_MODES);
         return CT_EXIT_USAGE;
     }
-    rc = ct_rom_train(&prm, k->run.ph_low, k->run.ph_high, &o, &b, &rep);
-    if (rc == CM_OK && weak(&rep) && mmax > o.modes) {
-        const double first = rep.seconds;
-        ct_errorf(io, "%d of %d training ticks within 1 %% at %d modes: "
-                      "retraining with %d",
-                  rep.calib_ok, rep.calib_ticks, o.modes, mmax);
-        o.modes = mmax;
-        o.test = a->given[OPT_TEST] ? o.test : 2 * mmax;
-        rc = ct_rom_train(&prm, k->run.ph_low, k->run.ph_high, &o, &b, &rep);
-        rep.seconds += first;
-    }
-    if (rc == CT_ROM_ERR_FEW_SNAPSHOTS) {
-        ct_errorf(io, "training failed: %d of %d full-order ticks were ok, "
-                      "no more than the %d modes (more --strokes, or fewer "
-                      "--modes)",
-                  rep.snapshots, rep.ticks, o.modes);
-        return CT_EXIT_FAIL;
-    }
-    if (rc != CM_OK) {
-        ct_errorf(io, "training failed in its %s step: %s",
-                  rep.stage ? rep.stage : "first", cm_strerror(rc));
-        return CT_EXIT_FAIL;
-    }
+    rc = ct_rom_train_scene(io, &prm, &k->run, &o, mmax, a->given[OPT_TEST],
+                            &b, &rep);
+    if (rc != 0)
+        return rc;
     report(io->out, &rep, &b, a->given[OPT_JSON]);
-    if (weak(&rep))
+    if (ct_rom_weak(&rep))
         ct_errorf(io, "warning: the reduced tick is within 1 %% of its "
                       "trainer on only %d of its %d training ticks: expect "
                       "flagged ticks (more --modes, or run with the fallback)",

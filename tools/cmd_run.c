@@ -5,13 +5,14 @@
 #include "cli.h"
 #include "host/hal_host.h"
 #include "keys.h"
+#include "rom_auto.h"
 #include "rom_file.h"
 #include "runner.h"
 #include "runplots.h"
 
 enum { OPT_TRACE, OPT_CSV, OPT_SVG, OPT_JSON, OPT_ROM, OPT_ROM_ITERS,
-       OPT_ROM_FALLBACK, OPT_ROM_BROYDEN, OPT_ROM_INIT, OPT_ESTIMATE,
-       N_OPTS };
+       OPT_ROM_FALLBACK, OPT_ROM_BROYDEN, OPT_ROM_INIT, OPT_ROM_CACHE,
+       OPT_ESTIMATE, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--trace", "FILE",
@@ -23,8 +24,9 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--json", NULL,
      "print only the final JSON line on stdout (stroke lines go to stderr)"},
     {"--rom", "FILE",
-     "run the reduced tick of the model FILE (crusher rom build, docs/rom.md); "
-     "the firmware's mesh unless nx, ny are set"},
+     "run the reduced tick of the model FILE (crusher rom build, docs/rom.md) "
+     "instead of the scene's own (key rom); the firmware's mesh unless nx, "
+     "ny are set"},
     {"--rom-iters", "N", "reduced Gauss-Newton iterations per tick"},
     {"--rom-fallback", "0|1",
      "1: a tick whose certificate fails runs the full-order tick (default)"},
@@ -34,12 +36,31 @@ static const ct_opt k_opts[N_OPTS] = {
      "with --rom: start from the model's reduced steady state, without the "
      "full-order solver, as the loaded-model firmware does "
      "(cm_model_init_rom; no fallback unless --rom-fallback 1)"},
+    {"--rom-cache", "DIR",
+     "rom=auto: keep the scene's trained model in DIR (default "
+     "$CRUSHER_ROM_CACHE, else $XDG_CACHE_HOME/crusher, else "
+     "~/.cache/crusher; '' : no cache)"},
     {"--estimate", NULL,
      "also run the full tick on the half mesh (nx/2 x ny/2) with the same "
      "samples; JSON gains M2_Q_out_half and Q_out_err_est = 100 (M2_Q_out - "
      "M2_Q_out_half) / M2_Q_out, the estimated % by which M2_Q_out is below "
      "the converged one (docs/reference.md)"},
 };
+
+/* ---- the tick: key rom ------------------------------------------------------- */
+enum { ROM_AUTO = 0, ROM_OFF = 1 };
+static const char *const k_rom_names[] = {"auto", "off", NULL};
+static const ct_key k_rom_keys[] = {
+    {"rom", CT_KEY_CHOICE, 0.0, CT_LIM_NONE, 0.0, CT_LIM_NONE, 0.0,
+     k_rom_names, 0,
+     "the tick: auto (the reduced tick, trained for the scene at its mesh "
+     "and cached, the full tick as its fallback; docs/rom.md) or off (the "
+     "full-order tick)",
+     0, CT_CONV_NONE},
+};
+static const ct_key_group k_group_rom = {
+    "Tick key (docs/rom.md \"The reduced tick by default\")", k_rom_keys,
+    1};
 
 static void help_text(FILE *f, const ct_params *ps)
 {
@@ -84,8 +105,10 @@ static void help_text(FILE *f, const ct_params *ps)
 void ct_help_run(FILE *f)
 {
     static ct_keyset k;
+    static int rom;
     ct_io io = {f, stderr, "run"};
     ct_keys_bind_2d(&k, &io, 1);
+    (void)ct_params_add(&k.ps, &k_group_rom, &rom);
     help_text(f, &k.ps);
 }
 
@@ -153,6 +176,8 @@ typedef struct {
     int use_trace;
     int nticks;
     double ph0;
+    int rom;     /* ROM_AUTO or ROM_OFF (key rom)            */
+    ct_rom_auto_info auto_rom; /* rom=auto without --rom: what it did */
     FILE *lines; /* stroke and summary lines */
 } run_job;
 
@@ -354,9 +379,9 @@ static cm_rom_basis g_rom; /* the model of --rom */
 
 /* The reduced model of --rom: attached after the init, or (--rom-init)
  * already the init's (docs/rom.md); then its options. */
-static int attach_rom(const ct_io *io, const ct_args *a, cm_model *m)
+static int attach_rom(const ct_io *io, const ct_args *a, const char *path,
+                      cm_model *m)
 {
-    const char *path = a->value[OPT_ROM];
     int rc = a->given[OPT_ROM_INIT] ? CM_OK : cm_model_set_rom(m, &g_rom);
     if (rc != CM_OK) {
         ct_errorf(io, "reduced model '%s' refused: %s", path,
@@ -383,6 +408,55 @@ static int attach_rom(const ct_io *io, const ct_args *a, cm_model *m)
     return 0;
 }
 
+/* rom=auto without --rom: the scene's model from the cache or trained now
+ * (rom_auto.h); a training that fails leaves the full-order tick, noted. */
+static int auto_rom(const ct_io *io, run_job *j, cm_model *m)
+{
+    const char *dir = j->a.given[OPT_ROM_CACHE] ? j->a.value[OPT_ROM_CACHE]
+                                                : NULL;
+    if (ct_rom_auto(io, &j->k, &j->prm, dir, &g_rom, &j->auto_rom) != 0) {
+        ct_errorf(io, "note: no reduced model for this scene: the "
+                      "full-order tick runs");
+        j->rom = ROM_OFF;
+        return 0;
+    }
+    return attach_rom(io, &j->a, j->auto_rom.path[0] != '\0'
+                                     ? j->auto_rom.path
+                                     : "(trained, not cached)",
+                      m);
+}
+
+/* The tick that runs: the model of --rom, else the key rom's. */
+static int choose_tick(const ct_io *io, run_job *j, cm_model *m)
+{
+    if (j->a.given[OPT_ROM])
+        return attach_rom(io, &j->a, j->a.value[OPT_ROM], m);
+    return j->rom == ROM_AUTO ? auto_rom(io, j, m) : 0;
+}
+
+static void tick_line(const run_job *j)
+{
+    const ct_rom_auto_info *ai = &j->auto_rom;
+    if (j->a.given[OPT_ROM])
+        (void)fprintf(j->lines, "tick: reduced, the model %s\n",
+                      j->a.value[OPT_ROM]);
+    else if (j->rom == ROM_OFF)
+        (void)fprintf(j->lines, "tick: full order (rom=off)\n");
+    else if (ai->from_cache)
+        (void)fprintf(j->lines, "tick: reduced, the scene's model from the "
+                                "cache %s\n",
+                      ai->path);
+    else
+        (void)fprintf(j->lines,
+                      "tick: reduced, the scene's model trained at %d x %d "
+                      "in %.1f s (%d of %d training ticks within 1 %% of "
+                      "the full tick)%s%s\n",
+                      j->prm.flow.nx, j->prm.flow.ny, ai->seconds,
+                      ai->calib_ok, ai->calib_ticks,
+                      ai->cached ? ", cached as " : ", not cached",
+                      ai->cached ? ai->path : "");
+}
+
 int ct_cmd_run(const ct_io *io, int argc, char **argv)
 {
     static run_job j;
@@ -391,6 +465,7 @@ int ct_cmd_run(const ct_io *io, int argc, char **argv)
     int rc = 0;
     memset(&j, 0, sizeof j);
     ct_keys_bind_2d(&j.k, io, 1);
+    (void)ct_params_add(&j.k.ps, &k_group_rom, &j.rom);
     rc = read_inputs(io, &j, argc, argv);
     if (rc != 0 || j.a.help) {
         if (j.a.help)
@@ -425,11 +500,10 @@ int ct_cmd_run(const ct_io *io, int argc, char **argv)
         ct_errorf(io, "note: trace longer than t_end = %g: the first %d "
                       "samples are used",
                   j.k.run.t_end, j.nticks);
-    if (j.a.given[OPT_ROM]) {
-        rc = attach_rom(io, &j.a, r.m);
-        if (rc != 0)
-            return rc;
-    }
+    rc = choose_tick(io, &j, r.m);
+    if (rc != 0)
+        return rc;
+    r.t0_us = hal_time_us(); /* the ticks' clock leaves the training out */
     j.lines = j.a.given[OPT_JSON] ? io->err : io->out;
     r.lines = j.lines;
     r.gap_m = j.k.feed.gap_mm * 1e-3;
@@ -443,6 +517,7 @@ int ct_cmd_run(const ct_io *io, int argc, char **argv)
     if (rc != 0)
         return rc;
     header_lines(&j, &r);
+    tick_line(&j);
     run_loop(&j, &r);
     return finish(io, &j, &r);
 }

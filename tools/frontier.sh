@@ -103,7 +103,7 @@ xargs -r -P "$jobs" -L 1 sh -c '
             echo "frontier: $label $name training failed" >&2
         t0=$(date +%s%N)
     fi
-    "$bin" run docs/scenes/reference.ini --json "$@" $run \
+    "$bin" run docs/scenes/reference.ini --set rom=off --json "$@" $run \
         > "'"$out"'/json/$label.$name.json" 2>> "'"$out"'/json/$label.$name.err" ||
         echo "frontier: $label $name failed (see $label.$name.err)" >&2
     echo $(( ($(date +%s%N) - t0) / 1000 )) > "'"$out"'/json/$label.$name.us"

@@ -427,3 +427,50 @@ void ct_params_help(const ct_params *ps, FILE *f)
             help_key(&grp->keys[k], ps->def[ps->first[g] + k], f);
     }
 }
+
+/* "name=value;" of key k (bound at base) into buf. */
+static void key_text(const ct_key *k, const char *base, char *buf, size_t size)
+{
+    const char *p = base + k->offset;
+    int n = snprintf(buf, size, "%s=", k->name);
+    if (k->kind == CT_KEY_REAL) {
+        double v = 0.0;
+        memcpy(&v, p, sizeof v);
+        (void)snprintf(buf + n, size - (size_t)n, "%.17g;", v);
+    } else if (k->kind == CT_KEY_LIST) {
+        ct_list l;
+        memcpy(&l, p, sizeof l);
+        for (int i = 0; i < l.n && i < CT_LIST_MAX; i++)
+            n += snprintf(buf + n, size - (size_t)n, "%.17g,", l.v[i]);
+        (void)snprintf(buf + n, size - (size_t)n, ";");
+    } else {
+        int iv = 0;
+        memcpy(&iv, p, sizeof iv);
+        (void)snprintf(buf + n, size - (size_t)n, "%d;", iv);
+    }
+}
+
+static int skipped(const char *name, const char *const *skip)
+{
+    for (int i = 0; skip != NULL && skip[i] != NULL; i++)
+        if (strcmp(skip[i], name) == 0)
+            return 1;
+    return 0;
+}
+
+uint64_t ct_params_hash(const ct_params *ps, const char *const *skip,
+                        uint64_t h)
+{
+    char buf[64 + 24 * CT_LIST_MAX];
+    for (int g = 0; g < ps->ngroups; g++) {
+        const ct_key_group *grp = ps->group[g];
+        for (int i = 0; i < grp->nkeys; i++) {
+            if (skipped(grp->keys[i].name, skip))
+                continue;
+            key_text(&grp->keys[i], (const char *)ps->base[g], buf,
+                     sizeof buf);
+            h = ct_fnv1a(h, buf, strlen(buf));
+        }
+    }
+    return h;
+}

@@ -14,6 +14,7 @@
 #define CT_PARAMS_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "util.h"
@@ -125,6 +126,12 @@ double ct_params_value(const ct_params *ps, const char *name);
 
 /* List every key: name, kind and range, default, help. */
 void ct_params_help(const ct_params *ps, FILE *f);
+
+/* h advanced (ct_fnv1a) over "name=value;" of every key but those named
+ * in skip (NULL-terminated), in registry order: the same for the same
+ * values, whatever their source. */
+uint64_t ct_params_hash(const ct_params *ps, const char *const *skip,
+                        uint64_t h);
 
 /* Print the one-line range error for key k and text value (for checks
  * across keys made by a command), and return CT_EXIT_USAGE. */

@@ -37,7 +37,7 @@ xargs -P "$jobs" -I{} sh -c '
     args=$(typical_args "$cli" "$seed")
     for w in $words; do args="$args --set $w"; done
     # shellcheck disable=SC2086
-    "$cli" run $args --json > "$dir/$seed.full.json" 2>/dev/null ||
+    "$cli" run $args --set rom=off --json > "$dir/$seed.full.json" 2>/dev/null ||
         { echo "$seed refused"; exit 0; }
     # shellcheck disable=SC2086
     "$cli" rom build $args $bopts -o "$dir/$seed.rom" --json \

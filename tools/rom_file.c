@@ -42,16 +42,24 @@ static long read_all(const char *path, unsigned char **out)
     return n;
 }
 
-int ct_rom_read(const ct_io *io, const char *path, cm_rom_basis *b)
+int ct_rom_load(const char *path, cm_rom_basis *b)
 {
     unsigned char *buf = NULL;
     const long n = read_all(path, &buf);
-    if (n < 0) {
+    if (n < 0)
+        return CT_ROM_UNREADABLE;
+    const int rc = cm_rom_from_bytes(buf, n, b);
+    free(buf);
+    return rc;
+}
+
+int ct_rom_read(const ct_io *io, const char *path, cm_rom_basis *b)
+{
+    const int rc = ct_rom_load(path, b);
+    if (rc == CT_ROM_UNREADABLE) {
         ct_errorf(io, "cannot read reduced model '%s'", path);
         return CT_EXIT_FAIL;
     }
-    const int rc = cm_rom_from_bytes(buf, n, b);
-    free(buf);
     if (rc != CM_OK) {
         ct_errorf(io, "reduced model '%s' refused: %s", path,
                   cm_strerror(rc));

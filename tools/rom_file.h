@@ -14,6 +14,11 @@
 int ct_rom_write(const ct_io *io, const char *path, const cm_rom_basis *b);
 int ct_rom_read(const ct_io *io, const char *path, cm_rom_basis *b);
 
+/* The same read without messages: CM_OK, a cm_rom_from_bytes code, or
+ * CT_ROM_UNREADABLE (no such file, or an I/O error). */
+#define CT_ROM_UNREADABLE (-301)
+int ct_rom_load(const char *path, cm_rom_basis *b);
+
 /* The model as C source: `const cm_rom_basis cm_rom_trained = {...};`. */
 int ct_rom_write_c(const ct_io *io, const char *path, const cm_rom_basis *b);
 

@@ -45,7 +45,7 @@ for sc in $scenes; do
     "$bin" run docs/scenes/reference.ini $fw $sets --rom "$out/$name.rom" \
         $run_opts --json > "$out/$name.rom.json" 2>/dev/null || exit 1
     [ -s "$out/$name.full.json" ] ||
-        "$bin" run docs/scenes/reference.ini $fw $sets --json \
+        "$bin" run docs/scenes/reference.ini $fw $sets --set rom=off --json \
             > "$out/$name.full.json" 2>/dev/null || exit 1
     python3 - "$root/docs/frontier_runs.csv" "$name" "$out" "$label" <<'PY'
 import csv, json, sys

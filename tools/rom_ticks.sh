@@ -30,7 +30,7 @@ for sc in $scenes; do
     for kv in $extra; do sets="$sets --set $kv"; done
     [ -s "$out/$name.rom" ] || { echo "no $out/$name.rom: run tools/rom_frontier.sh $out" >&2; exit 1; }
     # shellcheck disable=SC2086
-    "$bin" run docs/scenes/reference.ini $fw $sets --csv "$out/$name.full.csv" --json > "$out/$name.fullc.json" 2>/dev/null || exit 1
+    "$bin" run docs/scenes/reference.ini $fw $sets --set rom=off --csv "$out/$name.full.csv" --json > "$out/$name.fullc.json" 2>/dev/null || exit 1
     # shellcheck disable=SC2086
     "$bin" run docs/scenes/reference.ini $fw $sets --rom "$out/$name.rom" --rom-fallback 0 ${ROM_OPTS:-} \
         --csv "$out/$name.rom.csv" --json > "$out/$name.romc.json" 2>/dev/null || exit 1

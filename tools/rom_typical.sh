@@ -38,7 +38,7 @@ xargs -P "$jobs" -I{} sh -c '
     "$cli" rom build $args -o "$dir/$seed.rom" --json > "$dir/$seed.train.json" 2>/dev/null ||
         { echo "$seed untrained"; exit 0; }
     # the full tick on the mesh of the trainer, the firmware mesh (as rom build)
-    "$cli" run $args --set nx=12 --set ny=8 $win --json > "$dir/$seed.full.json" 2>/dev/null
+    "$cli" run $args --set rom=off --set nx=12 --set ny=8 $win --json > "$dir/$seed.full.json" 2>/dev/null
     "$cli" run $args $win --rom "$dir/$seed.rom" --json > "$dir/$seed.rom.json" 2>/dev/null
     python3 - "$dir" "$seed" <<PY
 import json, sys

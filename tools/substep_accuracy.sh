@@ -19,7 +19,7 @@ args=""
 for kv in $SET; do args="$args --set $kv"; done
 run() { # dt cfl_max tag
     # shellcheck disable=SC2086
-    "$CLI" run $args --set t_end="$TE" --set dt="$1" --set cfl_max="$2" \
+    "$CLI" run $args --set rom=off --set t_end="$TE" --set dt="$1" --set cfl_max="$2" \
         --csv "$W/$3.csv" --json > "$W/$3.json" 2>/dev/null || true
 }
 k=0

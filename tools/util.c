@@ -115,3 +115,13 @@ int ct_make_dir(const ct_io *io, const char *dir)
     ct_errorf(io, "cannot use '%s' as output directory", dir);
     return CT_EXIT_FAIL;
 }
+
+uint64_t ct_fnv1a(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *b = (const unsigned char *)p;
+    for (size_t i = 0; i < n; i++) {
+        h ^= (uint64_t)b[i];
+        h *= UINT64_C(0x100000001b3);
+    }
+    return h;
+}

@@ -7,6 +7,8 @@
 #ifndef CT_UTIL_H
 #define CT_UTIL_H
 
+#include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 /* Exit statuses of the command-line program. */
@@ -62,5 +64,9 @@ int ct_path_join(const ct_io *io, char *buf, size_t size, const char *dir,
 
 /* Create directory dir if needed; 0, or CT_EXIT_FAIL (error printed). */
 int ct_make_dir(const ct_io *io, const char *dir);
+
+/* FNV-1a 64 of n bytes at p, continuing from h (start: CT_FNV_BASIS). */
+#define CT_FNV_BASIS UINT64_C(0xcbf29ce484222325)
+uint64_t ct_fnv1a(uint64_t h, const void *p, size_t n);
 
 #endif /* CT_UTIL_H */

@@ -47,7 +47,7 @@ say "crusher-fw.pc Cflags: $(pkg-config --cflags crusher-fw)"
 # The clients run the library's defaults, the firmware's mesh (config.h
 # CM_FLOW_DEFAULT_NX x NY); crusher run's default is the host's 48 x 32.
 cli_run() { # trace csv
-    "$CLI" run --trace "$1" --set nx=12 --set ny=8 --csv "$2" > /dev/null 2>&1 ||
+    "$CLI" run --trace "$1" --set rom=off --set nx=12 --set ny=8 --csv "$2" > /dev/null 2>&1 ||
         fail "crusher run --trace $1"
 }
 
