@@ -692,7 +692,7 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_HIST 48       /* kept reduced solutions the predictor
                               * searches: a stroke of up to 48 samples   */
 #endif
-#define CM_ROM_VERSION 4u
+#define CM_ROM_VERSION 5u
 #define CM_ROM_SCENE_N 23    /* flow parameters a basis is trained for   */
 /* A basis fits a model whose cm_rom_scene values all agree with its own
  * within this relative tolerance (a float build's parameters differ from
@@ -710,6 +710,15 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_RES_FACTOR CM_R(1.0)
 #endif
 #define CM_ROM_MAGIC 0x4d4f5243u /* "CROM" */
+/* The fine trainer's output correction (docs/rom.md "The fine trainer's
+ * correction"): the flow outputs Q_out and mean_speed of a tick are
+ * multiplied by exp(c_k . phi), phi = (1, s, s^2, ln lambda_out_flux) with
+ * s = (p_h - ph_lo) / (ph_hi - ph_lo), the exponent held within
+ * +-CM_ROM_CORR_MAX.  The size outputs are left as they are. */
+#define CM_ROM_NCORR 2
+#define CM_ROM_NFEAT 4
+#define CM_ROM_CORR_MAX CM_R(0.5)
+#define CM_ROM_MAX_FINE 4096 /* the fine trainer's nx, ny, at most       */
 
 /* Errors of the reduced model (cm_rom_check, cm_rom_from_bytes,
  * cm_model_set_rom): the model is left untouched. */
@@ -741,6 +750,10 @@ typedef struct {
                                 * r_scale, calibrated by the trainer on
                                 * its own reduced ticks (docs/rom.md
                                 * "Certificate"; at least tick_tol)     */
+    int fine_nx, fine_ny;      /* the mesh of the fine trainer whose
+                                * outputs corr maps to; 0 0: none, the
+                                * outputs are the model's own          */
+    real_t corr[CM_ROM_NCORR][CM_ROM_NFEAT]; /* c_k of the correction   */
     real_t zbar[CM_ROM_MAX_Z]; /* the snapshots' mean                    */
     real_t V[CM_ROM_MAX_Z][CM_ROM_MAX_MODES]; /* modes, W-orthonormal    */
     real_t P[CM_ROM_MAX_Z][CM_ROM_MAX_TEST];  /* test basis Psi, orthonormal */

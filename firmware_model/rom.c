@@ -70,7 +70,10 @@ static int sizes_ok(const cm_rom_basis *b)
            b->r <= CM_ROM_MAX_MODES && b->nt >= b->r && b->nj >= 0 &&
            b->nj <= CM_ROM_MAX_JAC &&
            b->nt <= CM_ROM_MAX_TEST && b->ns >= 1 &&
-           b->ns <= CM_ROM_MAX_SAMPLE;
+           b->ns <= CM_ROM_MAX_SAMPLE && b->fine_nx >= 0 &&
+           b->fine_nx <= CM_ROM_MAX_FINE && b->fine_ny >= 0 &&
+           b->fine_ny <= CM_ROM_MAX_FINE &&
+           (b->fine_nx > 0) == (b->fine_ny > 0);
 }
 
 static int values_ok(const cm_rom_basis *b)
@@ -78,7 +81,8 @@ static int values_ok(const cm_rom_basis *b)
     const int ne = b->nx * b->ny;
     int ok = b->ph_lo <= b->ph_hi && b->lam_lo <= b->lam_hi &&
              b->res_tol >= CM_R(0.0) && b->res_tol < CM_REAL_MAX &&
-             all_finite(b->scene, CM_ROM_SCENE_N);
+             all_finite(b->scene, CM_ROM_SCENE_N) &&
+             all_finite(&b->corr[0][0], CM_ROM_NCORR * CM_ROM_NFEAT);
     for (int k = 0; k < 4; k++) {
         ok &= b->wq[k] > CM_R(0.0) && b->wq[k] < CM_REAL_MAX;
     }
@@ -141,6 +145,28 @@ int cm__rom_fits(const cm_rom_basis *b, const cm_flow_params *prm)
         ok &= d <= CM_ROM_SCENE_RTOL * (CM_R(1.0) + CM_FABS(v[k]));
     }
     return ok;
+}
+
+void cm__rom_correct(const cm_rom_basis *b, real_t ph, int flow_new,
+                     cm_outputs *o)
+{
+    if (b == NULL || b->fine_nx <= 0 || !(o->lambda_out_flux > CM_R(0.0))) {
+        return;
+    }
+    const real_t span = b->ph_hi - b->ph_lo;
+    const real_t s = span > CM_R(0.0) ? (ph - b->ph_lo) / span : CM_R(0.0);
+    const real_t phi[CM_ROM_NFEAT] = {CM_R(1.0), s, s * s,
+                                      CM_LOG(o->lambda_out_flux)};
+    real_t *y[CM_ROM_NCORR] = {&o->Q_out, &o->mean_speed};
+    for (int k = 0; flow_new && k < CM_ROM_NCORR; k++) {
+        real_t e = CM_R(0.0);
+        for (int i = 0; i < CM_ROM_NFEAT; i++) {
+            e += b->corr[k][i] * phi[i];
+        }
+        e = e > CM_ROM_CORR_MAX ? CM_ROM_CORR_MAX : e;
+        e = e < -CM_ROM_CORR_MAX ? -CM_ROM_CORR_MAX : e;
+        *y[k] *= CM_EXP(e);
+    }
 }
 
 /* ---------------------------------------------------------------------- */

@@ -56,6 +56,12 @@ int cm__rom_start(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info);
  * later fallback tick's predictor reads. */
 void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out);
 
+/* The fine trainer's correction of a tick's flow outputs o at sample ph
+ * (crusher.h CM_ROM_NCORR; nothing without one).  flow_new 0 (the flow
+ * was skipped) leaves them, kept corrected from the tick before. */
+void cm__rom_correct(const cm_rom_basis *b, real_t ph, int flow_new,
+                     cm_outputs *o);
+
 /* Reduced coordinates of f's state after a full-order tick. */
 void cm__rom_resync(cm_rom *s, cm_flow *f);
 

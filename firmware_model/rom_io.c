@@ -3,9 +3,10 @@
  *
  * Layout, every word little-endian (the byte order of every target this
  * library builds for; a big-endian reader fails the magic):
- *   u32 magic, version, real_size, iters, nx, ny, nb, nz, r, nt, ns, nj
- *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi, res_tol
- *                                                 (real_size bytes each)
+ *   u32 magic, version, real_size, iters, nx, ny, nb, nz, r, nt, ns, nj,
+ *       fine_nx, fine_ny
+ *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi, res_tol,
+ *        corr[CM_ROM_NCORR][CM_ROM_NFEAT]        (real_size bytes each)
  *   real zbar[nz], V[nz][r], P[nz][nt] (row by row), we[ns],
  *        per tabulated state: aj[r], phj, Jt[nt][r], psi[nz]
  *   u32 se[ns]
@@ -18,8 +19,8 @@
 
 #include "crusher.h"
 
-#define HDR_WORDS 12
-#define HDR_REALS (9 + CM_ROM_SCENE_N)
+#define HDR_WORDS 14
+#define HDR_REALS (9 + CM_ROM_SCENE_N + CM_ROM_NCORR * CM_ROM_NFEAT)
 
 typedef struct {
     unsigned char *p;
@@ -98,7 +99,7 @@ static void put_header(wbuf *w, const cm_rom_basis *b)
         b->magic, b->version, b->real_size, b->iters,
         (unsigned)b->nx, (unsigned)b->ny, (unsigned)b->nb,
         (unsigned)b->nz, (unsigned)b->r, (unsigned)b->nt, (unsigned)b->ns,
-        (unsigned)b->nj};
+        (unsigned)b->nj, (unsigned)b->fine_nx, (unsigned)b->fine_ny};
     for (int k = 0; k < HDR_WORDS; k++) {
         put_u32(w, hdr[k]);
     }
@@ -113,6 +114,11 @@ static void put_header(wbuf *w, const cm_rom_basis *b)
     put_real(w, b->lam_lo);
     put_real(w, b->lam_hi);
     put_real(w, b->res_tol);
+    for (int k = 0; k < CM_ROM_NCORR; k++) {
+        for (int i = 0; i < CM_ROM_NFEAT; i++) {
+            put_real(w, b->corr[k][i]);
+        }
+    }
 }
 
 static void put_table(wbuf *w, const cm_rom_basis *b)
@@ -205,6 +211,8 @@ static int read_header(rbuf *r, cm_rom_basis *b)
     b->nt = (int)h[9];
     b->ns = (int)h[10];
     b->nj = (int)h[11];
+    b->fine_nx = h[12] <= (unsigned)CM_ROM_MAX_FINE ? (int)h[12] : -1;
+    b->fine_ny = h[13] <= (unsigned)CM_ROM_MAX_FINE ? (int)h[13] : -1;
     return CM_OK;
 }
 
@@ -243,6 +251,11 @@ static int read_arrays(rbuf *r, cm_rom_basis *b)
     bad |= get_real(r, &b->lam_lo);
     bad |= get_real(r, &b->lam_hi);
     bad |= get_real(r, &b->res_tol);
+    for (int k = 0; k < CM_ROM_NCORR; k++) {
+        for (int i = 0; i < CM_ROM_NFEAT; i++) {
+            bad |= get_real(r, &b->corr[k][i]);
+        }
+    }
     for (int i = 0; i < b->nz; i++) {
         bad |= get_real(r, &b->zbar[i]);
     }

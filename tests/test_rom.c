@@ -725,6 +725,90 @@ static void test_init_rom_refused(void **state)
     assert_false(cm_model_ready(&g_m));
 }
 
+/* ---- the fine trainer's output correction ----------------------------------- */
+static cm_model g_fine;
+static cm_rom_basis g_bf, g_bx;
+
+/* Mean Q_out and mean_speed of ticks k0 + 1 .. k1 of the reference stroke
+ * on m (k counted from the init). */
+static void stroke_means(cm_model *m, int k1, int k0, double *q, double *u)
+{
+    cm_outputs o;
+    *q = 0.0;
+    *u = 0.0;
+    for (int k = 1; k <= k1; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(m, ph, &o), CM_OK);
+        if (k > k0) {
+            *q += (double)o.Q_out / (k1 - k0);
+            *u += (double)o.mean_speed / (k1 - k0);
+        }
+    }
+}
+
+/* Trained beside the full model on 16 x 8 (rom_train.c fine_correction),
+ * the 8 x 4 reduced tick's flow outputs move to the 16 x 8 model's: over
+ * strokes 7 and 8, beyond the 6 the training ran (on a stroke widened by
+ * 5 %), its mean Q_out and mean_speed are within 1.5 % of the 16 x 8 run
+ * (-1.04 % and -1.00 % measured), and the 8 x 4 full tick is more than 2
+ * times as far (-5.14 %, -2.64 %).  The file keeps the correction; a
+ * forged one is held to exp(CM_ROM_CORR_MAX) or refused. */
+static void test_fine_correction(void **state)
+{
+    ct_rom_opts o;
+    ct_rom_report rep;
+    cm_model_params prm = scene(), pf = scene();
+    double qr, ur, qc, uc, qf, uf;
+    (void)state;
+    ct_rom_default_opts(&prm, 1.0, &o);
+    o.strokes = 6;
+    o.fine_nx = 16;
+    o.fine_ny = 8;
+    assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &g_bf, &rep), CM_OK);
+    assert_int_equal(g_bf.fine_nx, 16);
+    assert_true(rep.corr_rows > 100 && rep.corr_fit[0] < rep.corr_rms[0]);
+    pf.flow.nx = 16;
+    pf.flow.ny = 8;
+    assert_int_equal(cm_model_init(&g_fine, &pf, CM_R(0.7)), CM_OK);
+    stroke_means(&g_fine, 160, 120, &qf, &uf);
+    start_pair_with(&prm, &g_bf);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 1), CM_OK);
+    stroke_means(&g_m, 160, 120, &qc, &uc);
+    stroke_means(&g_full, 160, 120, &qr, &ur);
+    print_message("  mean Q_out over strokes 7-8: 16 x 8 %.7g, 8 x 4 full "
+                  "%.7g (%+.2f %%), corrected reduced %.7g (%+.2f %%); "
+                  "mean_speed %+.2f %% -> %+.2f %%\n",
+                  qf, qr, 100 * (qr / qf - 1), qc, 100 * (qc / qf - 1),
+                  100 * (ur / uf - 1), 100 * (uc / uf - 1));
+    assert_true(fabs(qc / qf - 1.0) < 1.5e-2 && fabs(uc / uf - 1.0) < 1.5e-2);
+    assert_true(fabs(qr / qf - 1.0) > 2.0 * fabs(qc / qf - 1.0));
+    assert_true(fabs(ur / uf - 1.0) > 2.0 * fabs(uc / uf - 1.0));
+    /* the byte image keeps it */
+    const long n = cm_rom_to_bytes(&g_bf, g_buf, (long)sizeof g_buf);
+    assert_true(n > 0);
+    assert_int_equal(cm_rom_from_bytes(g_buf, n, &g_bx), CM_OK);
+    assert_int_equal(g_bx.fine_ny, 8);
+    assert_memory_equal(g_bx.corr, g_bf.corr, sizeof g_bf.corr);
+    /* forged: the exponent held at CM_ROM_CORR_MAX, then refused values */
+    cm_outputs a, b;
+    g_bx.corr[0][0] = CM_R(0.0);
+    g_bx.corr[0][1] = g_bx.corr[0][2] = g_bx.corr[0][3] = CM_R(0.0);
+    start_pair_with(&prm, &g_bx);
+    assert_int_equal(cm_model_step(&g_m, CM_R(0.8), &a), CM_OK);
+    g_bx.corr[0][0] = CM_R(40.0);
+    start_pair_with(&prm, &g_bx);
+    assert_int_equal(cm_model_step(&g_m, CM_R(0.8), &b), CM_OK);
+    assert_true(fabs((double)(b.Q_out / a.Q_out) - exp((double)CM_ROM_CORR_MAX)) <
+                1e-5);
+    assert_true(b.mean_speed == a.mean_speed);
+    g_bx.corr[1][2] = (real_t)NAN;
+    assert_int_equal(cm_rom_check(&g_bx), CM_ERR_ROM_FORMAT);
+    g_bx.corr[1][2] = CM_R(0.0);
+    g_bx.fine_ny = 0;
+    assert_int_equal(cm_rom_check(&g_bx), CM_ERR_ROM_CONFIG);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -746,6 +830,7 @@ int main(void)
         cmocka_unit_test(test_restart_after_hold),
         cmocka_unit_test(test_init_rom),
         cmocka_unit_test(test_init_rom_refused),
+        cmocka_unit_test(test_fine_correction),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

@@ -14,7 +14,7 @@
 
 enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_ITERS, OPT_MAX_TICKS, OPT_TEST,
        OPT_STROKES, OPT_MARGIN, OPT_R, OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC,
-       OPT_ETEST, OPT_C, OPT_JSON, OPT_ROM, OPT_SVG, N_OPTS };
+       OPT_ETEST, OPT_FINE, OPT_C, OPT_JSON, OPT_ROM, OPT_SVG, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"-o", "FILE", "build: write the reduced model to FILE"},
@@ -39,6 +39,10 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--jacobians", "N", "build: tabulated reduced Jacobians (32; 0: none)"},
     {"--test-space", "error|residual",
      "build: test vectors spanning J V (residual, default) or J^-T W V"},
+    {"--fine", "NXxNY",
+     "build: fit the outputs' correction to the full model on this finer "
+     "mesh, run beside the trainer (docs/rom.md \"The fine trainer's "
+     "correction\"; default none)"},
     {"--c", "FILE", "build: also write the model as C source of const tables"},
     {"--json", NULL, "print the training report as one JSON line"},
     {"--rom", "FILE", "compare: the reduced model to run"},
@@ -113,6 +117,13 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
         bad |= strcmp(v, "error") != 0 && strcmp(v, "residual") != 0;
         o->error_test = strcmp(v, "error") == 0;
     }
+    if (a->given[OPT_FINE]) {
+        char tail = '\0';
+        bad |= sscanf(a->value[OPT_FINE], "%dx%d%c", &o->fine_nx, &o->fine_ny,
+                      &tail) != 2 ||
+               o->fine_nx < 1 || o->fine_nx > CM_MAX_NX || o->fine_ny < 1 ||
+               o->fine_ny > CM_MAX_NY;
+    }
     if (a->given[OPT_R])
         o->n_R = parse_list(a->value[OPT_R], o->R, CT_ROM_MAX_TRAJ);
     if (a->given[OPT_LAM])
@@ -147,12 +158,17 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                       "\"ecsw_rows\":%d,\"ecsw_fit\":%.4g,"
                       "\"ecsw_holdout\":%.4g,\"proj_Q_err\":%.4g,"
                       "\"res_tol\":%.4g,\"calib_ticks\":%d,"
-                      "\"calib_ok\":%d,\"seconds\":%.3f}\n",
+                      "\"calib_ok\":%d,\"fine\":\"%dx%d\","
+                      "\"corr_rows\":%d,\"corr_rms_Q\":%.4g,"
+                      "\"corr_fit_Q\":%.4g,\"corr_rms_mean_speed\":%.4g,"
+                      "\"corr_fit_mean_speed\":%.4g,\"seconds\":%.3f}\n",
                       b->r, b->iters, b->ns, r->snapshots, r->ticks,
                       r->strokes, r->unsettled, r->energy_lost,
                       r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
                       r->ecsw_holdout, r->proj_q_err, r->res_tol,
-                      r->calib_ticks, r->calib_ok, r->seconds);
+                      r->calib_ticks, r->calib_ok, b->fine_nx, b->fine_ny,
+                      r->corr_rows, r->corr_rms[0], r->corr_fit[0],
+                      r->corr_rms[1], r->corr_fit[1], r->seconds);
         return;
     }
     (void)fprintf(f,
@@ -170,6 +186,13 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   b->r + 1, r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
                   r->ecsw_holdout, r->proj_q_err, r->res_tol, r->calib_ok,
                   r->calib_ticks, b->iters, r->seconds);
+    if (b->fine_nx > 0)
+        (void)fprintf(f,
+                      "fine correction: to %d x %d on %d ticks; rms of "
+                      "ln(fine/coarse) Q_out %.3g -> %.3g, M|u| %.3g -> "
+                      "%.3g\n",
+                      b->fine_nx, b->fine_ny, r->corr_rows, r->corr_rms[0],
+                      r->corr_fit[0], r->corr_rms[1], r->corr_fit[1]);
 }
 
 static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
@@ -230,10 +253,12 @@ static int cmd_info(const ct_io *io, const ct_args *a)
     (void)fprintf(io->out,
                   "%s: version %u, %s, mesh %d x %d (nb %d), %d unknowns, "
                   "%d modes, %d sampled elements, %u chord iterations, "
-                  "p_h in [%.4g, %.4g], lambda in [%.4g, %.4g]\n",
+                  "p_h in [%.4g, %.4g], lambda in [%.4g, %.4g], outputs "
+                  "corrected to %d x %d (0 x 0: none)\n",
                   a->pos[1], b.version, b.real_size == 8 ? "double" : "float",
                   b.nx, b.ny, b.nb, b.nz, b.r, b.ns, b.iters, (double)b.ph_lo,
-                  (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi);
+                  (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi,
+                  b.fine_nx, b.fine_ny);
     return 0;
 }
 

@@ -104,9 +104,16 @@ static void c_header(FILE *f, const cm_rom_basis *b)
     (void)fputs("},\n  {", f);
     c_reals(f, b->scene, CM_ROM_SCENE_N);
     (void)fprintf(f, "},\n  CM_R(%.17g), CM_R(%.17g), CM_R(%.17g), "
-                     "CM_R(%.17g), CM_R(%.17g),\n  {",
+                     "CM_R(%.17g), CM_R(%.17g),\n  %d, %d,\n  {",
                   (double)b->ph_lo, (double)b->ph_hi, (double)b->lam_lo,
-                  (double)b->lam_hi, (double)b->res_tol);
+                  (double)b->lam_hi, (double)b->res_tol, b->fine_nx,
+                  b->fine_ny);
+    for (int k = 0; k < CM_ROM_NCORR; k++) {
+        (void)fputs(k > 0 ? ", {" : "{", f);
+        c_reals(f, b->corr[k], CM_ROM_NFEAT);
+        (void)fputs("}", f);
+    }
+    (void)fputs("},\n  {", f);
 }
 
 int ct_rom_write_c(const ct_io *io, const char *path, const cm_rom_basis *b)

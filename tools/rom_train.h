@@ -53,6 +53,8 @@ typedef struct {
     int jacobians;      /* tabulated reduced Jacobians (<= CM_ROM_MAX_JAC)  */
     int error_test;     /* 1: test space spanned by J^-T W V (the reduced
                          * solution ~ the W-projection), 0: by J V (LSPG) */
+    int fine_nx, fine_ny; /* > 0: fit the outputs' correction to the full
+                         * model on this mesh (b->corr); 0: none          */
 } ct_rom_opts;
 
 /* The calibrated residual bound is this times the largest residual of an
@@ -79,6 +81,9 @@ typedef struct {
     int calib_ticks;     /* reduced ticks of the certificate's calibration  */
     int calib_ok;        /* of them within CM_ROM_QERR_TOL of the trainer   */
     double res_tol;      /* the calibrated residual bound (b->res_tol)      */
+    int corr_rows;       /* ticks the fine correction was fitted on          */
+    double corr_rms[CM_ROM_NCORR]; /* rms of ln(fine / coarse) before and */
+    double corr_fit[CM_ROM_NCORR]; /* after the correction, per output    */
     double seconds;      /* wall time of the training                      */
     const char *stage;   /* the step that failed (or the last one run)       */
 } ct_rom_report;
