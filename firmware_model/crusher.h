@@ -712,11 +712,17 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_MAGIC 0x4d4f5243u /* "CROM" */
 /* The fine trainer's output correction (docs/rom.md "The fine trainer's
  * correction"): the flow outputs Q_out and mean_speed of a tick are
- * multiplied by exp(c_k . phi), phi = (1, s, s^2, ln lambda_out_flux) with
- * s = (p_h - ph_lo) / (ph_hi - ph_lo), the exponent held within
- * +-CM_ROM_CORR_MAX.  The size outputs are left as they are. */
+ * multiplied by exp(y), y the inverse-distance mean of ln(fine / coarse)
+ * over the CM_ROM_KNN training ticks nearest in the features (s, ln
+ * lambda_out_flux, ln Q_out), s = (p_h - ph_lo) / (ph_hi - ph_lo), each
+ * scaled by its training range; |y| at most CM_ROM_CORR_MAX.  The size
+ * outputs are left as they are. */
 #define CM_ROM_NCORR 2
-#define CM_ROM_NFEAT 4
+#define CM_ROM_NKF 3
+#define CM_ROM_KNN 4
+#ifndef CM_ROM_MAX_KNN
+#define CM_ROM_MAX_KNN 512   /* training ticks of the correction, at most */
+#endif
 #define CM_ROM_CORR_MAX CM_R(0.5)
 #define CM_ROM_MAX_FINE 4096 /* the fine trainer's nx, ny, at most       */
 
@@ -750,10 +756,12 @@ typedef struct {
                                 * r_scale, calibrated by the trainer on
                                 * its own reduced ticks (docs/rom.md
                                 * "Certificate"; at least tick_tol)     */
-    int fine_nx, fine_ny;      /* the mesh of the fine trainer whose
-                                * outputs corr maps to; 0 0: none, the
-                                * outputs are the model's own          */
-    real_t corr[CM_ROM_NCORR][CM_ROM_NFEAT]; /* c_k of the correction   */
+    int fine_nx, fine_ny;      /* the mesh of the fine trainer the
+                                * correction maps to; 0 0: none        */
+    int nk;                    /* its training ticks (0 with none)     */
+    real_t kscale[CM_ROM_NKF]; /* 1 / the range of each feature         */
+    real_t kx[CM_ROM_MAX_KNN][CM_ROM_NKF]; /* their features, unscaled  */
+    real_t ky[CM_ROM_MAX_KNN][CM_ROM_NCORR]; /* ln(fine / coarse)        */
     real_t zbar[CM_ROM_MAX_Z]; /* the snapshots' mean                    */
     real_t V[CM_ROM_MAX_Z][CM_ROM_MAX_MODES]; /* modes, W-orthonormal    */
     real_t P[CM_ROM_MAX_Z][CM_ROM_MAX_TEST];  /* test basis Psi, orthonormal */

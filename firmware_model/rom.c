@@ -73,7 +73,8 @@ static int sizes_ok(const cm_rom_basis *b)
            b->ns <= CM_ROM_MAX_SAMPLE && b->fine_nx >= 0 &&
            b->fine_nx <= CM_ROM_MAX_FINE && b->fine_ny >= 0 &&
            b->fine_ny <= CM_ROM_MAX_FINE &&
-           (b->fine_nx > 0) == (b->fine_ny > 0);
+           (b->fine_nx > 0) == (b->fine_ny > 0) && b->nk >= 0 &&
+           b->nk <= CM_ROM_MAX_KNN && (b->nk >= CM_ROM_KNN) == (b->fine_nx > 0);
 }
 
 static int values_ok(const cm_rom_basis *b)
@@ -82,7 +83,11 @@ static int values_ok(const cm_rom_basis *b)
     int ok = b->ph_lo <= b->ph_hi && b->lam_lo <= b->lam_hi &&
              b->res_tol >= CM_R(0.0) && b->res_tol < CM_REAL_MAX &&
              all_finite(b->scene, CM_ROM_SCENE_N) &&
-             all_finite(&b->corr[0][0], CM_ROM_NCORR * CM_ROM_NFEAT);
+             all_finite(&b->kx[0][0], b->nk * CM_ROM_NKF) &&
+             all_finite(&b->ky[0][0], b->nk * CM_ROM_NCORR);
+    for (int k = 0; k < CM_ROM_NKF && b->nk > 0; k++) {
+        ok &= b->kscale[k] > CM_R(0.0) && b->kscale[k] < CM_REAL_MAX;
+    }
     for (int k = 0; k < 4; k++) {
         ok &= b->wq[k] > CM_R(0.0) && b->wq[k] < CM_REAL_MAX;
     }
@@ -147,26 +152,80 @@ int cm__rom_fits(const cm_rom_basis *b, const cm_flow_params *prm)
     return ok;
 }
 
+/* The CM_ROM_KNN training ticks of b nearest q (scaled squared
+ * distances), tick skip left out: their indices in near[], distances in
+ * d2[], ascending. */
+static void nearest(const cm_rom_basis *b, const real_t *q, int skip,
+                    int *near, real_t *d2)
+{
+    for (int n = 0; n < CM_ROM_KNN; n++) {
+        near[n] = 0;
+        d2[n] = CM_REAL_MAX;
+    }
+    for (int t = 0; t < b->nk; t++) {
+        real_t d = CM_R(0.0);
+        for (int k = 0; k < CM_ROM_NKF; k++) {
+            const real_t e = (q[k] - b->kx[t][k]) * b->kscale[k];
+            d += e * e;
+        }
+        d = t == skip ? CM_REAL_MAX : d;
+        /* insertion into the sorted CM_ROM_KNN (a fixed, bounded pass) */
+        for (int n = CM_ROM_KNN - 1; n >= 0 && d < d2[n]; n--) {
+            if (n + 1 < CM_ROM_KNN) {
+                d2[n + 1] = d2[n];
+                near[n + 1] = near[n];
+            }
+            d2[n] = d;
+            near[n] = t;
+        }
+    }
+}
+
+void cm__rom_knn(const cm_rom_basis *b, const real_t *q, int skip,
+                 real_t *y)
+{
+    int near[CM_ROM_KNN];
+    real_t d2[CM_ROM_KNN], wsum = CM_R(0.0);
+    nearest(b, q, skip, near, d2);
+    for (int k = 0; k < CM_ROM_NCORR; k++) {
+        y[k] = CM_R(0.0);
+    }
+    for (int n = 0; n < CM_ROM_KNN; n++) {
+        const real_t w = CM_R(1.0) / (d2[n] + CM_R(1e-6));
+        wsum += w;
+        for (int k = 0; k < CM_ROM_NCORR; k++) {
+            y[k] += w * b->ky[near[n]][k];
+        }
+    }
+    for (int k = 0; k < CM_ROM_NCORR; k++) {
+        const real_t e = y[k] / wsum;
+        y[k] = e > CM_ROM_CORR_MAX    ? CM_ROM_CORR_MAX
+               : e < -CM_ROM_CORR_MAX ? -CM_ROM_CORR_MAX
+                                      : e;
+    }
+}
+
+void cm__rom_features(const cm_rom_basis *b, real_t ph,
+                      const cm_outputs *o, real_t *q)
+{
+    const real_t span = b->ph_hi - b->ph_lo;
+    q[0] = span > CM_R(0.0) ? (ph - b->ph_lo) / span : CM_R(0.0);
+    q[1] = CM_LOG(o->lambda_out_flux);
+    q[2] = CM_LOG(o->Q_out);
+}
+
 void cm__rom_correct(const cm_rom_basis *b, real_t ph, int flow_new,
                      cm_outputs *o)
 {
-    if (b == NULL || b->fine_nx <= 0 || !(o->lambda_out_flux > CM_R(0.0))) {
+    if (b == NULL || b->nk < CM_ROM_KNN || !flow_new ||
+        !(o->lambda_out_flux > CM_R(0.0)) || !(o->Q_out > CM_R(0.0))) {
         return;
     }
-    const real_t span = b->ph_hi - b->ph_lo;
-    const real_t s = span > CM_R(0.0) ? (ph - b->ph_lo) / span : CM_R(0.0);
-    const real_t phi[CM_ROM_NFEAT] = {CM_R(1.0), s, s * s,
-                                      CM_LOG(o->lambda_out_flux)};
-    real_t *y[CM_ROM_NCORR] = {&o->Q_out, &o->mean_speed};
-    for (int k = 0; flow_new && k < CM_ROM_NCORR; k++) {
-        real_t e = CM_R(0.0);
-        for (int i = 0; i < CM_ROM_NFEAT; i++) {
-            e += b->corr[k][i] * phi[i];
-        }
-        e = e > CM_ROM_CORR_MAX ? CM_ROM_CORR_MAX : e;
-        e = e < -CM_ROM_CORR_MAX ? -CM_ROM_CORR_MAX : e;
-        *y[k] *= CM_EXP(e);
-    }
+    real_t q[CM_ROM_NKF], y[CM_ROM_NCORR];
+    cm__rom_features(b, ph, o, q);
+    cm__rom_knn(b, q, -1, y);
+    o->Q_out *= CM_EXP(y[0]);
+    o->mean_speed *= CM_EXP(y[1]);
 }
 
 /* ---------------------------------------------------------------------- */

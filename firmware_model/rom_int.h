@@ -62,6 +62,14 @@ void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out);
 void cm__rom_correct(const cm_rom_basis *b, real_t ph, int flow_new,
                      cm_outputs *o);
 
+/* The correction's features q[CM_ROM_NKF] of outputs o at sample ph (o's
+ * lambda_out_flux and Q_out > 0), and its log factors y[CM_ROM_NCORR] at
+ * q from the table of b, training tick skip left out (-1: none). */
+void cm__rom_features(const cm_rom_basis *b, real_t ph,
+                      const cm_outputs *o, real_t *q);
+void cm__rom_knn(const cm_rom_basis *b, const real_t *q, int skip,
+                 real_t *y);
+
 /* Reduced coordinates of f's state after a full-order tick. */
 void cm__rom_resync(cm_rom *s, cm_flow *f);
 

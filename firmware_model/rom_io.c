@@ -4,11 +4,12 @@
  * Layout, every word little-endian (the byte order of every target this
  * library builds for; a big-endian reader fails the magic):
  *   u32 magic, version, real_size, iters, nx, ny, nb, nz, r, nt, ns, nj,
- *       fine_nx, fine_ny
+ *       fine_nx, fine_ny, nk
  *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi, res_tol,
- *        corr[CM_ROM_NCORR][CM_ROM_NFEAT]        (real_size bytes each)
+ *        kscale[CM_ROM_NKF]                      (real_size bytes each)
  *   real zbar[nz], V[nz][r], P[nz][nt] (row by row), we[ns],
- *        per tabulated state: aj[r], phj, Jt[nt][r], psi[nz]
+ *        per tabulated state: aj[r], phj, Jt[nt][r], psi[nz],
+ *        per correction tick: kx[CM_ROM_NKF], ky[CM_ROM_NCORR]
  *   u32 se[ns]
  *   u32 FNV-1a of every byte before it
  * A reader checks the size from the header before it reads any array, so
@@ -19,8 +20,8 @@
 
 #include "crusher.h"
 
-#define HDR_WORDS 14
-#define HDR_REALS (9 + CM_ROM_SCENE_N + CM_ROM_NCORR * CM_ROM_NFEAT)
+#define HDR_WORDS 15
+#define HDR_REALS (9 + CM_ROM_SCENE_N + CM_ROM_NKF)
 
 typedef struct {
     unsigned char *p;
@@ -86,10 +87,11 @@ static int get_real(rbuf *r, real_t *v) { return get(r, v, (long)sizeof *v); }
 static long image_size(const cm_rom_basis *b)
 {
     const long rs = (long)sizeof(real_t), nz = b->nz, r = b->r, nt = b->nt;
-    const long ns = b->ns, nj = b->nj;
+    const long ns = b->ns, nj = b->nj, nk = b->nk;
     return 4L * HDR_WORDS +
            rs * ((long)HDR_REALS + nz + nz * (r + nt) + ns +
-                 nj * (r * (1 + nt) + 1) + nj * nz) +
+                 nj * (r * (1 + nt) + 1) + nj * nz +
+                 nk * (CM_ROM_NKF + CM_ROM_NCORR)) +
            4L * ns + 4L;
 }
 
@@ -99,7 +101,8 @@ static void put_header(wbuf *w, const cm_rom_basis *b)
         b->magic, b->version, b->real_size, b->iters,
         (unsigned)b->nx, (unsigned)b->ny, (unsigned)b->nb,
         (unsigned)b->nz, (unsigned)b->r, (unsigned)b->nt, (unsigned)b->ns,
-        (unsigned)b->nj, (unsigned)b->fine_nx, (unsigned)b->fine_ny};
+        (unsigned)b->nj, (unsigned)b->fine_nx, (unsigned)b->fine_ny,
+        (unsigned)b->nk};
     for (int k = 0; k < HDR_WORDS; k++) {
         put_u32(w, hdr[k]);
     }
@@ -114,10 +117,8 @@ static void put_header(wbuf *w, const cm_rom_basis *b)
     put_real(w, b->lam_lo);
     put_real(w, b->lam_hi);
     put_real(w, b->res_tol);
-    for (int k = 0; k < CM_ROM_NCORR; k++) {
-        for (int i = 0; i < CM_ROM_NFEAT; i++) {
-            put_real(w, b->corr[k][i]);
-        }
+    for (int k = 0; k < CM_ROM_NKF; k++) {
+        put_real(w, b->kscale[k]);
     }
 }
 
@@ -135,6 +136,14 @@ static void put_table(wbuf *w, const cm_rom_basis *b)
         }
         for (int i = 0; i < b->nz; i++) {
             put_real(w, b->psi[j][i]);
+        }
+    }
+    for (int t = 0; t < b->nk; t++) {
+        for (int k = 0; k < CM_ROM_NKF; k++) {
+            put_real(w, b->kx[t][k]);
+        }
+        for (int k = 0; k < CM_ROM_NCORR; k++) {
+            put_real(w, b->ky[t][k]);
         }
     }
 }
@@ -213,6 +222,10 @@ static int read_header(rbuf *r, cm_rom_basis *b)
     b->nj = (int)h[11];
     b->fine_nx = h[12] <= (unsigned)CM_ROM_MAX_FINE ? (int)h[12] : -1;
     b->fine_ny = h[13] <= (unsigned)CM_ROM_MAX_FINE ? (int)h[13] : -1;
+    if (h[14] > CM_ROM_MAX_KNN) {
+        return CM_ERR_ROM_CONFIG;
+    }
+    b->nk = (int)h[14];
     return CM_OK;
 }
 
@@ -234,6 +247,14 @@ static int get_table(rbuf *r, cm_rom_basis *b)
             bad |= get_real(r, &b->psi[j][i]);
         }
     }
+    for (int t = 0; t < b->nk; t++) {
+        for (int k = 0; k < CM_ROM_NKF; k++) {
+            bad |= get_real(r, &b->kx[t][k]);
+        }
+        for (int k = 0; k < CM_ROM_NCORR; k++) {
+            bad |= get_real(r, &b->ky[t][k]);
+        }
+    }
     return bad;
 }
 
@@ -251,10 +272,8 @@ static int read_arrays(rbuf *r, cm_rom_basis *b)
     bad |= get_real(r, &b->lam_lo);
     bad |= get_real(r, &b->lam_hi);
     bad |= get_real(r, &b->res_tol);
-    for (int k = 0; k < CM_ROM_NCORR; k++) {
-        for (int i = 0; i < CM_ROM_NFEAT; i++) {
-            bad |= get_real(r, &b->corr[k][i]);
-        }
+    for (int k = 0; k < CM_ROM_NKF; k++) {
+        bad |= get_real(r, &b->kscale[k]);
     }
     for (int i = 0; i < b->nz; i++) {
         bad |= get_real(r, &b->zbar[i]);

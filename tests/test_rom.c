@@ -750,8 +750,8 @@ static void stroke_means(cm_model *m, int k1, int k0, double *q, double *u)
 /* Trained beside the full model on 16 x 8 (rom_train.c fine_correction),
  * the 8 x 4 reduced tick's flow outputs move to the 16 x 8 model's: over
  * strokes 7 and 8, beyond the 6 the training ran (on a stroke widened by
- * 5 %), its mean Q_out and mean_speed are within 1.5 % of the 16 x 8 run
- * (-1.04 % and -1.00 % measured), and the 8 x 4 full tick is more than 2
+ * 5 %), its mean Q_out and mean_speed are within 1 % of the 16 x 8 run
+ * (-0.65 % and -0.65 % measured), and the 8 x 4 full tick is more than 2
  * times as far (-5.14 %, -2.64 %).  The file keeps the correction; a
  * forged one is held to exp(CM_ROM_CORR_MAX) or refused. */
 static void test_fine_correction(void **state)
@@ -781,7 +781,7 @@ static void test_fine_correction(void **state)
                   "mean_speed %+.2f %% -> %+.2f %%\n",
                   qf, qr, 100 * (qr / qf - 1), qc, 100 * (qc / qf - 1),
                   100 * (ur / uf - 1), 100 * (uc / uf - 1));
-    assert_true(fabs(qc / qf - 1.0) < 1.5e-2 && fabs(uc / uf - 1.0) < 1.5e-2);
+    assert_true(fabs(qc / qf - 1.0) < 1e-2 && fabs(uc / uf - 1.0) < 1e-2);
     assert_true(fabs(qr / qf - 1.0) > 2.0 * fabs(qc / qf - 1.0));
     assert_true(fabs(ur / uf - 1.0) > 2.0 * fabs(uc / uf - 1.0));
     /* the byte image keeps it */
@@ -789,23 +789,30 @@ static void test_fine_correction(void **state)
     assert_true(n > 0);
     assert_int_equal(cm_rom_from_bytes(g_buf, n, &g_bx), CM_OK);
     assert_int_equal(g_bx.fine_ny, 8);
-    assert_memory_equal(g_bx.corr, g_bf.corr, sizeof g_bf.corr);
-    /* forged: the exponent held at CM_ROM_CORR_MAX, then refused values */
+    assert_int_equal(g_bx.nk, g_bf.nk);
+    assert_memory_equal(g_bx.ky, g_bf.ky, sizeof g_bf.ky[0] * (size_t)g_bf.nk);
+    /* forged: the factor held at exp(CM_ROM_CORR_MAX), then refused values */
     cm_outputs a, b;
-    g_bx.corr[0][0] = CM_R(0.0);
-    g_bx.corr[0][1] = g_bx.corr[0][2] = g_bx.corr[0][3] = CM_R(0.0);
+    for (int t = 0; t < g_bx.nk; t++) {
+        g_bx.ky[t][0] = g_bx.ky[t][1] = CM_R(0.0);
+    }
     start_pair_with(&prm, &g_bx);
     assert_int_equal(cm_model_step(&g_m, CM_R(0.8), &a), CM_OK);
-    g_bx.corr[0][0] = CM_R(40.0);
+    for (int t = 0; t < g_bx.nk; t++) {
+        g_bx.ky[t][0] = CM_R(40.0);
+    }
     start_pair_with(&prm, &g_bx);
     assert_int_equal(cm_model_step(&g_m, CM_R(0.8), &b), CM_OK);
-    assert_true(fabs((double)(b.Q_out / a.Q_out) - exp((double)CM_ROM_CORR_MAX)) <
-                1e-5);
+    assert_true(fabs((double)(b.Q_out / a.Q_out) -
+                     exp((double)CM_ROM_CORR_MAX)) < 1e-5);
     assert_true(b.mean_speed == a.mean_speed);
-    g_bx.corr[1][2] = (real_t)NAN;
+    g_bx.kx[1][2] = (real_t)NAN;
     assert_int_equal(cm_rom_check(&g_bx), CM_ERR_ROM_FORMAT);
-    g_bx.corr[1][2] = CM_R(0.0);
+    g_bx.kx[1][2] = CM_R(0.0);
     g_bx.fine_ny = 0;
+    assert_int_equal(cm_rom_check(&g_bx), CM_ERR_ROM_CONFIG);
+    g_bx.fine_ny = 8;
+    g_bx.nk = CM_ROM_KNN - 1;
     assert_int_equal(cm_rom_check(&g_bx), CM_ERR_ROM_CONFIG);
 }
 

@@ -188,9 +188,9 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   r->calib_ticks, b->iters, r->seconds);
     if (b->fine_nx > 0)
         (void)fprintf(f,
-                      "fine correction: to %d x %d on %d ticks; rms of "
+                      "fine correction: to %d x %d, %d ticks; rms of "
                       "ln(fine/coarse) Q_out %.3g -> %.3g, M|u| %.3g -> "
-                      "%.3g\n",
+                      "%.3g (each tick left out of its own correction)\n",
                       b->fine_nx, b->fine_ny, r->corr_rows, r->corr_rms[0],
                       r->corr_fit[0], r->corr_rms[1], r->corr_fit[1]);
 }

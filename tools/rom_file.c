@@ -85,6 +85,19 @@ static void c_row(FILE *f, const real_t *v, int i, int r)
                       k > 0 ? ", " : "", i, k, (double)v[k]);
 }
 
+/* n rows of m reals (row-major at v) as {..}, {..}; one zero row when n
+ * is 0 (C11 has no empty initializer). */
+static void c_table(FILE *f, const real_t *v, int n, int m)
+{
+    if (n == 0)
+        (void)fputs("{CM_R(0)}", f);
+    for (int t = 0; t < n; t++) {
+        (void)fputs(t > 0 ? ",\n   {" : "\n   {", f);
+        c_reals(f, v + (size_t)t * (size_t)m, m);
+        (void)fputs("}", f);
+    }
+}
+
 static void c_header(FILE *f, const cm_rom_basis *b)
 {
     (void)fprintf(f,
@@ -104,15 +117,15 @@ static void c_header(FILE *f, const cm_rom_basis *b)
     (void)fputs("},\n  {", f);
     c_reals(f, b->scene, CM_ROM_SCENE_N);
     (void)fprintf(f, "},\n  CM_R(%.17g), CM_R(%.17g), CM_R(%.17g), "
-                     "CM_R(%.17g), CM_R(%.17g),\n  %d, %d,\n  {",
+                     "CM_R(%.17g), CM_R(%.17g),\n  %d, %d, %d,\n  {",
                   (double)b->ph_lo, (double)b->ph_hi, (double)b->lam_lo,
                   (double)b->lam_hi, (double)b->res_tol, b->fine_nx,
-                  b->fine_ny);
-    for (int k = 0; k < CM_ROM_NCORR; k++) {
-        (void)fputs(k > 0 ? ", {" : "{", f);
-        c_reals(f, b->corr[k], CM_ROM_NFEAT);
-        (void)fputs("}", f);
-    }
+                  b->fine_ny, b->nk);
+    c_reals(f, b->kscale, CM_ROM_NKF);
+    (void)fputs("},\n  {", f);
+    c_table(f, &b->kx[0][0], b->nk, CM_ROM_NKF);
+    (void)fputs("},\n  {", f);
+    c_table(f, &b->ky[0][0], b->nk, CM_ROM_NCORR);
     (void)fputs("},\n  {", f);
 }
 

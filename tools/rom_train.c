@@ -824,37 +824,29 @@ static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
 /* ---- the fine trainer's output correction ------------------------------- */
 static cm_model g_fine;
 
-/* phi of crusher.h CM_ROM_NCORR from the coarse outputs o at sample ph,
- * and the targets ln(y_fine / y_coarse) of Q_out and mean_speed: 0, or -1
+/* Tick t of b's correction table: the features of the coarse outputs oc
+ * at sample ph and ln(fine / coarse) of Q_out and mean_speed; 0, or -1
  * when an output is not positive. */
-static int corr_row(const cm_rom_basis *b, double ph, const cm_outputs *o,
-                    const cm_outputs *of, double *phi, double *y)
+static int corr_row(cm_rom_basis *b, int t, real_t ph, const cm_outputs *oc,
+                    const cm_outputs *of)
 {
-    const double span = (double)(b->ph_hi - b->ph_lo);
-    const double sc = span > 0.0 ? (ph - (double)b->ph_lo) / span : 0.0;
-    const double c[CM_ROM_NCORR] = {(double)o->Q_out, (double)o->mean_speed};
-    const double f[CM_ROM_NCORR] = {(double)of->Q_out,
-                                    (double)of->mean_speed};
-    for (int k = 0; k < CM_ROM_NCORR; k++)
-        if (!(c[k] > 0.0) || !(f[k] > 0.0))
-            return -1;
-    if (!(o->lambda_out_flux > 0))
+    if (!(oc->Q_out > 0) || !(oc->mean_speed > 0) ||
+        !(oc->lambda_out_flux > 0) || !(of->Q_out > 0) ||
+        !(of->mean_speed > 0))
         return -1;
-    phi[0] = 1.0;
-    phi[1] = sc;
-    phi[2] = sc * sc;
-    phi[3] = log((double)o->lambda_out_flux);
-    for (int k = 0; k < CM_ROM_NCORR; k++)
-        y[k] = log(f[k] / c[k]);
+    cm__rom_features(b, ph, oc, b->kx[t]);
+    b->ky[t][0] = (real_t)log((double)of->Q_out / (double)oc->Q_out);
+    b->ky[t][1] =
+        (real_t)log((double)of->mean_speed / (double)oc->mean_speed);
     return 0;
 }
 
 /* The coarse (g_train) and the fine (g_fine) full-order model side by side
- * on the first trajectory's samples; the rows of the ticks both ran ok and
- * solved.  Returns the rows, or a negative cm_ error. */
+ * on the first trajectory's samples; a row for every (every-th, to fit
+ * CM_ROM_MAX_KNN) tick both ran ok and solved.  The rows, or a negative
+ * cm_ error. */
 static int corr_rows(const cm_model_params *prm, const ct_rom_opts *o,
-                     const snapset *s, const cm_rom_basis *b, double *X,
-                     double *Y)
+                     const snapset *s, cm_rom_basis *b)
 {
     cm_model_params p = *prm;
     cm_outputs oc, of;
@@ -869,88 +861,72 @@ static int corr_rows(const cm_model_params *prm, const ct_rom_opts *o,
         rc = cm_model_init(&g_fine, &pf, ph0);
     if (rc != CM_OK)
         return rc;
+    const int every = (s->n0 + CM_ROM_MAX_KNN - 1) / CM_ROM_MAX_KNN;
     int n = 0;
-    for (int k = 1; k <= s->n0; k++) {
+    for (int k = 1; k <= s->n0 && n < CM_ROM_MAX_KNN; k++) {
         const real_t ph = cm_stroke_ph((real_t)s->lo0, (real_t)phh,
                                        (real_t)R,
                                        (real_t)((double)k * (double)p.dt));
         (void)cm_model_step(&g_train, ph, &oc);
         (void)cm_model_step(&g_fine, ph, &of);
-        if (oc.status != CM_STEP_OK || of.status != CM_STEP_OK ||
-            oc.flow_skipped || of.flow_skipped)
+        if (k % every != 0 || oc.status != CM_STEP_OK ||
+            of.status != CM_STEP_OK || oc.flow_skipped || of.flow_skipped)
             continue;
-        n += corr_row(b, (double)ph, &oc, &of, X + (size_t)n * CM_ROM_NFEAT,
-                      Y + (size_t)n * CM_ROM_NCORR) == 0;
+        n += corr_row(b, n, ph, &oc, &of) == 0;
     }
     return n;
 }
 
-/* Least squares c of X c = y (n rows of CM_ROM_NFEAT) by the normal
- * equations with a relative ridge of 1e-12; the rms before and after. */
-static int corr_fit(const double *X, const double *Y, int n, int k,
-                    double *c, double *rms0, double *rms1)
+/* 1 / the range of each feature over the table (1 for a constant one). */
+static void corr_scale(cm_rom_basis *b)
 {
-    enum { F = CM_ROM_NFEAT };
-    double A[F * F] = {0}, tr = 0.0, e0 = 0.0, e1 = 0.0;
-    int piv[F];
-    for (int i = 0; i < F; i++)
-        c[i] = 0.0;
-    for (int t = 0; t < n; t++) {
-        const double *x = X + (size_t)t * F;
-        const double y = Y[(size_t)t * CM_ROM_NCORR + (size_t)k];
-        for (int i = 0; i < F; i++) {
-            c[i] += x[i] * y;
-            for (int j = 0; j < F; j++)
-                A[i * F + j] += x[i] * x[j];
+    for (int k = 0; k < CM_ROM_NKF; k++) {
+        double lo = (double)b->kx[0][k], hi = lo;
+        for (int t = 1; t < b->nk; t++) {
+            lo = fmin(lo, (double)b->kx[t][k]);
+            hi = fmax(hi, (double)b->kx[t][k]);
         }
+        b->kscale[k] = (real_t)(hi > lo ? 1.0 / (hi - lo) : 1.0);
     }
-    for (int i = 0; i < F; i++)
-        tr += A[i * F + i];
-    for (int i = 0; i < F; i++)
-        A[i * F + i] += 1e-12 * tr;
-    if (rl_lu(F, A, piv) != 0)
-        return CM_ERR_SINGULAR;
-    rl_lu_solve(F, A, piv, c);
-    for (int t = 0; t < n; t++) {
-        const double *x = X + (size_t)t * F;
-        const double y = Y[(size_t)t * CM_ROM_NCORR + (size_t)k];
-        double r = y;
-        for (int i = 0; i < F; i++)
-            r -= c[i] * x[i];
-        e0 += y * y;
-        e1 += r * r;
-    }
-    *rms0 = sqrt(e0 / n);
-    *rms1 = sqrt(e1 / n);
-    return CM_OK;
 }
 
-/* b->corr fitted to the full model on the fine mesh (o->fine_nx x ny). */
+/* rms of ln(fine / coarse) over the table, and of its leave-one-out
+ * error: what the correction leaves of the fine model's difference. */
+static void corr_quality(const cm_rom_basis *b, ct_rom_report *rep)
+{
+    double e0[CM_ROM_NCORR] = {0}, e1[CM_ROM_NCORR] = {0};
+    for (int t = 0; t < b->nk; t++) {
+        real_t y[CM_ROM_NCORR];
+        cm__rom_knn(b, b->kx[t], t, y);
+        for (int k = 0; k < CM_ROM_NCORR; k++) {
+            const double a = (double)b->ky[t][k], d = a - (double)y[k];
+            e0[k] += a * a;
+            e1[k] += d * d;
+        }
+    }
+    for (int k = 0; k < CM_ROM_NCORR; k++) {
+        rep->corr_rms[k] = sqrt(e0[k] / b->nk);
+        rep->corr_fit[k] = sqrt(e1[k] / b->nk);
+    }
+}
+
+/* b's correction table from the full model on the fine mesh (o->fine_nx x
+ * o->fine_ny, docs/rom.md "The fine trainer's correction"). */
 static int fine_correction(const cm_model_params *prm, const ct_rom_opts *o,
                            const snapset *s, cm_rom_basis *b,
                            ct_rom_report *rep)
 {
-    double *X = malloc(sizeof(double) * (size_t)(s->n0 + 1) * CM_ROM_NFEAT);
-    double *Y = malloc(sizeof(double) * (size_t)(s->n0 + 1) * CM_ROM_NCORR);
-    int rc = X != NULL && Y != NULL ? corr_rows(prm, o, s, b, X, Y)
-                                    : CM_ERR_CAPACITY;
-    if (rc >= 0 && rc < 4 * CM_ROM_NFEAT)
-        rc = CT_ROM_ERR_FEW_SNAPSHOTS;
-    const int n = rc;
-    for (int k = 0; k < CM_ROM_NCORR && rc >= 0; k++) {
-        double c[CM_ROM_NFEAT];
-        rc = corr_fit(X, Y, n, k, c, &rep->corr_rms[k], &rep->corr_fit[k]);
-        for (int i = 0; i < CM_ROM_NFEAT && rc == CM_OK; i++)
-            b->corr[k][i] = (real_t)c[i];
-        rc = rc == CM_OK ? n : rc;
-    }
-    free(X);
-    free(Y);
-    if (rc < 0)
-        return rc;
-    rep->corr_rows = n;
+    const int n = corr_rows(prm, o, s, b);
+    if (n < 0)
+        return n;
+    if (n < 4 * CM_ROM_KNN)
+        return CT_ROM_ERR_FEW_SNAPSHOTS;
+    b->nk = n;
     b->fine_nx = o->fine_nx;
     b->fine_ny = o->fine_ny;
+    corr_scale(b);
+    corr_quality(b, rep);
+    rep->corr_rows = n;
     return CM_OK;
 }
 

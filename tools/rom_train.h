@@ -81,9 +81,10 @@ typedef struct {
     int calib_ticks;     /* reduced ticks of the certificate's calibration  */
     int calib_ok;        /* of them within CM_ROM_QERR_TOL of the trainer   */
     double res_tol;      /* the calibrated residual bound (b->res_tol)      */
-    int corr_rows;       /* ticks the fine correction was fitted on          */
+    int corr_rows;       /* ticks of the fine correction's table             */
     double corr_rms[CM_ROM_NCORR]; /* rms of ln(fine / coarse) before and */
-    double corr_fit[CM_ROM_NCORR]; /* after the correction, per output    */
+    double corr_fit[CM_ROM_NCORR]; /* after the correction (left out one
+                                    * tick at a time), per output        */
     double seconds;      /* wall time of the training                      */
     const char *stage;   /* the step that failed (or the last one run)       */
 } ct_rom_report;
