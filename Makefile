@@ -123,7 +123,7 @@ $(ROMONLY_LIB): $(ROMONLY_OBJ)
 	$(AR) rcs $@ $^
 $(BUILD)/rom/rom_only.rom $(BUILD)/rom/rom_only.csv &: $(CLI)
 	@mkdir -p $(BUILD)/rom
-	$(CLI) rom build $(ROM_FIX) --strokes 3 -o $(BUILD)/rom/rom_only.rom > /dev/null
+	$(CLI) rom build $(ROM_FIX) --strokes 3 --fine 16x8 -o $(BUILD)/rom/rom_only.rom > /dev/null
 	$(CLI) run $(ROM_FIX) --rom $(BUILD)/rom/rom_only.rom --rom-init \
 	  --csv $(BUILD)/rom/rom_only.csv > /dev/null
 $(BUILD)/tests/test_rom_only: tests/test_rom_only.c tests/test_util.h $(ROMONLY_LIB) \

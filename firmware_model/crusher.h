@@ -711,13 +711,14 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #endif
 #define CM_ROM_MAGIC 0x4d4f5243u /* "CROM" */
 /* The fine trainer's output correction (docs/rom.md "The fine trainer's
- * correction"): the flow outputs Q_out and mean_speed of a tick are
- * multiplied by exp(y), y the inverse-distance mean of ln(fine / coarse)
- * over the CM_ROM_KNN training ticks nearest in the features (s, ln
- * lambda_out_flux, ln Q_out), s = (p_h - ph_lo) / (ph_hi - ph_lo), each
- * scaled by its training range; |y| at most CM_ROM_CORR_MAX.  The size
- * outputs are left as they are. */
-#define CM_ROM_NCORR 2
+ * correction"): the outputs Q_out, mean_speed, lambda_out and
+ * lambda_out_flux of a tick are multiplied by exp(y), y the
+ * inverse-distance mean of ln(fine / coarse) over the CM_ROM_KNN training
+ * ticks nearest in the features (s, ln lambda_out_flux, ln Q_out) of the
+ * uncorrected outputs, s = (p_h - ph_lo) / (ph_hi - ph_lo), each scaled by
+ * its training range; |y| at most CM_ROM_CORR_MAX.  The size outputs only
+ * where ln lambda_out_flux lies within the table's range. */
+#define CM_ROM_NCORR 4
 #define CM_ROM_NKF 3
 #define CM_ROM_KNN 4
 #ifndef CM_ROM_MAX_KNN
@@ -805,6 +806,8 @@ typedef struct {
                                 * starts from the tabulated state nearest
                                 * in p_h, not from the held one         */
     real_t qerr_tol;           /* the certificate's |psi^T R| / Q_out bound */
+    real_t q_raw;              /* Q_out of the last solved flow before the
+                                * fine correction (its feature)          */
     /* the last CM_ROM_HIST kept solutions, a ring (hist_at the next slot):
      * their coordinates, samples and whether p_h rose into them; the
      * predictor's same-phase states of the strokes before (rom.c) */

@@ -155,15 +155,18 @@ int cm__rom_fits(const cm_rom_basis *b, const cm_flow_params *prm)
 /* The CM_ROM_KNN training ticks of b nearest q (scaled squared
  * distances), tick skip left out: their indices in near[], distances in
  * d2[], ascending. */
-static void nearest(const cm_rom_basis *b, const real_t *q, int skip,
-                    int *near, real_t *d2)
+static int nearest(const cm_rom_basis *b, const real_t *q, int skip,
+                   int *near, real_t *d2)
 {
+    int below = 0, above = 0; /* of the size feature q[1] */
     for (int n = 0; n < CM_ROM_KNN; n++) {
         near[n] = 0;
         d2[n] = CM_REAL_MAX;
     }
     for (int t = 0; t < b->nk; t++) {
         real_t d = CM_R(0.0);
+        below |= b->kx[t][1] <= q[1];
+        above |= b->kx[t][1] >= q[1];
         for (int k = 0; k < CM_ROM_NKF; k++) {
             const real_t e = (q[k] - b->kx[t][k]) * b->kscale[k];
             d += e * e;
@@ -179,14 +182,14 @@ static void nearest(const cm_rom_basis *b, const real_t *q, int skip,
             near[n] = t;
         }
     }
+    return below && above;
 }
 
-void cm__rom_knn(const cm_rom_basis *b, const real_t *q, int skip,
-                 real_t *y)
+int cm__rom_knn(const cm_rom_basis *b, const real_t *q, int skip, real_t *y)
 {
     int near[CM_ROM_KNN];
     real_t d2[CM_ROM_KNN], wsum = CM_R(0.0);
-    nearest(b, q, skip, near, d2);
+    const int inside = nearest(b, q, skip, near, d2);
     for (int k = 0; k < CM_ROM_NCORR; k++) {
         y[k] = CM_R(0.0);
     }
@@ -203,29 +206,43 @@ void cm__rom_knn(const cm_rom_basis *b, const real_t *q, int skip,
                : e < -CM_ROM_CORR_MAX ? -CM_ROM_CORR_MAX
                                       : e;
     }
+    return inside;
 }
 
-void cm__rom_features(const cm_rom_basis *b, real_t ph,
-                      const cm_outputs *o, real_t *q)
+void cm__rom_features(const cm_rom_basis *b, real_t ph, real_t lam_flux,
+                      real_t q_out, real_t *q)
 {
     const real_t span = b->ph_hi - b->ph_lo;
     q[0] = span > CM_R(0.0) ? (ph - b->ph_lo) / span : CM_R(0.0);
-    q[1] = CM_LOG(o->lambda_out_flux);
-    q[2] = CM_LOG(o->Q_out);
+    q[1] = CM_LOG(lam_flux);
+    q[2] = CM_LOG(q_out);
 }
 
-void cm__rom_correct(const cm_rom_basis *b, real_t ph, int flow_new,
-                     cm_outputs *o)
+void cm__rom_correct(cm_rom *s, real_t ph, int flow_new, cm_outputs *o)
 {
-    if (b == NULL || b->nk < CM_ROM_KNN || !flow_new ||
-        !(o->lambda_out_flux > CM_R(0.0)) || !(o->Q_out > CM_R(0.0))) {
+    const cm_rom_basis *b = s->b;
+    if (flow_new) {
+        s->q_raw = o->Q_out;
+    }
+    if (b == NULL || b->nk < CM_ROM_KNN || !(o->lambda_out_flux > CM_R(0.0)) ||
+        !(s->q_raw > CM_R(0.0))) {
         return;
     }
     real_t q[CM_ROM_NKF], y[CM_ROM_NCORR];
-    cm__rom_features(b, ph, o, q);
-    cm__rom_knn(b, q, -1, y);
-    o->Q_out *= CM_EXP(y[0]);
-    o->mean_speed *= CM_EXP(y[1]);
+    cm__rom_features(b, ph, o->lambda_out_flux, s->q_raw, q);
+    const int inside = cm__rom_knn(b, q, -1, y);
+    /* a skipped flow kept the flow outputs corrected from the tick before;
+     * the size outputs are new every tick, and corrected only at an outlet
+     * size within the table's (a run longer than the training's reaches
+     * sizes it never saw, where the transient's ratio does not hold) */
+    if (flow_new) {
+        o->Q_out *= CM_EXP(y[0]);
+        o->mean_speed *= CM_EXP(y[1]);
+    }
+    if (inside) {
+        o->lambda_out *= CM_EXP(y[2]);
+        o->lambda_out_flux *= CM_EXP(y[3]);
+    }
 }
 
 /* ---------------------------------------------------------------------- */

@@ -56,19 +56,19 @@ int cm__rom_start(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info);
  * later fallback tick's predictor reads. */
 void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out);
 
-/* The fine trainer's correction of a tick's flow outputs o at sample ph
- * (crusher.h CM_ROM_NCORR; nothing without one).  flow_new 0 (the flow
- * was skipped) leaves them, kept corrected from the tick before. */
-void cm__rom_correct(const cm_rom_basis *b, real_t ph, int flow_new,
-                     cm_outputs *o);
+/* The fine trainer's correction of a tick's outputs o at sample ph
+ * (crusher.h CM_ROM_NCORR; nothing without one).  flow_new: the flow was
+ * solved this tick (its Q_out is kept in s->q_raw, the feature of later
+ * ticks whose flow is skipped, whose flow outputs stay corrected). */
+void cm__rom_correct(cm_rom *s, real_t ph, int flow_new, cm_outputs *o);
 
-/* The correction's features q[CM_ROM_NKF] of outputs o at sample ph (o's
- * lambda_out_flux and Q_out > 0), and its log factors y[CM_ROM_NCORR] at
- * q from the table of b, training tick skip left out (-1: none). */
-void cm__rom_features(const cm_rom_basis *b, real_t ph,
-                      const cm_outputs *o, real_t *q);
-void cm__rom_knn(const cm_rom_basis *b, const real_t *q, int skip,
-                 real_t *y);
+/* The correction's features q[CM_ROM_NKF] at sample ph of uncorrected
+ * outputs lam_flux, q_out (> 0), and its log factors y[CM_ROM_NCORR] at q
+ * from the table of b, training tick skip left out (-1: none); 1 when
+ * q's outlet size lies within the table's range. */
+void cm__rom_features(const cm_rom_basis *b, real_t ph, real_t lam_flux,
+                      real_t q_out, real_t *q);
+int cm__rom_knn(const cm_rom_basis *b, const real_t *q, int skip, real_t *y);
 
 /* Reduced coordinates of f's state after a full-order tick. */
 void cm__rom_resync(cm_rom *s, cm_flow *f);

@@ -731,11 +731,14 @@ static cm_rom_basis g_bf, g_bx;
 
 /* Mean Q_out and mean_speed of ticks k0 + 1 .. k1 of the reference stroke
  * on m (k counted from the init). */
+static double g_lam_mean; /* stroke_means: the mean lambda_out_flux */
+
 static void stroke_means(cm_model *m, int k1, int k0, double *q, double *u)
 {
     cm_outputs o;
     *q = 0.0;
     *u = 0.0;
+    g_lam_mean = 0.0;
     for (int k = 1; k <= k1; k++) {
         const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
                                        (real_t)(0.05 * k));
@@ -743,6 +746,7 @@ static void stroke_means(cm_model *m, int k1, int k0, double *q, double *u)
         if (k > k0) {
             *q += (double)o.Q_out / (k1 - k0);
             *u += (double)o.mean_speed / (k1 - k0);
+            g_lam_mean += (double)o.lambda_out_flux / (k1 - k0);
         }
     }
 }
@@ -752,8 +756,11 @@ static void stroke_means(cm_model *m, int k1, int k0, double *q, double *u)
  * strokes 7 and 8, beyond the 6 the training ran (on a stroke widened by
  * 5 %), its mean Q_out and mean_speed are within 1 % of the 16 x 8 run
  * (-0.65 % and -0.65 % measured), and the 8 x 4 full tick is more than 2
- * times as far (-5.14 %, -2.64 %).  The file keeps the correction; a
- * forged one is held to exp(CM_ROM_CORR_MAX) or refused. */
+ * times as far (-5.14 %, -2.64 %).  Over strokes 2 and 3, whose outlet
+ * sizes the table holds, lambda_out_flux moves to less than half the 8 x 4
+ * tick's difference (-0.38 % -> -0.03 %); over 7 and 8, beyond them, it
+ * is not moved farther.  The file keeps the correction; a forged one is
+ * held to exp(CM_ROM_CORR_MAX) or refused. */
 static void test_fine_correction(void **state)
 {
     ct_rom_opts o;
@@ -772,10 +779,17 @@ static void test_fine_correction(void **state)
     pf.flow.ny = 8;
     assert_int_equal(cm_model_init(&g_fine, &pf, CM_R(0.7)), CM_OK);
     stroke_means(&g_fine, 160, 120, &qf, &uf);
+    const double lf = g_lam_mean;
     start_pair_with(&prm, &g_bf);
     assert_int_equal(cm_model_set_rom_options(&g_m, 2, 1), CM_OK);
     stroke_means(&g_m, 160, 120, &qc, &uc);
+    const double lc = g_lam_mean;
     stroke_means(&g_full, 160, 120, &qr, &ur);
+    const double lr = g_lam_mean;
+    print_message("  mean lambda_out_flux over strokes 7-8: 8 x 4 full "
+                  "%+.2f %%, corrected %+.2f %% from 16 x 8\n",
+                  100 * (lr / lf - 1), 100 * (lc / lf - 1));
+    assert_true(fabs(lc / lf - 1.0) <= fabs(lr / lf - 1.0) + 1e-3);
     print_message("  mean Q_out over strokes 7-8: 16 x 8 %.7g, 8 x 4 full "
                   "%.7g (%+.2f %%), corrected reduced %.7g (%+.2f %%); "
                   "mean_speed %+.2f %% -> %+.2f %%\n",
@@ -784,6 +798,21 @@ static void test_fine_correction(void **state)
     assert_true(fabs(qc / qf - 1.0) < 1e-2 && fabs(uc / uf - 1.0) < 1e-2);
     assert_true(fabs(qr / qf - 1.0) > 2.0 * fabs(qc / qf - 1.0));
     assert_true(fabs(ur / uf - 1.0) > 2.0 * fabs(uc / uf - 1.0));
+    /* strokes 2-3, inside the table's outlet sizes: lambda_out_flux too */
+    double q2, u2;
+    assert_int_equal(cm_model_init(&g_fine, &pf, CM_R(0.7)), CM_OK);
+    stroke_means(&g_fine, 60, 20, &q2, &u2);
+    const double lf2 = g_lam_mean;
+    start_pair_with(&prm, &g_bf);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 1), CM_OK);
+    stroke_means(&g_m, 60, 20, &q2, &u2);
+    const double lc2 = g_lam_mean;
+    stroke_means(&g_full, 60, 20, &q2, &u2);
+    const double lr2 = g_lam_mean;
+    print_message("  mean lambda_out_flux over strokes 2-3: 8 x 4 full "
+                  "%+.2f %%, corrected %+.2f %% from 16 x 8\n",
+                  100 * (lr2 / lf2 - 1), 100 * (lc2 / lf2 - 1));
+    assert_true(fabs(lc2 / lf2 - 1.0) < 0.5 * fabs(lr2 / lf2 - 1.0));
     /* the byte image keeps it */
     const long n = cm_rom_to_bytes(&g_bf, g_buf, (long)sizeof g_buf);
     assert_true(n > 0);

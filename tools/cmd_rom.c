@@ -161,14 +161,17 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                       "\"calib_ok\":%d,\"fine\":\"%dx%d\","
                       "\"corr_rows\":%d,\"corr_rms_Q\":%.4g,"
                       "\"corr_fit_Q\":%.4g,\"corr_rms_mean_speed\":%.4g,"
-                      "\"corr_fit_mean_speed\":%.4g,\"seconds\":%.3f}\n",
+                      "\"corr_fit_mean_speed\":%.4g,"
+                      "\"corr_rms_lambda_flux\":%.4g,"
+                      "\"corr_fit_lambda_flux\":%.4g,\"seconds\":%.3f}\n",
                       b->r, b->iters, b->ns, r->snapshots, r->ticks,
                       r->strokes, r->unsettled, r->energy_lost,
                       r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
                       r->ecsw_holdout, r->proj_q_err, r->res_tol,
                       r->calib_ticks, r->calib_ok, b->fine_nx, b->fine_ny,
                       r->corr_rows, r->corr_rms[0], r->corr_fit[0],
-                      r->corr_rms[1], r->corr_fit[1], r->seconds);
+                      r->corr_rms[1], r->corr_fit[1], r->corr_rms[3],
+                      r->corr_fit[3], r->seconds);
         return;
     }
     (void)fprintf(f,
@@ -190,9 +193,11 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
         (void)fprintf(f,
                       "fine correction: to %d x %d, %d ticks; rms of "
                       "ln(fine/coarse) Q_out %.3g -> %.3g, M|u| %.3g -> "
-                      "%.3g (each tick left out of its own correction)\n",
+                      "%.3g, lam_flux %.3g -> %.3g (each tick left out of "
+                      "its own correction)\n",
                       b->fine_nx, b->fine_ny, r->corr_rows, r->corr_rms[0],
-                      r->corr_fit[0], r->corr_rms[1], r->corr_fit[1]);
+                      r->corr_fit[0], r->corr_rms[1], r->corr_fit[1],
+                      r->corr_rms[3], r->corr_fit[3]);
 }
 
 static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
@@ -272,9 +277,13 @@ typedef struct {
     double worst;
 } cmp_series;
 
+/* The reduced tick against the full one it reduces: a model's fine
+ * correction (docs/rom.md "The fine trainer's correction") is left out. */
 static int compare_init(const ct_io *io, const cm_model_params *prm,
-                        double ph0, const cm_rom_basis *b)
+                        double ph0, cm_rom_basis *b)
 {
+    b->nk = 0;
+    b->fine_nx = b->fine_ny = 0;
     int rc = cm_model_init(&g_full, prm, (real_t)ph0);
     if (rc == CM_OK)
         rc = cm_model_init(&g_red, prm, (real_t)ph0);

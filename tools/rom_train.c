@@ -825,19 +825,21 @@ static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
 static cm_model g_fine;
 
 /* Tick t of b's correction table: the features of the coarse outputs oc
- * at sample ph and ln(fine / coarse) of Q_out and mean_speed; 0, or -1
- * when an output is not positive. */
+ * at sample ph and ln(fine / coarse) of Q_out, mean_speed, lambda_out and
+ * lambda_out_flux; 0, or -1 when an output is not positive. */
 static int corr_row(cm_rom_basis *b, int t, real_t ph, const cm_outputs *oc,
                     const cm_outputs *of)
 {
-    if (!(oc->Q_out > 0) || !(oc->mean_speed > 0) ||
-        !(oc->lambda_out_flux > 0) || !(of->Q_out > 0) ||
-        !(of->mean_speed > 0))
-        return -1;
-    cm__rom_features(b, ph, oc, b->kx[t]);
-    b->ky[t][0] = (real_t)log((double)of->Q_out / (double)oc->Q_out);
-    b->ky[t][1] =
-        (real_t)log((double)of->mean_speed / (double)oc->mean_speed);
+    const real_t c[CM_ROM_NCORR] = {oc->Q_out, oc->mean_speed, oc->lambda_out,
+                                    oc->lambda_out_flux};
+    const real_t f[CM_ROM_NCORR] = {of->Q_out, of->mean_speed, of->lambda_out,
+                                    of->lambda_out_flux};
+    for (int k = 0; k < CM_ROM_NCORR; k++)
+        if (!(c[k] > 0) || !(f[k] > 0))
+            return -1;
+    cm__rom_features(b, ph, oc->lambda_out_flux, oc->Q_out, b->kx[t]);
+    for (int k = 0; k < CM_ROM_NCORR; k++)
+        b->ky[t][k] = (real_t)log((double)f[k] / (double)c[k]);
     return 0;
 }
 
