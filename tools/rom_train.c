@@ -848,16 +848,16 @@ static int corr_row(cm_rom_basis *b, int t, real_t ph, const cm_outputs *oc,
  * CM_ROM_MAX_KNN) tick both ran ok and solved.  The rows, or a negative
  * cm_ error. */
 static int corr_rows(const cm_model_params *prm, const ct_rom_opts *o,
-                     const snapset *s, cm_rom_basis *b)
+                     const snapset *s, double lo, cm_rom_basis *b)
 {
     cm_model_params p = *prm;
     cm_outputs oc, of;
-    const double R = o->R[0], phh = 0.5 * (s->lo0 + s->hi0);
+    const double R = o->R[0], phh = 0.5 * (lo + s->hi0);
     p.crush.lambda_in = (real_t)o->lam[0];
     cm_model_params pf = p;
     pf.flow.nx = o->fine_nx;
     pf.flow.ny = o->fine_ny;
-    const real_t ph0 = cm_stroke_ph((real_t)s->lo0, (real_t)phh, (real_t)R, 0);
+    const real_t ph0 = cm_stroke_ph((real_t)lo, (real_t)phh, (real_t)R, 0);
     int rc = cm_model_init(&g_train, &p, ph0);
     if (rc == CM_OK)
         rc = cm_model_init(&g_fine, &pf, ph0);
@@ -866,8 +866,7 @@ static int corr_rows(const cm_model_params *prm, const ct_rom_opts *o,
     const int every = (s->n0 + CM_ROM_MAX_KNN - 1) / CM_ROM_MAX_KNN;
     int n = 0;
     for (int k = 1; k <= s->n0 && n < CM_ROM_MAX_KNN; k++) {
-        const real_t ph = cm_stroke_ph((real_t)s->lo0, (real_t)phh,
-                                       (real_t)R,
+        const real_t ph = cm_stroke_ph((real_t)lo, (real_t)phh, (real_t)R,
                                        (real_t)((double)k * (double)p.dt));
         (void)cm_model_step(&g_train, ph, &oc);
         (void)cm_model_step(&g_fine, ph, &of);
@@ -914,11 +913,17 @@ static void corr_quality(const cm_rom_basis *b, ct_rom_report *rep)
 
 /* b's correction table from the full model on the fine mesh (o->fine_nx x
  * o->fine_ny, docs/rom.md "The fine trainer's correction"). */
-static int fine_correction(const cm_model_params *prm, const ct_rom_opts *o,
-                           const snapset *s, cm_rom_basis *b,
-                           ct_rom_report *rep)
+static int fine_correction(const cm_model_params *prm, double ph_low,
+                           const ct_rom_opts *o, const snapset *s,
+                           cm_rom_basis *b, ct_rom_report *rep)
 {
-    const int n = corr_rows(prm, o, s, b);
+    int n = corr_rows(prm, o, s, s->lo0, b);
+    if ((n == CM_ERR_NO_STEADY_FLOW || n == CM_ERR_NO_CONVERGENCE) &&
+        ph_low > s->lo0) {
+        /* the fine mesh runs away below the scene's stroke where the
+         * coarse one still flows: the scene's own lowest sample */
+        n = corr_rows(prm, o, s, ph_low, b);
+    }
     if (n < 0)
         return n;
     if (n < 4 * CM_ROM_KNN)
@@ -983,7 +988,7 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
     }
     if (rc == CM_OK && o->fine_nx > 0) {
         rep->stage = "fine correction";
-        rc = fine_correction(prm, o, &s, b, rep);
+        rc = fine_correction(prm, ph_low, o, &s, b, rep);
     }
     snap_free(&s);
     rep->seconds = (double)(hal_time_us() - t0) * 1e-6;

@@ -65,6 +65,11 @@ typedef struct {
  * trainer": below it, the scenes' runs without fallback are flagged on
  * 3-49 of 46-75 ticks). */
 #define CT_ROM_VERIFIED 0.9
+/* rom build warns when the fine correction's leave-one-out rms of
+ * ln(fine / coarse) Q_out is above this (docs/rom.md "The fine trainer's
+ * correction": 4 of 86 typical scenes, among them seed 106, the one it
+ * moved the wrong way, at 0.054). */
+#define CT_ROM_CORR_WARN 0.03
 
 typedef struct {
     int snapshots;       /* kept                                          */
