@@ -920,6 +920,9 @@ static void test_rom_commands(void **state)
     assert_non_null(strstr(g_err, "refused"));
     assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--modes", "0"),
                      2);
+    assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--fine", "16"),
+                     2);
+    assert_non_null(strstr(g_err, "fine NXxNY"));
     /* one mode does not reproduce the training ticks: the trainer warns,
      * and with --modes-max it retrains (docs/rom.md "A host-mesh trainer") */
     assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--strokes",

@@ -87,29 +87,13 @@ void ct_help_refrun(FILE *f)
     help_text(f, &k.ps);
 }
 
-/* "NXxNY" within [1, mx] x [1, my]; 0 or -1. */
-static int parse_mesh(const char *s, int mx, int my, int *nx, int *ny)
-{
-    char *end;
-    const long a = strtol(s, &end, 10);
-    if (end == s || *end != 'x')
-        return -1;
-    const char *t = end + 1;
-    const long b = strtol(t, &end, 10);
-    if (end == t || *end != '\0' || a < 1 || b < 1 || a > mx || b > my)
-        return -1;
-    *nx = (int)a;
-    *ny = (int)b;
-    return 0;
-}
-
 static int read_opts(const ct_io *io, const ct_args *a, refrun_opts *o)
 {
     o->nx = 60;
     o->ny = 12;
     o->sub = 2;
     if (a->given[OPT_MESH] &&
-        parse_mesh(a->value[OPT_MESH], CT_TH_MAX_NX, CT_TH_MAX_NY, &o->nx,
+        ct_parse_mesh(a->value[OPT_MESH], CT_TH_MAX_NX, CT_TH_MAX_NY, &o->nx,
                    &o->ny) != 0) {
         ct_errorf(io, "bad value for '--mesh': NXxNY up to %dx%d",
                   CT_TH_MAX_NX, CT_TH_MAX_NY);
@@ -118,7 +102,7 @@ static int read_opts(const ct_io *io, const ct_args *a, refrun_opts *o)
     o->lnx = 2 * o->nx < CM_MAX_NX ? 2 * o->nx : CM_MAX_NX;
     o->lny = 2 * o->ny < CM_MAX_NY ? 2 * o->ny : CM_MAX_NY;
     if (a->given[OPT_LGRID] &&
-        parse_mesh(a->value[OPT_LGRID], CM_MAX_NX, CM_MAX_NY, &o->lnx,
+        ct_parse_mesh(a->value[OPT_LGRID], CM_MAX_NX, CM_MAX_NY, &o->lnx,
                    &o->lny) != 0) {
         ct_errorf(io, "bad value for '--lambda-grid': NXxNY up to %dx%d",
                   CM_MAX_NX, CM_MAX_NY);

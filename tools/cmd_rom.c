@@ -117,13 +117,9 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
         bad |= strcmp(v, "error") != 0 && strcmp(v, "residual") != 0;
         o->error_test = strcmp(v, "error") == 0;
     }
-    if (a->given[OPT_FINE]) {
-        char tail = '\0';
-        bad |= sscanf(a->value[OPT_FINE], "%dx%d%c", &o->fine_nx, &o->fine_ny,
-                      &tail) != 2 ||
-               o->fine_nx < 1 || o->fine_nx > CM_MAX_NX || o->fine_ny < 1 ||
-               o->fine_ny > CM_MAX_NY;
-    }
+    if (a->given[OPT_FINE])
+        bad |= ct_parse_mesh(a->value[OPT_FINE], CM_MAX_NX, CM_MAX_NY,
+                             &o->fine_nx, &o->fine_ny) != 0;
     if (a->given[OPT_R])
         o->n_R = parse_list(a->value[OPT_R], o->R, CT_ROM_MAX_TRAJ);
     if (a->given[OPT_LAM])
@@ -138,9 +134,10 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
         ct_errorf(io, "bad training option (modes 1..%d, test modes..%d, "
                       "strokes >= 1, max-ticks >= 0, rom-iters 1..%d, "
                       "perturb 0..8, jacobians 0..%d, margin in [0, 1], "
-                      "positive lists, ecsw-tol in (0, 1))",
+                      "positive lists, ecsw-tol in (0, 1), fine NXxNY up to "
+                      "%dx%d)",
                   CM_ROM_MAX_MODES, CM_ROM_MAX_TEST, CM_ROM_MAX_ITERS,
-                  CM_ROM_MAX_JAC);
+                  CM_ROM_MAX_JAC, CM_MAX_NX, CM_MAX_NY);
         return CT_EXIT_USAGE;
     }
     return 0;

@@ -125,3 +125,18 @@ uint64_t ct_fnv1a(uint64_t h, const void *p, size_t n)
     }
     return h;
 }
+
+int ct_parse_mesh(const char *s, int mx, int my, int *nx, int *ny)
+{
+    char *end;
+    const long a = strtol(s, &end, 10);
+    if (end == s || *end != 'x')
+        return -1;
+    const char *t = end + 1;
+    const long b = strtol(t, &end, 10);
+    if (end == t || *end != '\0' || a < 1 || b < 1 || a > mx || b > my)
+        return -1;
+    *nx = (int)a;
+    *ny = (int)b;
+    return 0;
+}

@@ -49,6 +49,9 @@ int ct_parse_real(const char *s, double *v);
 /* Parse a decimal integer in [INT_MIN, INT_MAX], whole string.  0 / -1. */
 int ct_parse_int(const char *s, int *v);
 
+/* Parse a mesh "NXxNY" within [1, mx] x [1, my], whole string.  0 / -1. */
+int ct_parse_mesh(const char *s, int mx, int my, int *nx, int *ny);
+
 /* Output files: ct_out_open creates (truncates) path; ct_out_close flushes
  * and closes it and returns 0, or removes the file and returns -1 if any
  * write failed (failed != 0 forces that outcome). */
