@@ -731,24 +731,37 @@ static cm_rom_basis g_bf, g_bx;
 
 /* Mean Q_out and mean_speed of ticks k0 + 1 .. k1 of the reference stroke
  * on m (k counted from the init). */
-static double g_lam_mean; /* stroke_means: the mean lambda_out_flux */
-
-static void stroke_means(cm_model *m, int k1, int k0, double *q, double *u)
+/* Mean Q_out, mean_speed and lambda_out_flux (mean[0..2]) of ticks k0 + 1
+ * .. k1 of the reference stroke on m (k counted from the init). */
+static void stroke_means(cm_model *m, int k1, int k0, double mean[3])
 {
     cm_outputs o;
-    *q = 0.0;
-    *u = 0.0;
-    g_lam_mean = 0.0;
+    mean[0] = mean[1] = mean[2] = 0.0;
     for (int k = 1; k <= k1; k++) {
         const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
                                        (real_t)(0.05 * k));
         assert_int_equal(cm_model_step(m, ph, &o), CM_OK);
         if (k > k0) {
-            *q += (double)o.Q_out / (k1 - k0);
-            *u += (double)o.mean_speed / (k1 - k0);
-            g_lam_mean += (double)o.lambda_out_flux / (k1 - k0);
+            mean[0] += (double)o.Q_out / (k1 - k0);
+            mean[1] += (double)o.mean_speed / (k1 - k0);
+            mean[2] += (double)o.lambda_out_flux / (k1 - k0);
         }
     }
+}
+
+/* The same window from fresh inits on the fine full model (pf), the
+ * corrected reduced tick of basis b with its fallback, and the coarse full
+ * tick (prm): rows f, c, r of means. */
+static void three_runs(const cm_model_params *prm, const cm_model_params *pf,
+                       const cm_rom_basis *b, int k1, int k0, double f[3],
+                       double c[3], double r[3])
+{
+    assert_int_equal(cm_model_init(&g_fine, pf, CM_R(0.7)), CM_OK);
+    stroke_means(&g_fine, k1, k0, f);
+    start_pair_with(prm, b);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 1), CM_OK);
+    stroke_means(&g_m, k1, k0, c);
+    stroke_means(&g_full, k1, k0, r);
 }
 
 /* Trained beside the full model on 16 x 8 (rom_train.c fine_correction),
@@ -766,7 +779,7 @@ static void test_fine_correction(void **state)
     ct_rom_opts o;
     ct_rom_report rep;
     cm_model_params prm = scene(), pf = scene();
-    double qr, ur, qc, uc, qf, uf;
+    double f[3], c[3], r[3];
     (void)state;
     ct_rom_default_opts(&prm, 1.0, &o);
     o.strokes = 6;
@@ -777,15 +790,10 @@ static void test_fine_correction(void **state)
     assert_true(rep.corr_rows > 100 && rep.corr_fit[0] < rep.corr_rms[0]);
     pf.flow.nx = 16;
     pf.flow.ny = 8;
-    assert_int_equal(cm_model_init(&g_fine, &pf, CM_R(0.7)), CM_OK);
-    stroke_means(&g_fine, 160, 120, &qf, &uf);
-    const double lf = g_lam_mean;
-    start_pair_with(&prm, &g_bf);
-    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 1), CM_OK);
-    stroke_means(&g_m, 160, 120, &qc, &uc);
-    const double lc = g_lam_mean;
-    stroke_means(&g_full, 160, 120, &qr, &ur);
-    const double lr = g_lam_mean;
+    three_runs(&prm, &pf, &g_bf, 160, 120, f, c, r);
+    const double qf = f[0], uf = f[1], lf = f[2];
+    const double qc = c[0], uc = c[1], lc = c[2];
+    const double qr = r[0], ur = r[1], lr = r[2];
     print_message("  mean lambda_out_flux over strokes 7-8: 8 x 4 full "
                   "%+.2f %%, corrected %+.2f %% from 16 x 8\n",
                   100 * (lr / lf - 1), 100 * (lc / lf - 1));
@@ -799,16 +807,8 @@ static void test_fine_correction(void **state)
     assert_true(fabs(qr / qf - 1.0) > 2.0 * fabs(qc / qf - 1.0));
     assert_true(fabs(ur / uf - 1.0) > 2.0 * fabs(uc / uf - 1.0));
     /* strokes 2-3, inside the table's outlet sizes: lambda_out_flux too */
-    double q2, u2;
-    assert_int_equal(cm_model_init(&g_fine, &pf, CM_R(0.7)), CM_OK);
-    stroke_means(&g_fine, 60, 20, &q2, &u2);
-    const double lf2 = g_lam_mean;
-    start_pair_with(&prm, &g_bf);
-    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 1), CM_OK);
-    stroke_means(&g_m, 60, 20, &q2, &u2);
-    const double lc2 = g_lam_mean;
-    stroke_means(&g_full, 60, 20, &q2, &u2);
-    const double lr2 = g_lam_mean;
+    three_runs(&prm, &pf, &g_bf, 60, 20, f, c, r);
+    const double lf2 = f[2], lc2 = c[2], lr2 = r[2];
     print_message("  mean lambda_out_flux over strokes 2-3: 8 x 4 full "
                   "%+.2f %%, corrected %+.2f %% from 16 x 8\n",
                   100 * (lr2 / lf2 - 1), 100 * (lc2 / lf2 - 1));
