@@ -36,6 +36,12 @@ static int train_error(const ct_io *io, int rc, const ct_rom_opts *o,
                       "no more than the %d modes (more --strokes, or fewer "
                       "--modes)",
                   rep->snapshots, rep->ticks, o->modes);
+    else if (rc == CT_ROM_ERR_FEW_CORR)
+        ct_errorf(io, "training failed in its fine correction: the %d x %d "
+                      "full-order tick and the trainer were both ok on only "
+                      "%d ticks of the scene's stroke, fewer than the %d it "
+                      "needs (train without --fine for an uncorrected model)",
+                  o->fine_nx, o->fine_ny, rep->corr_rows, 4 * CM_ROM_KNN);
     else
         ct_errorf(io, "training failed in its %s step: %s",
                   rep->stage ? rep->stage : "first", cm_strerror(rc));

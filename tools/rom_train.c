@@ -844,15 +844,16 @@ static int corr_row(cm_rom_basis *b, int t, real_t ph, const cm_outputs *oc,
 }
 
 /* The coarse (g_train) and the fine (g_fine) full-order model side by side
- * on the first trajectory's samples; a row for every (every-th, to fit
+ * for as many ticks as the first trajectory, on the scene's own stroke
+ * (eq. 25c from lo about phh); a row for every (every-th, to fit
  * CM_ROM_MAX_KNN) tick both ran ok and solved.  The rows, or a negative
  * cm_ error. */
 static int corr_rows(const cm_model_params *prm, const ct_rom_opts *o,
-                     const snapset *s, double lo, cm_rom_basis *b)
+                     const snapset *s, double lo, double phh, cm_rom_basis *b)
 {
     cm_model_params p = *prm;
     cm_outputs oc, of;
-    const double R = o->R[0], phh = 0.5 * (lo + s->hi0);
+    const double R = o->R[0];
     p.crush.lambda_in = (real_t)o->lam[0];
     cm_model_params pf = p;
     pf.flow.nx = o->fine_nx;
@@ -912,28 +913,26 @@ static void corr_quality(const cm_rom_basis *b, ct_rom_report *rep)
 }
 
 /* b's correction table from the full model on the fine mesh (o->fine_nx x
- * o->fine_ny, docs/rom.md "The fine trainer's correction"). */
+ * o->fine_ny, docs/rom.md "The fine trainer's correction").  Its
+ * trajectory runs the scene's stroke, not the basis's widened one: beyond
+ * the stroke the flow nears runaway, the two meshes' crushing parts, and
+ * those ticks' ratios are of two different states (seed 106). */
 static int fine_correction(const cm_model_params *prm, double ph_low,
-                           const ct_rom_opts *o, const snapset *s,
-                           cm_rom_basis *b, ct_rom_report *rep)
+                           double ph_high, const ct_rom_opts *o,
+                           const snapset *s, cm_rom_basis *b,
+                           ct_rom_report *rep)
 {
-    int n = corr_rows(prm, o, s, s->lo0, b);
-    if ((n == CM_ERR_NO_STEADY_FLOW || n == CM_ERR_NO_CONVERGENCE) &&
-        ph_low > s->lo0) {
-        /* the fine mesh runs away below the scene's stroke where the
-         * coarse one still flows: the scene's own lowest sample */
-        n = corr_rows(prm, o, s, ph_low, b);
-    }
+    const int n = corr_rows(prm, o, s, ph_low, ph_high, b);
     if (n < 0)
         return n;
+    rep->corr_rows = n;
     if (n < 4 * CM_ROM_KNN)
-        return CT_ROM_ERR_FEW_SNAPSHOTS;
+        return CT_ROM_ERR_FEW_CORR;
     b->nk = n;
     b->fine_nx = o->fine_nx;
     b->fine_ny = o->fine_ny;
     corr_scale(b);
     corr_quality(b, rep);
-    rep->corr_rows = n;
     return CM_OK;
 }
 
@@ -988,7 +987,7 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
     }
     if (rc == CM_OK && o->fine_nx > 0) {
         rep->stage = "fine correction";
-        rc = fine_correction(prm, ph_low, o, &s, b, rep);
+        rc = fine_correction(prm, ph_low, ph_high, o, &s, b, rep);
     }
     snap_free(&s);
     rep->seconds = (double)(hal_time_us() - t0) * 1e-6;

@@ -30,6 +30,9 @@
 #define CT_ROM_ECSW_STATES 64
 /* ct_rom_train: no more ok full-order ticks in the envelope than modes. */
 #define CT_ROM_ERR_FEW_SNAPSHOTS (-201)
+/* ct_rom_train --fine: fewer than 4 CM_ROM_KNN ticks where both meshes
+ * ran ok (rep->corr_rows of them). */
+#define CT_ROM_ERR_FEW_CORR (-202)
 
 typedef struct {
     int modes;          /* r, 1..CM_ROM_MAX_MODES                        */
