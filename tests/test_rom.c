@@ -729,8 +729,6 @@ static void test_init_rom_refused(void **state)
 static cm_model g_fine;
 static cm_rom_basis g_bf, g_bx;
 
-/* Mean Q_out and mean_speed of ticks k0 + 1 .. k1 of the reference stroke
- * on m (k counted from the init). */
 /* Mean Q_out, mean_speed and lambda_out_flux (mean[0..2]) of ticks k0 + 1
  * .. k1 of the reference stroke on m (k counted from the init). */
 static void stroke_means(cm_model *m, int k1, int k0, double mean[3])
@@ -764,16 +762,28 @@ static void three_runs(const cm_model_params *prm, const cm_model_params *pf,
     stroke_means(&g_full, k1, k0, r);
 }
 
+/* The table's samples, each within the scene's own stroke [lo, hi] (the
+ * basis trains on one widened by 5 %; the correction must not). */
+static void table_in_stroke(const cm_rom_basis *b, double lo, double hi)
+{
+    const double span = (double)(b->ph_hi - b->ph_lo);
+    assert_true((double)b->ph_lo < lo - 1e-3 && (double)b->ph_hi > hi + 1e-3);
+    for (int t = 0; t < b->nk; t++) {
+        const double ph = (double)b->ph_lo + (double)b->kx[t][0] * span;
+        assert_true(ph >= lo - 1e-9 && ph <= hi + 1e-9);
+    }
+}
+
 /* Trained beside the full model on 16 x 8 (rom_train.c fine_correction),
- * the 8 x 4 reduced tick's flow outputs move to the 16 x 8 model's: over
- * strokes 7 and 8, beyond the 6 the training ran (on a stroke widened by
- * 5 %), its mean Q_out and mean_speed are within 1 % of the 16 x 8 run
- * (-0.65 % and -0.65 % measured), and the 8 x 4 full tick is more than 2
- * times as far (-5.14 %, -2.64 %).  Over strokes 2 and 3, whose outlet
- * sizes the table holds, lambda_out_flux moves to less than half the 8 x 4
- * tick's difference (-0.38 % -> -0.03 %); over 7 and 8, beyond them, it
- * is not moved farther.  The file keeps the correction; a forged one is
- * held to exp(CM_ROM_CORR_MAX) or refused. */
+ * on the scene's own stroke, the 8 x 4 reduced tick's flow outputs move to
+ * the 16 x 8 model's: over strokes 7 and 8, beyond the 6 the training ran,
+ * its mean Q_out and mean_speed are within 1 % of the 16 x 8 run (-0.63 %
+ * and -0.64 % measured), and the 8 x 4 full tick is more than 2 times as
+ * far (-5.14 %, -2.64 %).  Over strokes 2 and 3, whose outlet sizes the
+ * table holds, lambda_out_flux moves to less than half the 8 x 4 tick's
+ * difference (-0.38 % -> +0.01 %); over 7 and 8, beyond them, it is not
+ * moved farther.  The file keeps the correction; a forged one is held to
+ * exp(CM_ROM_CORR_MAX) or refused. */
 static void test_fine_correction(void **state)
 {
     ct_rom_opts o;
@@ -788,6 +798,7 @@ static void test_fine_correction(void **state)
     assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &g_bf, &rep), CM_OK);
     assert_int_equal(g_bf.fine_nx, 16);
     assert_true(rep.corr_rows > 100 && rep.corr_fit[0] < rep.corr_rms[0]);
+    table_in_stroke(&g_bf, 0.7, 1.7);
     pf.flow.nx = 16;
     pf.flow.ny = 8;
     three_runs(&prm, &pf, &g_bf, 160, 120, f, c, r);
