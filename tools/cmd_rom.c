@@ -239,8 +239,8 @@ static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
     if (b.nk > 0 && rep.corr_fit[0] > CT_ROM_CORR_WARN)
         ct_errorf(io, "warning: the fine correction predicts its own ticks "
                       "(each left out) only to %.1f %% rms in Q_out: the fine "
-                      "and the coarse trajectories part, expect errors of "
-                      "that size",
+                      "and the coarse trajectories part, expect single "
+                      "ticks' errors of that size",
                   100.0 * rep.corr_fit[0]);
     rc = ct_rom_write(io, a->value[OPT_OUT], &b);
     if (rc == 0 && a->given[OPT_C])

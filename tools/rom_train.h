@@ -70,8 +70,8 @@ typedef struct {
 #define CT_ROM_VERIFIED 0.9
 /* rom build warns when the fine correction's leave-one-out rms of
  * ln(fine / coarse) Q_out is above this (docs/rom.md "The fine trainer's
- * correction": 4 of 86 typical scenes, among them seed 106, the one it
- * moved the wrong way, at 0.054). */
+ * correction": 5 of 168 typical scenes, 0.034-0.052, whose M2 means with
+ * the fallback stay within 2.51 % of the converged reference). */
 #define CT_ROM_CORR_WARN 0.03
 
 typedef struct {
