@@ -770,7 +770,7 @@ static void table_in_stroke(const cm_rom_basis *b, double lo, double hi)
     assert_true((double)b->ph_lo < lo - 1e-3 && (double)b->ph_hi > hi + 1e-3);
     for (int t = 0; t < b->nk; t++) {
         const double ph = (double)b->ph_lo + (double)b->kx[t][0] * span;
-        assert_true(ph >= lo - 1e-9 && ph <= hi + 1e-9);
+        assert_true(ph >= lo - 1e-5 && ph <= hi + 1e-5); /* float rounding */
     }
 }
 
