@@ -926,9 +926,29 @@ static void test_rom_commands(void **state)
     /* one mode does not reproduce the training ticks: the trainer warns,
      * and with --modes-max it retrains (docs/rom.md "A host-mesh trainer") */
     assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--strokes",
-                         "3", "--modes", "1", "--json"),
+                         "3", "--modes", "1", "--test-space", "residual",
+                         "--json"),
                      0);
     assert_non_null(strstr(g_err, "warning: the reduced tick is within 1 %"));
+    assert_null(strstr(g_err, "retraining"));
+    const double f_res = json_number(g_out, "calib_ok") /
+                         json_number(g_out, "calib_ticks");
+    /* without --test-space a weak model is tried with the error test space
+     * too, and the one that verifies more ticks is kept (docs/rom.md
+     * "Training") */
+    assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--strokes",
+                         "3", "--modes", "1", "--json"),
+                     0);
+    assert_non_null(strstr(g_err, "retraining with the error test space"));
+    const double f_kept = json_number(g_out, "calib_ok") /
+                          json_number(g_out, "calib_ticks");
+    print_message("  1 mode: %.3f of the training ticks verified with the "
+                  "residual test space, %.3f kept (%s)\n", f_res, f_kept,
+                  strstr(g_out, "\"test_space\":\"error\"") ? "error"
+                                                            : "residual");
+    assert_true(f_kept >= f_res);
+    assert_true(strstr(g_out, "\"test_space\":\"error\"") != NULL ||
+                f_kept == f_res);
     assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--strokes",
                          "3", "--modes", "1", "--modes-max", "6", "--json"),
                      0);

@@ -155,7 +155,8 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                       "\"ecsw_rows\":%d,\"ecsw_fit\":%.4g,"
                       "\"ecsw_holdout\":%.4g,\"proj_Q_err\":%.4g,"
                       "\"res_tol\":%.4g,\"calib_ticks\":%d,"
-                      "\"calib_ok\":%d,\"fine\":\"%dx%d\","
+                      "\"calib_ok\":%d,\"test_space\":\"%s\","
+                      "\"fine\":\"%dx%d\","
                       "\"corr_rows\":%d,\"corr_rms_Q\":%.4g,"
                       "\"corr_fit_Q\":%.4g,\"corr_rms_mean_speed\":%.4g,"
                       "\"corr_fit_mean_speed\":%.4g,"
@@ -165,7 +166,9 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                       r->strokes, r->unsettled, r->energy_lost,
                       r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
                       r->ecsw_holdout, r->proj_q_err, r->res_tol,
-                      r->calib_ticks, r->calib_ok, b->fine_nx, b->fine_ny,
+                      r->calib_ticks, r->calib_ok,
+                      r->error_test ? "error" : "residual", b->fine_nx,
+                      b->fine_ny,
                       r->corr_rows, r->corr_rms[0], r->corr_fit[0],
                       r->corr_rms[1], r->corr_fit[1], r->corr_rms[3],
                       r->corr_fit[3], r->seconds);
@@ -176,7 +179,7 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   "%d ticks (%d strokes at most), p_h in [%.4f, %.4f]\n"
                   "pod: energy lost %.3g, sigma_%d/sigma_1 %.3g\n"
                   "ecsw: %d rows, fit %.3g, hold-out %.3g; projection Q_out "
-                  "error %.3g\n"
+                  "error %.3g; the %s test space\n"
                   "certificate: residual bound %.3g r_scale (%d of %d reduced "
                   "ticks of %u iterations within 1 %% of the trainer); "
                   "%.2f s\n",
@@ -184,7 +187,8 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   r->strokes, (double)b->ph_lo, (double)b->ph_hi,
                   r->energy_lost,
                   b->r + 1, r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
-                  r->ecsw_holdout, r->proj_q_err, r->res_tol, r->calib_ok,
+                  r->ecsw_holdout, r->proj_q_err,
+                  r->error_test ? "error" : "residual", r->res_tol, r->calib_ok,
                   r->calib_ticks, b->iters, r->seconds);
     if (b->fine_nx > 0)
         (void)fprintf(f,
@@ -219,8 +223,9 @@ static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
         ct_errorf(io, "bad --modes-max (--modes..%d)", CM_ROM_MAX_MODES);
         return CT_EXIT_USAGE;
     }
-    rc = ct_rom_train_scene(io, &prm, &k->run, &o, mmax, a->given[OPT_TEST],
-                            &b, &rep);
+    const unsigned given = (a->given[OPT_TEST] ? CT_GIVEN_TEST : 0u) |
+                           (a->given[OPT_ETEST] ? CT_GIVEN_SPACE : 0u);
+    rc = ct_rom_train_scene(io, &prm, &k->run, &o, mmax, given, &b, &rep);
     if (rc != 0)
         return rc;
     report(io->out, &rep, &b, a->given[OPT_JSON]);

@@ -48,9 +48,45 @@ static int train_error(const ct_io *io, int rc, const ct_rom_opts *o,
     return CT_EXIT_FAIL;
 }
 
+/* The fraction of the calibration ticks within 1 % of the trainer. */
+static double verified(const ct_rom_report *r)
+{
+    return r->calib_ticks > 0 ? (double)r->calib_ok / r->calib_ticks : 0.0;
+}
+
+static cm_rom_basis g_first; /* the first model, while another is tried */
+
+/* A weak residual-test-space model once more with the error test space;
+ * the one that verifies more of its ticks is kept (docs/rom.md
+ * "Training"). */
+static int retry_space(const ct_io *io, const cm_model_params *prm,
+                       const ct_run_keys *rk, ct_rom_opts *o,
+                       cm_rom_basis *b, ct_rom_report *rep)
+{
+    const ct_rom_report first = *rep;
+    g_first = *b;
+    ct_errorf(io, "%d of %d training ticks within 1 %% with the residual "
+                  "test space: retraining with the error test space",
+              rep->calib_ok, rep->calib_ticks);
+    o->error_test = 1;
+    const int rc = ct_rom_train(prm, rk->ph_low, rk->ph_high, o, b, rep);
+    rep->seconds += first.seconds;
+    if (rc == CM_OK && verified(rep) > verified(&first))
+        return CM_OK;
+    ct_errorf(io, "the error test space verified %d of %d: the first model "
+                  "is kept", rc == CM_OK ? rep->calib_ok : 0,
+              rc == CM_OK ? rep->calib_ticks : 0);
+    const double t = rep->seconds;
+    *b = g_first;
+    *rep = first;
+    rep->seconds = t;
+    o->error_test = 0;
+    return CM_OK;
+}
+
 int ct_rom_train_scene(const ct_io *io, const cm_model_params *prm,
                        const ct_run_keys *rk, ct_rom_opts *o, int modes_max,
-                       int test_given, cm_rom_basis *b, ct_rom_report *rep)
+                       unsigned given, cm_rom_basis *b, ct_rom_report *rep)
 {
     int rc = ct_rom_train(prm, rk->ph_low, rk->ph_high, o, b, rep);
     if (rc == CM_OK && ct_rom_weak(rep) && modes_max > o->modes) {
@@ -59,10 +95,13 @@ int ct_rom_train_scene(const ct_io *io, const cm_model_params *prm,
                       "retraining with %d",
                   rep->calib_ok, rep->calib_ticks, o->modes, modes_max);
         o->modes = modes_max;
-        o->test = test_given ? o->test : 2 * modes_max;
+        o->test = (given & CT_GIVEN_TEST) ? o->test : 2 * modes_max;
         rc = ct_rom_train(prm, rk->ph_low, rk->ph_high, o, b, rep);
         rep->seconds += first;
     }
+    if (rc == CM_OK && ct_rom_weak(rep) && !o->error_test &&
+        !(given & CT_GIVEN_SPACE))
+        rc = retry_space(io, prm, rk, o, b, rep);
     return rc == CM_OK ? 0 : train_error(io, rc, o, rep);
 }
 
@@ -183,7 +222,7 @@ int ct_rom_auto(const ct_io *io, const ct_keyset *k,
         return 0;
     }
     ct_rom_host_opts(prm, k->run.R, &o, &mmax);
-    if (ct_rom_train_scene(io, prm, &k->run, &o, mmax, 0, b, &rep) != 0)
+    if (ct_rom_train_scene(io, prm, &k->run, &o, mmax, 0u, b, &rep) != 0)
         return CT_EXIT_FAIL;
     info->seconds = rep.seconds;
     info->calib_ok = rep.calib_ok;

@@ -23,14 +23,21 @@
 void ct_rom_host_opts(const cm_model_params *prm, double R, ct_rom_opts *o,
                       int *modes_max);
 
-/* Train b for scene prm with the stroke of rk and options o, and once more
- * with modes_max modes (and 2 modes_max test vectors unless test_given)
- * when the first model is weak (fewer than CT_ROM_VERIFIED of its
- * calibration ticks within 1 %).  0, or CT_EXIT_FAIL after one error line
- * naming the step that failed.  rep->seconds is the total. */
+/* What the user set of the options ct_rom_train_scene may change. */
+#define CT_GIVEN_TEST 1u  /* the test vectors' count (--test)          */
+#define CT_GIVEN_SPACE 2u /* the test space (--test-space)              */
+
+/* Train b for scene prm with the stroke of rk and options o.  When the
+ * model is weak (fewer than CT_ROM_VERIFIED of its calibration ticks
+ * within 1 %): once more with modes_max modes (and 2 modes_max test
+ * vectors unless given has CT_GIVEN_TEST); then, still weak with the
+ * residual test space and CT_GIVEN_SPACE not given, once more with the
+ * error test space, keeping the model that verifies more ticks (o says
+ * which).  0, or CT_EXIT_FAIL after one error line naming the step that
+ * failed.  rep->seconds is the total. */
 int ct_rom_train_scene(const ct_io *io, const cm_model_params *prm,
                        const ct_run_keys *rk, ct_rom_opts *o, int modes_max,
-                       int test_given, cm_rom_basis *b, ct_rom_report *rep);
+                       unsigned given, cm_rom_basis *b, ct_rom_report *rep);
 
 /* 1 when fewer than CT_ROM_VERIFIED of the calibration ticks were within
  * 1 % of the trainer. */

@@ -942,6 +942,7 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
     snapset s;
     const uint64_t t0 = hal_time_us();
     memset(rep, 0, sizeof *rep);
+    rep->error_test = o->error_test;
     if (o->modes < 1 || o->modes > CM_ROM_MAX_MODES || o->n_R < 1 ||
         o->iters < 1 || o->iters > CM_ROM_MAX_ITERS ||
         o->n_lam < 1 || o->n_R > CT_ROM_MAX_TRAJ ||

@@ -76,6 +76,7 @@ typedef struct {
 
 typedef struct {
     int snapshots;       /* kept                                          */
+    int error_test;      /* the test space trained with (o->error_test)   */
     int ticks, not_ok;   /* full-order ticks run, and those not kept      */
     int strokes;         /* the longest trajectory's strokes               */
     int unsettled;       /* trajectories whose transient had not settled   */
