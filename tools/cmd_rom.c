@@ -38,7 +38,8 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--perturb", "N", "build: perturbed states per ECSW snapshot (1)"},
     {"--jacobians", "N", "build: tabulated reduced Jacobians (32; 0: none)"},
     {"--test-space", "error|residual",
-     "build: test vectors spanning J V (residual, default) or J^-T W V"},
+     "build: test vectors spanning J V (residual, default) or J^-T W V; "
+     "unless given, a weak model is trained again with error"},
     {"--fine", "NXxNY",
      "build: fit the outputs' correction to the full model on this finer "
      "mesh, run beside the trainer (docs/rom.md \"The fine trainer's "
