@@ -326,9 +326,8 @@ static int plot(const ct_io *io, const char *path, int ref)
     p.title = "The tick: time-dependent error against cost on the target";
     p.subtitle = "worst over 5 scenes of the M_2 errors of Q_out, M(|u|) and "
                  "the flux-weighted lambda_out, against the converged run\n"
-                 "cost: worst instructions per tick under QEMU, reference "
-                 "stroke, 40 ticks (rescues on: all rescued; reduced: also "
-                 "a jumping sample)";
+                 "cost: worst instructions per tick under QEMU, 40 ticks "
+                 "(rescues: all rescued; reduced: also a jumping sample)";
     p.xlabel = "instructions per tick, worst [M]";
     p.ylabel = "worst relative error [%]";
     p.logx = p.logy = 1;
