@@ -70,16 +70,21 @@ static int retry_space(const ct_io *io, const cm_model_params *prm,
               rep->calib_ok, rep->calib_ticks);
     o->error_test = 1;
     const int rc = ct_rom_train(prm, rk->ph_low, rk->ph_high, o, b, rep);
-    rep->seconds += first.seconds;
-    if (rc == CM_OK && verified(rep) > verified(&first))
+    const double seconds = first.seconds + rep->seconds;
+    if (rc == CM_OK && verified(rep) > verified(&first)) {
+        rep->seconds = seconds;
         return CM_OK;
-    ct_errorf(io, "the error test space verified %d of %d: the first model "
-                  "is kept", rc == CM_OK ? rep->calib_ok : 0,
-              rc == CM_OK ? rep->calib_ticks : 0);
-    const double t = rep->seconds;
+    }
+    if (rc == CM_OK)
+        ct_errorf(io, "the error test space verified %d of %d: the first "
+                      "model is kept", rep->calib_ok, rep->calib_ticks);
+    else
+        ct_errorf(io, "the error test space failed in its %s step (%s): "
+                      "the first model is kept",
+                  rep->stage ? rep->stage : "first", cm_strerror(rc));
     *b = g_first;
     *rep = first;
-    rep->seconds = t;
+    rep->seconds = seconds;
     o->error_test = 0;
     return CM_OK;
 }
