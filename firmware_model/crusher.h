@@ -692,7 +692,7 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_HIST 48       /* kept reduced solutions the predictor
                               * searches: a stroke of up to 48 samples   */
 #endif
-#define CM_ROM_VERSION 5u
+#define CM_ROM_VERSION 6u
 #define CM_ROM_SCENE_N 23    /* flow parameters a basis is trained for   */
 /* A basis fits a model whose cm_rom_scene values all agree with its own
  * within this relative tolerance (a float build's parameters differ from
@@ -759,6 +759,9 @@ typedef struct {
                                 * "Certificate"; at least tick_tol)     */
     int fine_nx, fine_ny;      /* the mesh of the fine trainer the
                                 * correction maps to; 0 0: none        */
+    int fine_order;            /* 0: to that mesh's outputs; 1: to their
+                                * Richardson extrapolation at order 1
+                                * with its half mesh, 2 F - F_half     */
     int nk;                    /* its training ticks (0 with none)     */
     real_t kscale[CM_ROM_NKF]; /* 1 / the range of each feature         */
     real_t kx[CM_ROM_MAX_KNN][CM_ROM_NKF]; /* their features, unscaled  */

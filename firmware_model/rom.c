@@ -74,6 +74,7 @@ static int sizes_ok(const cm_rom_basis *b)
            b->fine_nx <= CM_ROM_MAX_FINE && b->fine_ny >= 0 &&
            b->fine_ny <= CM_ROM_MAX_FINE &&
            (b->fine_nx > 0) == (b->fine_ny > 0) && b->nk >= 0 &&
+           (b->fine_order == 0 || (b->fine_order == 1 && b->fine_nx > 0)) &&
            b->nk <= CM_ROM_MAX_KNN && (b->nk >= CM_ROM_KNN) == (b->fine_nx > 0);
 }
 

@@ -4,7 +4,7 @@
  * Layout, every word little-endian (the byte order of every target this
  * library builds for; a big-endian reader fails the magic):
  *   u32 magic, version, real_size, iters, nx, ny, nb, nz, r, nt, ns, nj,
- *       fine_nx, fine_ny, nk
+ *       fine_nx, fine_ny, fine_order, nk
  *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi, res_tol,
  *        kscale[CM_ROM_NKF]                      (real_size bytes each)
  *   real zbar[nz], V[nz][r], P[nz][nt] (row by row), we[ns],
@@ -20,7 +20,7 @@
 
 #include "crusher.h"
 
-#define HDR_WORDS 15
+#define HDR_WORDS 16
 #define HDR_REALS (9 + CM_ROM_SCENE_N + CM_ROM_NKF)
 
 typedef struct {
@@ -102,7 +102,7 @@ static void put_header(wbuf *w, const cm_rom_basis *b)
         (unsigned)b->nx, (unsigned)b->ny, (unsigned)b->nb,
         (unsigned)b->nz, (unsigned)b->r, (unsigned)b->nt, (unsigned)b->ns,
         (unsigned)b->nj, (unsigned)b->fine_nx, (unsigned)b->fine_ny,
-        (unsigned)b->nk};
+        (unsigned)b->fine_order, (unsigned)b->nk};
     for (int k = 0; k < HDR_WORDS; k++) {
         put_u32(w, hdr[k]);
     }
@@ -222,10 +222,11 @@ static int read_header(rbuf *r, cm_rom_basis *b)
     b->nj = (int)h[11];
     b->fine_nx = h[12] <= (unsigned)CM_ROM_MAX_FINE ? (int)h[12] : -1;
     b->fine_ny = h[13] <= (unsigned)CM_ROM_MAX_FINE ? (int)h[13] : -1;
-    if (h[14] > CM_ROM_MAX_KNN) {
+    b->fine_order = h[14] <= 1u ? (int)h[14] : -1;
+    if (h[15] > CM_ROM_MAX_KNN) {
         return CM_ERR_ROM_CONFIG;
     }
-    b->nk = (int)h[14];
+    b->nk = (int)h[15];
     return CM_OK;
 }
 

@@ -411,7 +411,8 @@ static void test_run_json_short(void **state)
 
 /* run --estimate: the companion on the half mesh is the same run as an
  * independent `crusher run` there (the same samples, to the bit), and
- * Q_out_err_est = 100 (M2_Q_out - M2_Q_out_half) / M2_Q_out.  On the
+ * Q_out_err_est = 100 (M2_Q_out - M2_Q_out_half) / M2_Q_out, and the
+ * _extrap fields are 2 M2 - M2_half of the two runs.  On the
  * issue's sloped scene the shipped flow is low (docs/reference.md), and
  * the estimate says so: the half mesh is lower still. */
 static void test_run_estimate(void **state)
@@ -428,10 +429,18 @@ static void test_run_estimate(void **state)
     const double q = json_number(g_out, "M2_Q_out");
     const double qh = json_number(g_out, "M2_Q_out_half");
     const double est = json_number(g_out, "Q_out_err_est");
+    const double qx = json_number(g_out, "M2_Q_out_extrap");
+    const double ux = json_number(g_out, "M2_mean_speed_extrap");
+    const double u = json_number(g_out, "M2_mean_speed");
+    assert_true(json_number(g_out, "M2_lambda_out_flux_extrap") > 0.0);
     assert_int_equal(RUN("run", SLOPED_RUN, "--set", "nx=6", "--set", "ny=4",
                          "--json"),
                      0);
     const double q6 = json_number(g_out, "M2_Q_out");
+    /* the extrapolations, 2 M2 - M2_half of the run alone on the half mesh */
+    assert_double_near(qx, 2.0 * q - q6, 1e-9 * q);
+    assert_double_near(ux, 2.0 * u - json_number(g_out, "M2_mean_speed"),
+                       1e-9 * u);
     print_message("  M2 Q_out 12 x 8 %.7g, half %.7g (run alone %.7g), "
                   "estimate %+.2f %%\n", q, qh, q6, est);
     assert_double_near(qh, q6, 0.0);
@@ -923,6 +932,10 @@ static void test_rom_commands(void **state)
     assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--fine", "16"),
                      2);
     assert_non_null(strstr(g_err, "fine NXxNY"));
+    assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--fine", "15x8",
+                         "--fine-richardson"),
+                     2);
+    assert_non_null(strstr(g_err, "even with --fine-richardson"));
     /* one mode does not reproduce the training ticks: the trainer warns,
      * and with --modes-max it retrains (docs/rom.md "A host-mesh trainer") */
     assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--strokes",

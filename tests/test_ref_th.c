@@ -16,6 +16,7 @@
 #define CLI_HARNESS_NAME "test_ref_th"
 #include "cli_harness.h"
 #include "ref_th.h"
+#include "runner.h"
 
 #define PI_D 3.14159265358979323846
 
@@ -351,6 +352,20 @@ static void test_sloped_outlet_converges(void **state)
     assert_double_near((double)fi.Q_out, q60, 0.01 * q60);
     const double qx = 2.0 * q60 - q30;
     assert_double_near((double)fi.Q_out, qx, 0.02 * qx);
+    /* the shipped mesh and its half, extrapolated at order 1 (crusher
+     * steady --estimate, docs/reference.md "Richardson"): nearer TH's own
+     * extrapolation than the mesh itself, and within 0.5 % of it */
+    const double q48 = (double)fi.Q_out;
+    prm.nx /= 2;
+    prm.ny /= 2;
+    assert_int_equal(cm_flow_init(&g_sf, &prm, (real_t)0.564, NULL, &fi),
+                     CM_OK);
+    const double qr = ct_richardson(q48, (double)fi.Q_out);
+    print_message("  shipped %d x %d %.6f, extrapolated %.6f; 2 TH60 - TH30 "
+                  "%.6f\n",
+                  prm.nx, prm.ny, (double)fi.Q_out, qr, qx);
+    assert_true(fabs(qr - qx) < fabs(q48 - qx));
+    assert_double_near(qr, qx, 0.005 * qx);
 }
 
 /* `crusher refsteady` against `crusher steady` where both converge: the
@@ -360,9 +375,14 @@ static void test_cli_refsteady(void **state)
 {
     (void)state;
     assert_int_equal(RUN("steady", "--set", "ph=0.7", "--set", "nx=48",
-                         "--set", "ny=16", "--json"),
+                         "--set", "ny=16", "--json", "--estimate"),
                      0);
     double q_shipped = json_number(g_out, "Q_out");
+    const double q_half = json_number(g_out, "Q_out_half");
+    assert_rel_near(json_number(g_out, "Q_out_extrap"),
+                    2.0 * q_shipped - q_half, 1e-9, 1e-12);
+    assert_rel_near(json_number(g_out, "Q_out_err_est"),
+                    100.0 * (q_shipped - q_half) / q_shipped, 1e-6, 1e-9);
     assert_int_equal(RUN("refsteady", "--set", "ph=0.7", "--mesh",
                          "15x3,30x6", "--json"),
                      0);

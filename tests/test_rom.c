@@ -856,6 +856,51 @@ static void test_fine_correction(void **state)
     assert_int_equal(cm_rom_check(&g_bx), CM_ERR_ROM_CONFIG);
 }
 
+/* fine_order 1 (rom build --fine-richardson): the table maps the 8 x 4
+ * tick to T = 2 F - F_half, the 16 x 8 model's outputs extrapolated at
+ * order 1 with those of its half mesh (8 x 4, here the trainer's own).
+ * Over strokes 7 and 8, beyond the 6 trained, the corrected mean Q_out and
+ * mean_speed are within 2 % of 2 mean(F16) - mean(F8) of the two full runs
+ * (-1.14 % and -1.20 % measured), and the 16 x 8 run (-4.89 %, -2.57 %) is
+ * farther, by more than 1 / 0.6: the table carries the
+ * extrapolation, not the fine mesh.  (Whether order 1 is the right order
+ * is the typical scenes' measurement at 24 x 16 -> 48 x 32, docs/rom.md
+ * "Richardson"; at these coarse meshes the order is higher, and 2 F16 - F8
+ * overshoots the 32 x 16 run by 2.9 %.)  The file keeps the order. */
+static void test_fine_richardson(void **state)
+{
+    ct_rom_opts o;
+    ct_rom_report rep;
+    cm_model_params prm = scene(), p16 = scene();
+    double f[3], c[3], r[3], t[3];
+    (void)state;
+    ct_rom_default_opts(&prm, 1.0, &o);
+    o.strokes = 6;
+    o.fine_nx = 16;
+    o.fine_ny = 8;
+    o.fine_order = 1;
+    assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &g_bf, &rep), CM_OK);
+    assert_int_equal(g_bf.fine_order, 1);
+    p16.flow.nx = 16;
+    p16.flow.ny = 8;
+    three_runs(&prm, &p16, &g_bf, 160, 120, f, c, r);
+    for (int k = 0; k < 2; k++) {
+        t[k] = 2.0 * f[k] - r[k];
+        print_message("  %s over strokes 7-8 against 2 F16 - F8 (%.7g): "
+                      "16 x 8 %+.2f %%, corrected %+.2f %%\n",
+                      k == 0 ? "mean Q_out" : "mean_speed", t[k],
+                      100 * (f[k] / t[k] - 1), 100 * (c[k] / t[k] - 1));
+        assert_true(fabs(c[k] / t[k] - 1.0) < 2e-2);
+        assert_true(0.6 * fabs(f[k] / t[k] - 1.0) > fabs(c[k] / t[k] - 1.0));
+    }
+    const long n = cm_rom_to_bytes(&g_bf, g_buf, (long)sizeof g_buf);
+    assert_true(n > 0);
+    assert_int_equal(cm_rom_from_bytes(g_buf, n, &g_bx), CM_OK);
+    assert_int_equal(g_bx.fine_order, 1);
+    g_bx.fine_order = 2;
+    assert_int_equal(cm_rom_check(&g_bx), CM_ERR_ROM_CONFIG);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -878,6 +923,7 @@ int main(void)
         cmocka_unit_test(test_init_rom),
         cmocka_unit_test(test_init_rom_refused),
         cmocka_unit_test(test_fine_correction),
+        cmocka_unit_test(test_fine_richardson),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

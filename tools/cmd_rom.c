@@ -14,7 +14,7 @@
 
 enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_ITERS, OPT_MAX_TICKS, OPT_TEST,
        OPT_STROKES, OPT_MARGIN, OPT_R, OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC,
-       OPT_ETEST, OPT_FINE, OPT_C, OPT_JSON, OPT_ROM, OPT_SVG, N_OPTS };
+       OPT_ETEST, OPT_FINE, OPT_RICH, OPT_C, OPT_JSON, OPT_ROM, OPT_SVG, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"-o", "FILE", "build: write the reduced model to FILE"},
@@ -44,6 +44,10 @@ static const ct_opt k_opts[N_OPTS] = {
      "build: fit the outputs' correction to the full model on this finer "
      "mesh, run beside the trainer (docs/rom.md \"The fine trainer's "
      "correction\"; default none)"},
+    {"--fine-richardson", NULL,
+     "build: fit the correction to 2 F - F_half instead, the --fine mesh's "
+     "outputs F extrapolated at order 1 with those of its half mesh "
+     "(NX/2 x NY/2, run beside too; docs/rom.md \"Richardson\")"},
     {"--c", "FILE", "build: also write the model as C source of const tables"},
     {"--json", NULL, "print the training report as one JSON line"},
     {"--rom", "FILE", "compare: the reduced model to run"},
@@ -121,6 +125,9 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
     if (a->given[OPT_FINE])
         bad |= ct_parse_mesh(a->value[OPT_FINE], CM_MAX_NX, CM_MAX_NY,
                              &o->fine_nx, &o->fine_ny) != 0;
+    o->fine_order = a->given[OPT_RICH] ? 1 : 0;
+    bad |= o->fine_order == 1 &&
+           (o->fine_nx % 2 != 0 || o->fine_ny % 2 != 0 || o->fine_nx < 2);
     if (a->given[OPT_R])
         o->n_R = parse_list(a->value[OPT_R], o->R, CT_ROM_MAX_TRAJ);
     if (a->given[OPT_LAM])
@@ -136,7 +143,7 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
                       "strokes >= 1, max-ticks >= 0, rom-iters 1..%d, "
                       "perturb 0..8, jacobians 0..%d, margin in [0, 1], "
                       "positive lists, ecsw-tol in (0, 1), fine NXxNY up to "
-                      "%dx%d)",
+                      "%dx%d, even with --fine-richardson)",
                   CM_ROM_MAX_MODES, CM_ROM_MAX_TEST, CM_ROM_MAX_ITERS,
                   CM_ROM_MAX_JAC, CM_MAX_NX, CM_MAX_NY);
         return CT_EXIT_USAGE;
@@ -157,7 +164,7 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                       "\"ecsw_holdout\":%.4g,\"proj_Q_err\":%.4g,"
                       "\"res_tol\":%.4g,\"calib_ticks\":%d,"
                       "\"calib_ok\":%d,\"test_space\":\"%s\","
-                      "\"fine\":\"%dx%d\","
+                      "\"fine\":\"%dx%d\",\"fine_richardson\":%d,"
                       "\"corr_rows\":%d,\"corr_rms_Q\":%.4g,"
                       "\"corr_fit_Q\":%.4g,\"corr_rms_mean_speed\":%.4g,"
                       "\"corr_fit_mean_speed\":%.4g,"
@@ -169,7 +176,7 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                       r->ecsw_holdout, r->proj_q_err, r->res_tol,
                       r->calib_ticks, r->calib_ok,
                       r->error_test ? "error" : "residual", b->fine_nx,
-                      b->fine_ny,
+                      b->fine_ny, b->fine_order,
                       r->corr_rows, r->corr_rms[0], r->corr_fit[0],
                       r->corr_rms[1], r->corr_fit[1], r->corr_rms[3],
                       r->corr_fit[3], r->seconds);
@@ -193,11 +200,13 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   r->calib_ticks, b->iters, r->seconds);
     if (b->fine_nx > 0)
         (void)fprintf(f,
-                      "fine correction: to %d x %d, %d ticks; rms of "
+                      "fine correction: to %d x %d%s, %d ticks; rms of "
                       "ln(fine/coarse) Q_out %.3g -> %.3g, M|u| %.3g -> "
                       "%.3g, lam_flux %.3g -> %.3g (each tick left out of "
                       "its own correction)\n",
-                      b->fine_nx, b->fine_ny, r->corr_rows, r->corr_rms[0],
+                      b->fine_nx, b->fine_ny,
+                      b->fine_order == 1 ? " (2 F - F_half)" : "",
+                      r->corr_rows, r->corr_rms[0],
                       r->corr_fit[0], r->corr_rms[1], r->corr_fit[1],
                       r->corr_rms[3], r->corr_fit[3]);
 }
@@ -268,11 +277,12 @@ static int cmd_info(const ct_io *io, const ct_args *a)
                   "%s: version %u, %s, mesh %d x %d (nb %d), %d unknowns, "
                   "%d modes, %d sampled elements, %u chord iterations, "
                   "p_h in [%.4g, %.4g], lambda in [%.4g, %.4g], outputs "
-                  "corrected to %d x %d (0 x 0: none)\n",
+                  "corrected to %d x %d%s (0 x 0: none)\n",
                   a->pos[1], b.version, b.real_size == 8 ? "double" : "float",
                   b.nx, b.ny, b.nb, b.nz, b.r, b.ns, b.iters, (double)b.ph_lo,
                   (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi,
-                  b.fine_nx, b.fine_ny);
+                  b.fine_nx, b.fine_ny,
+                  b.fine_order == 1 ? " extrapolated with its half mesh" : "");
     return 0;
 }
 
@@ -292,7 +302,7 @@ static int compare_init(const ct_io *io, const cm_model_params *prm,
                         double ph0, cm_rom_basis *b)
 {
     b->nk = 0;
-    b->fine_nx = b->fine_ny = 0;
+    b->fine_nx = b->fine_ny = b->fine_order = 0;
     int rc = cm_model_init(&g_full, prm, (real_t)ph0);
     if (rc == CM_OK)
         rc = cm_model_init(&g_red, prm, (real_t)ph0);

@@ -9,7 +9,7 @@
 #include "runner.h"
 #include "vtk.h"
 
-enum { OPT_JSON, OPT_SVG, OPT_VTK, N_OPTS };
+enum { OPT_JSON, OPT_SVG, OPT_VTK, OPT_ESTIMATE, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--json", NULL,
@@ -19,10 +19,21 @@ static const ct_opt k_opts[N_OPTS] = {
      "draw the channel: speed colour, velocity arrows, pressure contours"},
     {"--vtk", "FILE",
      "legacy VTK structured grid with u (vector), p, speed, lambda"},
+    {"--estimate", NULL,
+     "also solve on the half mesh (nx/2 x ny/2); the output gains Q_out_half, "
+     "Q_out_extrap and mean_speed_extrap = 2 X - X_half (Richardson at order "
+     "1, docs/reference.md \"Richardson\") and Q_out_err_est = 100 (Q_out - "
+     "Q_out_half) / Q_out"},
 };
 
+/* --estimate: the half mesh's Q_out and mean_speed (ok 0: no solve). */
+typedef struct {
+    int ok;
+    double Q_out, mean_speed;
+} half_solve;
+
 /* The solver object: ~32 MB at host capacity. */
-static cm_flow g_flow;
+static cm_flow g_flow, g_half;
 
 static void help_text(FILE *f, const ct_params *ps)
 {
@@ -70,7 +81,19 @@ void ct_help_steady(FILE *f)
 }
 
 /* ---- outputs -------------------------------------------------------------- */
-static void write_json(FILE *f, const cm_flow_info *in)
+static void json_estimate(ct_json *j, const cm_flow_info *in,
+                          const half_solve *h)
+{
+    const double q = (double)in->Q_out, u = (double)in->mean_speed;
+    const int ok = h->ok && q != 0.0;
+    ct_json_num(j, "Q_out_half", ok ? h->Q_out : NAN);
+    ct_json_num(j, "Q_out_extrap", ok ? ct_richardson(q, h->Q_out) : NAN);
+    ct_json_num(j, "mean_speed_extrap",
+                ok ? ct_richardson(u, h->mean_speed) : NAN);
+    ct_json_num(j, "Q_out_err_est", ok ? 100.0 * (q - h->Q_out) / q : NAN);
+}
+
+static void write_json(FILE *f, const cm_flow_info *in, const half_solve *h)
 {
     ct_json j;
     ct_json_begin(&j, f);
@@ -88,6 +111,8 @@ static void write_json(FILE *f, const cm_flow_info *in)
     ct_json_num(&j, "cont_lift", (double)g_flow.cont_lift);
     ct_json_int(&j, "cont_stages", g_flow.cont_stages);
     ct_json_str(&j, "status", ct_flow_status_name(in->status));
+    if (h != NULL)
+        json_estimate(&j, in, h);
     ct_json_end(&j);
 }
 
@@ -184,20 +209,59 @@ static int write_svg(const ct_io *io, const char *path, const ct_keyset *k,
                               sub);
 }
 
+static void summary_estimate(FILE *f, const cm_flow_info *in,
+                             const half_solve *h)
+{
+    if (!h->ok) {
+        (void)fputs("estimate: the half mesh found no flow\n", f);
+        return;
+    }
+    const double q = (double)in->Q_out;
+    (void)fprintf(f,
+                  "estimate: Q_out on the half mesh %.8g; extrapolated "
+                  "(order 1) Q_out %.8g, mean_speed %.6g; the limit %+.3g %% "
+                  "from Q_out\n",
+                  h->Q_out, ct_richardson(q, h->Q_out),
+                  ct_richardson((double)in->mean_speed, h->mean_speed),
+                  100.0 * (q - h->Q_out) / q);
+}
+
 static int write_outputs(const ct_io *io, const ct_args *a,
                          const ct_keyset *k, const cm_flow_params *prm,
-                         const cm_flow_info *in)
+                         const cm_flow_info *in, const half_solve *h)
 {
     if (a->given[OPT_SVG] &&
         write_svg(io, a->value[OPT_SVG], k, &g_flow, in) != 0)
         return CT_EXIT_FAIL;
     if (a->given[OPT_VTK] && write_vtk(io, a->value[OPT_VTK], &g_flow) != 0)
         return CT_EXIT_FAIL;
-    if (a->given[OPT_JSON])
-        write_json(io->out, in);
-    else
+    if (a->given[OPT_JSON]) {
+        write_json(io->out, in, a->given[OPT_ESTIMATE] ? h : NULL);
+    } else {
         summary(io->out, k, prm, in);
+        if (a->given[OPT_ESTIMATE])
+            summary_estimate(io->out, in, h);
+    }
     return in->status == CM_FLOW_DIVERGED ? CT_EXIT_FAIL : CT_EXIT_OK;
+}
+
+/* --estimate: the same solve on nx/2 x ny/2 (at least 1 x 1), silent; a
+ * half mesh without a flow leaves h->ok 0. */
+static void solve_half(const ct_keyset *k, const cm_flow_params *prm,
+                       half_solve *h)
+{
+    static real_t lam[CM_FLOW_MAX_NODE];
+    cm_flow_params hp = *prm;
+    cm_flow_info hi;
+    hp.nx = prm->nx / 2 > 0 ? prm->nx / 2 : 1;
+    hp.ny = prm->ny / 2 > 0 ? prm->ny / 2 : 1;
+    for (int i = 0; i < CM_FLOW_MAX_NODE; i++)
+        lam[i] = (real_t)ct_keys_lambda(k);
+    memset(&hi, 0, sizeof hi);
+    h->ok = cm_flow_init(&g_half, &hp, (real_t)k->phys.ph, lam, &hi) == CM_OK &&
+            hi.status != CM_FLOW_DIVERGED;
+    h->Q_out = (double)hi.Q_out;
+    h->mean_speed = (double)hi.mean_speed;
 }
 
 /* ---- command ------------------------------------------------------------- */
@@ -236,5 +300,8 @@ int ct_cmd_steady(const ct_io *io, int argc, char **argv)
     rc = ct_steady_init(io, &k, &prm, &g_flow, &info);
     if (rc != 0)
         return rc;
-    return write_outputs(io, &a, &k, &prm, &info);
+    half_solve h = {0, 0.0, 0.0};
+    if (a.given[OPT_ESTIMATE])
+        solve_half(&k, &prm, &h);
+    return write_outputs(io, &a, &k, &prm, &info, &h);
 }

@@ -9,8 +9,9 @@
 # ...); '#' starts a comment.  The line labelled "ref" is the converged
 # reference run.  A candidate with rom=1 is the reduced tick: each scene
 # trains its own model (`crusher rom build` with the candidate's keys,
-# rom_modes=N as --modes, rom_iters=N as --rom-iters and rom_fine=NXxNY as
-# --fine, the fine trainer's correction, into OUTDIR/rom/)
+# rom_modes=N as --modes, rom_iters=N as --rom-iters, rom_fine=NXxNY as
+# --fine, the fine trainer's correction, and rom_richardson=1 as
+# --fine-richardson, into OUTDIR/rom/)
 # and runs it with --rom, its iterations and --rom-fallback
 # (rom_fallback=0|1); on the target it is the image's trained reference
 # model (count.sh rom=1), its worst tick the larger of the reference
@@ -63,6 +64,7 @@ grep -v '^[[:space:]]*#' "$cand" | while read -r label args; do
             rom_modes=*) rom="$rom --modes ${kv#rom_modes=}" ;;
             rom_iters=*) rom="$rom --rom-iters ${kv#rom_iters=}" ;;
             rom_fine=*) rom="$rom --fine ${kv#rom_fine=}" ;;
+            rom_richardson=1) rom="$rom --fine-richardson 1" ;; # a flag; "1" pairs it
             rom_fallback=*) rom="$rom --rom-fallback ${kv#rom_fallback=}" ;;
             rom_init=1) rom="$rom --rom-init -" ;;
             *) sets="$sets --set $kv" ;;
@@ -93,6 +95,7 @@ xargs -r -P "$jobs" -L 1 sh -c '
         while [ "$1" != -- ]; do
             case $1 in
             --modes | --fine) train="$train $1 $2" ;;
+            --fine-richardson) train="$train $1" ;;
             --rom-iters) train="$train $1 $2" run="$run $1 $2" ;;
             --rom-init) run="$run $1" ;;
             *) run="$run $1 $2" ;;
@@ -137,7 +140,7 @@ count_rom() {
     keys="" lm=""
     for kv in "$@"; do
         case $kv in
-        rom_modes=* | rom_fine=*) ;; # the image's model is trained so
+        rom_modes=* | rom_fine=* | rom_richardson=1) ;; # the image's model is trained so
         rom_init=1) lm=-R ;; # the loaded-model image
         *) keys="$keys $kv" ;;
         esac

@@ -822,59 +822,89 @@ static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
 }
 
 /* ---- the fine trainer's output correction ------------------------------- */
-static cm_model g_fine;
+static cm_model g_fine, g_half;
 
 /* Tick t of b's correction table: the features of the coarse outputs oc
- * at sample ph and ln(fine / coarse) of Q_out, mean_speed, lambda_out and
- * lambda_out_flux; 0, or -1 when an output is not positive. */
+ * at sample ph and ln(target / coarse) of Q_out, mean_speed, lambda_out
+ * and lambda_out_flux, the target the fine outputs of, or with oh their
+ * extrapolation 2 of - oh (eq. of docs/rom.md "Richardson"); 0, or -1
+ * when an output or its target is not positive. */
 static int corr_row(cm_rom_basis *b, int t, real_t ph, const cm_outputs *oc,
-                    const cm_outputs *of)
+                    const cm_outputs *of, const cm_outputs *oh)
 {
     const real_t c[CM_ROM_NCORR] = {oc->Q_out, oc->mean_speed, oc->lambda_out,
                                     oc->lambda_out_flux};
     const real_t f[CM_ROM_NCORR] = {of->Q_out, of->mean_speed, of->lambda_out,
                                     of->lambda_out_flux};
+    double y[CM_ROM_NCORR];
     for (int k = 0; k < CM_ROM_NCORR; k++)
-        if (!(c[k] > 0) || !(f[k] > 0))
+        y[k] = (double)f[k];
+    if (oh != NULL) {
+        const real_t h[CM_ROM_NCORR] = {oh->Q_out, oh->mean_speed,
+                                        oh->lambda_out, oh->lambda_out_flux};
+        for (int k = 0; k < CM_ROM_NCORR; k++)
+            y[k] = 2.0 * (double)f[k] - (double)h[k];
+    }
+    for (int k = 0; k < CM_ROM_NCORR; k++)
+        if (!(c[k] > 0) || !(y[k] > 0.0))
             return -1;
     cm__rom_features(b, ph, oc->lambda_out_flux, oc->Q_out, b->kx[t]);
     for (int k = 0; k < CM_ROM_NCORR; k++)
-        b->ky[t][k] = (real_t)log((double)f[k] / (double)c[k]);
+        b->ky[t][k] = (real_t)log(y[k] / (double)c[k]);
     return 0;
 }
 
-/* The coarse (g_train) and the fine (g_fine) full-order model side by side
- * for as many ticks as the first trajectory, on the scene's own stroke
- * (eq. 25c from lo about phh); a row for every (every-th, to fit
- * CM_ROM_MAX_KNN) tick both ran ok and solved.  The rows, or a negative
- * cm_ error. */
+/* The coarse (g_train), the fine (g_fine) and, for fine_order 1, the
+ * fine's half-mesh (g_half) full-order models side by side for as many
+ * ticks as the first trajectory, on the scene's own stroke (eq. 25c from
+ * lo about phh); a row for every (every-th, to fit CM_ROM_MAX_KNN) tick
+ * all ran ok and solved.  The rows, or a negative cm_ error. */
+static int corr_init(const cm_model_params *p, const ct_rom_opts *o,
+                     real_t ph0)
+{
+    cm_model_params pf = *p;
+    pf.flow.nx = o->fine_nx;
+    pf.flow.ny = o->fine_ny;
+    int rc = cm_model_init(&g_train, p, ph0);
+    if (rc == CM_OK)
+        rc = cm_model_init(&g_fine, &pf, ph0);
+    pf.flow.nx = o->fine_nx / 2;
+    pf.flow.ny = o->fine_ny / 2;
+    if (rc == CM_OK && o->fine_order == 1)
+        rc = cm_model_init(&g_half, &pf, ph0);
+    return rc;
+}
+
+static int tick_ok(const cm_outputs *o)
+{
+    return o->status == CM_STEP_OK && !o->flow_skipped;
+}
+
 static int corr_rows(const cm_model_params *prm, const ct_rom_opts *o,
                      const snapset *s, double lo, double phh, cm_rom_basis *b)
 {
     cm_model_params p = *prm;
-    cm_outputs oc, of;
+    cm_outputs oc, of, oh;
     const double R = o->R[0];
     p.crush.lambda_in = (real_t)o->lam[0];
-    cm_model_params pf = p;
-    pf.flow.nx = o->fine_nx;
-    pf.flow.ny = o->fine_ny;
     const real_t ph0 = cm_stroke_ph((real_t)lo, (real_t)phh, (real_t)R, 0);
-    int rc = cm_model_init(&g_train, &p, ph0);
-    if (rc == CM_OK)
-        rc = cm_model_init(&g_fine, &pf, ph0);
+    const int rc = corr_init(&p, o, ph0);
     if (rc != CM_OK)
         return rc;
     const int every = (s->n0 + CM_ROM_MAX_KNN - 1) / CM_ROM_MAX_KNN;
+    const int extrap = o->fine_order == 1;
     int n = 0;
     for (int k = 1; k <= s->n0 && n < CM_ROM_MAX_KNN; k++) {
         const real_t ph = cm_stroke_ph((real_t)lo, (real_t)phh, (real_t)R,
                                        (real_t)((double)k * (double)p.dt));
         (void)cm_model_step(&g_train, ph, &oc);
         (void)cm_model_step(&g_fine, ph, &of);
-        if (k % every != 0 || oc.status != CM_STEP_OK ||
-            of.status != CM_STEP_OK || oc.flow_skipped || of.flow_skipped)
+        if (extrap)
+            (void)cm_model_step(&g_half, ph, &oh);
+        if (k % every != 0 || !tick_ok(&oc) || !tick_ok(&of) ||
+            (extrap && !tick_ok(&oh)))
             continue;
-        n += corr_row(b, n, ph, &oc, &of) == 0;
+        n += corr_row(b, n, ph, &oc, &of, extrap ? &oh : NULL) == 0;
     }
     return n;
 }
@@ -931,6 +961,7 @@ static int fine_correction(const cm_model_params *prm, double ph_low,
     b->nk = n;
     b->fine_nx = o->fine_nx;
     b->fine_ny = o->fine_ny;
+    b->fine_order = o->fine_order;
     corr_scale(b);
     corr_quality(b, rep);
     return CM_OK;

@@ -58,6 +58,9 @@ typedef struct {
                          * solution ~ the W-projection), 0: by J V (LSPG) */
     int fine_nx, fine_ny; /* > 0: fit the outputs' correction to the full
                          * model on this mesh (b->corr); 0: none          */
+    int fine_order;     /* 1: to 2 F - F_half, the fine mesh's outputs F
+                         * Richardson-extrapolated at order 1 with those
+                         * of its half mesh (nx/2 x ny/2); 0: to F        */
 } ct_rom_opts;
 
 /* The calibrated residual bound is this times the largest residual of an

@@ -288,6 +288,33 @@ void ct_run_plant(const ct_runner *r, const cm_outputs *o,
     (void)cm_to_plant(&pl, o, po);
 }
 
+double ct_richardson(double q_h, double q_2h)
+{
+    return 2.0 * q_h - q_2h;
+}
+
+/* run --estimate's fields: the half mesh's M2 means, Q_out's estimated
+ * error in % of M2_Q_out, and the extrapolated M2 means (null without a
+ * window or a companion). */
+static void json_estimate(ct_json *j, const cm_outputs *o,
+                          const cm_outputs *h, int windowed)
+{
+    const int ok = windowed && h->m2_count > 0 && o->m2_Q_out != 0;
+    const double q = (double)o->m2_Q_out, qh = (double)h->m2_Q_out;
+    ct_json_num(j, "M2_Q_out_half", ok ? qh : NAN);
+    /* Q_inf - Q_h ~ Q_h - Q_2h, in % of Q_h */
+    ct_json_num(j, "Q_out_err_est", ok ? 100.0 * (q - qh) / q : NAN);
+    ct_json_num(j, "M2_Q_out_extrap", ok ? ct_richardson(q, qh) : NAN);
+    ct_json_num(j, "M2_mean_speed_extrap",
+                ok ? ct_richardson((double)o->m2_mean_speed,
+                                   (double)h->m2_mean_speed)
+                   : NAN);
+    ct_json_num(j, "M2_lambda_out_flux_extrap",
+                ok ? ct_richardson((double)o->m2_lambda_out_flux,
+                                   (double)h->m2_lambda_out_flux)
+                   : NAN);
+}
+
 void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
 {
     const cm_outputs *o = &r->m->out;
@@ -328,16 +355,8 @@ void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
     ct_json_str(&j, "tick", r->m->rom.b != NULL ? "reduced" : "full");
     ct_json_int(&j, "reduced_ticks", (long)r->st.reduced);
     ct_json_int(&j, "fallback_ticks", (long)r->st.fallback);
-    if (r->half != NULL) { /* run --estimate (docs/reference.md) */
-        const cm_outputs *h = &r->half->out;
-        const int ok = !empty && h->m2_count > 0 && o->m2_Q_out != 0;
-        ct_json_num(&j, "M2_Q_out_half", ok ? (double)h->m2_Q_out : NAN);
-        /* Richardson at order 1: Q_inf - Q_h ~ Q_h - Q_2h, in % of Q_h */
-        ct_json_num(&j, "Q_out_err_est",
-                    ok ? 100.0 * ((double)o->m2_Q_out - (double)h->m2_Q_out) /
-                             (double)o->m2_Q_out
-                       : NAN);
-    }
+    if (r->half != NULL) /* run --estimate (docs/reference.md) */
+        json_estimate(&j, o, &r->half->out, !empty);
     ct_json_int(&j, "substeps_max", (long)r->st.substeps_max);
     ct_json_int(&j, "clipped_ticks", (long)r->st.clipped);
     ct_json_str(&j, "status", ct_run_status(&r->st));
