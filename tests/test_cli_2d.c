@@ -412,7 +412,8 @@ static void test_run_json_short(void **state)
 /* run --estimate: the companion on the half mesh is the same run as an
  * independent `crusher run` there (the same samples, to the bit), and
  * Q_out_err_est = 100 (M2_Q_out - M2_Q_out_half) / M2_Q_out, and the
- * _extrap fields are 2 M2 - M2_half of the two runs.  On the
+ * _extrap fields are 2 M2 - M2_half of the two runs (M(|u|) scaled by
+ * Q_out's).  On the
  * issue's sloped scene the shipped flow is low (docs/reference.md), and
  * the estimate says so: the half mesh is lower still. */
 static void test_run_estimate(void **state)
@@ -432,15 +433,18 @@ static void test_run_estimate(void **state)
     const double qx = json_number(g_out, "M2_Q_out_extrap");
     const double ux = json_number(g_out, "M2_mean_speed_extrap");
     const double u = json_number(g_out, "M2_mean_speed");
-    assert_true(json_number(g_out, "M2_lambda_out_flux_extrap") > 0.0);
+    const double lx = json_number(g_out, "M2_lambda_out_flux_extrap");
+    const double l = json_number(g_out, "M2_lambda_out_flux");
     assert_int_equal(RUN("run", SLOPED_RUN, "--set", "nx=6", "--set", "ny=4",
                          "--json"),
                      0);
     const double q6 = json_number(g_out, "M2_Q_out");
-    /* the extrapolations, 2 M2 - M2_half of the run alone on the half mesh */
+    /* the extrapolations, 2 M2 - M2_half of the run alone on the half mesh
+     * (M(|u|): Q_out's relative step) */
+    assert_double_near(lx, 2.0 * l - json_number(g_out, "M2_lambda_out_flux"),
+                       1e-9 * l);
     assert_double_near(qx, 2.0 * q - q6, 1e-9 * q);
-    assert_double_near(ux, 2.0 * u - json_number(g_out, "M2_mean_speed"),
-                       1e-9 * u);
+    assert_double_near(ux, u * (2.0 * q - q6) / q, 1e-9 * u);
     print_message("  M2 Q_out 12 x 8 %.7g, half %.7g (run alone %.7g), "
                   "estimate %+.2f %%\n", q, qh, q6, est);
     assert_double_near(qh, q6, 0.0);

@@ -16,7 +16,7 @@
 #define CLI_HARNESS_NAME "test_ref_th"
 #include "cli_harness.h"
 #include "ref_th.h"
-#include "runner.h"
+#include "extrap.h"
 
 #define PI_D 3.14159265358979323846
 

@@ -858,11 +858,11 @@ static void test_fine_correction(void **state)
 
 /* fine_order 1 (rom build --fine-richardson): the table maps the 8 x 4
  * tick to T = 2 F - F_half, the 16 x 8 model's outputs extrapolated at
- * order 1 with those of its half mesh (8 x 4, here the trainer's own).
- * Over strokes 7 and 8, beyond the 6 trained, the corrected mean Q_out and
- * mean_speed are within 2 % of 2 mean(F16) - mean(F8) of the two full runs
- * (-1.14 % and -1.20 % measured), and the 16 x 8 run (-4.89 %, -2.57 %) is
- * farther, by more than 1 / 0.6: the table carries the
+ * order 1 with those of its half mesh (8 x 4, here the trainer's own;
+ * mean_speed by Q_out's ratio T / F).  Over strokes 7 and 8, beyond the 6
+ * trained, the corrected mean Q_out and mean_speed are within 2 % of the
+ * target made of the two full runs' means (-1.14 % and -1.16 % measured),
+ * and the 16 x 8 run (-4.89 % both) is farther, by more than 1 / 0.6: the table carries the
  * extrapolation, not the fine mesh.  (Whether order 1 is the right order
  * is the typical scenes' measurement at 24 x 16 -> 48 x 32, docs/rom.md
  * "Richardson"; at these coarse meshes the order is higher, and 2 F16 - F8
@@ -884,9 +884,10 @@ static void test_fine_richardson(void **state)
     p16.flow.nx = 16;
     p16.flow.ny = 8;
     three_runs(&prm, &p16, &g_bf, 160, 120, f, c, r);
+    t[0] = 2.0 * f[0] - r[0];
+    t[1] = f[1] * t[0] / f[0]; /* M(|u|): Q_out's relative step */
     for (int k = 0; k < 2; k++) {
-        t[k] = 2.0 * f[k] - r[k];
-        print_message("  %s over strokes 7-8 against 2 F16 - F8 (%.7g): "
+        print_message("  %s over strokes 7-8 against its target (%.7g): "
                       "16 x 8 %+.2f %%, corrected %+.2f %%\n",
                       k == 0 ? "mean Q_out" : "mean_speed", t[k],
                       100 * (f[k] / t[k] - 1), 100 * (c[k] / t[k] - 1));

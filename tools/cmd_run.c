@@ -44,9 +44,10 @@ static const ct_opt k_opts[N_OPTS] = {
      "also run the full tick on the half mesh (nx/2 x ny/2) with the same "
      "samples; JSON gains M2_Q_out_half and Q_out_err_est = 100 (M2_Q_out - "
      "M2_Q_out_half) / M2_Q_out, the estimated % by which M2_Q_out is below "
-     "the converged one, and M2_Q_out_extrap, M2_mean_speed_extrap, "
-     "M2_lambda_out_flux_extrap = 2 M2 - M2_half, the Richardson "
-     "extrapolations at order 1 (docs/reference.md \"Richardson\")"},
+     "the converged one, and the Richardson extrapolations at order 1 "
+     "M2_Q_out_extrap and M2_lambda_out_flux_extrap = 2 M2 - M2_half, "
+     "M2_mean_speed_extrap = M2_mean_speed M2_Q_out_extrap / M2_Q_out "
+     "(docs/reference.md \"Richardson\")"},
 };
 
 /* ---- the tick: key rom ------------------------------------------------------- */

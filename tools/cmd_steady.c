@@ -6,6 +6,7 @@
 #include "field_svg.h"
 #include "json.h"
 #include "keys.h"
+#include "extrap.h"
 #include "runner.h"
 #include "vtk.h"
 
@@ -21,9 +22,10 @@ static const ct_opt k_opts[N_OPTS] = {
      "legacy VTK structured grid with u (vector), p, speed, lambda"},
     {"--estimate", NULL,
      "also solve on the half mesh (nx/2 x ny/2); the output gains Q_out_half, "
-     "Q_out_extrap and mean_speed_extrap = 2 X - X_half (Richardson at order "
-     "1, docs/reference.md \"Richardson\") and Q_out_err_est = 100 (Q_out - "
-     "Q_out_half) / Q_out"},
+     "Q_out_extrap = 2 Q_out - Q_out_half (Richardson at order 1, "
+     "docs/reference.md \"Richardson\"), mean_speed_extrap = mean_speed "
+     "Q_out_extrap / Q_out and Q_out_err_est = 100 (Q_out - Q_out_half) / "
+     "Q_out"},
 };
 
 /* --estimate: the half mesh's Q_out and mean_speed (ok 0: no solve). */
@@ -89,7 +91,7 @@ static void json_estimate(ct_json *j, const cm_flow_info *in,
     ct_json_num(j, "Q_out_half", ok ? h->Q_out : NAN);
     ct_json_num(j, "Q_out_extrap", ok ? ct_richardson(q, h->Q_out) : NAN);
     ct_json_num(j, "mean_speed_extrap",
-                ok ? ct_richardson(u, h->mean_speed) : NAN);
+                ok ? u * ct_richardson_ratio(q, h->Q_out) : NAN);
     ct_json_num(j, "Q_out_err_est", ok ? 100.0 * (q - h->Q_out) / q : NAN);
 }
 
@@ -222,7 +224,7 @@ static void summary_estimate(FILE *f, const cm_flow_info *in,
                   "(order 1) Q_out %.8g, mean_speed %.6g; the limit %+.3g %% "
                   "from Q_out\n",
                   h->Q_out, ct_richardson(q, h->Q_out),
-                  ct_richardson((double)in->mean_speed, h->mean_speed),
+                  (double)in->mean_speed * ct_richardson_ratio(q, h->Q_out),
                   100.0 * (q - h->Q_out) / q);
 }
 

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "extrap.h"
 #include "host/hal_host.h"
 #include "rom_int.h"
 #include "rom_jt.h"
@@ -824,11 +825,23 @@ static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
 /* ---- the fine trainer's output correction ------------------------------- */
 static cm_model g_fine, g_half;
 
+/* The correction's target of the fine outputs f (Q_out, mean_speed,
+ * lambda_out, lambda_out_flux) into y: f itself, or with h, the half
+ * mesh's, their order-1 extrapolation (docs/rom.md "Richardson"). */
+static void corr_target(const real_t *f, const real_t *h, double *y)
+{
+    for (int k = 0; k < CM_ROM_NCORR; k++)
+        y[k] = h != NULL ? ct_richardson((double)f[k], (double)h[k])
+                         : (double)f[k];
+    if (h != NULL) /* M(|u|) takes Q_out's relative step */
+        y[1] = (double)f[1] * ct_richardson_ratio((double)f[0], (double)h[0]);
+}
+
 /* Tick t of b's correction table: the features of the coarse outputs oc
  * at sample ph and ln(target / coarse) of Q_out, mean_speed, lambda_out
- * and lambda_out_flux, the target the fine outputs of, or with oh their
- * extrapolation 2 of - oh (eq. of docs/rom.md "Richardson"); 0, or -1
- * when an output or its target is not positive. */
+ * and lambda_out_flux, the target corr_target's of the fine outputs of
+ * (and with oh those of its half mesh); 0, or -1 when an output or its
+ * target is not positive. */
 static int corr_row(cm_rom_basis *b, int t, real_t ph, const cm_outputs *oc,
                     const cm_outputs *of, const cm_outputs *oh)
 {
@@ -836,15 +849,15 @@ static int corr_row(cm_rom_basis *b, int t, real_t ph, const cm_outputs *oc,
                                     oc->lambda_out_flux};
     const real_t f[CM_ROM_NCORR] = {of->Q_out, of->mean_speed, of->lambda_out,
                                     of->lambda_out_flux};
+    real_t h[CM_ROM_NCORR] = {0};
     double y[CM_ROM_NCORR];
-    for (int k = 0; k < CM_ROM_NCORR; k++)
-        y[k] = (double)f[k];
     if (oh != NULL) {
-        const real_t h[CM_ROM_NCORR] = {oh->Q_out, oh->mean_speed,
-                                        oh->lambda_out, oh->lambda_out_flux};
-        for (int k = 0; k < CM_ROM_NCORR; k++)
-            y[k] = 2.0 * (double)f[k] - (double)h[k];
+        h[0] = oh->Q_out;
+        h[1] = oh->mean_speed;
+        h[2] = oh->lambda_out;
+        h[3] = oh->lambda_out_flux;
     }
+    corr_target(f, oh != NULL ? h : NULL, y);
     for (int k = 0; k < CM_ROM_NCORR; k++)
         if (!(c[k] > 0) || !(y[k] > 0.0))
             return -1;

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "extrap.h"
 #include "host/hal_host.h"
 #include "json.h"
 
@@ -288,11 +289,6 @@ void ct_run_plant(const ct_runner *r, const cm_outputs *o,
     (void)cm_to_plant(&pl, o, po);
 }
 
-double ct_richardson(double q_h, double q_2h)
-{
-    return 2.0 * q_h - q_2h;
-}
-
 /* run --estimate's fields: the half mesh's M2 means, Q_out's estimated
  * error in % of M2_Q_out, and the extrapolated M2 means (null without a
  * window or a companion). */
@@ -306,8 +302,7 @@ static void json_estimate(ct_json *j, const cm_outputs *o,
     ct_json_num(j, "Q_out_err_est", ok ? 100.0 * (q - qh) / q : NAN);
     ct_json_num(j, "M2_Q_out_extrap", ok ? ct_richardson(q, qh) : NAN);
     ct_json_num(j, "M2_mean_speed_extrap",
-                ok ? ct_richardson((double)o->m2_mean_speed,
-                                   (double)h->m2_mean_speed)
+                ok ? (double)o->m2_mean_speed * ct_richardson_ratio(q, qh)
                    : NAN);
     ct_json_num(j, "M2_lambda_out_flux_extrap",
                 ok ? ct_richardson((double)o->m2_lambda_out_flux,

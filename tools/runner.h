@@ -89,12 +89,6 @@ typedef struct {
                            * mesh, stepped with the same samples, or NULL */
 } ct_runner;
 
-/* The Richardson extrapolation at order 1 of an output from its value
- * q_h on a mesh and q_2h on its half mesh (nx/2 x ny/2): 2 q_h - q_2h,
- * the limit when the error halves with the mesh (the measured order of
- * the host's 24 x 16 -> 48 x 32, docs/reference.md "Richardson"). */
-double ct_richardson(double q_h, double q_2h);
-
 /* The plant-unit outputs of o for the runner's gap (cm_to_plant; only
  * the length scale matters for the sizes in mm). */
 void ct_run_plant(const ct_runner *r, const cm_outputs *o,
