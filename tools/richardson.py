@@ -8,7 +8,8 @@ FINE.txt and HALF.txt are per-scene files of docs/accuracy_ref_*_extrap*.txt
 (a mesh and its half, e.g. 48 x 32 and 24 x 16): each line's " ext " field
 holds the % errors of M2 Q_out, M(|u|) and the flux-weighted lambda_out
 against the same reference.  With e_h and e_2h the errors of a mesh and its
-half, 2 M_h - M_2h is in error by 2 e_h - e_2h.  Prints, over the scenes in
+half, 2 M_h - M_2h is in error by 2 e_h - e_2h; M(|u|) is extrapolated by
+Q_out's ratio (2 Q_h - Q_2h) / Q_h, as tools/extrap.c does.  Prints, over the scenes in
 both files, the worst of the three errors of the mesh and of the
 extrapolation: median, 90th percentile, largest, within 2 % and 5 %; with
 -v one line per scene.
@@ -30,6 +31,13 @@ def ext(path):
     return out
 
 
+def rich(eh, e2h):
+    """The errors in % of the extrapolated Q_out, M(|u|), lambda_flux."""
+    q = 2.0 * eh[0] - e2h[0]
+    m = 100.0 * ((1 + eh[1] / 100) * (1 + q / 100) / (1 + eh[0] / 100) - 1)
+    return [q, m, 2.0 * eh[2] - e2h[2]]
+
+
 def summary(name, worst):
     worst = sorted(worst)
     n = len(worst)
@@ -48,7 +56,7 @@ def main(argv):
     seeds = [s for s in sorted(fine, key=int) if s in half]
     w_fine, w_rich = [], []
     for s in seeds:
-        r = [2.0 * a - b for a, b in zip(fine[s], half[s])]
+        r = rich(fine[s], half[s])
         w_fine.append(max(map(abs, fine[s])))
         w_rich.append(max(map(abs, r)))
         if verbose:
