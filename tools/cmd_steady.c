@@ -3,10 +3,10 @@
 #include <string.h>
 
 #include "cli.h"
+#include "extrap.h"
 #include "field_svg.h"
 #include "json.h"
 #include "keys.h"
-#include "extrap.h"
 #include "runner.h"
 #include "vtk.h"
 

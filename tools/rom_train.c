@@ -839,9 +839,9 @@ static void corr_target(const real_t *f, const real_t *h, double *y)
 
 /* Tick t of b's correction table: the features of the coarse outputs oc
  * at sample ph and ln(target / coarse) of Q_out, mean_speed, lambda_out
- * and lambda_out_flux, the target corr_target's of the fine outputs of
- * (and with oh those of its half mesh); 0, or -1 when an output or its
- * target is not positive. */
+ * and lambda_out_flux, the target corr_target makes of the fine outputs
+ * of and, when oh is given, of its half mesh's; 0, or -1 when an output
+ * or its target is not positive. */
 static int corr_row(cm_rom_basis *b, int t, real_t ph, const cm_outputs *oc,
                     const cm_outputs *of, const cm_outputs *oh)
 {
@@ -867,11 +867,8 @@ static int corr_row(cm_rom_basis *b, int t, real_t ph, const cm_outputs *oc,
     return 0;
 }
 
-/* The coarse (g_train), the fine (g_fine) and, for fine_order 1, the
- * fine's half-mesh (g_half) full-order models side by side for as many
- * ticks as the first trajectory, on the scene's own stroke (eq. 25c from
- * lo about phh); a row for every (every-th, to fit CM_ROM_MAX_KNN) tick
- * all ran ok and solved.  The rows, or a negative cm_ error. */
+/* corr_rows' models at ph0: the trainer's mesh (g_train), the fine one
+ * (g_fine) and, for fine_order 1, the fine one's half (g_half). */
 static int corr_init(const cm_model_params *p, const ct_rom_opts *o,
                      real_t ph0)
 {
@@ -893,6 +890,11 @@ static int tick_ok(const cm_outputs *o)
     return o->status == CM_STEP_OK && !o->flow_skipped;
 }
 
+/* The coarse (g_train), the fine (g_fine) and, for fine_order 1, the
+ * fine's half-mesh (g_half) full-order models side by side for as many
+ * ticks as the first trajectory, on the scene's own stroke (eq. 25c from
+ * lo about phh); a row for every (every-th, to fit CM_ROM_MAX_KNN) tick
+ * all ran ok and solved.  The rows, or a negative cm_ error. */
 static int corr_rows(const cm_model_params *prm, const ct_rom_opts *o,
                      const snapset *s, double lo, double phh, cm_rom_basis *b)
 {
