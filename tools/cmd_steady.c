@@ -92,7 +92,7 @@ static void json_estimate(ct_json *j, const cm_flow_info *in,
     ct_json_num(j, "Q_out_extrap", ok ? ct_richardson(q, h->Q_out) : NAN);
     ct_json_num(j, "mean_speed_extrap",
                 ok ? u * ct_richardson_ratio(q, h->Q_out) : NAN);
-    ct_json_num(j, "Q_out_err_est", ok ? 100.0 * (q - h->Q_out) / q : NAN);
+    ct_json_num(j, "Q_out_err_est", ok ? ct_richardson_pct(q, h->Q_out) : NAN);
 }
 
 static void write_json(FILE *f, const cm_flow_info *in, const half_solve *h)
@@ -225,7 +225,7 @@ static void summary_estimate(FILE *f, const cm_flow_info *in,
                   "from Q_out\n",
                   h->Q_out, ct_richardson(q, h->Q_out),
                   (double)in->mean_speed * ct_richardson_ratio(q, h->Q_out),
-                  100.0 * (q - h->Q_out) / q);
+                  ct_richardson_pct(q, h->Q_out));
 }
 
 static int write_outputs(const ct_io *io, const ct_args *a,
@@ -252,15 +252,11 @@ static int write_outputs(const ct_io *io, const ct_args *a,
 static void solve_half(const ct_keyset *k, const cm_flow_params *prm,
                        half_solve *h)
 {
-    static real_t lam[CM_FLOW_MAX_NODE];
     cm_flow_params hp = *prm;
     cm_flow_info hi;
     hp.nx = prm->nx / 2 > 0 ? prm->nx / 2 : 1;
     hp.ny = prm->ny / 2 > 0 ? prm->ny / 2 : 1;
-    for (int i = 0; i < CM_FLOW_MAX_NODE; i++)
-        lam[i] = (real_t)ct_keys_lambda(k);
-    memset(&hi, 0, sizeof hi);
-    h->ok = cm_flow_init(&g_half, &hp, (real_t)k->phys.ph, lam, &hi) == CM_OK &&
+    h->ok = ct_steady_solve(k, &hp, &g_half, &hi) == CM_OK &&
             hi.status != CM_FLOW_DIVERGED;
     h->Q_out = (double)hi.Q_out;
     h->mean_speed = (double)hi.mean_speed;

@@ -10,3 +10,8 @@ double ct_richardson_ratio(double q_h, double q_2h)
 {
     return q_h != 0.0 ? ct_richardson(q_h, q_2h) / q_h : 1.0;
 }
+
+double ct_richardson_pct(double q_h, double q_2h)
+{
+    return 100.0 * (ct_richardson_ratio(q_h, q_2h) - 1.0);
+}

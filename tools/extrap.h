@@ -17,4 +17,9 @@ double ct_richardson(double q_h, double q_2h);
  * Q_out's (docs/reference.md "Richardson"); 1 when q_h is 0. */
 double ct_richardson_ratio(double q_h, double q_2h);
 
+/* The extrapolated limit's distance from q_h in % of q_h, 100 (q_h -
+ * q_2h) / q_h: the estimated error by which q_h lies below the limit
+ * (run and steady --estimate's Q_out_err_est); 0 when q_h is 0. */
+double ct_richardson_pct(double q_h, double q_2h);
+
 #endif

@@ -825,6 +825,15 @@ static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
 /* ---- the fine trainer's output correction ------------------------------- */
 static cm_model g_fine, g_half;
 
+/* The corrected outputs of o, in the table's order. */
+static void corr_outputs(const cm_outputs *o, real_t v[CM_ROM_NCORR])
+{
+    v[0] = o->Q_out;
+    v[1] = o->mean_speed;
+    v[2] = o->lambda_out;
+    v[3] = o->lambda_out_flux;
+}
+
 /* The correction's target of the fine outputs f (Q_out, mean_speed,
  * lambda_out, lambda_out_flux) into y: f itself, or with h, the half
  * mesh's, their order-1 extrapolation (docs/rom.md "Richardson"). */
@@ -845,18 +854,12 @@ static void corr_target(const real_t *f, const real_t *h, double *y)
 static int corr_row(cm_rom_basis *b, int t, real_t ph, const cm_outputs *oc,
                     const cm_outputs *of, const cm_outputs *oh)
 {
-    const real_t c[CM_ROM_NCORR] = {oc->Q_out, oc->mean_speed, oc->lambda_out,
-                                    oc->lambda_out_flux};
-    const real_t f[CM_ROM_NCORR] = {of->Q_out, of->mean_speed, of->lambda_out,
-                                    of->lambda_out_flux};
-    real_t h[CM_ROM_NCORR] = {0};
+    real_t c[CM_ROM_NCORR], f[CM_ROM_NCORR], h[CM_ROM_NCORR];
     double y[CM_ROM_NCORR];
-    if (oh != NULL) {
-        h[0] = oh->Q_out;
-        h[1] = oh->mean_speed;
-        h[2] = oh->lambda_out;
-        h[3] = oh->lambda_out_flux;
-    }
+    corr_outputs(oc, c);
+    corr_outputs(of, f);
+    if (oh != NULL)
+        corr_outputs(oh, h);
     corr_target(f, oh != NULL ? h : NULL, y);
     for (int k = 0; k < CM_ROM_NCORR; k++)
         if (!(c[k] > 0) || !(y[k] > 0.0))

@@ -127,14 +127,20 @@ void ct_run_flow_error(const ct_io *io, int code, double ph,
     }
 }
 
-int ct_steady_init(const ct_io *io, const ct_keyset *k,
-                   const cm_flow_params *prm, cm_flow *f, cm_flow_info *info)
+int ct_steady_solve(const ct_keyset *k, const cm_flow_params *prm,
+                    cm_flow *f, cm_flow_info *info)
 {
     static real_t lam[CM_FLOW_MAX_NODE];
     for (int i = 0; i < CM_FLOW_MAX_NODE; i++)
         lam[i] = (real_t)ct_keys_lambda(k);
     memset(info, 0, sizeof *info);
-    int rc = cm_flow_init(f, prm, (real_t)k->phys.ph, lam, info);
+    return cm_flow_init(f, prm, (real_t)k->phys.ph, lam, info);
+}
+
+int ct_steady_init(const ct_io *io, const ct_keyset *k,
+                   const cm_flow_params *prm, cm_flow *f, cm_flow_info *info)
+{
+    const int rc = ct_steady_solve(k, prm, f, info);
     if (rc == CM_ERR_NO_CONVERGENCE || rc == CM_ERR_NO_STEADY_FLOW) {
         ct_run_flow_error(io, rc, k->phys.ph, (double)f->ph_reached);
         return CT_EXIT_FAIL;
@@ -298,8 +304,7 @@ static void json_estimate(ct_json *j, const cm_outputs *o,
     const int ok = windowed && h->m2_count > 0 && o->m2_Q_out != 0;
     const double q = (double)o->m2_Q_out, qh = (double)h->m2_Q_out;
     ct_json_num(j, "M2_Q_out_half", ok ? qh : NAN);
-    /* Q_inf - Q_h ~ Q_h - Q_2h, in % of Q_h */
-    ct_json_num(j, "Q_out_err_est", ok ? 100.0 * (q - qh) / q : NAN);
+    ct_json_num(j, "Q_out_err_est", ok ? ct_richardson_pct(q, qh) : NAN);
     ct_json_num(j, "M2_Q_out_extrap", ok ? ct_richardson(q, qh) : NAN);
     ct_json_num(j, "M2_mean_speed_extrap",
                 ok ? (double)o->m2_mean_speed * ct_richardson_ratio(q, qh)

@@ -118,6 +118,11 @@ int ct_run_init_error(const ct_io *io, int code, const cm_model_params *prm,
 void ct_run_flow_error(const ct_io *io, int code, double ph,
                        double ph_reached);
 
+/* The steady solve of prm at the keys' p_h with the uniform lambda of k
+ * (cm_flow_init), silent: its cm_ code. */
+int ct_steady_solve(const ct_keyset *k, const cm_flow_params *prm,
+                    cm_flow *f, cm_flow_info *info);
+
 /* A steady 2D solve for `steady` and `refsteady`: cm_flow_init at the
  * keys' p_h with the uniform lambda of the keys.  0, or the command's exit
  * status with the error line printed (no steady flow: CT_EXIT_FAIL; a
