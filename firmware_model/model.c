@@ -597,7 +597,8 @@ int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)
     o.status = tick_status(&o);
     size_update(m, &o);
     size_outputs(m, &o);
-    cm__rom_correct(&m->rom, ph, !o.flow_skipped, &o);
+    /* a held flow kept the last (corrected) flow outputs: not again */
+    cm__rom_correct(&m->rom, ph, !o.flow_skipped && !o.flow_held, &o);
     sanitize(&m->out, &o);
     /* every tick that is not ok counts into the run a controller acts on */
     o.fail_run = o.status == CM_STEP_OK ? 0u : o.fail_run + 1u;

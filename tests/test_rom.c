@@ -856,6 +856,39 @@ static void test_fine_correction(void **state)
     assert_int_equal(cm_rom_check(&g_bx), CM_ERR_ROM_CONFIG);
 }
 
+/* A held tick keeps the last published flow outputs, which a corrected
+ * model has already corrected: the table is not applied to them again
+ * (it was, once per held tick, so that a run of holds drifted by its
+ * factor each tick).  The forged state of test_restart_after_hold makes
+ * tick 21 held; its Q_out and mean_speed are tick 20's to the bit. */
+static void test_held_tick_not_recorrected(void **state)
+{
+    cm_model_params prm = scene();
+    cm_outputs o, o20;
+    (void)state;
+    assert_true(g_bf.nk >= CM_ROM_KNN); /* test_fine_correction's model */
+    start_pair_with(&prm, &g_bf);
+    for (int k = 1; k <= 21; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        if (k == 20) {
+            o20 = o;
+            for (int i = 0; i < g_bf.r; i++) {
+                g_m.rom.a[i] = CM_R(50.0) * (g_bf.aj[0][i] + CM_R(1.0));
+            }
+            g_m.rom.have_prev = 0;
+            g_m.rom.hist_n = 0;
+        }
+    }
+    assert_int_equal(o.flow_held, 1);
+    assert_int_equal(o20.flow_held, 0);
+    print_message("  held tick: Q_out %.9g, the tick before %.9g\n",
+                  (double)o.Q_out, (double)o20.Q_out);
+    assert_true(o.Q_out == o20.Q_out);
+    assert_true(o.mean_speed == o20.mean_speed);
+}
+
 /* fine_order 1 (rom build --fine-richardson): the table maps the 8 x 4
  * tick to T = 2 F - F_half, the 16 x 8 model's outputs extrapolated at
  * order 1 with those of its half mesh (8 x 4, here the trainer's own;
@@ -924,6 +957,7 @@ int main(void)
         cmocka_unit_test(test_init_rom),
         cmocka_unit_test(test_init_rom_refused),
         cmocka_unit_test(test_fine_correction),
+        cmocka_unit_test(test_held_tick_not_recorrected),
         cmocka_unit_test(test_fine_richardson),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
