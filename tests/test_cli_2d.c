@@ -47,7 +47,9 @@ static void check_json_line(const char *line, const char *const *fields,
 static const char *const k_steady_fields[] = {
     "Q_in",   "Q_out",        "Q_wall",   "mean_speed", "outlet_mean_speed",
     "p_min",  "p_min_far",    "tension",  "p_mean",     "newton_iters",
-    "residual", "cont_lift",  "cont_stages", "status"};
+    "residual", "cont_lift",  "cont_stages", "status",
+    /* the estimate (the default; --no-estimate drops these four) */
+    "Q_out_half", "Q_out_extrap", "mean_speed_extrap", "Q_out_err_est"};
 static const char *const k_steady_words[] = {
     "\"converged\"", "\"max_iters\"", "\"diverged\"", NULL};
 static const char *const k_run_fields[] = {
@@ -103,7 +105,7 @@ static void test_steady_json(void **state)
     double qin, qout, qwall;
     (void)state;
     assert_int_equal(RUN("steady", "--json"), 0);
-    check_json_line(g_out, k_steady_fields, 14, k_steady_words);
+    check_json_line(g_out, k_steady_fields, 18, k_steady_words);
     qin = json_number(g_out, "Q_in");
     qout = json_number(g_out, "Q_out");
     qwall = json_number(g_out, "Q_wall");
@@ -111,7 +113,17 @@ static void test_steady_json(void **state)
     assert_rel_near(qout + qwall, qin, TOL(1e-9, 1e-5), 0.0);
     assert_true(json_number(g_out, "newton_iters") >= 1.0);
     assert_true(json_number(g_out, "mean_speed") > 0.0);
+    /* the default estimate: 2 Q_out - Q_out_half (Richardson, order 1) */
+    assert_rel_near(json_number(g_out, "Q_out_extrap"),
+                    2.0 * qout - json_number(g_out, "Q_out_half"), 1e-9, 0.0);
     assert_string_equal(g_err, "");
+    /* --no-estimate: the mesh's solve alone, the same Q_out */
+    assert_int_equal(RUN("steady", "--json", "--no-estimate"), 0);
+    check_json_line(g_out, k_steady_fields, 14, k_steady_words);
+    assert_true(json_number(g_out, "Q_out") == qout);
+    assert_int_equal(RUN("steady", "--json", "--estimate", "--no-estimate"),
+                     CT_EXIT_USAGE);
+    assert_string_equal(g_out, "");
 }
 
 /* The CLI defaults are the reference scene at p_h = 1.2, lambda = h_out,
@@ -130,6 +142,11 @@ static void test_steady_defaults_are_reference(void **state)
                     TOL(1e-8, 1e-4), 0.0);
     assert_rel_near(json_number(g_out, "p_mean"), in.p_mean, TOL(1e-8, 1e-4),
                     0.0);
+    /* the default estimate's half mesh is the same solve on nx/2 x ny/2 */
+    reference_flow(&p, CM_HOST_DEFAULT_NX / 2, CM_HOST_DEFAULT_NY / 2);
+    solve_direct(&p, 1.2, &in);
+    assert_rel_near(json_number(g_out, "Q_out_half"), in.Q_out,
+                    TOL(1e-8, 1e-4), 0.0);
 }
 
 /* Per-wall keys win over phi_w_deg (also when phi_w_deg comes later on

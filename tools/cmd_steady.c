@@ -10,22 +10,26 @@
 #include "runner.h"
 #include "vtk.h"
 
-enum { OPT_JSON, OPT_SVG, OPT_VTK, OPT_ESTIMATE, N_OPTS };
+enum { OPT_JSON, OPT_SVG, OPT_VTK, OPT_ESTIMATE, OPT_NO_ESTIMATE, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"--json", NULL,
      "print one JSON line {Q_in,Q_out,Q_wall,mean_speed,outlet_mean_speed,"
-     "p_min,p_min_far,tension,p_mean,newton_iters,residual,cont_lift,cont_stages,status}"},
+     "p_min,p_min_far,tension,p_mean,newton_iters,residual,cont_lift,cont_stages,status,"
+     "Q_out_half,Q_out_extrap,mean_speed_extrap,Q_out_err_est} (the last four "
+     "are the estimate's; --no-estimate drops them)"},
     {"--svg", "FILE",
      "draw the channel: speed colour, velocity arrows, pressure contours"},
     {"--vtk", "FILE",
      "legacy VTK structured grid with u (vector), p, speed, lambda"},
     {"--estimate", NULL,
-     "also solve on the half mesh (nx/2 x ny/2); the output gains Q_out_half, "
-     "Q_out_extrap = 2 Q_out - Q_out_half (Richardson at order 1, "
-     "docs/reference.md \"Richardson\"), mean_speed_extrap = mean_speed "
-     "Q_out_extrap / Q_out and Q_out_err_est = 100 (Q_out - Q_out_half) / "
-     "Q_out"},
+     "(the default) also solve on the half mesh (nx/2 x ny/2); the output "
+     "gains Q_out_half, Q_out_extrap = 2 Q_out - Q_out_half (Richardson at "
+     "order 1: the converged estimate, docs/reference.md \"Richardson\"), "
+     "mean_speed_extrap = mean_speed Q_out_extrap / Q_out and Q_out_err_est "
+     "= 100 (Q_out - Q_out_half) / Q_out"},
+    {"--no-estimate", NULL,
+     "the mesh's solve alone: no half-mesh solve, no estimate fields"},
 };
 
 /* --estimate: the half mesh's Q_out and mean_speed (ok 0: no solve). */
@@ -41,7 +45,7 @@ static void help_text(FILE *f, const ct_params *ps)
 {
     (void)fputs(
         "usage: crusher steady [scene.ini] [--set key=value]... [--json] "
-        "[--svg FILE] [--vtk FILE]\n\n"
+        "[--svg FILE] [--vtk FILE] [--no-estimate]\n\n"
         "One quasi-steady solve of the 2D channel flow (paper sections 3-4)\n"
         "at applied pressure ph with a uniform particle size lambda: the\n"
         "continuation on G = (alpha, beta, h_out, p_step, Lambda) from the\n"
@@ -228,6 +232,10 @@ static void summary_estimate(FILE *f, const cm_flow_info *in,
                   ct_richardson_pct(q, h->Q_out));
 }
 
+/* The estimate is the default (docs/cli.md "steady"); --no-estimate
+ * drops it. */
+static int estimate_on(const ct_args *a) { return !a->given[OPT_NO_ESTIMATE]; }
+
 static int write_outputs(const ct_io *io, const ct_args *a,
                          const ct_keyset *k, const cm_flow_params *prm,
                          const cm_flow_info *in, const half_solve *h)
@@ -238,10 +246,10 @@ static int write_outputs(const ct_io *io, const ct_args *a,
     if (a->given[OPT_VTK] && write_vtk(io, a->value[OPT_VTK], &g_flow) != 0)
         return CT_EXIT_FAIL;
     if (a->given[OPT_JSON]) {
-        write_json(io->out, in, a->given[OPT_ESTIMATE] ? h : NULL);
+        write_json(io->out, in, estimate_on(a) ? h : NULL);
     } else {
         summary(io->out, k, prm, in);
-        if (a->given[OPT_ESTIMATE])
+        if (estimate_on(a))
             summary_estimate(io->out, in, h);
     }
     return in->status == CM_FLOW_DIVERGED ? CT_EXIT_FAIL : CT_EXIT_OK;
@@ -264,9 +272,13 @@ static void solve_half(const ct_keyset *k, const cm_flow_params *prm,
 
 /* ---- command ------------------------------------------------------------- */
 /* Every input error is found here, before any solve or file. */
-static int read_params(ct_keyset *k, const ct_args *a,
+static int read_params(const ct_io *io, ct_keyset *k, const ct_args *a,
                        cm_flow_params *prm)
 {
+    if (a->given[OPT_ESTIMATE] && a->given[OPT_NO_ESTIMATE]) {
+        ct_errorf(io, "--estimate and --no-estimate conflict");
+        return CT_EXIT_USAGE;
+    }
     int rc = ct_args_apply(&k->ps, a, a->npos > 0 ? a->pos[0] : NULL);
     if (rc == 0)
         rc = ct_keys_check_2d(k);
@@ -292,14 +304,14 @@ int ct_cmd_steady(const ct_io *io, int argc, char **argv)
         help_text(io->out, &k.ps);
         return CT_EXIT_OK;
     }
-    rc = read_params(&k, &a, &prm);
+    rc = read_params(io, &k, &a, &prm);
     if (rc != 0)
         return rc;
     rc = ct_steady_init(io, &k, &prm, &g_flow, &info);
     if (rc != 0)
         return rc;
     half_solve h = {0, 0.0, 0.0};
-    if (a.given[OPT_ESTIMATE])
+    if (estimate_on(&a))
         solve_half(&k, &prm, &h);
     return write_outputs(io, &a, &k, &prm, &info, &h);
 }
