@@ -520,14 +520,15 @@ QEMU_LDFLAGS := -nostartfiles --specs=nano.specs --specs=nosys.specs \
 # one, docs/rom.md): it is used as it is, never retrained over.
 # The firmware's model carries the correction to the host's mesh (config.h
 # CM_HOST_DEFAULT_NX x NY) extrapolated with its half mesh (docs/rom.md
-# "The fine trainer's correction", "Richardson").
+# "The fine trainer's correction", "Richardson"), its table run on to the
+# periodic state ("The periodic state").
 CM_HOST_MESH := $(shell printf 'CM_HOST_DEFAULT_NX x CM_HOST_DEFAULT_NY\n' | \
                   $(CC) -E -P -imacros firmware_model/config.h - 2>/dev/null | tr -d ' \t\n')
 ifneq ($(origin ROM_C),command line)
 $(ROM_FILE) $(ROM_C) &: $(CLI) docs/scenes/reference.ini
 	@mkdir -p $(ROM_DIR)
 	$(CLI) rom build docs/scenes/reference.ini --fine $(CM_HOST_MESH) \
-	  --fine-richardson -o $(ROM_FILE) --c $(ROM_C)
+	  --fine-richardson --fine-max-ticks 3000 -o $(ROM_FILE) --c $(ROM_C)
 endif
 
 # $(call qemu_image,TARGET,CPU FLAGS): library and image objects of one

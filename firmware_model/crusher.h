@@ -717,7 +717,9 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
  * ticks nearest in the features (s, ln lambda_out_flux, ln Q_out) of the
  * uncorrected outputs, s = (p_h - ph_lo) / (ph_hi - ph_lo), each scaled by
  * its training range; |y| at most CM_ROM_CORR_MAX.  The size outputs only
- * where ln lambda_out_flux lies within the table's range. */
+ * where ln lambda_out_flux lies within the table's range widened by
+ * CM_ROM_LAM_MARGIN at each end (a run's periodic state a little below a
+ * settled table's smallest size, docs/rom.md "The periodic state"). */
 #define CM_ROM_NCORR 4
 #define CM_ROM_NKF 3
 #define CM_ROM_KNN 4
@@ -725,6 +727,7 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_MAX_KNN 512   /* training ticks of the correction, at most */
 #endif
 #define CM_ROM_CORR_MAX CM_R(0.5)
+#define CM_ROM_LAM_MARGIN CM_R(0.01) /* in ln lambda_out_flux: 1 % */
 #define CM_ROM_MAX_FINE 4096 /* the fine trainer's nx, ny, at most       */
 
 /* Errors of the reduced model (cm_rom_check, cm_rom_from_bytes,

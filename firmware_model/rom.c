@@ -166,8 +166,8 @@ static int nearest(const cm_rom_basis *b, const real_t *q, int skip,
     }
     for (int t = 0; t < b->nk; t++) {
         real_t d = CM_R(0.0);
-        below |= b->kx[t][1] <= q[1];
-        above |= b->kx[t][1] >= q[1];
+        below |= b->kx[t][1] <= q[1] + CM_ROM_LAM_MARGIN;
+        above |= b->kx[t][1] >= q[1] - CM_ROM_LAM_MARGIN;
         for (int k = 0; k < CM_ROM_NKF; k++) {
             const real_t e = (q[k] - b->kx[t][k]) * b->kscale[k];
             d += e * e;

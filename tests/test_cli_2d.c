@@ -957,6 +957,13 @@ static void test_rom_commands(void **state)
                          "--fine-richardson"),
                      2);
     assert_non_null(strstr(g_err, "even with --fine-richardson"));
+    assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom,
+                         "--fine-max-ticks", "400"),
+                     2);
+    assert_non_null(strstr(g_err, "(the latter with --fine)"));
+    assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--fine",
+                         "16x8", "--fine-max-ticks", "-1"),
+                     2);
     /* one mode does not reproduce the training ticks: the trainer warns,
      * and with --modes-max it retrains (docs/rom.md "A host-mesh trainer") */
     assert_int_equal(RUN("rom", "build", ROMSCENE, "-o", rom, "--strokes",

@@ -889,6 +889,49 @@ static void test_held_tick_not_recorrected(void **state)
     assert_true(o.mean_speed == o20.mean_speed);
 }
 
+/* fine_max_ticks (rom build --fine-max-ticks): the correction's
+ * trajectory goes on after the 6 trained strokes until the 16 x 8 model's
+ * stroke means change by at most CT_ROM_TABLE_TOL, within the bound, so
+ * that its table reaches the periodic state.  Over strokes 49-50, beyond
+ * both the training and the table, the corrected mean Q_out and
+ * lambda_out_flux are within 0.5 % of the 16 x 8 run's (measured -0.06 %
+ * and -0.42 %), and Q_out nearer it than with the 6-stroke table
+ * (test_fine_correction's model, -1.58 %), whose sizes there lie below
+ * its range (lambda_out_flux uncorrected, +0.27 %; what the settled table
+ * leaves of it is the reduced tick's own size error, which the
+ * correction of the full tick's bias uncovers). */
+static void test_fine_table_settles(void **state)
+{
+    ct_rom_opts o;
+    ct_rom_report rep;
+    cm_model_params prm = scene(), pf = scene();
+    double f[3], c[3], c6[3], r[3];
+    (void)state;
+    ct_rom_default_opts(&prm, 1.0, &o);
+    o.strokes = 6;
+    o.fine_nx = 16;
+    o.fine_ny = 8;
+    o.fine_max_ticks = 3000;
+    assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &g_bx, &rep), CM_OK);
+    print_message("  the table's trajectory: %d ticks, %d rows\n",
+                  rep.corr_ticks, rep.corr_rows);
+    assert_true(rep.corr_ticks > 6 * 20 && rep.corr_ticks < 3000);
+    assert_true(rep.corr_ticks % 20 == 0); /* at a stroke's end */
+    pf.flow.nx = 16;
+    pf.flow.ny = 8;
+    three_runs(&prm, &pf, &g_bf, 1000, 960, f, c6, r);
+    three_runs(&prm, &pf, &g_bx, 1000, 960, f, c, r);
+    for (int k = 0; k < 3; k += 2) {
+        print_message("  %s over strokes 49-50 against 16 x 8: 8 x 4 full "
+                      "%+.2f %%, 6-stroke table %+.2f %%, settled %+.2f %%\n",
+                      k == 0 ? "Q_out" : "lambda_out_flux",
+                      100 * (r[k] / f[k] - 1), 100 * (c6[k] / f[k] - 1),
+                      100 * (c[k] / f[k] - 1));
+        assert_true(fabs(c[k] / f[k] - 1.0) < 5e-3);
+    }
+    assert_true(fabs(c[0] / f[0] - 1.0) < 0.5 * fabs(c6[0] / f[0] - 1.0));
+}
+
 /* fine_order 1 (rom build --fine-richardson): the table maps the 8 x 4
  * tick to T = 2 F - F_half, the 16 x 8 model's outputs extrapolated at
  * order 1 with those of its half mesh (8 x 4, here the trainer's own;
@@ -958,6 +1001,7 @@ int main(void)
         cmocka_unit_test(test_init_rom_refused),
         cmocka_unit_test(test_fine_correction),
         cmocka_unit_test(test_held_tick_not_recorrected),
+        cmocka_unit_test(test_fine_table_settles),
         cmocka_unit_test(test_fine_richardson),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

@@ -14,7 +14,8 @@
 
 enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_ITERS, OPT_MAX_TICKS, OPT_TEST,
        OPT_STROKES, OPT_MARGIN, OPT_R, OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC,
-       OPT_ETEST, OPT_FINE, OPT_RICH, OPT_C, OPT_JSON, OPT_ROM, OPT_SVG, N_OPTS };
+       OPT_ETEST, OPT_FINE, OPT_RICH, OPT_FINE_MAX, OPT_C, OPT_JSON, OPT_ROM,
+       OPT_SVG, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"-o", "FILE", "build: write the reduced model to FILE"},
@@ -48,6 +49,11 @@ static const ct_opt k_opts[N_OPTS] = {
      "build: fit the correction to 2 F - F_half instead, the --fine mesh's "
      "outputs F extrapolated at order 1 with those of its half mesh "
      "(NX/2 x NY/2, run beside too; docs/rom.md \"Richardson\")"},
+    {"--fine-max-ticks", "N",
+     "build: the correction's trajectory goes on after the training's "
+     "ticks, stroke by stroke, until the --fine model's crushing transient "
+     "settles, within N ticks (default 0: the training's ticks; docs/rom.md "
+     "\"The periodic state\")"},
     {"--c", "FILE", "build: also write the model as C source of const tables"},
     {"--json", NULL, "print the training report as one JSON line"},
     {"--rom", "FILE", "compare: the reduced model to run"},
@@ -113,6 +119,8 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
     bad |= opt_int(a, OPT_STROKES, &o->strokes);
     bad |= opt_int(a, OPT_ITERS, &o->iters);
     bad |= opt_int(a, OPT_MAX_TICKS, &o->max_ticks);
+    bad |= opt_int(a, OPT_FINE_MAX, &o->fine_max_ticks);
+    bad |= a->given[OPT_FINE_MAX] && !a->given[OPT_FINE];
     bad |= opt_real(a, OPT_MARGIN, &o->ph_margin);
     bad |= opt_real(a, OPT_TOL, &o->ecsw_tol);
     bad |= opt_int(a, OPT_PERTURB, &o->perturb);
@@ -135,12 +143,14 @@ static int read_opts(const ct_io *io, const ct_args *a, ct_rom_opts *o)
     if (bad || o->modes < 1 || o->modes > CM_ROM_MAX_MODES ||
         o->test < o->modes || o->test > CM_ROM_MAX_TEST || o->strokes < 1 ||
         o->iters < 1 || o->iters > CM_ROM_MAX_ITERS || o->max_ticks < 0 ||
+        o->fine_max_ticks < 0 ||
         o->perturb < 0 || o->perturb > 8 || o->jacobians < 0 ||
         o->jacobians > CM_ROM_MAX_JAC ||
         !(o->ph_margin >= 0.0 && o->ph_margin <= 1.0) || o->n_R < 1 ||
         o->n_lam < 1 || !(o->ecsw_tol > 0.0 && o->ecsw_tol < 1.0)) {
         ct_errorf(io, "bad training option (modes 1..%d, test modes..%d, "
-                      "strokes >= 1, max-ticks >= 0, rom-iters 1..%d, "
+                      "strokes >= 1, max-ticks and fine-max-ticks >= 0 (the "
+                      "latter with --fine), rom-iters 1..%d, "
                       "perturb 0..8, jacobians 0..%d, margin in [0, 1], "
                       "positive lists, ecsw-tol in (0, 1), fine NXxNY up to "
                       "%dx%d, even with --fine-richardson)",
@@ -165,7 +175,8 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                       "\"res_tol\":%.4g,\"calib_ticks\":%d,"
                       "\"calib_ok\":%d,\"test_space\":\"%s\","
                       "\"fine\":\"%dx%d\",\"fine_richardson\":%d,"
-                      "\"corr_rows\":%d,\"corr_rms_Q\":%.4g,"
+                      "\"corr_rows\":%d,\"corr_ticks\":%d,"
+                      "\"corr_rms_Q\":%.4g,"
                       "\"corr_fit_Q\":%.4g,\"corr_rms_mean_speed\":%.4g,"
                       "\"corr_fit_mean_speed\":%.4g,"
                       "\"corr_rms_lambda_flux\":%.4g,"
@@ -177,8 +188,9 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                       r->calib_ticks, r->calib_ok,
                       r->error_test ? "error" : "residual", b->fine_nx,
                       b->fine_ny, b->fine_order,
-                      r->corr_rows, r->corr_rms[0], r->corr_fit[0],
-                      r->corr_rms[1], r->corr_fit[1], r->corr_rms[3],
+                      r->corr_rows, r->corr_ticks, r->corr_rms[0],
+                      r->corr_fit[0], r->corr_rms[1], r->corr_fit[1],
+                      r->corr_rms[3],
                       r->corr_fit[3], r->seconds);
         return;
     }
@@ -200,13 +212,14 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   r->calib_ticks, b->iters, r->seconds);
     if (b->fine_nx > 0)
         (void)fprintf(f,
-                      "fine correction: to %d x %d%s, %d ticks; rms of "
+                      "fine correction: to %d x %d%s, %d rows of %d ticks; "
+                      "rms of "
                       "ln(fine/coarse) Q_out %.3g -> %.3g, M|u| %.3g -> "
                       "%.3g, lam_flux %.3g -> %.3g (each tick left out of "
                       "its own correction)\n",
                       b->fine_nx, b->fine_ny,
                       b->fine_order == 1 ? " (2 F - F_half)" : "",
-                      r->corr_rows, r->corr_rms[0],
+                      r->corr_rows, r->corr_ticks, r->corr_rms[0],
                       r->corr_fit[0], r->corr_rms[1], r->corr_fit[1],
                       r->corr_rms[3], r->corr_fit[3]);
 }

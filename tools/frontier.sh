@@ -10,8 +10,9 @@
 # reference run.  A candidate with rom=1 is the reduced tick: each scene
 # trains its own model (`crusher rom build` with the candidate's keys,
 # rom_modes=N as --modes, rom_iters=N as --rom-iters, rom_fine=NXxNY as
-# --fine, the fine trainer's correction, and rom_richardson=1 as
-# --fine-richardson, into OUTDIR/rom/)
+# --fine, the fine trainer's correction, rom_richardson=1 as
+# --fine-richardson and rom_fine_max=N as --fine-max-ticks, into
+# OUTDIR/rom/)
 # and runs it with --rom, its iterations and --rom-fallback
 # (rom_fallback=0|1); on the target it is the image's trained reference
 # model (count.sh rom=1), its worst tick the larger of the reference
@@ -65,6 +66,7 @@ grep -v '^[[:space:]]*#' "$cand" | while read -r label args; do
             rom_iters=*) rom="$rom --rom-iters ${kv#rom_iters=}" ;;
             rom_fine=*) rom="$rom --fine ${kv#rom_fine=}" ;;
             rom_richardson=1) rom="$rom --fine-richardson 1" ;; # a flag; "1" pairs it
+            rom_fine_max=*) rom="$rom --fine-max-ticks ${kv#rom_fine_max=}" ;;
             rom_fallback=*) rom="$rom --rom-fallback ${kv#rom_fallback=}" ;;
             rom_init=1) rom="$rom --rom-init -" ;;
             *) sets="$sets --set $kv" ;;
@@ -96,6 +98,7 @@ xargs -r -P "$jobs" -L 1 sh -c '
             case $1 in
             --modes | --fine) train="$train $1 $2" ;;
             --fine-richardson) train="$train $1" ;;
+            --fine-max-ticks) train="$train $1 $2" ;;
             --rom-iters) train="$train $1 $2" run="$run $1 $2" ;;
             --rom-init) run="$run $1" ;;
             *) run="$run $1 $2" ;;
@@ -140,7 +143,7 @@ count_rom() {
     keys="" lm=""
     for kv in "$@"; do
         case $kv in
-        rom_modes=* | rom_fine=* | rom_richardson=1) ;; # the image's model is trained so
+        rom_modes=* | rom_fine=* | rom_richardson=1 | rom_fine_max=*) ;; # the image's model is trained so
         rom_init=1) lm=-R ;; # the loaded-model image
         *) keys="$keys $kv" ;;
         esac

@@ -147,16 +147,15 @@ typedef struct {
     int n;
 } stroke_sum;
 
-/* Stroke b's means within CT_ROM_PERIODIC_TOL of stroke a's: the crushing
+/* Stroke b's means within tol (relative) of stroke a's: the crushing
  * transient has settled. */
-static int settled(const stroke_sum *a, const stroke_sum *b)
+static int settled(const stroke_sum *a, const stroke_sum *b, double tol)
 {
     if (a->n < 1 || b->n < 1)
         return 0;
     const double qa = a->q / a->n, qb = b->q / b->n;
     const double la = a->l / a->n, lb = b->l / b->n;
-    return fabs(qb - qa) <= CT_ROM_PERIODIC_TOL * fabs(qa) &&
-           fabs(lb - la) <= CT_ROM_PERIODIC_TOL * fabs(la);
+    return fabs(qb - qa) <= tol * fabs(qa) && fabs(lb - la) <= tol * fabs(la);
 }
 
 /* One stroke of full-order ticks k0 + 1 .. k0 + n, their snapshots kept. */
@@ -206,7 +205,7 @@ static int trajectory(const cm_model_params *prm, double lo, double hi,
     int st = 0, done = 0, calm = 0;
     for (; st < most && !done && rc == CM_OK; st++) {
         rc = stroke(prm, pl, phh, R, st * tps, tps, s, &cur, rep);
-        calm = settled(&prev, &cur);
+        calm = settled(&prev, &cur, CT_ROM_PERIODIC_TOL);
         prev = cur;
         done = st + 1 >= o->strokes &&
                (o->max_ticks <= 0 || calm || (st + 2) * tps > o->max_ticks);
@@ -893,36 +892,97 @@ static int tick_ok(const cm_outputs *o)
     return o->status == CM_STEP_OK && !o->flow_skipped;
 }
 
+/* The fine model's stroke sums (for when its transient has settled);
+ * at a stroke's last tick k (of tps), 1 when the correction's trajectory
+ * is done: past the first trajectory's n0 ticks, and with
+ * o->fine_max_ticks > 0 also settled or out of ticks (a next stroke
+ * would pass fine_max_ticks). */
+static int corr_done(const ct_rom_opts *o, int k, int tps, int n0,
+                     stroke_sum *prev, stroke_sum *cur)
+{
+    const int calm = settled(prev, cur, CT_ROM_TABLE_TOL);
+    *prev = *cur;
+    memset(cur, 0, sizeof *cur);
+    return k >= n0 && (o->fine_max_ticks <= 0 || calm ||
+                       k + tps > o->fine_max_ticks);
+}
+
+static void sum_add(stroke_sum *sum, const cm_outputs *of)
+{
+    if (!tick_ok(of))
+        return;
+    sum->q += (double)of->Q_out;
+    sum->l += (double)of->lambda_out_flux;
+    sum->n++;
+}
+
+/* A full table, past the first trajectory: of the rows from n1 on (the
+ * extension's), every other one dropped, and its rows taken every 2
+ * every-th tick from now on (the first trajectory's rows n1 and before
+ * are kept: the transient a run starts with).  The rows left. */
+static int corr_thin(cm_rom_basis *b, int n1, int n, int *every)
+{
+    int m = n1;
+    for (int t = n1; t < n; t += 2, m++) {
+        memcpy(b->kx[m], b->kx[t], sizeof b->kx[0]);
+        memcpy(b->ky[m], b->ky[t], sizeof b->ky[0]);
+    }
+    *every *= 2;
+    return m;
+}
+
 /* The coarse (g_train), the fine (g_fine) and, for fine_order 1, the
- * fine's half-mesh (g_half) full-order models side by side for as many
- * ticks as the first trajectory, on the scene's own stroke (eq. 25c from
- * lo about phh); a row for every (every-th, to fit CM_ROM_MAX_KNN) tick
- * all ran ok and solved.  The rows, or a negative cm_ error. */
+ * fine's half-mesh (g_half) full-order models side by side, on the
+ * scene's own stroke (eq. 25c from lo about phh), for as many ticks as
+ * the first trajectory, and with o->fine_max_ticks stroke by stroke on
+ * until the fine model has settled (corr_done); a row for every
+ * (every-th, to fit CM_ROM_MAX_KNN, half of it with an extension;
+ * corr_thin thins the extension's rows when they fill the rest) tick all
+ * ran ok and solved.  The rows, or a negative cm_
+ * error. */
 static int corr_rows(const cm_model_params *prm, const ct_rom_opts *o,
-                     const snapset *s, double lo, double phh, cm_rom_basis *b)
+                     const snapset *s, double lo, double phh, cm_rom_basis *b,
+                     ct_rom_report *rep)
 {
     cm_model_params p = *prm;
     cm_outputs oc, of, oh;
+    stroke_sum prev, cur;
     const double R = o->R[0];
     p.crush.lambda_in = (real_t)o->lam[0];
     const real_t ph0 = cm_stroke_ph((real_t)lo, (real_t)phh, (real_t)R, 0);
     const int rc = corr_init(&p, o, ph0);
     if (rc != CM_OK)
         return rc;
-    const int every = (s->n0 + CM_ROM_MAX_KNN - 1) / CM_ROM_MAX_KNN;
+    const int most = o->fine_max_ticks > s->n0 ? o->fine_max_ticks : s->n0;
+    /* the first trajectory's ticks fill the table, or with an extension
+     * half of it */
+    const int cap = most > s->n0 ? CM_ROM_MAX_KNN / 2 : CM_ROM_MAX_KNN;
+    int every = (s->n0 + cap - 1) / cap, n1 = 0;
+    const int tps = ticks_per_stroke(R, (double)p.dt);
     const int extrap = o->fine_order == 1;
     int n = 0;
-    for (int k = 1; k <= s->n0 && n < CM_ROM_MAX_KNN; k++) {
+    memset(&prev, 0, sizeof prev);
+    memset(&cur, 0, sizeof cur);
+    for (int k = 1; k <= most; k++) {
         const real_t ph = cm_stroke_ph((real_t)lo, (real_t)phh, (real_t)R,
                                        (real_t)((double)k * (double)p.dt));
         (void)cm_model_step(&g_train, ph, &oc);
         (void)cm_model_step(&g_fine, ph, &of);
         if (extrap)
             (void)cm_model_step(&g_half, ph, &oh);
-        if (k % every != 0 || !tick_ok(&oc) || !tick_ok(&of) ||
-            (extrap && !tick_ok(&oh)))
-            continue;
-        n += corr_row(b, n, ph, &oc, &of, extrap ? &oh : NULL) == 0;
+        sum_add(&cur, &of);
+        if (k == s->n0 + 1) { /* the extension's rows from here */
+            n1 = n;
+            every = 1;
+        }
+        if (n == CM_ROM_MAX_KNN && k % every == 0)
+            n = corr_thin(b, n1, n, &every); /* only for a row to come */
+        if (k % every == 0 && tick_ok(&oc) && tick_ok(&of) &&
+            (!extrap || tick_ok(&oh)))
+            n += corr_row(b, n, ph, &oc, &of, extrap ? &oh : NULL) == 0;
+        rep->corr_ticks = k;
+        if (k % tps == 0 && corr_done(o, k, tps, s->n0, &prev, &cur))
+            break;
     }
     return n;
 }
@@ -970,7 +1030,7 @@ static int fine_correction(const cm_model_params *prm, double ph_low,
                            const snapset *s, cm_rom_basis *b,
                            ct_rom_report *rep)
 {
-    const int n = corr_rows(prm, o, s, ph_low, ph_high, b);
+    const int n = corr_rows(prm, o, s, ph_low, ph_high, b, rep);
     if (n < 0)
         return n;
     rep->corr_rows = n;

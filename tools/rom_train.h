@@ -24,6 +24,12 @@
  * trajectory's crushing transient counts as settled (docs/rom.md
  * "Training"). */
 #define CT_ROM_PERIODIC_TOL 0.005
+/* The same for the correction's trajectory (--fine-max-ticks), tighter:
+ * its table must reach the periodic state's outlet sizes, which the
+ * 0.5 % rule leaves 1-2 % above (the reference scene settles at 1e-4 by
+ * stroke 33, within 0.02 % of its stroke-75 lambda_flux at 48 x 32;
+ * docs/rom.md "The periodic state"). */
+#define CT_ROM_TABLE_TOL 1e-4
 /* The ECSW fit takes at most this many training states (every
  * ecsw_every-th snapshot, sparser for a long set; the NNLS matrix is
  * states x (1 + perturb) x nt rows by the elements). */
@@ -61,6 +67,11 @@ typedef struct {
     int fine_order;     /* 1: to 2 F - F_half, the fine mesh's outputs F
                          * Richardson-extrapolated at order 1 with those
                          * of its half mesh (nx/2 x ny/2); 0: to F        */
+    int fine_max_ticks; /* > 0: the correction's trajectory goes on after
+                         * the first trajectory's ticks, stroke by stroke,
+                         * until the fine model's crushing transient has
+                         * settled (CT_ROM_TABLE_TOL), within this many ticks;
+                         * 0: the first trajectory's ticks exactly       */
 } ct_rom_opts;
 
 /* The calibrated residual bound is this times the largest residual of an
@@ -94,6 +105,7 @@ typedef struct {
     int calib_ok;        /* of them within CM_ROM_QERR_TOL of the trainer   */
     double res_tol;      /* the calibrated residual bound (b->res_tol)      */
     int corr_rows;       /* ticks of the fine correction's table             */
+    int corr_ticks;      /* ticks of its trajectory (rows: every k-th ok one) */
     double corr_rms[CM_ROM_NCORR]; /* rms of ln(fine / coarse) before and */
     double corr_fit[CM_ROM_NCORR]; /* after the correction (left out one
                                     * tick at a time), per output        */
