@@ -919,6 +919,7 @@ static void test_rom_commands(void **state)
     assert_non_null(strstr(g_out, "\"sampled_elements\":"));
     assert_int_equal(RUN("rom", "info", rom), 0);
     assert_non_null(strstr(g_out, "mesh 8 x 4"));
+    assert_non_null(strstr(g_out, "outputs uncorrected"));
     assert_int_equal(RUN("run", ROMSCENE, "--rom", rom, "--json"), 0);
     assert_non_null(strstr(g_out, "\"tick\":\"reduced\""));
     /* the loaded-model firmware's start: every tick reduced, none falls

@@ -289,13 +289,19 @@ static int cmd_info(const ct_io *io, const ct_args *a)
     (void)fprintf(io->out,
                   "%s: version %u, %s, mesh %d x %d (nb %d), %d unknowns, "
                   "%d modes, %d sampled elements, %u chord iterations, "
-                  "p_h in [%.4g, %.4g], lambda in [%.4g, %.4g], outputs "
-                  "corrected to %d x %d%s (0 x 0: none)\n",
+                  "p_h in [%.4g, %.4g], lambda in [%.4g, %.4g], ",
                   a->pos[1], b.version, b.real_size == 8 ? "double" : "float",
                   b.nx, b.ny, b.nb, b.nz, b.r, b.ns, b.iters, (double)b.ph_lo,
-                  (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi,
-                  b.fine_nx, b.fine_ny,
-                  b.fine_order == 1 ? " extrapolated with its half mesh" : "");
+                  (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi);
+    if (b.fine_nx > 0)
+        (void)fprintf(io->out,
+                      "outputs corrected to %d x %d%s by a table of %d rows\n",
+                      b.fine_nx, b.fine_ny,
+                      b.fine_order == 1 ? " extrapolated with its half mesh"
+                                        : "",
+                      b.nk);
+    else
+        (void)fputs("outputs uncorrected\n", io->out);
     return 0;
 }
 
