@@ -920,6 +920,12 @@ static void test_rom_commands(void **state)
     assert_int_equal(RUN("rom", "info", rom), 0);
     assert_non_null(strstr(g_out, "mesh 8 x 4"));
     assert_non_null(strstr(g_out, "outputs uncorrected"));
+    assert_int_equal(RUN("rom", "info", rom, "--json"), 0);
+    assert_int_equal(g_out[0], '{');
+    assert_true(json_number(g_out, "nx") == 8.0 &&
+                json_number(g_out, "ny") == 4.0);
+    assert_true(json_number(g_out, "modes") >= 1.0 &&
+                json_number(g_out, "corr_rows") == 0.0);
     assert_int_equal(RUN("run", ROMSCENE, "--rom", rom, "--json"), 0);
     assert_non_null(strstr(g_out, "\"tick\":\"reduced\""));
     /* the loaded-model firmware's start: every tick reduced, none falls

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "json.h"
 #include "keys.h"
 #include "runner.h"
 #include "svg.h"
@@ -276,6 +277,30 @@ static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
     return rc;
 }
 
+/* rom info --json: the header as one JSON line. */
+static void info_json(FILE *f, const cm_rom_basis *b)
+{
+    ct_json j;
+    ct_json_begin(&j, f);
+    ct_json_int(&j, "version", (long)b->version);
+    ct_json_str(&j, "real", b->real_size == 8 ? "double" : "float");
+    ct_json_int(&j, "nx", b->nx);
+    ct_json_int(&j, "ny", b->ny);
+    ct_json_int(&j, "unknowns", b->nz);
+    ct_json_int(&j, "modes", b->r);
+    ct_json_int(&j, "sampled_elements", b->ns);
+    ct_json_int(&j, "rom_iters", (long)b->iters);
+    ct_json_num(&j, "ph_lo", (double)b->ph_lo);
+    ct_json_num(&j, "ph_hi", (double)b->ph_hi);
+    ct_json_num(&j, "lambda_lo", (double)b->lam_lo);
+    ct_json_num(&j, "lambda_hi", (double)b->lam_hi);
+    ct_json_int(&j, "fine_nx", b->fine_nx);
+    ct_json_int(&j, "fine_ny", b->fine_ny);
+    ct_json_int(&j, "fine_richardson", b->fine_order);
+    ct_json_int(&j, "corr_rows", b->fine_nx > 0 ? b->nk : 0);
+    ct_json_end(&j);
+}
+
 static int cmd_info(const ct_io *io, const ct_args *a)
 {
     static cm_rom_basis b;
@@ -286,6 +311,10 @@ static int cmd_info(const ct_io *io, const ct_args *a)
     int rc = ct_rom_read(io, a->pos[1], &b);
     if (rc != 0)
         return rc;
+    if (a->given[OPT_JSON]) {
+        info_json(io->out, &b);
+        return 0;
+    }
     (void)fprintf(io->out,
                   "%s: version %u, %s, mesh %d x %d (nb %d), %d unknowns, "
                   "%d modes, %d sampled elements, %u chord iterations, "
