@@ -705,6 +705,9 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #ifndef CM_ROM_QERR_TOL
 #define CM_ROM_QERR_TOL CM_R(0.01)
 #endif
+/* A reduced tick's Q_out and mean_speed are corrected by that estimate,
+ * at most by this much (docs/rom.md "The adjoint correction"). */
+#define CM_ROM_ADJ_MAX CM_R(0.05)
 /* ... and its full residual within this times tick_tol r_scale. */
 #ifndef CM_ROM_RES_FACTOR
 #define CM_ROM_RES_FACTOR CM_R(1.0)

@@ -518,6 +518,18 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
     o->q_err_est = CM_R(0.0);
 }
 
+/* A reduced tick's Q_out and mean_speed less its dual-weighted error
+ * estimate, the adjoint correction Q(u) ~ Q(u_r) - psi^T R(u_r) (q_err_est
+ * = psi^T R / Q, rom.c; mean_speed by Q_out's ratio, as the Richardson
+ * rule): clamped to CM_ROM_ADJ_MAX, beyond which the first-order estimate
+ * is not trusted (such a tick fails its certificate anyway). */
+static void rom_adjoint_correct(cm_outputs *o)
+{
+    const real_t c = cm__rom_adjoint_factor(o->q_err_est);
+    o->Q_out *= c;
+    o->mean_speed *= c;
+}
+
 /* The flow part of a tick.  A held solve (cm_flow_solve kept the last
  * good state) keeps the last good flow outputs, and their tension flag,
  * which o already holds.  The flow is ok when the residual is within
@@ -533,6 +545,8 @@ static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
         o->newton_iters = info.iters;
     } else {
         flow_outputs(m, &info, o);
+        if (o->tick_kind == CM_TICK_REDUCED)
+            rom_adjoint_correct(o);
         o->tension = info.tension;
     }
     o->flow_ok = !info.held &&

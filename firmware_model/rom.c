@@ -219,6 +219,14 @@ void cm__rom_features(const cm_rom_basis *b, real_t ph, real_t lam_flux,
     q[2] = CM_LOG(q_out);
 }
 
+real_t cm__rom_adjoint_factor(real_t q_err)
+{
+    const real_t e = q_err > CM_ROM_ADJ_MAX    ? CM_ROM_ADJ_MAX
+                     : q_err < -CM_ROM_ADJ_MAX ? -CM_ROM_ADJ_MAX
+                                               : q_err;
+    return CM_R(1.0) - e;
+}
+
 void cm__rom_correct(cm_rom *s, real_t ph, int flow_new, cm_outputs *o)
 {
     const cm_rom_basis *b = s->b;

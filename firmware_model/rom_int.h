@@ -56,6 +56,11 @@ int cm__rom_start(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info);
  * later fallback tick's predictor reads. */
 void cm__rom_publish(cm_rom *s, cm_flow *f, real_t ph, real_t Q_out);
 
+/* The factor 1 - e by which a reduced tick's Q_out and mean_speed are
+ * corrected, e its dual-weighted error estimate q_err clamped to
+ * CM_ROM_ADJ_MAX (the adjoint correction, model.c). */
+real_t cm__rom_adjoint_factor(real_t q_err);
+
 /* The fine trainer's correction of a tick's outputs o at sample ph
  * (crusher.h CM_ROM_NCORR; nothing without one).  flow_new: the flow was
  * solved this tick (its Q_out is kept in s->q_raw, the feature of later

@@ -509,6 +509,39 @@ static void test_certificate_flags_errors(void **state)
 }
 
 
+/* The adjoint correction (model.c rom_adjoint_correct): a reduced tick's
+ * Q_out less its dual-weighted error estimate.  Over 200 ticks of the
+ * R = 2 stroke, the mean |Q_out error| against the full tick with the
+ * correction is below 0.7 times that without it (the output divided
+ * back by cm__rom_adjoint_factor), and so is the largest (measured 0.082
+ * against 0.145 %, 1.70 against 2.94 %). */
+static void test_adjoint_correction(void **state)
+{
+    cm_model_params prm = scene();
+    cm_outputs o, of;
+    double with = 0.0, without = 0.0, wmax = 0.0, womax = 0.0;
+    (void)state;
+    start_pair(&prm);
+    for (int k = 1; k <= 200; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(2.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
+        const double q0 = (double)(o.Q_out / cm__rom_adjoint_factor(o.q_err_est));
+        const double e1 = fabs((double)(o.Q_out / of.Q_out) - 1.0);
+        const double e0 = fabs(q0 / (double)of.Q_out - 1.0);
+        with += e1 / 200;
+        without += e0 / 200;
+        wmax = fmax(wmax, e1);
+        womax = fmax(womax, e0);
+    }
+    print_message("  R = 2, 200 ticks: mean |Q_out error| %.3f %% with the "
+                  "correction, %.3f %% without; largest %.3f %%, %.3f %%\n",
+                  100 * with, 100 * without, 100 * wmax, 100 * womax);
+    assert_true(with < 0.7 * without);
+    assert_true(wmax < 0.7 * womax);
+}
+
 /* A feed size and a stroke far outside the trained envelope: the reduced
  * state's full residual fails its certificate (the tick is degraded),
  * and with the fallback the full-order tick replaces it. */
@@ -995,6 +1028,7 @@ int main(void)
         cmocka_unit_test(test_sloped_ends),
         cmocka_unit_test(test_fallback_is_full_tick),
         cmocka_unit_test(test_certificate_flags_errors),
+        cmocka_unit_test(test_adjoint_correction),
         cmocka_unit_test(test_certificate_outside_envelope),
         cmocka_unit_test(test_restart_after_hold),
         cmocka_unit_test(test_init_rom),

@@ -808,7 +808,11 @@ static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
         if (at >= s->m || s->kt[at] != k || out.flow_held ||
             out.tick_kind != CM_TICK_REDUCED)
             continue;
-        const double e = fabs((double)out.Q_out / s->Q[at] - 1.0);
+        /* the reduction's own error: its output before the adjoint
+         * correction (the certificate's meaning, docs/rom.md) */
+        const double q =
+            (double)out.Q_out / (double)cm__rom_adjoint_factor(out.q_err_est);
+        const double e = fabs(q / s->Q[at] - 1.0);
         rep->calib_ticks++;
         if (e <= (double)CM_ROM_QERR_TOL) {
             rep->calib_ok++;
