@@ -808,6 +808,16 @@ static void table_in_stroke(const cm_rom_basis *b, double lo, double hi)
     }
 }
 
+/* The fine-correction tests' training: 6 strokes of the 8 x 4 scene,
+ * the table's fine mesh 16 x 8. */
+static void fine_opts(const cm_model_params *prm, ct_rom_opts *o)
+{
+    ct_rom_default_opts(prm, 1.0, o);
+    o->strokes = 6;
+    o->fine_nx = 16;
+    o->fine_ny = 8;
+}
+
 /* Trained beside the full model on 16 x 8 (rom_train.c fine_correction),
  * on the scene's own stroke, the 8 x 4 reduced tick's flow outputs move to
  * the 16 x 8 model's: over strokes 7 and 8, beyond the 6 the training ran,
@@ -825,10 +835,7 @@ static void test_fine_correction(void **state)
     cm_model_params prm = scene(), pf = scene();
     double f[3], c[3], r[3];
     (void)state;
-    ct_rom_default_opts(&prm, 1.0, &o);
-    o.strokes = 6;
-    o.fine_nx = 16;
-    o.fine_ny = 8;
+    fine_opts(&prm, &o);
     assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &g_bf, &rep), CM_OK);
     assert_int_equal(g_bf.fine_nx, 16);
     assert_true(rep.corr_rows > 100 && rep.corr_fit[0] < rep.corr_rms[0]);
@@ -928,9 +935,9 @@ static void test_held_tick_not_recorrected(void **state)
  * stroke means change by at most CT_ROM_TABLE_TOL, within the bound, so
  * that its table reaches the periodic state.  Over strokes 49-50, beyond
  * both the training and the table, the corrected mean Q_out and
- * lambda_out_flux are within 0.5 % of the 16 x 8 run's (measured -0.06 %
+ * lambda_out_flux are within 0.5 % of the 16 x 8 run's (measured -0.04 %
  * and -0.42 %), and Q_out nearer it than with the 6-stroke table
- * (test_fine_correction's model, -1.58 %), whose sizes there lie below
+ * (test_fine_correction's model, -1.55 %), whose sizes there lie below
  * its range (lambda_out_flux uncorrected, +0.27 %; what the settled table
  * leaves of it is the reduced tick's own size error, which the
  * correction of the full tick's bias uncovers). */
@@ -941,10 +948,7 @@ static void test_fine_table_settles(void **state)
     cm_model_params prm = scene(), pf = scene();
     double f[3], c[3], c6[3], r[3];
     (void)state;
-    ct_rom_default_opts(&prm, 1.0, &o);
-    o.strokes = 6;
-    o.fine_nx = 16;
-    o.fine_ny = 8;
+    fine_opts(&prm, &o);
     o.fine_max_ticks = 3000;
     assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &g_bx, &rep), CM_OK);
     print_message("  the table's trajectory: %d ticks, %d rows\n",
@@ -971,7 +975,7 @@ static void test_fine_table_settles(void **state)
  * order 1 with those of its half mesh (8 x 4, here the trainer's own;
  * mean_speed by Q_out's ratio T / F).  Over strokes 7 and 8, beyond the 6
  * trained, the corrected mean Q_out and mean_speed are within 2 % of the
- * target made of the two full runs' means (-1.14 % and -1.16 % measured),
+ * target made of the two full runs' means (-1.08 % and -1.10 % measured),
  * and the 16 x 8 run (-4.89 % both) is farther, by more than 1 / 0.6: the table carries the
  * extrapolation, not the fine mesh.  (Whether order 1 is the right order
  * is the typical scenes' measurement at 24 x 16 -> 48 x 32, docs/rom.md
@@ -984,10 +988,7 @@ static void test_fine_richardson(void **state)
     cm_model_params prm = scene(), p16 = scene();
     double f[3], c[3], r[3], t[3];
     (void)state;
-    ct_rom_default_opts(&prm, 1.0, &o);
-    o.strokes = 6;
-    o.fine_nx = 16;
-    o.fine_ny = 8;
+    fine_opts(&prm, &o);
     o.fine_order = 1;
     assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &g_bf, &rep), CM_OK);
     assert_int_equal(g_bf.fine_order, 1);

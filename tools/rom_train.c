@@ -158,6 +158,22 @@ static int settled(const stroke_sum *a, const stroke_sum *b, double tol)
     return fabs(qb - qa) <= tol * fabs(qa) && fabs(lb - la) <= tol * fabs(la);
 }
 
+/* A tick that ran ok and solved its flow. */
+static int tick_ok(const cm_outputs *o)
+{
+    return o->status == CM_STEP_OK && !o->flow_skipped;
+}
+
+/* Tick o into its stroke's sums (ok ticks only). */
+static void sum_add(stroke_sum *sum, const cm_outputs *of)
+{
+    if (!tick_ok(of))
+        return;
+    sum->q += (double)of->Q_out;
+    sum->l += (double)of->lambda_out_flux;
+    sum->n++;
+}
+
 /* One stroke of full-order ticks k0 + 1 .. k0 + n, their snapshots kept. */
 static int stroke(const cm_model_params *prm, double pl, double phh,
                   double R, int k0, int n, snapset *s, stroke_sum *sum,
@@ -171,14 +187,11 @@ static int stroke(const cm_model_params *prm, double pl, double phh,
                                  (real_t)((double)k * (double)prm->dt));
         (void)cm_model_step(&g_train, ph, &o);
         rep->ticks++;
-        if (o.status == CM_STEP_OK && !o.flow_skipped) {
+        sum_add(sum, &o);
+        if (tick_ok(&o))
             rc = snap_add(s, &g_train, s->traj == 0 ? k : -1);
-            sum->q += (double)o.Q_out;
-            sum->l += (double)o.lambda_out_flux;
-            sum->n++;
-        } else {
+        else
             rep->not_ok++;
-        }
     }
     return rc;
 }
@@ -891,11 +904,6 @@ static int corr_init(const cm_model_params *p, const ct_rom_opts *o,
     return rc;
 }
 
-static int tick_ok(const cm_outputs *o)
-{
-    return o->status == CM_STEP_OK && !o->flow_skipped;
-}
-
 /* The fine model's stroke sums (for when its transient has settled);
  * at a stroke's last tick k (of tps), 1 when the correction's trajectory
  * is done: past the first trajectory's n0 ticks, and with
@@ -909,15 +917,6 @@ static int corr_done(const ct_rom_opts *o, int k, int tps, int n0,
     memset(cur, 0, sizeof *cur);
     return k >= n0 && (o->fine_max_ticks <= 0 || calm ||
                        k + tps > o->fine_max_ticks);
-}
-
-static void sum_add(stroke_sum *sum, const cm_outputs *of)
-{
-    if (!tick_ok(of))
-        return;
-    sum->q += (double)of->Q_out;
-    sum->l += (double)of->lambda_out_flux;
-    sum->n++;
 }
 
 /* A full table, past the first trajectory: of the rows from n1 on (the
@@ -942,8 +941,7 @@ static int corr_thin(cm_rom_basis *b, int n1, int n, int *every)
  * until the fine model has settled (corr_done); a row for every
  * (every-th, to fit CM_ROM_MAX_KNN, half of it with an extension;
  * corr_thin thins the extension's rows when they fill the rest) tick all
- * ran ok and solved.  The rows, or a negative cm_
- * error. */
+ * ran ok and solved.  The rows, or a negative cm_ error. */
 static int corr_rows(const cm_model_params *prm, const ct_rom_opts *o,
                      const snapset *s, double lo, double phh, cm_rom_basis *b,
                      ct_rom_report *rep)
