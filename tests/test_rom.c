@@ -12,6 +12,7 @@
 
 static cm_model g_m, g_full;
 static cm_rom_basis g_b, g_b2;
+static ct_rom_report g_rep; /* g_b's training report */
 static unsigned char g_buf[1 << 22];
 
 /* A small scene: 8 x 4, the reference stroke, 6 strokes of training. */
@@ -35,10 +36,9 @@ static void train(const cm_model_params *prm, cm_rom_basis *b,
 
 static int setup(void **state)
 {
-    ct_rom_report rep;
     cm_model_params prm = scene();
     (void)state;
-    train(&prm, &g_b, &rep);
+    train(&prm, &g_b, &g_rep);
     return 0;
 }
 
@@ -268,15 +268,45 @@ static void run_both(const cm_model_params *prm, const cm_rom_basis *b,
     }
 }
 
-/* The certificate's residual bound (rom_train.c calibrate): replayed
- * through the public API with the model's own iteration count, the
- * training trajectory's reduced ticks within 1 % of the full-order ones
- * have their largest residual at res_tol / CT_ROM_RES_MARGIN. */
-static void replay_res_tol(const cm_rom_basis *b)
+/* Stroke sums of Q_out, mean_speed and lambda_out_flux of the reduced
+ * (r) and the full-order (f) tick over the ticks the full one solved. */
+typedef struct {
+    double r[3], f[3];
+} replay_sum;
+
+static void replay_add(replay_sum *s, const cm_outputs *o,
+                       const cm_outputs *of)
+{
+    const double r[3] = {(double)o->Q_out, (double)o->mean_speed,
+                         (double)o->lambda_out_flux};
+    const double f[3] = {(double)of->Q_out, (double)of->mean_speed,
+                         (double)of->lambda_out_flux};
+    for (int k = 0; k < 3; k++) {
+        s->r[k] += r[k];
+        s->f[k] += f[k];
+    }
+}
+
+static double replay_err(const replay_sum *s)
+{
+    double e = 0.0;
+    for (int k = 0; k < 3; k++)
+        e = fmax(e, fabs(s->r[k] / s->f[k] - 1.0));
+    return e;
+}
+
+/* The certificate's residual bound and the stroke means' error of the
+ * trainer's report (rom_train.c calibrate): replayed through the public
+ * API with the model's own iteration count, the training trajectory's
+ * reduced ticks within 1 % of the full-order ones have their largest
+ * residual at res_tol / CT_ROM_RES_MARGIN, and the worst stroke mean of
+ * the published outputs is stroke_err off the full ticks'. */
+static void replay_calibration(const cm_rom_basis *b, double stroke_err)
 {
     cm_model_params prm = scene();
     cm_outputs o, of;
-    double rmax = 0.0;
+    replay_sum sum;
+    double rmax = 0.0, emax = 0.0;
     int within = 0;
     /* the trainer's widened stroke of 0.7 .. 1.2 (margin 0.05): 0.65 ..
      * 1.75, computed as rom_train.c does (the predictor's choice of a
@@ -291,12 +321,22 @@ static void replay_res_tol(const cm_rom_basis *b)
     assert_int_equal(cm_model_set_rom(&g_m, b), CM_OK);
     assert_int_equal(g_m.rom.iters, (int)b->iters);
     assert_int_equal(cm_model_set_rom_options(&g_m, g_m.rom.iters, 0), CM_OK);
+    memset(&sum, 0, sizeof sum);
     for (int k = 1; k <= 6 * 20; k++) {
         const real_t ph = cm_stroke_ph(lo, mid, CM_R(1.0), (real_t)(0.05 * k));
         assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
         assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
-        if (of.status == CM_STEP_OK && !o.flow_held &&
-            fabs((double)(o.Q_out / of.Q_out) - 1.0) <= (double)CM_ROM_QERR_TOL) {
+        const int solved = of.status == CM_STEP_OK && !of.flow_skipped;
+        if (solved)
+            replay_add(&sum, &o, &of);
+        if (k % 20 == 0) {
+            emax = fmax(emax, replay_err(&sum));
+            memset(&sum, 0, sizeof sum);
+        }
+        /* the reduction's own error, before the adjoint correction */
+        const real_t q = o.Q_out / cm__rom_adjoint_factor(o.q_err_est);
+        if (solved && !o.flow_held &&
+            fabs((double)(q / of.Q_out) - 1.0) <= (double)CM_ROM_QERR_TOL) {
             within++;
             rmax = fmax(rmax, (double)o.residual /
                                   (double)g_m.flow.mesh.r_scale);
@@ -304,18 +344,35 @@ static void replay_res_tol(const cm_rom_basis *b)
     }
     assert_true(within > 60);
     const double want = CT_ROM_RES_MARGIN * rmax;
-    if (!(fabs((double)b->res_tol - want) <= TOL(1e-9, 1e-4) * want)) {
-        print_error("res_tol %.9g, replayed %.9g (%d ticks of %u iterations)\n",
-                    (double)b->res_tol, want, within, b->iters);
+    if (!(fabs((double)b->res_tol - want) <= TOL(1e-9, 1e-4) * want) ||
+        !(fabs(stroke_err - emax) <= TOL(1e-9, 1e-4) * emax)) {
+        print_error("res_tol %.9g, replayed %.9g (%d ticks of %u "
+                    "iterations); stroke_err %.9g, replayed %.9g\n",
+                    (double)b->res_tol, want, within, b->iters, stroke_err,
+                    emax);
         fail();
     }
 }
 
+/* The calibration replayed; the scene's bounded run within 1 % of the
+ * full one in every stroke mean (measured 0.07 %), and a 1-mode model of
+ * it tens of times further off (35.7 %). */
 static void test_res_tol_calibration(void **state)
 {
+    static cm_rom_basis b1;
+    cm_model_params prm = scene();
+    ct_rom_opts o;
+    ct_rom_report rep;
     (void)state;
     assert_int_equal(g_b.iters, (unsigned)CM_ROM_DEFAULT_ITERS);
-    replay_res_tol(&g_b);
+    replay_calibration(&g_b, g_rep.stroke_err);
+    assert_true(g_rep.stroke_err > 0.0 && g_rep.stroke_err < 0.01);
+    ct_rom_default_opts(&prm, 1.0, &o);
+    o.strokes = 6;
+    o.modes = 1;
+    assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &b1, &rep), CM_OK);
+    assert_true(rep.stroke_err > 10.0 * g_rep.stroke_err);
+    assert_true(rep.stroke_err > 0.1);
 }
 
 /* A model trained at 5 chord iterations calibrates at 5 and runs 5 by
@@ -333,7 +390,7 @@ static void test_iters_from_model(void **state)
     o.iters = 5;
     assert_int_equal(ct_rom_train(&prm, 0.7, 1.2, &o, &b5, &rep), CM_OK);
     assert_int_equal(b5.iters, 5u);
-    replay_res_tol(&b5);
+    replay_calibration(&b5, rep.stroke_err);
     assert_int_equal(cm_model_set_rom_options(&g_m, 2, 1), CM_OK);
     assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
     assert_int_equal(g_m.rom.iters, 2);

@@ -174,7 +174,8 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                       "\"ecsw_rows\":%d,\"ecsw_fit\":%.4g,"
                       "\"ecsw_holdout\":%.4g,\"proj_Q_err\":%.4g,"
                       "\"res_tol\":%.4g,\"calib_ticks\":%d,"
-                      "\"calib_ok\":%d,\"test_space\":\"%s\","
+                      "\"calib_ok\":%d,\"stroke_err\":%.4g,"
+                      "\"test_space\":\"%s\","
                       "\"fine\":\"%dx%d\",\"fine_richardson\":%d,"
                       "\"corr_rows\":%d,\"corr_ticks\":%d,"
                       "\"corr_rms_Q\":%.4g,"
@@ -186,7 +187,7 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                       r->strokes, r->unsettled, r->energy_lost,
                       r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
                       r->ecsw_holdout, r->proj_q_err, r->res_tol,
-                      r->calib_ticks, r->calib_ok,
+                      r->calib_ticks, r->calib_ok, r->stroke_err,
                       r->error_test ? "error" : "residual", b->fine_nx,
                       b->fine_ny, b->fine_order,
                       r->corr_rows, r->corr_ticks, r->corr_rms[0],
@@ -202,15 +203,16 @@ static void report(FILE *f, const ct_rom_report *r, const cm_rom_basis *b,
                   "ecsw: %d rows, fit %.3g, hold-out %.3g; projection Q_out "
                   "error %.3g; the %s test space\n"
                   "certificate: residual bound %.3g r_scale (%d of %d reduced "
-                  "ticks of %u iterations within 1 %% of the trainer); "
-                  "%.2f s\n",
+                  "ticks of %u iterations within 1 %% of the trainer; stroke "
+                  "means within %.2f %%); %.2f s\n",
                   b->r, b->ns, b->nx * b->ny, r->snapshots, r->ticks,
                   r->strokes, (double)b->ph_lo, (double)b->ph_hi,
                   r->energy_lost,
                   b->r + 1, r->sigma[b->r], r->ecsw_rows, r->ecsw_fit,
                   r->ecsw_holdout, r->proj_q_err,
                   r->error_test ? "error" : "residual", r->res_tol, r->calib_ok,
-                  r->calib_ticks, b->iters, r->seconds);
+                  r->calib_ticks, b->iters, 100.0 * r->stroke_err,
+                  r->seconds);
     if (b->fine_nx > 0)
         (void)fprintf(f,
                       "fine correction: to %d x %d%s, %d rows of %d ticks; "
@@ -255,9 +257,11 @@ static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
     report(io->out, &rep, &b, a->given[OPT_JSON]);
     if (ct_rom_weak(&rep))
         ct_errorf(io, "warning: the reduced tick is within 1 %% of its "
-                      "trainer on only %d of its %d training ticks: expect "
-                      "flagged ticks (more --modes, or run with the fallback)",
-                  rep.calib_ok, rep.calib_ticks);
+                      "trainer on only %d of its %d training ticks, and "
+                      "without fallback its stroke means were up to %.1f %% "
+                      "off the trainer's: expect flagged ticks (more "
+                      "--modes, or run with the fallback)",
+                  rep.calib_ok, rep.calib_ticks, 100.0 * rep.stroke_err);
     if (rep.unsettled > 0)
         ct_errorf(io, "warning: the crushing transient of %d training "
                       "trajectories had not settled after %d strokes: a "

@@ -21,6 +21,7 @@ typedef struct {
     double *z;          /* m x nz                                     */
     double *lam;        /* m x nn                                     */
     double *ph, *Q;     /* sample and Q_out of each                    */
+    double *U, *L;      /* and its mean_speed and lambda_out_flux      */
     int *kt;            /* tick of each in its trajectory, -1 after the
                          * first trajectory                             */
     int traj;           /* trajectories run                             */
@@ -76,7 +77,8 @@ static int snap_grow(snapset *s, int cap)
     const size_t c = (size_t)cap;
     if (grow_d(&s->z, c * (size_t)s->nz) != 0 ||
         grow_d(&s->lam, c * (size_t)s->nn) != 0 || grow_d(&s->ph, c) != 0 ||
-        grow_d(&s->Q, c) != 0 || grow_i(&s->kt, c) != 0)
+        grow_d(&s->Q, c) != 0 || grow_d(&s->U, c) != 0 ||
+        grow_d(&s->L, c) != 0 || grow_i(&s->kt, c) != 0)
         return CM_ERR_CAPACITY;
     s->cap = cap;
     return CM_OK;
@@ -96,6 +98,8 @@ static void snap_free(snapset *s)
     free(s->lam);
     free(s->ph);
     free(s->Q);
+    free(s->U);
+    free(s->L);
     free(s->kt);
     memset(s, 0, sizeof *s);
 }
@@ -116,6 +120,8 @@ static int snap_add(snapset *s, const cm_model *m, int kt)
         l[k] = (double)f->lambda[k];
     s->ph[s->m] = (double)m->out.ph;
     s->Q[s->m] = (double)m->out.Q_out;
+    s->U[s->m] = (double)m->out.mean_speed;
+    s->L[s->m] = (double)m->out.lambda_out_flux;
     s->kt[s->m] = kt;
     s->m++;
     return CM_OK;
@@ -788,19 +794,73 @@ static void projection_error(const snapset *s, const cm_rom_basis *b,
     }
 }
 
+/* A stroke's sums of Q_out, mean_speed and lambda_out_flux of the full
+ * (f) and of the reduced tick as a run publishes them (r, held and
+ * flagged ticks too), over the ticks the full one solved ok. */
+typedef struct {
+    double f[3], r[3];
+    int n;
+} pair_sum;
+
+static void pair_add(pair_sum *p, const snapset *s, int at,
+                     const cm_outputs *o)
+{
+    const double f[3] = {s->Q[at], s->U[at], s->L[at]};
+    const double r[3] = {(double)o->Q_out, (double)o->mean_speed,
+                         (double)o->lambda_out_flux};
+    for (int k = 0; k < 3; k++) {
+        p->f[k] += f[k];
+        p->r[k] += r[k];
+    }
+    p->n++;
+}
+
+/* The largest relative error of p's reduced means, and p cleared. */
+static double pair_take(pair_sum *p)
+{
+    double e = 0.0;
+    for (int k = 0; k < 3 && p->n > 0; k++)
+        e = fmax(e, p->f[k] != 0.0 ? fabs(p->r[k] / p->f[k] - 1.0) : 0.0);
+    memset(p, 0, sizeof *p);
+    return e;
+}
+
+/* Reduced tick o at the first trajectory's tick of snapshot at into the
+ * certificate's count: within CM_ROM_QERR_TOL of the full one, its
+ * residual over r_scale into *rmax. */
+static void calib_tick(const cm_outputs *o, const snapset *s, int at,
+                       double r_scale, ct_rom_report *rep, double *rmax)
+{
+    if (o->flow_held || o->tick_kind != CM_TICK_REDUCED)
+        return;
+    /* the reduction's own error: its output before the adjoint
+     * correction (the certificate's meaning, docs/rom.md) */
+    const double q =
+        (double)o->Q_out / (double)cm__rom_adjoint_factor(o->q_err_est);
+    rep->calib_ticks++;
+    if (fabs(q / s->Q[at] - 1.0) <= (double)CM_ROM_QERR_TOL) {
+        rep->calib_ok++;
+        *rmax = fmax(*rmax, (double)o->residual / r_scale);
+    }
+}
+
 /* The certificate's residual bound (b->res_tol): the reduced tick, without
  * fallback and with the b->iters chord iterations a run uses by default,
  * reruns the first trajectory's samples; over its ticks within
  * CM_ROM_QERR_TOL of the full-order tick's Q_out (the snapshot of the same
  * tick), the largest residual over r_scale, times CT_ROM_RES_MARGIN.  A
  * finer mesh's residual of an accurate reduced state is larger: its
- * fine-scale projection error weighs more in ||R||, not in the outputs. */
+ * fine-scale projection error weighs more in ||R||, not in the outputs.
+ * The same run's stroke means against the full tick's give
+ * rep->stroke_err (the bounded path's error in what a run reports). */
 static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
                      const snapset *s, cm_rom_basis *b, ct_rom_report *rep)
 {
     cm_model_params p = *prm;
     cm_outputs out;
+    pair_sum ps;
     const double R = o->R[0], phh = 0.5 * (s->lo0 + s->hi0);
+    const int tps = ticks_per_stroke(R, (double)prm->dt);
     p.crush.lambda_in = (real_t)o->lam[0];
     int rc = cm_model_init(&g_train, &p, cm_stroke_ph((real_t)s->lo0,
                                                       (real_t)phh,
@@ -811,6 +871,8 @@ static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
         rc = cm_model_set_rom_options(&g_train, (int)b->iters, 0);
     const int n = s->n0;
     double rmax = 0.0;
+    memset(&ps, 0, sizeof ps);
+    rep->stroke_err = 0.0;
     for (int k = 1, at = 0; k <= n && rc == CM_OK; k++) {
         const real_t ph = cm_stroke_ph((real_t)s->lo0, (real_t)phh,
                                        (real_t)R,
@@ -818,20 +880,13 @@ static int calibrate(const cm_model_params *prm, const ct_rom_opts *o,
         (void)cm_model_step(&g_train, ph, &out);
         while (at < s->m && s->kt[at] >= 0 && s->kt[at] < k)
             at++;
-        if (at >= s->m || s->kt[at] != k || out.flow_held ||
-            out.tick_kind != CM_TICK_REDUCED)
-            continue;
-        /* the reduction's own error: its output before the adjoint
-         * correction (the certificate's meaning, docs/rom.md) */
-        const double q =
-            (double)out.Q_out / (double)cm__rom_adjoint_factor(out.q_err_est);
-        const double e = fabs(q / s->Q[at] - 1.0);
-        rep->calib_ticks++;
-        if (e <= (double)CM_ROM_QERR_TOL) {
-            rep->calib_ok++;
-            rmax = fmax(rmax, (double)out.residual /
-                                  (double)g_train.flow.mesh.r_scale);
+        if (at < s->m && s->kt[at] == k) {
+            pair_add(&ps, s, at, &out);
+            calib_tick(&out, s, at, (double)g_train.flow.mesh.r_scale, rep,
+                       &rmax);
         }
+        if (k % tps == 0 || k == n)
+            rep->stroke_err = fmax(rep->stroke_err, pair_take(&ps));
     }
     b->res_tol = (real_t)(CT_ROM_RES_MARGIN * rmax);
     rep->res_tol = (double)b->res_tol;

@@ -104,6 +104,9 @@ typedef struct {
     int calib_ticks;     /* reduced ticks of the certificate's calibration  */
     int calib_ok;        /* of them within CM_ROM_QERR_TOL of the trainer   */
     double res_tol;      /* the calibrated residual bound (b->res_tol)      */
+    double stroke_err;   /* largest relative error of a stroke mean of
+                          * Q_out, mean_speed or lambda_out_flux of that
+                          * run (no fallback) against the trainer's       */
     int corr_rows;       /* ticks of the fine correction's table             */
     int corr_ticks;      /* ticks of its trajectory (rows: every k-th ok one) */
     double corr_rms[CM_ROM_NCORR]; /* rms of ln(fine / coarse) before and */
