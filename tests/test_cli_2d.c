@@ -903,6 +903,22 @@ static void test_ignored_keys(void **state)
     assert_int_equal(count_char(g_out, '\n'), 1);
 }
 
+/* compare's line: the ticks more than 2 % off the full tick that it did
+ * not flag (at least one such tick when `some`). */
+static int compare_unflagged(int some)
+{
+    int n = 0, fl = 0, big = 0, bigf = -1;
+    const char *at = strstr(g_out, "compare:");
+    assert_non_null(at);
+    assert_int_equal(sscanf(at,
+                            "compare: %d ticks, %d flagged, %d more than 2 %% "
+                            "off the full tick (%d of them flagged)",
+                            &n, &fl, &big, &bigf),
+                     4);
+    assert_true(!some || big > 0);
+    return big - bigf;
+}
+
 /* crusher rom build, info, run --rom and compare (docs/rom.md), on an
  * 8 x 4 scene; a damaged file and a model of another mesh are refused. */
 #define ROMSCENE "--set", "nx=8", "--set", "ny=4", "--set", "t_end=2"
@@ -946,6 +962,13 @@ static void test_rom_commands(void **state)
                      0);
     assert_true(file_exists(svg));
     assert_non_null(strstr(g_out, "compare: 40 ticks"));
+    assert_int_equal(compare_unflagged(0), 0);
+    /* a stroke to p_h 4.3, far past the trained 1.75: 4 of 40 ticks more
+     * than 2 % off (largest 3.56 %), all flagged (18 in all) */
+    assert_int_equal(RUN("rom", "compare", ROMSCENE, "--set", "ph_high=2.5",
+                         "--rom", rom, "--svg", svg),
+                     0);
+    assert_int_equal(compare_unflagged(1), 0);
     /* another mesh: refused before anything runs */
     assert_int_equal(RUN("run", "--set", "nx=8", "--set", "ny=2", "--set",
                          "t_end=2", "--rom", rom, "--json"),

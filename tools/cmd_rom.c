@@ -342,10 +342,10 @@ static int cmd_info(const ct_io *io, const ct_args *a)
 static cm_model g_full, g_red;
 
 typedef struct {
-    int n, flagged, big;
+    int n, flagged, big, big_flagged;
     double t[CT_RUN_MAX_TICKS], qf[CT_RUN_MAX_TICKS], qr[CT_RUN_MAX_TICKS];
     double tf[CT_RUN_MAX_TICKS], qflag[CT_RUN_MAX_TICKS];
-    double worst;
+    double worst, worst_unflagged;
 } cmp_series;
 
 /* The reduced tick against the full one it reduces: a model's fine
@@ -387,7 +387,10 @@ static void compare_run(const ct_keyset *k, cmp_series *c)
             c->qflag[c->flagged++] = (double)orr.Q_out;
         }
         c->big += e > 0.02;
+        c->big_flagged += e > 0.02 && orr.status != CM_STEP_OK;
         c->worst = e > c->worst ? e : c->worst;
+        if (orr.status == CM_STEP_OK && e > c->worst_unflagged)
+            c->worst_unflagged = e;
         c->n++;
     }
 }
@@ -436,8 +439,10 @@ static int cmd_compare(const ct_io *io, const ct_args *a, ct_keyset *k)
     compare_run(k, &c);
     (void)fprintf(io->out,
                   "compare: %d ticks, %d flagged, %d more than 2 %% off the "
-                  "full tick, largest Q_out difference %.3g %%\n",
-                  c.n, c.flagged, c.big, 100.0 * c.worst);
+                  "full tick (%d of them flagged), largest Q_out difference "
+                  "%.3g %% (%.3g %% at a tick not flagged)\n",
+                  c.n, c.flagged, c.big, c.big_flagged, 100.0 * c.worst,
+                  100.0 * c.worst_unflagged);
     return compare_plot(io, a->value[OPT_SVG], &c);
 }
 
