@@ -969,6 +969,14 @@ static void test_rom_commands(void **state)
                          "--rom", rom, "--svg", svg),
                      0);
     assert_int_equal(compare_unflagged(1), 0);
+    assert_int_equal(RUN("rom", "compare", ROMSCENE, "--set", "ph_high=2.5",
+                         "--rom", rom, "--svg", svg, "--json"),
+                     0);
+    assert_true(json_number(g_out, "off_2pct") > 0.0 &&
+                json_number(g_out, "off_2pct_flagged") ==
+                    json_number(g_out, "off_2pct") &&
+                json_number(g_out, "largest_Q_out_diff") > 0.02 &&
+                json_number(g_out, "largest_Q_out_diff_unflagged") <= 0.02);
     /* another mesh: refused before anything runs */
     assert_int_equal(RUN("run", "--set", "nx=8", "--set", "ny=2", "--set",
                          "t_end=2", "--rom", rom, "--json"),

@@ -56,7 +56,7 @@ static const ct_opt k_opts[N_OPTS] = {
      "settles, within N ticks (default 0: the training's ticks; docs/rom.md "
      "\"The periodic state\")"},
     {"--c", "FILE", "build: also write the model as C source of const tables"},
-    {"--json", NULL, "print the training report as one JSON line"},
+    {"--json", NULL, "build: the training report, info: the header, compare: the counts, as one JSON line"},
     {"--rom", "FILE", "compare: the reduced model to run"},
     {"--svg", "FILE", "compare: Q_out of both ticks over the run as SVG"},
 };
@@ -71,7 +71,7 @@ void ct_help_rom(FILE *f)
         "                         [--ecsw-tol F] [--c FILE.c] [--json]\n"
         "       crusher rom info FILE [--json]\n"
         "       crusher rom compare [scene.ini] [--set key=value]... --rom FILE\n"
-        "                           --svg FILE.svg\n\n"
+        "                           --svg FILE.svg [--json]\n\n"
         "build trains the reduced tick of the scene from full-order ticks\n"
         "(docs/rom.md): snapshots over the stroke widened by --margin, from\n"
         "the init through the crushing transient, at each stroke rate and\n"
@@ -419,6 +419,20 @@ static int compare_plot(const ct_io *io, const char *path, const cmp_series *c)
     return ct_plot_write(&p, path, 900.0, 480.0, io);
 }
 
+/* compare --json: the counts of the text line, relative differences. */
+static void compare_json(FILE *f, const cmp_series *c)
+{
+    ct_json j;
+    ct_json_begin(&j, f);
+    ct_json_int(&j, "ticks", c->n);
+    ct_json_int(&j, "flagged", c->flagged);
+    ct_json_int(&j, "off_2pct", c->big);
+    ct_json_int(&j, "off_2pct_flagged", c->big_flagged);
+    ct_json_num(&j, "largest_Q_out_diff", c->worst);
+    ct_json_num(&j, "largest_Q_out_diff_unflagged", c->worst_unflagged);
+    ct_json_end(&j);
+}
+
 static int cmd_compare(const ct_io *io, const ct_args *a, ct_keyset *k)
 {
     static cm_rom_basis b;
@@ -437,12 +451,15 @@ static int cmd_compare(const ct_io *io, const ct_args *a, ct_keyset *k)
     if (rc != 0)
         return rc;
     compare_run(k, &c);
-    (void)fprintf(io->out,
-                  "compare: %d ticks, %d flagged, %d more than 2 %% off the "
-                  "full tick (%d of them flagged), largest Q_out difference "
-                  "%.3g %% (%.3g %% at a tick not flagged)\n",
-                  c.n, c.flagged, c.big, c.big_flagged, 100.0 * c.worst,
-                  100.0 * c.worst_unflagged);
+    if (a->given[OPT_JSON])
+        compare_json(io->out, &c);
+    else
+        (void)fprintf(io->out,
+                      "compare: %d ticks, %d flagged, %d more than 2 %% off "
+                      "the full tick (%d of them flagged), largest Q_out "
+                      "difference %.3g %% (%.3g %% at a tick not flagged)\n",
+                      c.n, c.flagged, c.big, c.big_flagged, 100.0 * c.worst,
+                      100.0 * c.worst_unflagged);
     return compare_plot(io, a->value[OPT_SVG], &c);
 }
 
