@@ -24,6 +24,7 @@ cli=$1 dir=$2
 shift 2
 tmp=$(mktemp -d) || exit 1
 trap 'rm -rf "$tmp"' EXIT
+# shellcheck disable=SC2016
 for s in "$@"; do echo "$s"; done |
 xargs -P "$jobs" -I{} sh -c '
     cli=$1 dir=$2 seed=$3 words=$4 tmp=$5
