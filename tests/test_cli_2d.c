@@ -924,8 +924,9 @@ static int compare_unflagged(int some)
 #define ROMSCENE "--set", "nx=8", "--set", "ny=4", "--set", "t_end=2"
 static void test_rom_commands(void **state)
 {
-    char rom[600], svg[600], bad[600];
+    char rom[600], svg[600], bad[600], csvp[600];
     (void)state;
+    path_in_dir(csvp, sizeof csvp, "cmp.csv");
     path_in_dir(rom, sizeof rom, "m.rom");
     path_in_dir(svg, sizeof svg, "cmp.svg");
     path_in_dir(bad, sizeof bad, "bad.rom");
@@ -970,8 +971,28 @@ static void test_rom_commands(void **state)
                      0);
     assert_int_equal(compare_unflagged(1), 0);
     assert_int_equal(RUN("rom", "compare", ROMSCENE, "--set", "ph_high=2.5",
-                         "--rom", rom, "--svg", svg, "--json"),
+                         "--rom", rom, "--svg", svg, "--json", "--csv", csvp),
                      0);
+    {
+        /* the CSV: a header and a row a tick, its flagged column summing
+         * to the line's count */
+        static char csv[1 << 14];
+        int rows = 0, flagged = 0;
+        slurp(csvp, csv, sizeof csv);
+        assert_non_null(strstr(csv, "t,ph,Q_out_full,Q_out_reduced,flagged"));
+        for (const char *l = strchr(csv, '\n'); l != NULL && l[1] != '\0';
+             l = strchr(l + 1, '\n')) {
+            double t, ph, qf, qr;
+            int fl = -1;
+            assert_int_equal(sscanf(l + 1, "%lf,%lf,%lf,%lf,%d", &t, &ph, &qf,
+                                    &qr, &fl),
+                             5);
+            rows++;
+            flagged += fl;
+        }
+        assert_int_equal(rows, (int)json_number(g_out, "ticks"));
+        assert_int_equal(flagged, (int)json_number(g_out, "flagged"));
+    }
     assert_true(json_number(g_out, "off_2pct") > 0.0 &&
                 json_number(g_out, "off_2pct_flagged") ==
                     json_number(g_out, "off_2pct") &&

@@ -16,7 +16,7 @@
 enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_ITERS, OPT_MAX_TICKS, OPT_TEST,
        OPT_STROKES, OPT_MARGIN, OPT_R, OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC,
        OPT_ETEST, OPT_FINE, OPT_RICH, OPT_FINE_MAX, OPT_C, OPT_JSON, OPT_ROM,
-       OPT_SVG, N_OPTS };
+       OPT_SVG, OPT_CSV, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"-o", "FILE", "build: write the reduced model to FILE"},
@@ -59,6 +59,8 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--json", NULL, "build: the training report, info: the header, compare: the counts, as one JSON line"},
     {"--rom", "FILE", "compare: the reduced model to run"},
     {"--svg", "FILE", "compare: Q_out of both ticks over the run as SVG"},
+    {"--csv", "FILE",
+     "compare: one row a tick: t, ph, Q_out of both, flagged, q_err_est"},
 };
 
 void ct_help_rom(FILE *f)
@@ -71,7 +73,7 @@ void ct_help_rom(FILE *f)
         "                         [--ecsw-tol F] [--c FILE.c] [--json]\n"
         "       crusher rom info FILE [--json]\n"
         "       crusher rom compare [scene.ini] [--set key=value]... --rom FILE\n"
-        "                           --svg FILE.svg [--json]\n\n"
+        "                           --svg FILE.svg [--csv FILE] [--json]\n\n"
         "build trains the reduced tick of the scene from full-order ticks\n"
         "(docs/rom.md): snapshots over the stroke widened by --margin, from\n"
         "the init through the crushing transient, at each stroke rate and\n"
@@ -345,6 +347,8 @@ typedef struct {
     int n, flagged, big, big_flagged;
     double t[CT_RUN_MAX_TICKS], qf[CT_RUN_MAX_TICKS], qr[CT_RUN_MAX_TICKS];
     double tf[CT_RUN_MAX_TICKS], qflag[CT_RUN_MAX_TICKS];
+    double ph[CT_RUN_MAX_TICKS], qerr[CT_RUN_MAX_TICKS];
+    int bad[CT_RUN_MAX_TICKS]; /* the reduced tick flagged */
     double worst, worst_unflagged;
 } cmp_series;
 
@@ -382,6 +386,9 @@ static void compare_run(const ct_keyset *k, cmp_series *c)
         c->t[c->n] = t;
         c->qf[c->n] = (double)of.Q_out;
         c->qr[c->n] = (double)orr.Q_out;
+        c->ph[c->n] = (double)ph;
+        c->qerr[c->n] = (double)orr.q_err_est;
+        c->bad[c->n] = orr.status != CM_STEP_OK;
         if (orr.status != CM_STEP_OK) {
             c->tf[c->flagged] = t;
             c->qflag[c->flagged++] = (double)orr.Q_out;
@@ -417,6 +424,25 @@ static int compare_plot(const ct_io *io, const char *path, const cmp_series *c)
         m->no_line = 1;
     }
     return ct_plot_write(&p, path, 900.0, 480.0, io);
+}
+
+/* compare --csv: the ticks of c. */
+static int compare_csv(const ct_io *io, const char *path, const cmp_series *c)
+{
+    FILE *f = fopen(path, "w");
+    if (f == NULL) {
+        ct_errorf(io, "cannot write '%s'", path);
+        return CT_EXIT_FAIL;
+    }
+    (void)fputs("t,ph,Q_out_full,Q_out_reduced,flagged,q_err_est\n", f);
+    for (int i = 0; i < c->n; i++)
+        (void)fprintf(f, "%.10g,%.10g,%.10g,%.10g,%d,%.6g\n", c->t[i],
+                      c->ph[i], c->qf[i], c->qr[i], c->bad[i], c->qerr[i]);
+    if (fclose(f) != 0) {
+        ct_errorf(io, "cannot write '%s'", path);
+        return CT_EXIT_FAIL;
+    }
+    return 0;
 }
 
 /* compare --json: the counts of the text line, relative differences. */
@@ -460,6 +486,8 @@ static int cmd_compare(const ct_io *io, const ct_args *a, ct_keyset *k)
                       "difference %.3g %% (%.3g %% at a tick not flagged)\n",
                       c.n, c.flagged, c.big, c.big_flagged, 100.0 * c.worst,
                       100.0 * c.worst_unflagged);
+    if (a->given[OPT_CSV] && compare_csv(io, a->value[OPT_CSV], &c) != 0)
+        return CT_EXIT_FAIL;
     return compare_plot(io, a->value[OPT_SVG], &c);
 }
 
