@@ -817,6 +817,9 @@ typedef struct {
     real_t qerr_tol;           /* the certificate's |psi^T R| / Q_out bound */
     real_t q_raw;              /* Q_out of the last solved flow before the
                                 * fine correction (its feature)          */
+    real_t lf_raw;             /* lambda_out_flux of the last tick before
+                                * the fine correction (a held tick's
+                                * feature, cm__rom_held_outputs)        */
     /* the last CM_ROM_HIST kept solutions, a ring (hist_at the next slot):
      * their coordinates, samples and whether p_h rose into them; the
      * predictor's same-phase states of the strokes before (rom.c) */

@@ -532,8 +532,11 @@ static void rom_adjoint_correct(cm_outputs *o)
 
 /* The flow part of a tick.  A held solve (cm_flow_solve kept the last
  * good state) keeps the last good flow outputs, and their tension flag,
- * which o already holds.  The flow is ok when the residual is within
- * tick_tol r_scale. */
+ * which o already holds; a held reduced tick of a corrected model takes
+ * its Q_out and mean_speed from the table instead (cm__rom_held_outputs:
+ * the trainer's at the nearest training ticks, not the last tick's,
+ * which a flow peak leaves far behind).  The flow is ok when the residual
+ * is within tick_tol r_scale. */
 static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
 {
     cm_flow_info info;
@@ -543,6 +546,8 @@ static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
     if (info.held) {
         o->flow_status = CM_FLOW_DIVERGED;
         o->newton_iters = info.iters;
+        if (o->tick_kind == CM_TICK_REDUCED)
+            (void)cm__rom_held_outputs(&m->rom, ph, o);
     } else {
         flow_outputs(m, &info, o);
         if (o->tick_kind == CM_TICK_REDUCED)

@@ -154,9 +154,10 @@ int cm__rom_fits(const cm_rom_basis *b, const cm_flow_params *prm)
 }
 
 /* The CM_ROM_KNN training ticks of b nearest q (scaled squared
- * distances), tick skip left out: their indices in near[], distances in
- * d2[], ascending. */
-static int nearest(const cm_rom_basis *b, const real_t *q, int skip,
+ * distances over its first nf features), tick skip left out: their
+ * indices in near[], distances in d2[], ascending; 1 when q's size
+ * feature q[1] lies within the table's (to CM_ROM_LAM_MARGIN). */
+static int nearest(const cm_rom_basis *b, const real_t *q, int nf, int skip,
                    int *near, real_t *d2)
 {
     int below = 0, above = 0; /* of the size feature q[1] */
@@ -168,7 +169,7 @@ static int nearest(const cm_rom_basis *b, const real_t *q, int skip,
         real_t d = CM_R(0.0);
         below |= b->kx[t][1] <= q[1] + CM_ROM_LAM_MARGIN;
         above |= b->kx[t][1] >= q[1] - CM_ROM_LAM_MARGIN;
-        for (int k = 0; k < CM_ROM_NKF; k++) {
+        for (int k = 0; k < nf && k < CM_ROM_NKF; k++) {
             const real_t e = (q[k] - b->kx[t][k]) * b->kscale[k];
             d += e * e;
         }
@@ -186,19 +187,29 @@ static int nearest(const cm_rom_basis *b, const real_t *q, int skip,
     return below && above;
 }
 
+/* The inverse-distance weights of nearest()'s ticks into w; their sum. */
+static real_t knn_weights(const real_t *d2, real_t *w)
+{
+    real_t wsum = CM_R(0.0);
+    for (int n = 0; n < CM_ROM_KNN; n++) {
+        w[n] = CM_R(1.0) / (d2[n] + CM_R(1e-6));
+        wsum += w[n];
+    }
+    return wsum;
+}
+
 int cm__rom_knn(const cm_rom_basis *b, const real_t *q, int skip, real_t *y)
 {
     int near[CM_ROM_KNN];
-    real_t d2[CM_ROM_KNN], wsum = CM_R(0.0);
-    const int inside = nearest(b, q, skip, near, d2);
+    real_t d2[CM_ROM_KNN], w[CM_ROM_KNN];
+    const int inside = nearest(b, q, CM_ROM_NKF, skip, near, d2);
+    const real_t wsum = knn_weights(d2, w);
     for (int k = 0; k < CM_ROM_NCORR; k++) {
         y[k] = CM_R(0.0);
     }
     for (int n = 0; n < CM_ROM_KNN; n++) {
-        const real_t w = CM_R(1.0) / (d2[n] + CM_R(1e-6));
-        wsum += w;
         for (int k = 0; k < CM_ROM_NCORR; k++) {
-            y[k] += w * b->ky[near[n]][k];
+            y[k] += w[n] * b->ky[near[n]][k];
         }
     }
     for (int k = 0; k < CM_ROM_NCORR; k++) {
@@ -233,6 +244,7 @@ void cm__rom_correct(cm_rom *s, real_t ph, int flow_new, cm_outputs *o)
     if (flow_new) {
         s->q_raw = o->Q_out;
     }
+    s->lf_raw = o->lambda_out_flux;
     if (b == NULL || b->nk < CM_ROM_KNN || !(o->lambda_out_flux > CM_R(0.0)) ||
         !(s->q_raw > CM_R(0.0))) {
         return;
@@ -252,6 +264,30 @@ void cm__rom_correct(cm_rom *s, real_t ph, int flow_new, cm_outputs *o)
         o->lambda_out *= CM_EXP(y[2]);
         o->lambda_out_flux *= CM_EXP(y[3]);
     }
+}
+
+int cm__rom_held_outputs(const cm_rom *s, real_t ph, cm_outputs *o)
+{
+    const cm_rom_basis *b = s->b;
+    if (b == NULL || b->nk < CM_ROM_KNN || !(s->lf_raw > CM_R(0.0)) ||
+        !(o->Q_out > CM_R(0.0))) {
+        return 0;
+    }
+    int near[CM_ROM_KNN];
+    real_t q[CM_ROM_NKF], d2[CM_ROM_KNN], w[CM_ROM_KNN];
+    cm__rom_features(b, ph, s->lf_raw, CM_R(1.0), q);
+    if (!nearest(b, q, 2, -1, near, d2)) {
+        return 0; /* a size the table never saw */
+    }
+    const real_t wsum = knn_weights(d2, w);
+    real_t lq = CM_R(0.0); /* ln of the target: the coarse Q_out's + ky */
+    for (int n = 0; n < CM_ROM_KNN; n++) {
+        lq += w[n] * (b->kx[near[n]][2] + b->ky[near[n]][0]);
+    }
+    const real_t q_est = CM_EXP(lq / wsum);
+    o->mean_speed *= q_est / o->Q_out;
+    o->Q_out = q_est;
+    return 1;
 }
 
 /* ---------------------------------------------------------------------- */

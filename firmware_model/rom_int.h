@@ -67,6 +67,14 @@ real_t cm__rom_adjoint_factor(real_t q_err);
  * ticks whose flow is skipped, whose flow outputs stay corrected). */
 void cm__rom_correct(cm_rom *s, real_t ph, int flow_new, cm_outputs *o);
 
+/* A held reduced tick's flow outputs o (the last published ones) at
+ * sample ph, from a corrected model's table: Q_out the inverse-distance
+ * mean of the table's target Q_out (its coarse Q_out times its factor) at
+ * the CM_ROM_KNN training ticks nearest in (p_h, the last tick's
+ * uncorrected lambda_out_flux), mean_speed moved by Q_out's ratio.  1 when
+ * done; 0 (o untouched) without a table, or at a size outside its range. */
+int cm__rom_held_outputs(const cm_rom *s, real_t ph, cm_outputs *o);
+
 /* The correction's features q[CM_ROM_NKF] at sample ph of uncorrected
  * outputs lam_flux, q_out (> 0), and its log factors y[CM_ROM_NCORR] at q
  * from the table of b, training tick skip left out (-1: none); 1 when

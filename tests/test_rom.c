@@ -954,37 +954,74 @@ static void test_fine_correction(void **state)
     assert_int_equal(cm_rom_check(&g_bx), CM_ERR_ROM_CONFIG);
 }
 
-/* A held tick keeps the last published flow outputs, which a corrected
- * model has already corrected: the table is not applied to them again
- * (it was, once per held tick, so that a run of holds drifted by its
- * factor each tick).  The forged state of test_restart_after_hold makes
- * tick 21 held; its Q_out and mean_speed are tick 20's to the bit. */
-static void test_held_tick_not_recorrected(void **state)
+/* Ticks 1..k of the reference stroke on g_m (reduced, the corrected model
+ * b) and g_fine (the full tick on b's 16 x 8 table mesh); before tick k
+ * the reduced state is forged far off (a = 50 (a_0 + 1), as
+ * test_restart_after_hold), so that tick k is held.  lf: when > 0, the
+ * last uncorrected lambda_out_flux, forged too.  Tick k-1's outputs in
+ * *prev, tick k's in *o and the 16 x 8 tick's Q_out in *q16. */
+static void held_run(const cm_rom_basis *b, int k, real_t lf, cm_outputs *prev,
+                     cm_outputs *o, double *q16)
 {
-    cm_model_params prm = scene();
-    cm_outputs o, o20;
-    (void)state;
-    assert_true(g_bf.nk >= CM_ROM_KNN); /* test_fine_correction's model */
-    start_pair_with(&prm, &g_bf);
-    for (int k = 1; k <= 21; k++) {
+    cm_model_params prm = scene(), pf = scene();
+    cm_outputs of;
+    pf.flow.nx = 16;
+    pf.flow.ny = 8;
+    assert_int_equal(cm_model_init(&g_fine, &pf, CM_R(0.7)), CM_OK);
+    start_pair_with(&prm, b);
+    for (int t = 1; t <= k; t++) {
         const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
-                                       (real_t)(0.05 * k));
-        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
-        if (k == 20) {
-            o20 = o;
-            for (int i = 0; i < g_bf.r; i++) {
-                g_m.rom.a[i] = CM_R(50.0) * (g_bf.aj[0][i] + CM_R(1.0));
+                                       (real_t)(0.05 * t));
+        if (t == k) {
+            for (int i = 0; i < b->r; i++) {
+                g_m.rom.a[i] = CM_R(50.0) * (b->aj[0][i] + CM_R(1.0));
             }
             g_m.rom.have_prev = 0;
             g_m.rom.hist_n = 0;
+            g_m.rom.lf_raw = lf > CM_R(0.0) ? lf : g_m.rom.lf_raw;
+        }
+        assert_int_equal(cm_model_step(&g_m, ph, o), CM_OK);
+        assert_int_equal(cm_model_step(&g_fine, ph, &of), CM_OK);
+        if (t == k - 1) {
+            *prev = *o;
         }
     }
+    *q16 = (double)of.Q_out;
+}
+
+/* A held reduced tick of a corrected model publishes the table's target
+ * Q_out at its phase and size (cm__rom_held_outputs), not the last tick's:
+ * at tick 25, mid-stroke where Q_out moves fastest, it is within 0.5 % of
+ * the 16 x 8 tick, and nearer it than tick 24's by more than 10 times.  It
+ * is not corrected again (a second factor would put it about 5 % off).
+ * Its mean_speed follows Q_out's ratio; the tick is flagged.  At a size
+ * outside the table's, the last outputs are kept to the bit. */
+static void test_held_tick_from_table(void **state)
+{
+    cm_outputs o, o24;
+    double q16;
+    (void)state;
+    assert_true(g_bf.nk >= CM_ROM_KNN); /* test_fine_correction's model */
+    held_run(&g_bf, 25, CM_R(0.0), &o24, &o, &q16);
     assert_int_equal(o.flow_held, 1);
-    assert_int_equal(o20.flow_held, 0);
-    print_message("  held tick: Q_out %.9g, the tick before %.9g\n",
-                  (double)o.Q_out, (double)o20.Q_out);
-    assert_true(o.Q_out == o20.Q_out);
-    assert_true(o.mean_speed == o20.mean_speed);
+    assert_int_equal(o24.flow_held, 0);
+    assert_int_not_equal(o.status, CM_STEP_OK);
+    const double e = (double)o.Q_out / q16 - 1.0;
+    const double e24 = (double)o24.Q_out / q16 - 1.0;
+    print_message("  held tick 25: Q_out %+.3f %% from 16 x 8 (tick 24's "
+                  "outputs %+.3f %%)\n",
+                  100.0 * e, 100.0 * e24);
+    assert_true(fabs(e) < 5e-3 && 10.0 * fabs(e) < fabs(e24));
+    assert_true(fabs((double)(o.mean_speed / o24.mean_speed) -
+                     (double)(o.Q_out / o24.Q_out)) < TOL(1e-9, 1e-5));
+    /* a size ten times the table's largest: nothing to look up */
+    real_t lf_max = CM_R(0.0);
+    for (int t = 0; t < g_bf.nk; t++) {
+        lf_max = CM_EXP(g_bf.kx[t][1]) > lf_max ? CM_EXP(g_bf.kx[t][1]) : lf_max;
+    }
+    held_run(&g_bf, 25, CM_R(10.0) * lf_max, &o24, &o, &q16);
+    assert_int_equal(o.flow_held, 1);
+    assert_true(o.Q_out == o24.Q_out && o.mean_speed == o24.mean_speed);
 }
 
 /* fine_max_ticks (rom build --fine-max-ticks): the correction's
@@ -1093,7 +1130,7 @@ int main(void)
         cmocka_unit_test(test_init_rom),
         cmocka_unit_test(test_init_rom_refused),
         cmocka_unit_test(test_fine_correction),
-        cmocka_unit_test(test_held_tick_not_recorrected),
+        cmocka_unit_test(test_held_tick_from_table),
         cmocka_unit_test(test_fine_table_settles),
         cmocka_unit_test(test_fine_richardson),
     };
