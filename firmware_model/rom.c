@@ -153,12 +153,13 @@ int cm__rom_fits(const cm_rom_basis *b, const cm_flow_params *prm)
     return ok;
 }
 
-/* The CM_ROM_KNN training ticks of b nearest q (scaled squared
- * distances over its first nf features), tick skip left out: their
- * indices in near[], distances in d2[], ascending; 1 when q's size
- * feature q[1] lies within the table's (to CM_ROM_LAM_MARGIN). */
-static int nearest(const cm_rom_basis *b, const real_t *q, int nf, int skip,
-                   int *near, real_t *d2)
+/* The CM_ROM_KNN training ticks of b nearest q (squared distances, each
+ * feature scaled by scale[]: b->kscale, or 0 for a feature left out),
+ * tick skip left out: their indices in near[], distances in d2[],
+ * ascending; 1 when q's size feature q[1] lies within the table's (to
+ * CM_ROM_LAM_MARGIN). */
+static int nearest(const cm_rom_basis *b, const real_t *q,
+                   const real_t *scale, int skip, int *near, real_t *d2)
 {
     int below = 0, above = 0; /* of the size feature q[1] */
     for (int n = 0; n < CM_ROM_KNN; n++) {
@@ -169,8 +170,8 @@ static int nearest(const cm_rom_basis *b, const real_t *q, int nf, int skip,
         real_t d = CM_R(0.0);
         below |= b->kx[t][1] <= q[1] + CM_ROM_LAM_MARGIN;
         above |= b->kx[t][1] >= q[1] - CM_ROM_LAM_MARGIN;
-        for (int k = 0; k < nf && k < CM_ROM_NKF; k++) {
-            const real_t e = (q[k] - b->kx[t][k]) * b->kscale[k];
+        for (int k = 0; k < CM_ROM_NKF; k++) {
+            const real_t e = (q[k] - b->kx[t][k]) * scale[k];
             d += e * e;
         }
         d = t == skip ? CM_REAL_MAX : d;
@@ -202,7 +203,7 @@ int cm__rom_knn(const cm_rom_basis *b, const real_t *q, int skip, real_t *y)
 {
     int near[CM_ROM_KNN];
     real_t d2[CM_ROM_KNN], w[CM_ROM_KNN];
-    const int inside = nearest(b, q, CM_ROM_NKF, skip, near, d2);
+    const int inside = nearest(b, q, b->kscale, skip, near, d2);
     const real_t wsum = knn_weights(d2, w);
     for (int k = 0; k < CM_ROM_NCORR; k++) {
         y[k] = CM_R(0.0);
@@ -275,8 +276,10 @@ int cm__rom_held_outputs(const cm_rom *s, real_t ph, cm_outputs *o)
     }
     int near[CM_ROM_KNN];
     real_t q[CM_ROM_NKF], d2[CM_ROM_KNN], w[CM_ROM_KNN];
+    /* p_h and the size: the flow's own Q_out is what is looked up */
+    const real_t scale[CM_ROM_NKF] = {b->kscale[0], b->kscale[1], CM_R(0.0)};
     cm__rom_features(b, ph, s->lf_raw, CM_R(1.0), q);
-    if (!nearest(b, q, 2, -1, near, d2)) {
+    if (!nearest(b, q, scale, -1, near, d2)) {
         return 0; /* a size the table never saw */
     }
     const real_t wsum = knn_weights(d2, w);
