@@ -946,7 +946,9 @@ typedef struct {
     int size_clipped;        /* 1: the Courant number needed more than
                               * CM_SIZE_MAX_SUBSTEPS: the tick is not ok */
     int flow_ok;             /* flow residual within flow.tick_tol       */
-    int flow_held;           /* 1: the solve failed, last good flow kept */
+    int flow_held;           /* 1: the solve failed, last good flow kept
+                              * (a corrected reduced model: Q_out and
+                              * mean_speed from its table, rom.c)       */
     int tension;             /* 1: p < CM_P_FLOOR somewhere in the state:
                               * outside the model, which needs p >= 0
                               * (paper sec. 6); the tick is not ok       */
