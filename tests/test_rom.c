@@ -536,6 +536,16 @@ static void test_fallback_is_full_tick(void **state)
 }
 
 /* ---- the certificate -------------------------------------------------------- */
+/* Tick k of the stroke twice as fast as the trained one (R = 2) on g_m
+ * (the reduced tick, no fallback) and g_full. */
+static void step_pair_r2(int k, cm_outputs *o, cm_outputs *of)
+{
+    const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(2.0),
+                                   (real_t)(0.05 * k));
+    assert_int_equal(cm_model_step(&g_m, ph, o), CM_OK);
+    assert_int_equal(cm_model_step(&g_full, ph, of), CM_OK);
+}
+
 /* A stroke twice as fast as the trained one, without fallback: every
  * tick whose reduced Q_out is more than 2 % off the full-order tick's on
  * the same samples is flagged (the dual-weighted residual), and the
@@ -548,10 +558,7 @@ static void test_certificate_flags_errors(void **state)
     (void)state;
     start_pair(&prm);
     for (int k = 1; k <= 200; k++) {
-        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(2.0),
-                                       (real_t)(0.05 * k));
-        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
-        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
+        step_pair_r2(k, &o, &of);
         const double e = (double)(o.Q_out / of.Q_out) - 1.0;
         big += fabs(e) > 0.02;
         missed += fabs(e) > 0.02 && o.status == CM_STEP_OK;
@@ -583,10 +590,7 @@ static void test_adjoint_correction(void **state)
     (void)state;
     start_pair(&prm);
     for (int k = 1; k <= 200; k++) {
-        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(2.0),
-                                       (real_t)(0.05 * k));
-        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
-        assert_int_equal(cm_model_step(&g_full, ph, &of), CM_OK);
+        step_pair_r2(k, &o, &of);
         const double q0 = (double)(o.Q_out / cm__rom_adjoint_factor(o.q_err_est));
         const double e1 = fabs((double)(o.Q_out / of.Q_out) - 1.0);
         const double e0 = fabs(q0 / (double)of.Q_out - 1.0);
