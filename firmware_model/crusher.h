@@ -705,6 +705,13 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #ifndef CM_ROM_QERR_TOL
 #define CM_ROM_QERR_TOL CM_R(0.01)
 #endif
+/* ... and, on the tick after an uncertified one, within this fraction of
+ * it: the flag is raised beyond the bound and cleared only within this
+ * part of it, an alarm's deadband (docs/rom.md "The certificate against
+ * the trainer": over the 168 typical scenes' 9512 ticks it flags all 182
+ * ticks more than 2 % off their trainer's, 703 in all, where the plain
+ * bound left one unflagged, at 2.55 %). */
+#define CM_ROM_QERR_CLEAR CM_R(0.75)
 /* A reduced tick's Q_out and mean_speed are corrected by that estimate,
  * at most by this much (docs/rom.md "The adjoint correction"). */
 #define CM_ROM_ADJ_MAX CM_R(0.05)
@@ -809,7 +816,8 @@ typedef struct {
     int jsel;                  /* the tabulated state of this tick       */
     real_t q_err;              /* psi^T R / Q_out of the published state:
                                 * its estimated relative Q_out error     */
-    int certified;             /* the last reduced tick's certificate    */
+    int certified;             /* the last reduced tick's certificate (a
+                                * full init's convergence, cm_model_set_rom) */
     int last_full;             /* the last tick was a full-order one     */
     int restart;               /* the last reduced solve was held: the next
                                 * starts from the tabulated state nearest
@@ -1102,9 +1110,10 @@ int cm_model_set_rom_options(cm_model *m, int iters, int fallback);
 int cm_model_set_rom_broyden(cm_model *m, int broyden);
 
 /* The certificate's bound on the estimated relative Q_out error
- * |psi^T R| / Q_out (default CM_ROM_QERR_TOL; 0 certifies no tick, so
- * that with the fallback every tick is a full-order one).  CM_ERR_ARG
- * unless 0 <= tol <= 1. */
+ * |psi^T R| / Q_out (default CM_ROM_QERR_TOL; CM_ROM_QERR_CLEAR times it
+ * on the tick after an uncertified one; 0 certifies no tick, so that with
+ * the fallback every tick is a full-order one).  CM_ERR_ARG unless
+ * 0 <= tol <= 1. */
 int cm_model_set_rom_qerr(cm_model *m, real_t tol);
 
 /* ===================================================================== */

@@ -352,6 +352,7 @@ static void rom_attach(cm_model *m, const cm_rom_basis *b)
     m->rom.iters = m->rom.iters_set > 0 ? m->rom.iters_set : (int)b->iters;
     m->rom.broyden = b->nj > 0 ? CM_ROM_DEFAULT_BROYDEN : 0;
     m->rom.b = b;
+    m->rom.certified = 1; /* no uncertified reduced tick before */
     m->rom.hist_n = 0; /* coordinates of another basis */
     m->rom.hist_at = 0;
     cm__rom_index(&m->rom, &m->flow);
@@ -377,6 +378,7 @@ int cm_model_set_rom(cm_model *m, const cm_rom_basis *b)
         return rc;
     }
     rom_attach(m, b);
+    m->rom.certified = m->out.flow_ok; /* the state it starts from */
     cm__rom_resync(&m->rom, &m->flow);
     return CM_OK;
 }
@@ -477,11 +479,17 @@ static int rom_residual_ok(const cm_model *m, const cm_flow_info *info)
 }
 
 /* The reduced tick's certificate: the residual test, and the dual-
- * weighted estimate of the Q_out error within qerr_tol. */
+ * weighted estimate of the Q_out error within qerr_tol, or within
+ * CM_ROM_QERR_CLEAR of it after an uncertified tick (the flag's deadband:
+ * the tick after a flagged one carries its lambda and its predictor's
+ * start, and an estimate just under the bound there saw a quarter of its
+ * error, docs/rom.md "The certificate against the trainer"). */
 static int rom_certified(const cm_model *m, const cm_flow_info *info)
 {
     const cm_rom *s = &m->rom;
-    return rom_residual_ok(m, info) && CM_FABS(s->q_err) <= s->qerr_tol &&
+    const real_t tol =
+        s->certified ? s->qerr_tol : CM_ROM_QERR_CLEAR * s->qerr_tol;
+    return rom_residual_ok(m, info) && CM_FABS(s->q_err) <= tol &&
            s->qerr_tol > CM_R(0.0);
 }
 

@@ -338,7 +338,7 @@ static void replay_calibration(const cm_rom_basis *b, double stroke_err)
         /* the reduction's own error, before the adjoint correction */
         const real_t q = o.Q_out / cm__rom_adjoint_factor(o.q_err_est);
         if (solved && !o.flow_held &&
-            fabs((double)(q / of.Q_out) - 1.0) <= (double)CM_ROM_QERR_TOL) {
+            fabs((double)(q / of.Q_out) - 1.0) <= CT_ROM_CALIB_TOL) {
             within++;
             rmax = fmax(rmax, (double)o.residual /
                                   (double)g_m.flow.mesh.r_scale);
@@ -574,6 +574,67 @@ static void test_certificate_flags_errors(void **state)
     assert_true(sign_ok * 10 >= large * 8);
 }
 
+
+/* The certificate's deadband (model.c rom_certified): on the R = 2 stroke
+ * without fallback, with a bound t on |q_err_est|, every reduced tick is
+ * certified exactly when its residual passes and |q_err_est| <= t, or
+ * <= CM_ROM_QERR_CLEAR t on the tick after an uncertified one.  t is the
+ * smallest of a sequence for which some tick is decided by the deadband
+ * (|q_err_est| between the two bounds after a flagged tick), so the rule
+ * is exercised, not only restated. */
+#define DEADBAND_TICKS 200
+static int deadband_pass(real_t t, const real_t *q, int *decided)
+{
+    cm_model_params prm = scene();
+    cm_outputs o;
+    int wrong = 0, prev_ok = 1;
+    const real_t btol = fmax(CM_ROM_RES_FACTOR * prm.flow.tick_tol, g_b.res_tol);
+    *decided = 0;
+    start_pair(&prm);
+    assert_int_equal(cm_model_set_rom_qerr(&g_m, t), CM_OK);
+    for (int k = 1; k <= DEADBAND_TICKS; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(2.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        const real_t a = CM_FABS(o.q_err_est);
+        const int res_ok = !o.flow_held && !o.tension &&
+                           o.residual <= btol * g_m.flow.mesh.r_scale;
+        const real_t bound = prev_ok ? t : CM_ROM_QERR_CLEAR * t;
+        wrong += o.flow_ok != (res_ok && a <= bound);
+        *decided += res_ok && !prev_ok && a > CM_ROM_QERR_CLEAR * t && a <= t;
+        if (q != NULL)
+            assert_true(o.q_err_est == q[k - 1]); /* t moves no output */
+        prev_ok = o.flow_ok;
+    }
+    return wrong;
+}
+
+static void test_certificate_deadband(void **state)
+{
+    real_t q[DEADBAND_TICKS];
+    cm_model_params prm = scene();
+    cm_outputs o;
+    int decided = 0, wrong = 0;
+    real_t t = CM_R(0.0);
+    (void)state;
+    start_pair(&prm);
+    for (int k = 1; k <= DEADBAND_TICKS; k++) {
+        assert_int_equal(cm_model_step(&g_m, cm_stroke_ph(CM_R(0.7), CM_R(1.2),
+                                                          CM_R(2.0),
+                                                          (real_t)(0.05 * k)),
+                                       &o),
+                         CM_OK);
+        q[k - 1] = o.q_err_est;
+    }
+    for (int i = 0; i < 16 && decided == 0; i++) {
+        t = CM_R(5e-4) * (real_t)pow(1.25, i);
+        wrong = deadband_pass(t, q, &decided);
+        assert_int_equal(wrong, 0);
+    }
+    print_message("deadband: bound %.4f, %d ticks decided by it\n", (double)t,
+                  decided);
+    assert_true(decided > 0);
+}
 
 /* The adjoint correction (model.c rom_adjoint_correct): a reduced tick's
  * Q_out less its dual-weighted error estimate.  Over 200 ticks of the
@@ -1130,6 +1191,7 @@ int main(void)
         cmocka_unit_test(test_sloped_ends),
         cmocka_unit_test(test_fallback_is_full_tick),
         cmocka_unit_test(test_certificate_flags_errors),
+        cmocka_unit_test(test_certificate_deadband),
         cmocka_unit_test(test_adjoint_correction),
         cmocka_unit_test(test_certificate_outside_envelope),
         cmocka_unit_test(test_restart_after_hold),

@@ -826,7 +826,7 @@ static double pair_take(pair_sum *p)
 }
 
 /* Reduced tick o at the first trajectory's tick of snapshot at into the
- * certificate's count: within CM_ROM_QERR_TOL of the full one, its
+ * certificate's count: within CT_ROM_CALIB_TOL of the full one, its
  * residual over r_scale into *rmax. */
 static void calib_tick(const cm_outputs *o, const snapset *s, int at,
                        double r_scale, ct_rom_report *rep, double *rmax)
@@ -838,7 +838,7 @@ static void calib_tick(const cm_outputs *o, const snapset *s, int at,
     const double q =
         (double)o->Q_out / (double)cm__rom_adjoint_factor(o->q_err_est);
     rep->calib_ticks++;
-    if (fabs(q / s->Q[at] - 1.0) <= (double)CM_ROM_QERR_TOL) {
+    if (fabs(q / s->Q[at] - 1.0) <= CT_ROM_CALIB_TOL) {
         rep->calib_ok++;
         *rmax = fmax(*rmax, (double)o->residual / r_scale);
     }
@@ -847,7 +847,7 @@ static void calib_tick(const cm_outputs *o, const snapset *s, int at,
 /* The certificate's residual bound (b->res_tol): the reduced tick, without
  * fallback and with the b->iters chord iterations a run uses by default,
  * reruns the first trajectory's samples; over its ticks within
- * CM_ROM_QERR_TOL of the full-order tick's Q_out (the snapshot of the same
+ * CT_ROM_CALIB_TOL of the full-order tick's Q_out (the snapshot of the same
  * tick), the largest residual over r_scale, times CT_ROM_RES_MARGIN.  A
  * finer mesh's residual of an accurate reduced state is larger: its
  * fine-scale projection error weighs more in ||R||, not in the outputs.

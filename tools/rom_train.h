@@ -77,8 +77,14 @@ typedef struct {
 /* The calibrated residual bound is this times the largest residual of an
  * accurate reduced tick of the training trajectory (rom_train.c). */
 #define CT_ROM_RES_MARGIN 2.0
+/* An accurate reduced tick of that calibration: its Q_out, before the
+ * adjoint correction, within this relative distance of the trainer's (the
+ * issue's "within 1 % of the trainer").  Not the certificate's run-time
+ * bound CM_ROM_QERR_TOL, which flags a tick by its estimate, not by the
+ * trainer's value. */
+#define CT_ROM_CALIB_TOL 0.01
 /* rom build warns when fewer than this fraction of those ticks are
- * within CM_ROM_QERR_TOL of the trainer (docs/rom.md "A host-mesh
+ * within CT_ROM_CALIB_TOL of the trainer (docs/rom.md "A host-mesh
  * trainer": below it, the scenes' runs without fallback are flagged on
  * 3-49 of 46-75 ticks). */
 #define CT_ROM_VERIFIED 0.9
@@ -102,7 +108,7 @@ typedef struct {
     double proj_q_err;   /* largest relative error of Q_out of the
                           * projected snapshots (the basis' own error)     */
     int calib_ticks;     /* reduced ticks of the certificate's calibration  */
-    int calib_ok;        /* of them within CM_ROM_QERR_TOL of the trainer   */
+    int calib_ok;        /* of them within CT_ROM_CALIB_TOL of the trainer  */
     double res_tol;      /* the calibrated residual bound (b->res_tol)      */
     double stroke_err;   /* largest relative error of a stroke mean of
                           * Q_out, mean_speed or lambda_out_flux of that
