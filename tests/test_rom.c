@@ -588,7 +588,8 @@ static int deadband_pass(real_t t, const real_t *q, int *decided)
     cm_model_params prm = scene();
     cm_outputs o;
     int wrong = 0, prev_ok = 1;
-    const real_t btol = fmax(CM_ROM_RES_FACTOR * prm.flow.tick_tol, g_b.res_tol);
+    const real_t rtol = CM_ROM_RES_FACTOR * prm.flow.tick_tol;
+    const real_t btol = g_b.res_tol > rtol ? g_b.res_tol : rtol;
     *decided = 0;
     start_pair(&prm);
     assert_int_equal(cm_model_set_rom_qerr(&g_m, t), CM_OK);
