@@ -580,8 +580,9 @@ static void test_certificate_flags_errors(void **state)
  * certified exactly when its residual passes and |q_err_est| <= t, or
  * <= CM_ROM_QERR_CLEAR t on the tick after an uncertified one.  t is the
  * smallest of a sequence for which some tick is decided by the deadband
- * (|q_err_est| between the two bounds after a flagged tick), so the rule
- * is exercised, not only restated. */
+ * (|q_err_est| between the two bounds after a flagged tick: 13 at
+ * t = 5e-4, 9 in float), so the rule is exercised, not only restated (11
+ * ticks disagree without it), and no output moves with t. */
 #define DEADBAND_TICKS 200
 static int deadband_pass(real_t t, const real_t *q, int *decided)
 {
