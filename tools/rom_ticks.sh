@@ -4,7 +4,10 @@
 # tick and the reduced tick without fallback on the same samples
 # (`crusher run --csv`), and count the ticks whose reduced Q_out is more
 # than 2 % off the full-order tick's, and how many of those the
-# certificate flagged (status degraded).
+# certificate flagged (status degraded).  It compares the published
+# outputs, so a model with a fine correction (--fine) is judged with its
+# correction, which moves it off the 12 x 8 tick by design; for the
+# reduction alone use `crusher rom compare` (tools/rom_certificate.sh).
 #
 #   tools/rom_ticks.sh OUTDIR    (the models of tools/rom_frontier.sh OUTDIR)
 #
@@ -12,7 +15,7 @@
 # "--rom-iters 5").
 set -u
 root=$(cd "$(dirname "$0")/.." && pwd)
-[ $# -eq 1 ] || { sed -n '2,10p' "$0" >&2; exit 2; }
+[ $# -eq 1 ] || { sed -n '2,13p' "$0" >&2; exit 2; }
 out=$1
 bin=${CRUSHER:-$root/build/crusher}
 # The full-order tick runs on the trainer's mesh, the firmware's (config.h
