@@ -919,9 +919,58 @@ static int compare_unflagged(int some)
     return big - bigf;
 }
 
+#define ROMSCENE "--set", "nx=8", "--set", "ny=4", "--set", "t_end=2"
+
+/* The full and reduced columns of a compare CSV (its 3rd and 4th
+ * fields) into qf, qr: the rows. */
+static int csv_q(const char *path, double *qf, double *qr, int cap)
+{
+    static char csv[1 << 14];
+    int n = 0;
+    slurp(path, csv, sizeof csv);
+    for (const char *l = strchr(csv, '\n'); l != NULL && l[1] != '\0' && n < cap;
+         l = strchr(l + 1, '\n')) {
+        double t, ph;
+        assert_int_equal(
+            sscanf(l + 1, "%lf,%lf,%lf,%lf", &t, &ph, &qf[n], &qr[n]), 4);
+        n++;
+    }
+    return n;
+}
+
+/* compare --ref-iters N: the full-order reference runs N Newton
+ * iterations a tick, which moves its Q_out on the steep ticks of this
+ * stroke (2 iterations leave a residual there); the reduced run it is
+ * compared with is the same tick for tick, and N outside 1..64 is
+ * refused. */
+static void compare_ref_iters(const char *rom, const char *svg,
+                              const char *csvp)
+{
+    static double f1[64], q1[64], f2[64], q2[64];
+    int moved = 0;
+    const int n1 = csv_q(csvp, f1, q1, 64);
+    assert_int_equal(RUN("rom", "compare", ROMSCENE, "--set", "ph_high=2.5",
+                         "--rom", rom, "--svg", svg, "--csv", csvp,
+                         "--ref-iters", "12"),
+                     0);
+    assert_int_equal(csv_q(csvp, f2, q2, 64), n1);
+    assert_true(n1 == 40);
+    for (int i = 0; i < n1; i++) {
+        assert_true(q1[i] == q2[i]);
+        moved += fabs(f2[i] / f1[i] - 1.0) > 1e-6;
+    }
+    assert_true(moved > 0);
+    assert_int_equal(RUN("rom", "compare", ROMSCENE, "--rom", rom, "--svg",
+                         svg, "--ref-iters", "0"),
+                     2);
+    assert_non_null(strstr(g_err, "--ref-iters wants 1..64"));
+    assert_int_equal(RUN("rom", "compare", ROMSCENE, "--rom", rom, "--svg",
+                         svg, "--ref-iters", "65"),
+                     2);
+}
+
 /* crusher rom build, info, run --rom and compare (docs/rom.md), on an
  * 8 x 4 scene; a damaged file and a model of another mesh are refused. */
-#define ROMSCENE "--set", "nx=8", "--set", "ny=4", "--set", "t_end=2"
 static void test_rom_commands(void **state)
 {
     char rom[600], svg[600], bad[600], csvp[600];
@@ -998,6 +1047,7 @@ static void test_rom_commands(void **state)
                     json_number(g_out, "off_2pct") &&
                 json_number(g_out, "largest_Q_out_diff") > 0.02 &&
                 json_number(g_out, "largest_Q_out_diff_unflagged") <= 0.02);
+    compare_ref_iters(rom, svg, csvp);
     /* another mesh: refused before anything runs */
     assert_int_equal(RUN("run", "--set", "nx=8", "--set", "ny=2", "--set",
                          "t_end=2", "--rom", rom, "--json"),

@@ -16,7 +16,7 @@
 enum { OPT_OUT, OPT_MODES, OPT_MODES_MAX, OPT_ITERS, OPT_MAX_TICKS, OPT_TEST,
        OPT_STROKES, OPT_MARGIN, OPT_R, OPT_LAM, OPT_TOL, OPT_PERTURB, OPT_JAC,
        OPT_ETEST, OPT_FINE, OPT_RICH, OPT_FINE_MAX, OPT_C, OPT_JSON, OPT_ROM,
-       OPT_SVG, OPT_CSV, N_OPTS };
+       OPT_SVG, OPT_CSV, OPT_REF_ITERS, N_OPTS };
 
 static const ct_opt k_opts[N_OPTS] = {
     {"-o", "FILE", "build: write the reduced model to FILE"},
@@ -61,6 +61,10 @@ static const ct_opt k_opts[N_OPTS] = {
     {"--svg", "FILE", "compare: Q_out of both ticks over the run as SVG"},
     {"--csv", "FILE",
      "compare: one row a tick: t, ph, Q_out of both, flagged, q_err_est"},
+    {"--ref-iters", "N",
+     "compare: Newton iterations of the full-order tick, 1..64 (default "
+     "the scene's newton_iters, the trainer's tick; more: the converged "
+     "solve the certificate estimates against)"},
 };
 
 void ct_help_rom(FILE *f)
@@ -73,7 +77,8 @@ void ct_help_rom(FILE *f)
         "                         [--ecsw-tol F] [--c FILE.c] [--json]\n"
         "       crusher rom info FILE [--json]\n"
         "       crusher rom compare [scene.ini] [--set key=value]... --rom FILE\n"
-        "                           --svg FILE.svg [--csv FILE] [--json]\n\n"
+        "                           --svg FILE.svg [--csv FILE]\n"
+        "                           [--ref-iters N] [--json]\n\n"
         "build trains the reduced tick of the scene from full-order ticks\n"
         "(docs/rom.md): snapshots over the stroke widened by --margin, from\n"
         "the init through the crushing transient, at each stroke rate and\n"
@@ -355,11 +360,13 @@ typedef struct {
 /* The reduced tick against the full one it reduces: a model's fine
  * correction (docs/rom.md "The fine trainer's correction") is left out. */
 static int compare_init(const ct_io *io, const cm_model_params *prm,
-                        double ph0, cm_rom_basis *b)
+                        double ph0, int ref_iters, cm_rom_basis *b)
 {
     b->nk = 0;
     b->fine_nx = b->fine_ny = b->fine_order = 0;
     int rc = cm_model_init(&g_full, prm, (real_t)ph0);
+    if (rc == CM_OK && ref_iters > 0)
+        rc = cm_model_set_newton_iters(&g_full, ref_iters);
     if (rc == CM_OK)
         rc = cm_model_init(&g_red, prm, (real_t)ph0);
     if (rc == CM_OK)
@@ -468,12 +475,20 @@ static int cmd_compare(const ct_io *io, const ct_args *a, ct_keyset *k)
         ct_errorf(io, "rom compare needs --rom FILE and --svg FILE");
         return CT_EXIT_USAGE;
     }
+    int ref_iters = 0;
+    if (opt_int(a, OPT_REF_ITERS, &ref_iters) != 0 ||
+        (a->given[OPT_REF_ITERS] &&
+         (ref_iters < 1 || ref_iters > CM_FLOW_MAX_NEWTON))) {
+        ct_errorf(io, "rom compare: --ref-iters wants 1..%d",
+                  CM_FLOW_MAX_NEWTON);
+        return CT_EXIT_USAGE;
+    }
     int rc = ct_rom_read(io, a->value[OPT_ROM], &b);
     if (rc != 0)
         return rc;
     ct_keys_fill_model(k, &prm);
     const ct_stroke_gen gen = {k->run.ph_low, k->run.ph_high, k->run.R, 0.0};
-    rc = compare_init(io, &prm, ct_stroke_at(&gen, 0.0), &b);
+    rc = compare_init(io, &prm, ct_stroke_at(&gen, 0.0), ref_iters, &b);
     if (rc != 0)
         return rc;
     compare_run(k, &c);
