@@ -816,8 +816,6 @@ typedef struct {
     int jsel;                  /* the tabulated state of this tick       */
     real_t q_err;              /* psi^T R / Q_out of the published state:
                                 * its estimated relative Q_out error     */
-    real_t q_cert;             /* the certificate's: the larger |psi^T R|
-                                * / Q_out of two adjoints (rom.c)        */
     int certified;             /* the last reduced tick's certificate (a
                                 * full init's convergence, cm_model_set_rom) */
     int last_full;             /* the last tick was a full-order one     */

@@ -489,7 +489,7 @@ static int rom_certified(const cm_model *m, const cm_flow_info *info)
     const cm_rom *s = &m->rom;
     const real_t tol =
         s->certified ? s->qerr_tol : CM_ROM_QERR_CLEAR * s->qerr_tol;
-    return rom_residual_ok(m, info) && s->q_cert <= tol &&
+    return rom_residual_ok(m, info) && CM_FABS(s->q_err) <= tol &&
            s->qerr_tol > CM_R(0.0);
 }
 

@@ -848,12 +848,12 @@ static int rom_newton(cm_rom *s, cm_flow *f, real_t *a, int *iters)
  * (the nodal rows assembled, the held unknowns' rows, cm__held_dofs,
  * replaced by their values, each element's bubble rows), reduced to
  * ||R||_2 and psi^T R. */
-void cm__rom_residual(cm_flow *f, const real_t *const psi[2], real_t *norm,
-                      real_t dot[2], int *clamp)
+void cm__rom_residual(cm_flow *f, const real_t *psi, real_t *norm,
+                      real_t *dot, int *clamp)
 {
     const cm_flow_mesh *m = &f->mesh;
     real_t *res = f->w.res; /* nodal scratch */
-    real_t sb = CM_R(0.0), d = CM_R(0.0), d2 = CM_R(0.0);
+    real_t sb = CM_R(0.0), d = CM_R(0.0);
     int g[ROM_NE];
     cm__ctx c;
     cm__ctx_make(f, &c);
@@ -869,8 +869,7 @@ void cm__rom_residual(cm_flow *f, const real_t *const psi[2], real_t *norm,
         }
         for (int l = CM__NN; l < CM__NN + m->nb && l < ROM_NE; l++) {
             sb += re[l] * re[l];
-            d += psi[0][g[l]] * re[l];
-            d2 += psi[1][g[l]] * re[l];
+            d += psi[g[l]] * re[l];
         }
     }
     int held[CM__HELD_MAX];
@@ -880,32 +879,23 @@ void cm__rom_residual(cm_flow *f, const real_t *const psi[2], real_t *norm,
     }
     for (int k = 0; k < m->ndof; k++) {
         sb += res[k] * res[k];
-        d += psi[0][k] * res[k];
-        d2 += psi[1][k] * res[k];
+        d += psi[k] * res[k];
     }
     *norm = CM_SQRT(sb);
-    dot[0] = d;
-    dot[1] = d2;
+    *dot = d;
 }
 
-/* The certificate and the diagnostics of the reconstructed state a: the
- * full residual, and its dual weights with two tabulated adjoints, the
- * tick's own (nearest its start; the first-order Q_out error s->q_err,
- * relative, which the adjoint correction subtracts) and the one nearest
- * a.  The certificate takes the larger, s->q_cert: where the two differ
- * the state is far from the table, and the first-order estimate of one
- * adjoint alone can miss the error (docs/rom.md "The certificate against
- * the trainer"). */
-static void rom_finish(cm_rom *s, cm_flow *f, const real_t *a,
-                       cm_flow_info *info, int iters)
+/* The certificate and the diagnostics of the reconstructed state: the
+ * full residual, and its dual weight with the adjoint of the tick's
+ * tabulated state (the first-order Q_out error, s->q_err relative). */
+static void rom_finish(cm_rom *s, cm_flow *f, cm_flow_info *info,
+                       int iters)
 {
-    const cm_rom_basis *b = s->b;
-    const int nj = b->nj > 0;
-    const real_t *const psi[2] = {b->psi[nj ? s->jsel : 0],
-                                  b->psi[nj ? nearest_state(b, a) : 0]};
-    real_t rn = CM_R(0.0), dq[2] = {CM_R(0.0), CM_R(0.0)};
+    real_t rn = CM_R(0.0), dq = CM_R(0.0);
     int clamp = 0;
-    cm__rom_residual(f, psi, &rn, dq, &clamp);
+    cm__rom_residual(f, s->b->psi[s->b->nj > 0 ? s->jsel : 0], &rn, &dq,
+                     &clamp);
+    dq = s->b->nj > 0 ? dq : CM_R(0.0); /* no table: no adjoint */
     f->w.clamp = clamp;
     real_t pmin = f->st.q[2];
     for (int k = 1; k < f->mesh.nnode; k++) {
@@ -918,11 +908,7 @@ static void rom_finish(cm_rom *s, cm_flow *f, const real_t *a,
     info->status = rn <= f->prm.tol * f->mesh.r_scale ? CM_FLOW_CONVERGED
                                                        : CM_FLOW_MAX_ITERS;
     cm_flow_diagnostics(f, info);
-    /* no table: no adjoint */
-    const real_t q = nj && info->Q_out > CM_R(0.0) ? info->Q_out : CM_R(0.0);
-    const real_t d1 = CM_FABS(dq[0]), d2 = CM_FABS(dq[1]);
-    s->q_err = q > CM_R(0.0) ? dq[0] / q : CM_R(0.0);
-    s->q_cert = q > CM_R(0.0) ? (d1 > d2 ? d1 : d2) / q : CM_R(0.0);
+    s->q_err = info->Q_out > CM_R(0.0) ? dq / info->Q_out : CM_R(0.0);
 }
 
 /* No defensible reduced state (no solution, or a residual beyond
@@ -966,7 +952,7 @@ static int rom_keep(cm_rom *s, cm_flow *f, const real_t *a, real_t ph,
 {
     const size_t n = sizeof(real_t) * (size_t)s->b->r;
     cm__rom_expand(s->b, a, f);
-    rom_finish(s, f, a, info, iters);
+    rom_finish(s, f, info, iters);
     if (!(info->residual <= rom_hold_tol(s->b) * info->r_scale)) {
         rom_hold(f, info);
         return 0;

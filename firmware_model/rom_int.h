@@ -35,11 +35,10 @@ int cm__rom_elem_eval(cm_rom *s, cm_flow *f, const cm__ctx *c, int e,
 int cm__rom_solve(cm_rom *s, cm_flow *f, real_t ph, cm_flow_info *info);
 
 /* The full residual R of f's state (cm__assemble's rows, the bubble rows
- * of every element): ||R||_2 into *norm and psi[i]^T R into dot[i] for
- * the two adjoints psi[0], psi[1] over z = (q, qb) (they may be the same);
- * *clamp set as the assembly's. */
-void cm__rom_residual(cm_flow *f, const real_t *const psi[2], real_t *norm,
-                      real_t dot[2], int *clamp);
+ * of every element): ||R||_2 into *norm and psi^T R into *dot, psi over
+ * z = (q, qb); *clamp set as the assembly's. */
+void cm__rom_residual(cm_flow *f, const real_t *psi, real_t *norm,
+                      real_t *dot, int *clamp);
 
 /* The unknowns the sampled elements read, into s->idx (at attach). */
 void cm__rom_index(cm_rom *s, const cm_flow *f);

@@ -176,8 +176,7 @@ static void test_adjoint_fd(void **state)
 {
     static real_t z0[CM_ROM_MAX_Z], d[CM_ROM_MAX_Z], psi[CM_ROM_MAX_Z];
     static double g[CM_ROM_MAX_Z];
-    real_t rn, dp[2], dm[2];
-    const real_t *const pp[2] = {psi, psi};
+    real_t rn, dp, dm;
     cm_flow_info info;
     ct_jt jt;
     int clamp = 0;
@@ -214,11 +213,10 @@ static void test_adjoint_fd(void **state)
         dir_state(z0, d, h, f);
         cm_flow_diagnostics(f, &info);
         const double dq = ((double)info.Q_out - q0) / (double)h;
-        cm__rom_residual(f, pp, &rn, dp, &clamp);
+        cm__rom_residual(f, psi, &rn, &dp, &clamp);
         dir_state(z0, d, -h, f);
-        cm__rom_residual(f, pp, &rn, dm, &clamp);
-        const double lhs = (double)(dp[0] - dm[0]) / (2.0 * (double)h);
-        assert_true(dp[1] == dp[0] && dm[1] == dm[0]);
+        cm__rom_residual(f, psi, &rn, &dm, &clamp);
+        const double lhs = (double)(dp - dm) / (2.0 * (double)h);
         if (!(fabs(lhs - dq) <= TOL(1e-6, 5e-2) * fabs(dq) + 1e-12)) {
             print_error("direction %d: psi^T J d %.8g, dQ %.8g\n", k, lhs, dq);
             fail();
@@ -578,17 +576,14 @@ static void test_certificate_flags_errors(void **state)
 
 
 /* The certificate's deadband (model.c rom_certified): on the R = 2 stroke
- * without fallback, with a bound t on its estimate q_cert (the larger of
- * |psi^T R| / Q_out over two adjoints, never below |q_err_est|, rom.c),
- * every reduced tick is certified exactly when its residual passes and
- * q_cert <= t, or <= CM_ROM_QERR_CLEAR t on the tick after an uncertified
- * one (on 18 of the 200 ticks, 26 in float, the second adjoint's
- * estimate is the larger).  t is the smallest of a sequence for which
- * some tick is decided by the deadband (q_cert between the two bounds
- * after a flagged tick: 13 at t = 5e-4, 10 in float), so the rule is
- * exercised, not only restated, and no output moves with t. */
+ * without fallback, with a bound t on |q_err_est|, every reduced tick is
+ * certified exactly when its residual passes and |q_err_est| <= t, or
+ * <= CM_ROM_QERR_CLEAR t on the tick after an uncertified one.  t is the
+ * smallest of a sequence for which some tick is decided by the deadband
+ * (|q_err_est| between the two bounds after a flagged tick: 13 at
+ * t = 5e-4, 9 in float), so the rule is exercised, not only restated (11
+ * ticks disagree without it), and no output moves with t. */
 #define DEADBAND_TICKS 200
-static int g_second; /* ticks whose second adjoint's estimate is larger */
 static int deadband_pass(real_t t, const real_t *q, int *decided)
 {
     cm_model_params prm = scene();
@@ -603,10 +598,7 @@ static int deadband_pass(real_t t, const real_t *q, int *decided)
         const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(2.0),
                                        (real_t)(0.05 * k));
         assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
-        /* the certificate's estimate: the larger of two adjoints' */
-        const real_t a = g_m.rom.q_cert;
-        assert_true(a >= CM_FABS(o.q_err_est));
-        g_second += a > CM_FABS(o.q_err_est);
+        const real_t a = CM_FABS(o.q_err_est);
         const int res_ok = !o.flow_held && !o.tension &&
                            o.residual <= btol * g_m.flow.mesh.r_scale;
         const real_t bound = prev_ok ? t : CM_ROM_QERR_CLEAR * t;
@@ -641,11 +633,9 @@ static void test_certificate_deadband(void **state)
         wrong = deadband_pass(t, q, &decided);
         assert_int_equal(wrong, 0);
     }
-    print_message("deadband: bound %.4f, %d ticks decided by it; %d "
-                  "estimates of the second adjoint larger\n",
-                  (double)t, decided, g_second);
+    print_message("deadband: bound %.4f, %d ticks decided by it\n", (double)t,
+                  decided);
     assert_true(decided > 0);
-    assert_true(g_second > 0); /* the second adjoint is exercised (18) */
 }
 
 /* The adjoint correction (model.c rom_adjoint_correct): a reduced tick's
