@@ -707,10 +707,8 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #endif
 /* ... and, on the tick after an uncertified one, within this fraction of
  * it: the flag is raised beyond the bound and cleared only within this
- * part of it, an alarm's deadband (docs/rom.md "The certificate against
- * the trainer": over the 168 typical scenes' 9512 ticks it flags all 182
- * ticks more than 2 % off their trainer's, 703 in all, where the plain
- * bound left one unflagged, at 2.55 %). */
+ * part of it, an alarm's deadband (measured in docs/rom.md "The
+ * certificate against the trainer"). */
 #define CM_ROM_QERR_CLEAR CM_R(0.75)
 /* A reduced tick's Q_out and mean_speed are corrected by that estimate,
  * at most by this much (docs/rom.md "The adjoint correction"). */
