@@ -692,8 +692,10 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_HIST 48       /* kept reduced solutions the predictor
                               * searches: a stroke of up to 48 samples   */
 #endif
-#define CM_ROM_VERSION 6u
+#define CM_ROM_VERSION 7u
 #define CM_ROM_SCENE_N 23    /* flow parameters a basis is trained for   */
+#define CM_ROM_INPUT_N 10    /* live inputs it is trained over (cm_rom_inputs) */
+enum { CM_ROM_IN_DELTA = 0, CM_ROM_IN_LAMBDA_IN = 8, CM_ROM_IN_DT = 9 };
 /* A basis fits a model whose cm_rom_scene values all agree with its own
  * within this relative tolerance (a float build's parameters differ from
  * the double trainer's in the last digits). */
@@ -764,6 +766,10 @@ typedef struct {
     real_t scene[CM_ROM_SCENE_N]; /* cm_rom_scene of the trainer         */
     real_t ph_lo, ph_hi;       /* trained p_h envelope                   */
     real_t lam_lo, lam_hi;     /* trained range of the nodal lambda      */
+    real_t in_lo[CM_ROM_INPUT_N], in_hi[CM_ROM_INPUT_N]; /* trained range
+                                * of each live input (cm_rom_inputs): a
+                                * tick outside them, or with p_h outside
+                                * ph_lo..ph_hi, is not certified        */
     real_t res_tol;            /* the certificate's residual bound over
                                 * r_scale, calibrated by the trainer on
                                 * its own reduced ticks (docs/rom.md
@@ -848,6 +854,16 @@ typedef struct {
  * rheology, both walls, the channel, p_step, the mesh (nx, ny, grading,
  * wall_grading), the pair and the rule. */
 void cm_rom_scene(const cm_flow_params *prm, real_t v[CM_ROM_SCENE_N]);
+
+/* The live inputs a basis is trained over besides the sample, in a fixed
+ * order: the crushing parameters of eqs. (26), (27) (delta, T_c, upsilon,
+ * psi, x_crush, c, E_e, s_c), lambda_in and the sample period dt. */
+void cm_rom_inputs(const cm_crush *c, real_t dt, real_t v[CM_ROM_INPUT_N]);
+
+/* 1 when p_h and the live inputs v (cm_rom_inputs) lie inside the basis'
+ * trained envelope, each bound widened by CM_ROM_SCENE_RTOL of itself. */
+int cm_rom_in_envelope(const cm_rom_basis *b, real_t ph,
+                       const real_t v[CM_ROM_INPUT_N]);
 
 /* Check a basis against its own sizes and the library's configuration
  * (CM_OK, CM_ERR_ROM_*, CM_ERR_ARG). */
@@ -980,6 +996,11 @@ typedef struct {
     real_t q_err_est;        /* reduced tick: its estimated relative Q_out
                               * error psi^T R / Q_out (dual-weighted
                               * residual, docs/rom.md); 0 for a full tick */
+    int outside_envelope;    /* 1: a reduced tick whose sample or live
+                              * inputs lie outside its model's trained
+                              * envelope (cm_rom_in_envelope): not
+                              * certified, whatever its residual; 0 for a
+                              * full tick (docs/rom.md "The envelope") */
     int m2_count;
     real_t m2_Q_out, m2_mean_speed, m2_speed_consistency;
     real_t m2_lambda_out, m2_lambda_out_consistency, m2_lambda_out_flux;

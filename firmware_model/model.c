@@ -493,6 +493,16 @@ static int rom_certified(const cm_model *m, const cm_flow_info *info)
            s->qerr_tol > CM_R(0.0);
 }
 
+/* 1 when the sample and the live inputs (crushing, lambda_in, dt) lie
+ * outside the trained envelope of the reduced model: its tick is then not
+ * certified, whatever its residual (docs/rom.md "The envelope"). */
+static int rom_outside(const cm_model *m, real_t ph)
+{
+    real_t v[CM_ROM_INPUT_N];
+    cm_rom_inputs(&m->prm.crush, m->prm.dt, v);
+    return !cm_rom_in_envelope(m->rom.b, ph, v);
+}
+
 /* The flow solve of a tick: the full-order Newton, or the reduced one
  * with its certificate (rom.c); an uncertified reduced tick runs the
  * full-order one from its state when the fallback is on. */
@@ -502,6 +512,7 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
     cm_rom *s = &m->rom;
     o->tick_kind = CM_TICK_FULL;
     o->q_err_est = CM_R(0.0);
+    o->outside_envelope = 0;
     if (s->b == NULL) {
         (void)cm_flow_solve(&m->flow, ph, info);
         return;
@@ -509,7 +520,8 @@ static void flow_solve(cm_model *m, real_t ph, cm_flow_info *info,
     (void)cm__rom_solve(s, &m->flow, ph, info);
     o->tick_kind = CM_TICK_REDUCED;
     o->q_err_est = s->q_err;
-    const int ok = rom_certified(m, info);
+    o->outside_envelope = rom_outside(m, ph);
+    const int ok = !o->outside_envelope && rom_certified(m, info);
     s->certified = ok;
     if (ok || !s->fallback) {
         if (!info->held) {
@@ -593,9 +605,11 @@ int (cm_model_init_rom)(cm_model *m, const cm_model_params *prm, real_t ph0,
         return CM_ERR_NO_CONVERGENCE;
     }
     cm__rom_publish(&m->rom, &m->flow, ph0, info.Q_out);
-    m->rom.certified = rom_certified(m, &info);
+    const int outside = rom_outside(m, ph0);
+    m->rom.certified = !outside && rom_certified(m, &info);
     m->out.tick_kind = CM_TICK_REDUCED;
     m->out.q_err_est = m->rom.q_err;
+    m->out.outside_envelope = outside;
     return init_end(m, &info, m->rom.certified, ph0);
 }
 

@@ -60,6 +60,36 @@ void cm_rom_scene(const cm_flow_params *prm, real_t v[CM_ROM_SCENE_N])
     }
 }
 
+void cm_rom_inputs(const cm_crush *c, real_t dt, real_t v[CM_ROM_INPUT_N])
+{
+    const real_t w[CM_ROM_INPUT_N] = {c->delta, c->T_c,     c->upsilon,
+                                      c->psi,   c->x_crush, c->c,
+                                      c->E_e,   c->s_c,     c->lambda_in,
+                                      dt};
+    for (int k = 0; k < CM_ROM_INPUT_N; k++) {
+        v[k] = w[k];
+    }
+}
+
+/* x in [lo, hi], each bound widened by CM_ROM_SCENE_RTOL of itself (a
+ * float build's inputs differ from the double trainer's in the last
+ * digits). */
+static int within(real_t x, real_t lo, real_t hi)
+{
+    return x >= lo - CM_ROM_SCENE_RTOL * CM_FABS(lo) &&
+           x <= hi + CM_ROM_SCENE_RTOL * CM_FABS(hi);
+}
+
+int cm_rom_in_envelope(const cm_rom_basis *b, real_t ph,
+                       const real_t v[CM_ROM_INPUT_N])
+{
+    int ok = within(ph, b->ph_lo, b->ph_hi);
+    for (int k = 0; k < CM_ROM_INPUT_N; k++) {
+        ok &= within(v[k], b->in_lo[k], b->in_hi[k]);
+    }
+    return ok;
+}
+
 static int sizes_ok(const cm_rom_basis *b)
 {
     const int nnode = (b->nx + 1) * (b->ny + 1);
@@ -83,9 +113,14 @@ static int values_ok(const cm_rom_basis *b)
     const int ne = b->nx * b->ny;
     int ok = b->ph_lo <= b->ph_hi && b->lam_lo <= b->lam_hi &&
              b->res_tol >= CM_R(0.0) && b->res_tol < CM_REAL_MAX &&
+             all_finite(b->in_lo, CM_ROM_INPUT_N) &&
+             all_finite(b->in_hi, CM_ROM_INPUT_N) &&
              all_finite(b->scene, CM_ROM_SCENE_N) &&
              all_finite(&b->kx[0][0], b->nk * CM_ROM_NKF) &&
              all_finite(&b->ky[0][0], b->nk * CM_ROM_NCORR);
+    for (int k = 0; k < CM_ROM_INPUT_N; k++) {
+        ok &= b->in_lo[k] <= b->in_hi[k];
+    }
     for (int k = 0; k < CM_ROM_NKF && b->nk > 0; k++) {
         ok &= b->kscale[k] > CM_R(0.0) && b->kscale[k] < CM_REAL_MAX;
     }

@@ -5,7 +5,8 @@
  * library builds for; a big-endian reader fails the magic):
  *   u32 magic, version, real_size, iters, nx, ny, nb, nz, r, nt, ns, nj,
  *       fine_nx, fine_ny, fine_order, nk
- *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi, res_tol,
+ *   real wq[4], scene[CM_ROM_SCENE_N], ph_lo, ph_hi, lam_lo, lam_hi,
+ *        in_lo[CM_ROM_INPUT_N], in_hi[CM_ROM_INPUT_N], res_tol,
  *        kscale[CM_ROM_NKF]                      (real_size bytes each)
  *   real zbar[nz], V[nz][r], P[nz][nt] (row by row), we[ns],
  *        per tabulated state: aj[r], phj, Jt[nt][r], psi[nz],
@@ -21,7 +22,7 @@
 #include "crusher.h"
 
 #define HDR_WORDS 16
-#define HDR_REALS (9 + CM_ROM_SCENE_N + CM_ROM_NKF)
+#define HDR_REALS (9 + CM_ROM_SCENE_N + 2 * CM_ROM_INPUT_N + CM_ROM_NKF)
 
 typedef struct {
     unsigned char *p;
@@ -116,6 +117,12 @@ static void put_header(wbuf *w, const cm_rom_basis *b)
     put_real(w, b->ph_hi);
     put_real(w, b->lam_lo);
     put_real(w, b->lam_hi);
+    for (int k = 0; k < CM_ROM_INPUT_N; k++) {
+        put_real(w, b->in_lo[k]);
+    }
+    for (int k = 0; k < CM_ROM_INPUT_N; k++) {
+        put_real(w, b->in_hi[k]);
+    }
     put_real(w, b->res_tol);
     for (int k = 0; k < CM_ROM_NKF; k++) {
         put_real(w, b->kscale[k]);
@@ -272,6 +279,12 @@ static int read_arrays(rbuf *r, cm_rom_basis *b)
     bad |= get_real(r, &b->ph_hi);
     bad |= get_real(r, &b->lam_lo);
     bad |= get_real(r, &b->lam_hi);
+    for (int k = 0; k < CM_ROM_INPUT_N; k++) {
+        bad |= get_real(r, &b->in_lo[k]);
+    }
+    for (int k = 0; k < CM_ROM_INPUT_N; k++) {
+        bad |= get_real(r, &b->in_hi[k]);
+    }
     bad |= get_real(r, &b->res_tol);
     for (int k = 0; k < CM_ROM_NKF; k++) {
         bad |= get_real(r, &b->kscale[k]);

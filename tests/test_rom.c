@@ -669,15 +669,14 @@ static void test_adjoint_correction(void **state)
     assert_true(wmax <= womax);
 }
 
-/* A feed size and a stroke far outside the trained envelope: the reduced
- * state's full residual fails its certificate (the tick is degraded),
- * and with the fallback the full-order tick replaces it. */
+/* A sample far beyond the trained stroke: outside the envelope every
+ * tick is flagged, whatever its residual, and says so; with the fallback
+ * the full-order tick replaces it. */
 static void test_certificate_outside_envelope(void **state)
 {
     cm_model_params prm = scene();
     cm_outputs o;
     real_t lo, hi;
-    int flagged = 0, fallbacks = 0;
     (void)state;
     assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
     assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
@@ -688,17 +687,81 @@ static void test_certificate_outside_envelope(void **state)
     assert_true(far > CM_R(1.25) * g_b.ph_hi);
     for (int k = 1; k <= 10; k++) {
         assert_int_equal(cm_model_step(&g_m, far, &o), CM_OK);
-        flagged += o.status == CM_STEP_DEGRADED;
+        assert_int_equal(o.status, CM_STEP_DEGRADED);
+        assert_int_equal(o.outside_envelope, 1);
         assert_true(isfinite((double)o.Q_out));
     }
-    assert_true(flagged >= 5);
     assert_int_equal(cm_model_set_rom_options(&g_m, 3, 1), CM_OK);
     for (int k = 1; k <= 5; k++) {
         assert_int_equal(cm_model_step(&g_m, far, &o), CM_OK);
-        fallbacks += o.tick_kind == CM_TICK_FALLBACK;
+        assert_int_equal(o.tick_kind, CM_TICK_FALLBACK);
+        assert_int_equal(o.outside_envelope, 1);
     }
-    assert_true(fallbacks >= 1);
     assert_int_equal(o.status, CM_STEP_OK);
+}
+
+/* Live input `which` of the test scene changed on m: 0 lambda_in x 1.25,
+ * 1 delta x 1.5, 2 dt x 0.9. */
+static void change_input(cm_model *m, int which)
+{
+    cm_crush c = m->prm.crush;
+    if (which == 0) {
+        assert_int_equal(cm_model_set_lambda_in(m, CM_R(1.25) * c.lambda_in),
+                         CM_OK);
+    } else if (which == 1) {
+        c.delta *= CM_R(1.5);
+        assert_int_equal(cm_model_set_crush(m, &c), CM_OK);
+    } else {
+        assert_int_equal(cm_model_set_dt(m, CM_R(0.9) * m->prm.dt), CM_OK);
+    }
+}
+
+/* Live inputs the model was not trained at (a new lambda_in, new crushing,
+ * another sample period): every reduced tick is flagged outside the
+ * envelope.  The envelope moves flags only: a copy of the model whose
+ * envelope admits every input gives the same outputs to the bit, and
+ * certifies ticks. */
+static void test_live_inputs_outside_envelope(void **state)
+{
+    cm_model_params prm = scene();
+    real_t v[CM_ROM_INPUT_N];
+    cm_outputs o, o2;
+    (void)state;
+    cm_rom_inputs(&prm.crush, prm.dt, v); /* trained at the scene's inputs */
+    assert_memory_equal(g_b.in_lo, v, sizeof v);
+    assert_memory_equal(g_b.in_hi, v, sizeof v);
+    g_b2 = g_b;
+    for (int k = 0; k < CM_ROM_INPUT_N; k++) {
+        g_b2.in_lo[k] = CM_R(-1e30);
+        g_b2.in_hi[k] = CM_R(1e30);
+    }
+    for (int which = 0; which < 3; which++) {
+        int certified = 0;
+        assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+        assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
+        assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+        assert_int_equal(cm_model_set_rom(&g_full, &g_b2), CM_OK);
+        assert_int_equal(cm_model_set_rom_options(&g_m, 2, 0), CM_OK);
+        assert_int_equal(cm_model_set_rom_options(&g_full, 2, 0), CM_OK);
+        change_input(&g_m, which);
+        change_input(&g_full, which);
+        for (int k = 1; k <= 40; k++) {
+            const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                           (real_t)(0.05 * k));
+            assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+            assert_int_equal(cm_model_step(&g_full, ph, &o2), CM_OK);
+            assert_int_equal(o.outside_envelope, 1);
+            assert_int_equal(o.status, CM_STEP_DEGRADED);
+            assert_int_equal(o2.outside_envelope, 0);
+            certified += o2.status == CM_STEP_OK;
+            assert_memory_equal(&o.Q_out, &o2.Q_out, sizeof o.Q_out);
+            assert_memory_equal(&o.lambda_out_flux, &o2.lambda_out_flux,
+                                sizeof o.Q_out);
+        }
+        print_message("input %d: %d of 40 ticks certified by the widened "
+                      "envelope\n", which, certified);
+        assert_true(certified > 20);
+    }
 }
 
 /* ---- the restart after a held tick ------------------------------------------ */
@@ -1196,6 +1259,7 @@ int main(void)
         cmocka_unit_test(test_certificate_deadband),
         cmocka_unit_test(test_adjoint_correction),
         cmocka_unit_test(test_certificate_outside_envelope),
+        cmocka_unit_test(test_live_inputs_outside_envelope),
         cmocka_unit_test(test_restart_after_hold),
         cmocka_unit_test(test_init_rom),
         cmocka_unit_test(test_init_rom_refused),

@@ -305,6 +305,10 @@ static void info_json(FILE *f, const cm_rom_basis *b)
     ct_json_num(&j, "ph_hi", (double)b->ph_hi);
     ct_json_num(&j, "lambda_lo", (double)b->lam_lo);
     ct_json_num(&j, "lambda_hi", (double)b->lam_hi);
+    ct_json_num(&j, "lambda_in_lo", (double)b->in_lo[CM_ROM_IN_LAMBDA_IN]);
+    ct_json_num(&j, "lambda_in_hi", (double)b->in_hi[CM_ROM_IN_LAMBDA_IN]);
+    ct_json_num(&j, "delta", (double)b->in_lo[CM_ROM_IN_DELTA]);
+    ct_json_num(&j, "dt", (double)b->in_lo[CM_ROM_IN_DT]);
     ct_json_int(&j, "fine_nx", b->fine_nx);
     ct_json_int(&j, "fine_ny", b->fine_ny);
     ct_json_int(&j, "fine_richardson", b->fine_order);
@@ -329,10 +333,13 @@ static int cmd_info(const ct_io *io, const ct_args *a)
     (void)fprintf(io->out,
                   "%s: version %u, %s, mesh %d x %d (nb %d), %d unknowns, "
                   "%d modes, %d sampled elements, %u chord iterations, "
-                  "p_h in [%.4g, %.4g], lambda in [%.4g, %.4g], ",
+                  "p_h in [%.4g, %.4g], lambda in [%.4g, %.4g], trained at "
+                  "lambda_in [%.4g, %.4g], delta %.4g, dt %.4g, ",
                   a->pos[1], b.version, b.real_size == 8 ? "double" : "float",
                   b.nx, b.ny, b.nb, b.nz, b.r, b.ns, b.iters, (double)b.ph_lo,
-                  (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi);
+                  (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi,
+                  (double)b.in_lo[CM_ROM_IN_LAMBDA_IN], (double)b.in_hi[CM_ROM_IN_LAMBDA_IN], (double)b.in_lo[CM_ROM_IN_DELTA],
+                  (double)b.in_lo[CM_ROM_IN_DT]);
     if (b.fine_nx > 0)
         (void)fprintf(io->out,
                       "outputs corrected to %d x %d%s by a table of %d rows\n",

@@ -117,10 +117,15 @@ static void c_header(FILE *f, const cm_rom_basis *b)
     (void)fputs("},\n  {", f);
     c_reals(f, b->scene, CM_ROM_SCENE_N);
     (void)fprintf(f, "},\n  CM_R(%.17g), CM_R(%.17g), CM_R(%.17g), "
-                     "CM_R(%.17g), CM_R(%.17g),\n  %d, %d, %d, %d,\n  {",
+                     "CM_R(%.17g),\n  {",
                   (double)b->ph_lo, (double)b->ph_hi, (double)b->lam_lo,
-                  (double)b->lam_hi, (double)b->res_tol, b->fine_nx,
-                  b->fine_ny, b->fine_order, b->nk);
+                  (double)b->lam_hi);
+    c_reals(f, b->in_lo, CM_ROM_INPUT_N);
+    (void)fputs("},\n  {", f);
+    c_reals(f, b->in_hi, CM_ROM_INPUT_N);
+    (void)fprintf(f, "},\n  CM_R(%.17g),\n  %d, %d, %d, %d,\n  {",
+                  (double)b->res_tol, b->fine_nx, b->fine_ny, b->fine_order,
+                  b->nk);
     c_reals(f, b->kscale, CM_ROM_NKF);
     (void)fputs("},\n  {", f);
     c_table(f, &b->kx[0][0], b->nk, CM_ROM_NKF);

@@ -395,6 +395,24 @@ static void basis_header(const cm_flow *f, const snapset *s, int r,
     b->lam_hi = (real_t)lhi;
 }
 
+/* The live inputs' trained envelope (cm_rom_inputs): the scene's
+ * crushing parameters and dt, and lambda_in over the trajectories'
+ * feed sizes (collect). */
+static void input_envelope(const cm_model_params *prm, const ct_rom_opts *o,
+                           cm_rom_basis *b)
+{
+    for (int j = 0; j < o->n_lam; j++) {
+        cm_crush c = prm->crush;
+        c.lambda_in = (real_t)o->lam[j];
+        real_t v[CM_ROM_INPUT_N];
+        cm_rom_inputs(&c, prm->dt, v);
+        for (int k = 0; k < CM_ROM_INPUT_N; k++) {
+            b->in_lo[k] = j == 0 || v[k] < b->in_lo[k] ? v[k] : b->in_lo[k];
+            b->in_hi[k] = j == 0 || v[k] > b->in_hi[k] ? v[k] : b->in_hi[k];
+        }
+    }
+}
+
 static void load_snapshot(const snapset *s, int k, const cm_rom_basis *b,
                           cm_flow *f, real_t *a);
 
@@ -1131,6 +1149,7 @@ int ct_rom_train(const cm_model_params *prm, double ph_low, double ph_high,
     if (rc == CM_OK) {
         memset(b, 0, sizeof *b);
         basis_header(f, &s, o->modes < s.m ? o->modes : s.m - 1, o->iters, b);
+        input_envelope(prm, o, b);
         rep->stage = "POD";
         rc = pod(&s, b->r, f->mesh.ndof, b, rep);
     }

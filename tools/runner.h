@@ -64,6 +64,8 @@ typedef struct {
     unsigned clipped;                   /* ticks beyond them (size_clipped) */
     unsigned reduced, fallback;         /* reduced ticks, and those whose
                                          * certificate failed (full tick)  */
+    unsigned outside;                   /* reduced ticks outside the
+                                         * model's trained envelope       */
     int stroke;                         /* strokes reported so far       */
     int s_ticks, s_acc;                 /* ticks / accepted in the stroke */
     unsigned s_rej, s_deg;
