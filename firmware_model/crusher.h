@@ -832,6 +832,11 @@ typedef struct {
     real_t lf_raw;             /* lambda_out_flux of the last tick before
                                 * the fine correction (a held tick's
                                 * feature, cm__rom_held_outputs)        */
+    real_t area;               /* |Omega_h| (the init's diagnostics)     */
+    real_t q_ok;               /* Q_out of the last ok tick              */
+    real_t taint_until;        /* model time up to which lambda carries
+                                * the transport of an untrusted reduced
+                                * flow (model.c rom_taint)              */
     /* the last CM_ROM_HIST kept solutions, a ring (hist_at the next slot):
      * their coordinates, samples and whether p_h rose into them; the
      * predictor's same-phase states of the strokes before (rom.c) */
@@ -996,6 +1001,12 @@ typedef struct {
     real_t q_err_est;        /* reduced tick: its estimated relative Q_out
                               * error psi^T R / Q_out (dual-weighted
                               * residual, docs/rom.md); 0 for a full tick */
+    int lambda_tainted;      /* 1: lambda still carries the transport of
+                              * a reduced flow published held or
+                              * estimated beyond CM_ROM_ADJ_MAX (no
+                              * fallback), within a residence time
+                              * |Omega| / Q_out of it: the tick is not
+                              * ok (docs/rom.md "The taint")           */
     int outside_envelope;    /* 1: a reduced tick whose sample or live
                               * inputs lie outside its model's trained
                               * envelope (cm_rom_in_envelope): not

@@ -289,6 +289,8 @@ static int init_end(cm_model *m, const cm_flow_info *info, int flow_ok,
     m->out.status = tick_status(&m->out);
     flow_outputs(m, info, &m->out);
     size_outputs(m, &m->out);
+    m->rom.area = info->area;
+    m->rom.q_ok = flow_ok ? m->out.Q_out : CM_R(0.0);
     m->ready = 1;
     return CM_OK;
 }
@@ -580,6 +582,34 @@ static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
                       : info.residual <= m->prm.flow.tick_tol * info.r_scale);
 }
 
+/* lambda's taint.  A reduced tick published without fallback that was
+ * held, or whose estimate is beyond CM_ROM_ADJ_MAX (where the first-order
+ * estimate is not trusted), transported lambda with a flow nobody vouches
+ * for.  The certificate of a later tick judges its flow for the lambda it
+ * has, not that lambda; the material leaves in about a residence time
+ * |Omega| / Q_out (the smaller of the tick's and the last ok tick's
+ * Q_out), and every tick up to then is not ok (docs/rom.md "The taint").
+ * Q_out <= 0: nothing leaves, the taint lasts. */
+static void rom_taint(cm_model *m, cm_outputs *o)
+{
+    cm_rom *s = &m->rom;
+    const int untrusted = o->tick_kind == CM_TICK_REDUCED && !o->flow_skipped &&
+                          !o->size_skipped && !o->flow_ok &&
+                          (o->flow_held || CM_FABS(o->q_err_est) > CM_ROM_ADJ_MAX);
+    if (untrusted) {
+        const real_t q = s->q_ok > CM_R(0.0) && s->q_ok < o->Q_out ? s->q_ok
+                                                                  : o->Q_out;
+        const real_t until = q > CM_R(0.0) ? o->t + s->area / q : CM_REAL_MAX;
+        s->taint_until = until > s->taint_until ? until : s->taint_until;
+    }
+    o->lambda_tainted = o->t <= s->taint_until;
+    if (o->lambda_tainted) {
+        o->status = CM_STEP_DEGRADED;
+    } else if (o->status == CM_STEP_OK) {
+        s->q_ok = o->Q_out;
+    }
+}
+
 int (cm_model_init_rom)(cm_model *m, const cm_model_params *prm, real_t ph0,
                         const cm_rom_basis *b)
 {
@@ -637,6 +667,7 @@ int cm_model_step(cm_model *m, real_t ph, cm_outputs *out)
     }
     o.status = tick_status(&o);
     size_update(m, &o);
+    rom_taint(m, &o);
     size_outputs(m, &o);
     /* a held flow kept the last (corrected) flow outputs: not again */
     cm__rom_correct(&m->rom, ph, !o.flow_skipped && !o.flow_held, &o);

@@ -58,8 +58,8 @@ static const char *const k_run_fields[] = {
     "ticks",                "rejected",                  "degraded",
     "tension",              "not_ok_flow",               "halved_ticks",
     "halvings_max",         "tick",                      "reduced_ticks",
-    "fallback_ticks",       "outside_envelope_ticks",    "substeps_max",
-    "clipped_ticks",        "status"};
+    "fallback_ticks",       "outside_envelope_ticks",    "lambda_tainted_ticks",
+    "substeps_max",         "clipped_ticks",             "status"};
 #define N_RUN_FIELDS ((int)(sizeof k_run_fields / sizeof k_run_fields[0]))
 static const char *const k_run_words[] = {"\"ok\"", "\"degraded\"",
                                           "\"rejected\"", NULL};
@@ -549,19 +549,19 @@ static void test_run_feed_grading(void **state)
                      0);
     slurp(csv, g_text, sizeof g_text);
     assert_non_null(strstr(next_line(&c, line, sizeof line),
-                           ",tension,tick_kind,q_err_est,outside_envelope,P10,P50,P80,F80,reduction_ratio,sieve0,"));
+                           ",tension,tick_kind,q_err_est,outside_envelope,lambda_tainted,P10,P50,P80,F80,reduction_ratio,sieve0,"));
     for (int rows = 1; *c; rows++) {
         (void)next_line(&c, line, sizeof line);
         double t = 0.05 * rows, prev = -1.0;
         for (int i = 0; i < CM_GRADING_NSIEVE; i++) { /* monotone curve */
-            double v = csv_col(line, 39 + CM_GRADING_NSIEVE + i);
+            double v = csv_col(line, 40 + CM_GRADING_NSIEVE + i);
             assert_true(v >= prev);
             prev = v;
         }
         if (t >= 0.5 - 1e-9 && t <= 1.0 + 1e-9) {
             inwin++;
             for (int k = 0; k < 4; k++)
-                sum[k] += csv_col(line, 34 + (k < 3 ? k : 4));
+                sum[k] += csv_col(line, 35 + (k < 3 ? k : 4));
         }
     }
     assert_int_equal(inwin, 11);

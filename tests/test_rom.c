@@ -671,7 +671,8 @@ static void test_adjoint_correction(void **state)
 
 /* A sample far beyond the trained stroke: outside the envelope every
  * tick is flagged, whatever its residual, and says so; with the fallback
- * the full-order tick replaces it. */
+ * the full-order tick replaces it (its flow ok; the lambda that the
+ * bounded ticks before it transported stays tainted). */
 static void test_certificate_outside_envelope(void **state)
 {
     cm_model_params prm = scene();
@@ -697,7 +698,73 @@ static void test_certificate_outside_envelope(void **state)
         assert_int_equal(o.tick_kind, CM_TICK_FALLBACK);
         assert_int_equal(o.outside_envelope, 1);
     }
-    assert_int_equal(o.status, CM_STEP_OK);
+    assert_int_equal(o.flow_ok, 1);
+    /* lambda still carries the bounded ticks' transport ("The taint") */
+    assert_int_equal(o.lambda_tainted, 1);
+}
+
+/* Tick k of the trained stroke on g_m after `far` ticks of the sample
+ * far beyond it (held or estimated far off): lambda's taint.  Returns the
+ * ticks the taint flagged, with the time of the last untrusted tick and
+ * the residence time |Omega| / Q it started, Q the smaller of that tick's
+ * Q_out and the last ok one's. */
+static int taint_run(int fallback, int ticks, double *t_bad, double *t_res,
+                     double *t_clear)
+{
+    cm_model_params prm = scene();
+    cm_outputs o;
+    real_t lo, hi;
+    int tainted = 0;
+    double q_ok = 0.0;
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 2, fallback), CM_OK);
+    assert_int_equal(cm_model_sample_bounds(&g_m, &lo, &hi), CM_OK);
+    const real_t far = CM_R(0.95) * hi / CM_PH_SAMPLE_FACTOR;
+    *t_bad = *t_res = *t_clear = -1.0;
+    for (int k = 1; k <= ticks; k++) {
+        const real_t ph = k <= 3 ? far
+                                 : cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                                (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        if (o.tick_kind == CM_TICK_REDUCED && !o.flow_ok &&
+            (o.flow_held || fabs((double)o.q_err_est) > CM_ROM_ADJ_MAX)) {
+            const double q = q_ok > 0.0 && q_ok < (double)o.Q_out
+                                 ? q_ok
+                                 : (double)o.Q_out;
+            *t_bad = (double)o.t;
+            *t_res = (double)g_m.rom.area / q;
+        }
+        tainted += o.lambda_tainted;
+        if (o.lambda_tainted) {
+            assert_int_equal(o.status, CM_STEP_DEGRADED);
+        } else if (o.status == CM_STEP_OK) {
+            q_ok = (double)o.Q_out;
+        }
+        if (*t_bad > 0.0 && *t_clear < 0.0 && !o.lambda_tainted) {
+            *t_clear = (double)o.t;
+        }
+    }
+    return tainted;
+}
+
+/* lambda's taint: on the bounded path, a held or far-off reduced tick's
+ * flow transported lambda, and every tick within a residence time
+ * |Omega| / Q_out of it is flagged, then certified again; with the
+ * fallback the full tick transported lambda and nothing is tainted. */
+static void test_lambda_taint(void **state)
+{
+    double t_bad, t_res, t_clear;
+    (void)state;
+    const int n = taint_run(0, 5000, &t_bad, &t_res, &t_clear);
+    print_message("taint: last untrusted tick t = %.2f, residence %.2f, "
+                  "cleared at t = %.2f, %d ticks flagged by it\n",
+                  t_bad, t_res, t_clear, n);
+    assert_true(t_bad > 0.0 && t_res > 0.0);
+    assert_true(t_clear > 0.0); /* the run reaches past it */
+    assert_true(t_clear > t_bad + t_res - 1e-9);
+    assert_true(t_clear <= t_bad + t_res + 0.05 + 1e-9);
+    assert_int_equal(taint_run(1, 200, &t_bad, &t_res, &t_clear), 0);
 }
 
 /* Live input `which` of the test scene changed on m: 0 lambda_in x 1.25,
@@ -869,7 +936,8 @@ static void test_restart_after_hold(void **state)
     print_message("after the hold: Q_out %.6g, full %.6g\n", (double)o.Q_out,
                   (double)of.Q_out);
     assert_int_equal(o.flow_held, 0);
-    assert_int_equal(o.status, CM_STEP_OK);
+    assert_int_equal(o.flow_ok, 1); /* its flow certified, */
+    assert_int_equal(o.lambda_tainted, 1); /* its lambda the held flow's */
     assert_true(fabs((double)(o.Q_out / of.Q_out) - 1.0) < 0.02);
 }
 
@@ -1260,6 +1328,7 @@ int main(void)
         cmocka_unit_test(test_adjoint_correction),
         cmocka_unit_test(test_certificate_outside_envelope),
         cmocka_unit_test(test_live_inputs_outside_envelope),
+        cmocka_unit_test(test_lambda_taint),
         cmocka_unit_test(test_restart_after_hold),
         cmocka_unit_test(test_init_rom),
         cmocka_unit_test(test_init_rom_refused),

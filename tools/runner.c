@@ -260,6 +260,7 @@ void ct_run_tick(ct_runner *r, int k, double ph)
                       o.status != CM_STEP_REJECTED;
     r->st.outside += o.outside_envelope && !o.flow_skipped &&
                      o.status != CM_STEP_REJECTED;
+    r->st.tainted += o.lambda_tainted && o.status != CM_STEP_REJECTED;
     if (o.halvings > r->st.halvings_max)
         r->st.halvings_max = o.halvings;
     if (o.size_substeps > r->st.substeps_max)
@@ -358,6 +359,7 @@ void ct_run_json(FILE *f, const ct_runner *r, const char *key, double value)
     ct_json_int(&j, "reduced_ticks", (long)r->st.reduced);
     ct_json_int(&j, "fallback_ticks", (long)r->st.fallback);
     ct_json_int(&j, "outside_envelope_ticks", (long)r->st.outside);
+    ct_json_int(&j, "lambda_tainted_ticks", (long)r->st.tainted);
     if (r->half != NULL) /* run --estimate (docs/reference.md) */
         json_estimate(&j, o, &r->half->out, !empty);
     ct_json_int(&j, "substeps_max", (long)r->st.substeps_max);

@@ -66,6 +66,7 @@ typedef struct {
                                          * certificate failed (full tick)  */
     unsigned outside;                   /* reduced ticks outside the
                                          * model's trained envelope       */
+    unsigned tainted;                   /* ticks whose lambda is tainted */
     int stroke;                         /* strokes reported so far       */
     int s_ticks, s_acc;                 /* ticks / accepted in the stroke */
     unsigned s_rej, s_deg;

@@ -203,7 +203,8 @@ static void csv_header_common(FILE *out)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",lambda_ref%d", i);
     }
-    (void)fputs(",tension,tick_kind,q_err_est,outside_envelope", out);
+    (void)fputs(",tension,tick_kind,q_err_est,outside_envelope,lambda_tainted",
+                out);
 }
 
 void hal_host_csv_header(FILE *out)
@@ -245,8 +246,8 @@ static void csv_row_common(FILE *out, const cm_outputs *o)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",%.10g", (double)o->lambda_ref[i]);
     }
-    (void)fprintf(out, ",%d,%d,%.6g,%d", o->tension, o->tick_kind,
-                  (double)o->q_err_est, o->outside_envelope);
+    (void)fprintf(out, ",%d,%d,%.6g,%d,%d", o->tension, o->tick_kind,
+                  (double)o->q_err_est, o->outside_envelope, o->lambda_tainted);
 }
 
 void hal_host_csv_row(FILE *out, const cm_outputs *o)
