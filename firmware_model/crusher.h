@@ -694,7 +694,8 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #endif
 #define CM_ROM_VERSION 7u
 #define CM_ROM_SCENE_N 23    /* flow parameters a basis is trained for   */
-#define CM_ROM_INPUT_N 10    /* live inputs it is trained over (cm_rom_inputs) */
+#define CM_ROM_INPUT_N 10    /* live inputs it is trained over
+                              * (cm_rom_inputs)                        */
 enum { CM_ROM_IN_DELTA = 0, CM_ROM_IN_LAMBDA_IN = 8, CM_ROM_IN_DT = 9 };
 /* A basis fits a model whose cm_rom_scene values all agree with its own
  * within this relative tolerance (a float build's parameters differ from
@@ -1006,12 +1007,14 @@ typedef struct {
                               * estimated beyond CM_ROM_ADJ_MAX (no
                               * fallback), within a residence time
                               * |Omega| / Q_out of it: the tick is not
-                              * ok (docs/rom.md "The taint")           */
+                              * ok (docs/rom.md "The envelope and
+                              * lambda's taint")                      */
     int outside_envelope;    /* 1: a reduced tick whose sample or live
                               * inputs lie outside its model's trained
                               * envelope (cm_rom_in_envelope): not
                               * certified, whatever its residual; 0 for a
-                              * full tick (docs/rom.md "The envelope") */
+                              * full tick (docs/rom.md "The envelope
+                              * and lambda's taint")                  */
     int m2_count;
     real_t m2_Q_out, m2_mean_speed, m2_speed_consistency;
     real_t m2_lambda_out, m2_lambda_out_consistency, m2_lambda_out_flux;

@@ -497,7 +497,8 @@ static int rom_certified(const cm_model *m, const cm_flow_info *info)
 
 /* 1 when the sample and the live inputs (crushing, lambda_in, dt) lie
  * outside the trained envelope of the reduced model: its tick is then not
- * certified, whatever its residual (docs/rom.md "The envelope"). */
+ * certified, whatever its residual (docs/rom.md "The envelope and lambda's
+ * taint"). */
 static int rom_outside(const cm_model *m, real_t ph)
 {
     real_t v[CM_ROM_INPUT_N];
@@ -588,14 +589,15 @@ static void flow_tick(cm_model *m, real_t ph, cm_outputs *o)
  * for.  The certificate of a later tick judges its flow for the lambda it
  * has, not that lambda; the material leaves in about a residence time
  * |Omega| / Q_out (the smaller of the tick's and the last ok tick's
- * Q_out), and every tick up to then is not ok (docs/rom.md "The taint").
+ * Q_out), and every tick up to then is not ok (docs/rom.md "The envelope
+ * and lambda's taint").
  * Q_out <= 0: nothing leaves, the taint lasts. */
 static void rom_taint(cm_model *m, cm_outputs *o)
 {
     cm_rom *s = &m->rom;
-    const int untrusted = o->tick_kind == CM_TICK_REDUCED && !o->flow_skipped &&
-                          !o->size_skipped && !o->flow_ok &&
-                          (o->flow_held || CM_FABS(o->q_err_est) > CM_ROM_ADJ_MAX);
+    const int far_off = o->flow_held || CM_FABS(o->q_err_est) > CM_ROM_ADJ_MAX;
+    const int untrusted = o->tick_kind == CM_TICK_REDUCED && far_off &&
+                          !o->flow_ok && !o->flow_skipped && !o->size_skipped;
     if (untrusted) {
         const real_t q = s->q_ok > CM_R(0.0) && s->q_ok < o->Q_out ? s->q_ok
                                                                   : o->Q_out;

@@ -699,7 +699,7 @@ static void test_certificate_outside_envelope(void **state)
         assert_int_equal(o.outside_envelope, 1);
     }
     assert_int_equal(o.flow_ok, 1);
-    /* lambda still carries the bounded ticks' transport ("The taint") */
+    /* lambda still carries the bounded ticks' transport (its taint) */
     assert_int_equal(o.lambda_tainted, 1);
 }
 
