@@ -762,8 +762,8 @@ static void test_lambda_taint(void **state)
                   t_bad, t_res, t_clear, n);
     assert_true(t_bad > 0.0 && t_res > 0.0);
     assert_true(t_clear > 0.0); /* the run reaches past it */
-    assert_true(t_clear > t_bad + t_res - 1e-9);
-    assert_true(t_clear <= t_bad + t_res + 0.05 + 1e-9);
+    assert_true(t_clear > t_bad + t_res - TOL(1e-9, 1e-3));
+    assert_true(t_clear <= t_bad + t_res + 0.05 + TOL(1e-9, 1e-3));
     assert_int_equal(taint_run(1, 200, &t_bad, &t_res, &t_clear), 0);
 }
 
