@@ -94,7 +94,8 @@ static inline void cc_csv_header(FILE *out)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",lambda_ref%d", i);
     }
-    (void)fputs(",tension,tick_kind,q_err_est\n", out);
+    (void)fputs(",tension,tick_kind,q_err_est,outside_envelope,lambda_tainted\n",
+                out);
 }
 
 static inline void cc_csv_row(FILE *out, const cm_outputs *o)
@@ -116,8 +117,8 @@ static inline void cc_csv_row(FILE *out, const cm_outputs *o)
     for (int i = 0; i < CM_REF_POINTS; i++) {
         (void)fprintf(out, ",%.10g", (double)o->lambda_ref[i]);
     }
-    (void)fprintf(out, ",%d,%d,%.6g\n", o->tension, o->tick_kind,
-                  (double)o->q_err_est);
+    (void)fprintf(out, ",%d,%d,%.6g,%d,%d\n", o->tension, o->tick_kind,
+                  (double)o->q_err_est, o->outside_envelope, o->lambda_tainted);
 }
 
 /* FNV-1a over an object: "untouched" without a second copy of it. */
