@@ -338,7 +338,9 @@ static int cmd_info(const ct_io *io, const ct_args *a)
                   a->pos[1], b.version, b.real_size == 8 ? "double" : "float",
                   b.nx, b.ny, b.nb, b.nz, b.r, b.ns, b.iters, (double)b.ph_lo,
                   (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi,
-                  (double)b.in_lo[CM_ROM_IN_LAMBDA_IN], (double)b.in_hi[CM_ROM_IN_LAMBDA_IN], (double)b.in_lo[CM_ROM_IN_DELTA],
+                  (double)b.in_lo[CM_ROM_IN_LAMBDA_IN],
+                  (double)b.in_hi[CM_ROM_IN_LAMBDA_IN],
+                  (double)b.in_lo[CM_ROM_IN_DELTA],
                   (double)b.in_lo[CM_ROM_IN_DT]);
     if (b.fine_nx > 0)
         (void)fprintf(io->out,
