@@ -61,11 +61,8 @@ void cm__classes_fill(cm_model *m, real_t *lam)
             c->w[0][k][i] = c->w_in[k];
         }
     }
+    const real_t s = cm_grading_mean_size(&m->prm.feed);
     for (int i = 0; i < n; i++) {
-        real_t s = CM_R(0.0);
-        for (int k = 0; k < m->prm.feed.K; k++) {
-            s += c->w_in[k] * c->lam_in[k];
-        }
         lam[i] = s;
     }
 }

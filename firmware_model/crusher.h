@@ -362,6 +362,10 @@ int cm_grading_ggs(cm_grading *g, int K, real_t d_top, real_t ratio,
 /* lambda_k = sqrt(d_k d_{k+1}), the representative size of class k. */
 real_t cm_grading_size(const cm_grading *g, int k);
 
+/* The feed's mean size sum_k w_k lambda_k, w_k = frac[k] / sum frac: the
+ * size the rheology sees at the inlet (classes.c); 0 when K = 0. */
+real_t cm_grading_mean_size(const cm_grading *g);
+
 /* The product sieves: s_i = d_K 2^(-(CM_GRADING_NSIEVE - 1 - i)/2). */
 void cm_grading_sieves(const cm_grading *g, real_t s[CM_GRADING_NSIEVE]);
 
@@ -692,7 +696,7 @@ int cm_flow_eval(const cm_flow *f, real_t x, real_t y, real_t out[5]);
 #define CM_ROM_HIST 48       /* kept reduced solutions the predictor
                               * searches: a stroke of up to 48 samples   */
 #endif
-#define CM_ROM_VERSION 7u
+#define CM_ROM_VERSION 8u
 #define CM_ROM_SCENE_N 23    /* flow parameters a basis is trained for   */
 #define CM_ROM_INPUT_N 10    /* live inputs it is trained over
                               * (cm_rom_inputs)                        */
@@ -863,8 +867,11 @@ void cm_rom_scene(const cm_flow_params *prm, real_t v[CM_ROM_SCENE_N]);
 
 /* The live inputs a basis is trained over besides the sample, in a fixed
  * order: the crushing parameters of eqs. (26), (27) (delta, T_c, upsilon,
- * psi, x_crush, c, E_e, s_c), lambda_in and the sample period dt. */
-void cm_rom_inputs(const cm_crush *c, real_t dt, real_t v[CM_ROM_INPUT_N]);
+ * psi, x_crush, c, E_e, s_c), the inlet size the rheology sees and the
+ * sample period dt.  The inlet size is lambda_in, or with a feed grading
+ * (feed->K > 0) its mean size (cm_grading_mean_size). */
+void cm_rom_inputs(const cm_crush *c, const cm_grading *feed, real_t dt,
+                   real_t v[CM_ROM_INPUT_N]);
 
 /* 1 when p_h and the live inputs v (cm_rom_inputs) lie inside the basis'
  * trained envelope, each bound widened by CM_ROM_SCENE_RTOL of itself. */

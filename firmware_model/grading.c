@@ -179,6 +179,18 @@ real_t cm_grading_size(const cm_grading *g, int k)
     return CM_SQRT(g->sieve[k] * g->sieve[k + 1]);
 }
 
+real_t cm_grading_mean_size(const cm_grading *g)
+{
+    real_t sum = CM_R(0.0), s = CM_R(0.0);
+    for (int k = 0; k < g->K; k++) {
+        sum += g->frac[k];
+    }
+    for (int k = 0; k < g->K; k++) {
+        s += (g->frac[k] / sum) * cm_grading_size(g, k);
+    }
+    return s;
+}
+
 void cm_grading_sieves(const cm_grading *g, real_t s[CM_GRADING_NSIEVE])
 {
     const real_t top = g->K > 0 ? g->sieve[g->K] : CM_R(1.0);

@@ -495,14 +495,14 @@ static int rom_certified(const cm_model *m, const cm_flow_info *info)
            s->qerr_tol > CM_R(0.0);
 }
 
-/* 1 when the sample and the live inputs (crushing, lambda_in, dt) lie
+/* 1 when the sample and the live inputs (crushing, the inlet size, dt) lie
  * outside the trained envelope of the reduced model: its tick is then not
  * certified, whatever its residual (docs/rom.md "The envelope and lambda's
  * taint"). */
 static int rom_outside(const cm_model *m, real_t ph)
 {
     real_t v[CM_ROM_INPUT_N];
-    cm_rom_inputs(&m->prm.crush, m->prm.dt, v);
+    cm_rom_inputs(&m->prm.crush, &m->prm.feed, m->prm.dt, v);
     return !cm_rom_in_envelope(m->rom.b, ph, v);
 }
 

@@ -60,11 +60,13 @@ void cm_rom_scene(const cm_flow_params *prm, real_t v[CM_ROM_SCENE_N])
     }
 }
 
-void cm_rom_inputs(const cm_crush *c, real_t dt, real_t v[CM_ROM_INPUT_N])
+void cm_rom_inputs(const cm_crush *c, const cm_grading *feed, real_t dt,
+                   real_t v[CM_ROM_INPUT_N])
 {
+    const real_t lam = feed->K > 0 ? cm_grading_mean_size(feed) : c->lambda_in;
     const real_t w[CM_ROM_INPUT_N] = {c->delta, c->T_c,     c->upsilon,
                                       c->psi,   c->x_crush, c->c,
-                                      c->E_e,   c->s_c,     c->lambda_in,
+                                      c->E_e,   c->s_c,     lam,
                                       dt};
     for (int k = 0; k < CM_ROM_INPUT_N; k++) {
         v[k] = w[k];

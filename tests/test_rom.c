@@ -794,7 +794,7 @@ static void test_live_inputs_outside_envelope(void **state)
     real_t v[CM_ROM_INPUT_N];
     cm_outputs o, o2;
     (void)state;
-    cm_rom_inputs(&prm.crush, prm.dt, v); /* trained at the scene's inputs */
+    cm_rom_inputs(&prm.crush, &prm.feed, prm.dt, v); /* trained at the scene's inputs */
     assert_memory_equal(g_b.in_lo, v, sizeof v);
     assert_memory_equal(g_b.in_hi, v, sizeof v);
     g_b2 = g_b;
@@ -829,6 +829,52 @@ static void test_live_inputs_outside_envelope(void **state)
                       "envelope\n", which, certified);
         assert_true(certified > 20);
     }
+}
+
+/* A feed grading the model was not trained with: the flow sees the feed's
+ * mean size at the inlet (classes.c), so the envelope's inlet size is that
+ * mean, and every reduced tick of a one-size model is flagged.  A copy
+ * whose inlet size is the feed's mean certifies ticks with the same
+ * outputs to the bit. */
+static void test_feed_outside_envelope(void **state)
+{
+    cm_model_params prm = scene();
+    const real_t sv[3] = {CM_R(0.08), CM_R(0.1), CM_R(0.125)};
+    const real_t pct[3] = {CM_R(0.0), CM_R(50.0), CM_R(100.0)};
+    real_t v[CM_ROM_INPUT_N];
+    cm_outputs o, o2;
+    int certified = 0;
+    (void)state;
+    assert_int_equal(cm_grading_from_table(&prm.feed, 3, sv, pct), CM_OK);
+    const real_t mean = CM_R(0.5) * (CM_SQRT(sv[0] * sv[1]) +
+                                     CM_SQRT(sv[1] * sv[2]));
+    assert_true(fabs((double)(cm_grading_mean_size(&prm.feed) - mean)) <
+                TOL(1e-15, 1e-6));
+    cm_rom_inputs(&prm.crush, &prm.feed, prm.dt, v);
+    assert_true(v[CM_ROM_IN_LAMBDA_IN] == cm_grading_mean_size(&prm.feed));
+    g_b2 = g_b;
+    g_b2.in_lo[CM_ROM_IN_LAMBDA_IN] = v[CM_ROM_IN_LAMBDA_IN];
+    g_b2.in_hi[CM_ROM_IN_LAMBDA_IN] = v[CM_ROM_IN_LAMBDA_IN];
+    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_full, &g_b2), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 0), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_full, 2, 0), CM_OK);
+    for (int k = 1; k <= 40; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        assert_int_equal(cm_model_step(&g_full, ph, &o2), CM_OK);
+        assert_int_equal(o.outside_envelope, 1);
+        assert_int_equal(o.status, CM_STEP_DEGRADED);
+        assert_int_equal(o2.outside_envelope, 0);
+        certified += o2.status == CM_STEP_OK;
+        assert_memory_equal(&o.Q_out, &o2.Q_out, sizeof o.Q_out);
+    }
+    print_message("feed of mean %.4f: %d of 40 ticks certified at its mean\n",
+                  (double)v[CM_ROM_IN_LAMBDA_IN], certified);
+    assert_true(certified > 20);
 }
 
 /* ---- the restart after a held tick ------------------------------------------ */
@@ -1328,6 +1374,7 @@ int main(void)
         cmocka_unit_test(test_adjoint_correction),
         cmocka_unit_test(test_certificate_outside_envelope),
         cmocka_unit_test(test_live_inputs_outside_envelope),
+        cmocka_unit_test(test_feed_outside_envelope),
         cmocka_unit_test(test_lambda_taint),
         cmocka_unit_test(test_restart_after_hold),
         cmocka_unit_test(test_init_rom),

@@ -249,6 +249,12 @@ static int cmd_build(const ct_io *io, const ct_args *a, ct_keyset *k)
     int rc = read_opts(io, a, &o);
     if (rc != 0)
         return rc;
+    if (a->given[OPT_LAM] && prm.feed.K > 0) {
+        ct_errorf(io, "--lambda-in has no effect with a feed grading: the "
+                      "inlet size is the feed's mean (train one model per "
+                      "feed)");
+        return CT_EXIT_USAGE;
+    }
     int mmax = o.modes;
     if (opt_int(a, OPT_MODES_MAX, &mmax) != 0 || mmax < o.modes ||
         mmax > CM_ROM_MAX_MODES ||
@@ -334,7 +340,7 @@ static int cmd_info(const ct_io *io, const ct_args *a)
                   "%s: version %u, %s, mesh %d x %d (nb %d), %d unknowns, "
                   "%d modes, %d sampled elements, %u chord iterations, "
                   "p_h in [%.4g, %.4g], lambda in [%.4g, %.4g], trained at "
-                  "lambda_in [%.4g, %.4g], delta %.4g, dt %.4g, ",
+                  "inlet size [%.4g, %.4g], delta %.4g, dt %.4g, ",
                   a->pos[1], b.version, b.real_size == 8 ? "double" : "float",
                   b.nx, b.ny, b.nb, b.nz, b.r, b.ns, b.iters, (double)b.ph_lo,
                   (double)b.ph_hi, (double)b.lam_lo, (double)b.lam_hi,

@@ -396,8 +396,8 @@ static void basis_header(const cm_flow *f, const snapset *s, int r,
 }
 
 /* The live inputs' trained envelope (cm_rom_inputs): the scene's
- * crushing parameters and dt, and lambda_in over the trajectories'
- * feed sizes (collect). */
+ * crushing parameters and dt, and the inlet size: lambda_in over the
+ * trajectories' feed sizes (collect), or a feed grading's mean size. */
 static void input_envelope(const cm_model_params *prm, const ct_rom_opts *o,
                            cm_rom_basis *b)
 {
@@ -405,7 +405,7 @@ static void input_envelope(const cm_model_params *prm, const ct_rom_opts *o,
         cm_crush c = prm->crush;
         c.lambda_in = (real_t)o->lam[j];
         real_t v[CM_ROM_INPUT_N];
-        cm_rom_inputs(&c, prm->dt, v);
+        cm_rom_inputs(&c, &prm->feed, prm->dt, v);
         for (int k = 0; k < CM_ROM_INPUT_N; k++) {
             b->in_lo[k] = j == 0 || v[k] < b->in_lo[k] ? v[k] : b->in_lo[k];
             b->in_hi[k] = j == 0 || v[k] > b->in_hi[k] ? v[k] : b->in_hi[k];
