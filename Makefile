@@ -221,8 +221,9 @@ fuzz: fuzz-build
 	@fail=0; for h in $(FUZZ_NAMES); do \
 	  mkdir -p $(FUZZ)/corpus/$$h; \
 	  echo "== fuzz_$$h: $(FUZZ_TIME) s"; \
+	  ml=4096; [ $$h = rom ] && ml=16384; \
 	  ( cd $(FUZZ) && ./fuzz_$$h -max_total_time=$(FUZZ_TIME) -timeout=10 \
-	      -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1 \
+	      -rss_limit_mb=2048 -max_len=$$ml -print_final_stats=1 \
 	      -artifact_prefix=$$h- corpus/$$h $(CURDIR)/tests/fuzz/corpus/$$h \
 	      > fuzz_$$h.log 2>&1 ) || fail=1; \
 	  grep -E '^(Done|stat::number_of_executed_units|stat::average_exec_per_sec)' \
