@@ -783,6 +783,42 @@ static void change_input(cm_model *m, int which)
     }
 }
 
+/* 40 ticks of the trained stroke on two models of prm: g_m with the model
+ * g_b, g_full with its copy g_b2, both without fallback, after live input
+ * `which` (change_input; -1: none) changed on both.  Every tick of g_m is
+ * outside the envelope and degraded, none of g_full's, and their outputs
+ * are the same to the bit: the envelope moves flags only.  Returns the
+ * ticks g_full certified. */
+static int outside_pair_run(const cm_model_params *prm, int which)
+{
+    cm_outputs o, o2;
+    int certified = 0;
+    assert_int_equal(cm_model_init(&g_m, prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_init(&g_full, prm, CM_R(0.7)), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
+    assert_int_equal(cm_model_set_rom(&g_full, &g_b2), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 0), CM_OK);
+    assert_int_equal(cm_model_set_rom_options(&g_full, 2, 0), CM_OK);
+    if (which >= 0) {
+        change_input(&g_m, which);
+        change_input(&g_full, which);
+    }
+    for (int k = 1; k <= 40; k++) {
+        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
+                                       (real_t)(0.05 * k));
+        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
+        assert_int_equal(cm_model_step(&g_full, ph, &o2), CM_OK);
+        assert_int_equal(o.outside_envelope, 1);
+        assert_int_equal(o.status, CM_STEP_DEGRADED);
+        assert_int_equal(o2.outside_envelope, 0);
+        certified += o2.status == CM_STEP_OK;
+        assert_memory_equal(&o.Q_out, &o2.Q_out, sizeof o.Q_out);
+        assert_memory_equal(&o.lambda_out_flux, &o2.lambda_out_flux,
+                            sizeof o.Q_out);
+    }
+    return certified;
+}
+
 /* Live inputs the model was not trained at (a new lambda_in, new crushing,
  * another sample period): every reduced tick is flagged outside the
  * envelope.  The envelope moves flags only: a copy of the model whose
@@ -792,9 +828,8 @@ static void test_live_inputs_outside_envelope(void **state)
 {
     cm_model_params prm = scene();
     real_t v[CM_ROM_INPUT_N];
-    cm_outputs o, o2;
     (void)state;
-    cm_rom_inputs(&prm.crush, &prm.feed, prm.dt, v); /* trained at the scene's inputs */
+    cm_rom_inputs(&prm.crush, &prm.feed, prm.dt, v); /* the scene's inputs */
     assert_memory_equal(g_b.in_lo, v, sizeof v);
     assert_memory_equal(g_b.in_hi, v, sizeof v);
     g_b2 = g_b;
@@ -803,28 +838,7 @@ static void test_live_inputs_outside_envelope(void **state)
         g_b2.in_hi[k] = CM_R(1e30);
     }
     for (int which = 0; which < 3; which++) {
-        int certified = 0;
-        assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
-        assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
-        assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
-        assert_int_equal(cm_model_set_rom(&g_full, &g_b2), CM_OK);
-        assert_int_equal(cm_model_set_rom_options(&g_m, 2, 0), CM_OK);
-        assert_int_equal(cm_model_set_rom_options(&g_full, 2, 0), CM_OK);
-        change_input(&g_m, which);
-        change_input(&g_full, which);
-        for (int k = 1; k <= 40; k++) {
-            const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
-                                           (real_t)(0.05 * k));
-            assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
-            assert_int_equal(cm_model_step(&g_full, ph, &o2), CM_OK);
-            assert_int_equal(o.outside_envelope, 1);
-            assert_int_equal(o.status, CM_STEP_DEGRADED);
-            assert_int_equal(o2.outside_envelope, 0);
-            certified += o2.status == CM_STEP_OK;
-            assert_memory_equal(&o.Q_out, &o2.Q_out, sizeof o.Q_out);
-            assert_memory_equal(&o.lambda_out_flux, &o2.lambda_out_flux,
-                                sizeof o.Q_out);
-        }
+        const int certified = outside_pair_run(&prm, which);
         print_message("input %d: %d of 40 ticks certified by the widened "
                       "envelope\n", which, certified);
         assert_true(certified > 20);
@@ -842,8 +856,6 @@ static void test_feed_outside_envelope(void **state)
     const real_t sv[3] = {CM_R(0.08), CM_R(0.1), CM_R(0.125)};
     const real_t pct[3] = {CM_R(0.0), CM_R(50.0), CM_R(100.0)};
     real_t v[CM_ROM_INPUT_N];
-    cm_outputs o, o2;
-    int certified = 0;
     (void)state;
     assert_int_equal(cm_grading_from_table(&prm.feed, 3, sv, pct), CM_OK);
     const real_t mean = CM_R(0.5) * (CM_SQRT(sv[0] * sv[1]) +
@@ -855,23 +867,7 @@ static void test_feed_outside_envelope(void **state)
     g_b2 = g_b;
     g_b2.in_lo[CM_ROM_IN_LAMBDA_IN] = v[CM_ROM_IN_LAMBDA_IN];
     g_b2.in_hi[CM_ROM_IN_LAMBDA_IN] = v[CM_ROM_IN_LAMBDA_IN];
-    assert_int_equal(cm_model_init(&g_m, &prm, CM_R(0.7)), CM_OK);
-    assert_int_equal(cm_model_init(&g_full, &prm, CM_R(0.7)), CM_OK);
-    assert_int_equal(cm_model_set_rom(&g_m, &g_b), CM_OK);
-    assert_int_equal(cm_model_set_rom(&g_full, &g_b2), CM_OK);
-    assert_int_equal(cm_model_set_rom_options(&g_m, 2, 0), CM_OK);
-    assert_int_equal(cm_model_set_rom_options(&g_full, 2, 0), CM_OK);
-    for (int k = 1; k <= 40; k++) {
-        const real_t ph = cm_stroke_ph(CM_R(0.7), CM_R(1.2), CM_R(1.0),
-                                       (real_t)(0.05 * k));
-        assert_int_equal(cm_model_step(&g_m, ph, &o), CM_OK);
-        assert_int_equal(cm_model_step(&g_full, ph, &o2), CM_OK);
-        assert_int_equal(o.outside_envelope, 1);
-        assert_int_equal(o.status, CM_STEP_DEGRADED);
-        assert_int_equal(o2.outside_envelope, 0);
-        certified += o2.status == CM_STEP_OK;
-        assert_memory_equal(&o.Q_out, &o2.Q_out, sizeof o.Q_out);
-    }
+    const int certified = outside_pair_run(&prm, -1);
     print_message("feed of mean %.4f: %d of 40 ticks certified at its mean\n",
                   (double)v[CM_ROM_IN_LAMBDA_IN], certified);
     assert_true(certified > 20);
